@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.18)
+project(sins VERSION 0.1.0 DESCRIPTION "Strapdown inertial navigation simulation and error analysis"
+        LANGUAGES CXX)
+
+# Options. Under scikit-build-core (pip install .) only the Python module is built.
+if(SKBUILD)
+  set(_sins_default_tests OFF)
+  set(_sins_default_python ON)
+else()
+  set(_sins_default_tests ${PROJECT_IS_TOP_LEVEL})
+  set(_sins_default_python OFF)
+endif()
+option(SINS_BUILD_TESTS "Build the Catch2 unit tests" ${_sins_default_tests})
+option(SINS_BUILD_PYTHON "Build the pybind11 module sins._core" ${_sins_default_python})
+option(SINS_BUILD_BENCHMARKS "Build the C++ benchmarks" ${_sins_default_tests})
+option(SINS_BUILD_EXAMPLES "Build the C++ examples in-tree" ${_sins_default_tests})
+option(SINS_SANITIZE "Build our tests with AddressSanitizer + UBSan" OFF)
+option(SINS_WERROR "Treat warnings as errors in our own targets" ON)
+
+include(cmake/FindEigenWithCmeel.cmake)
+
+# ---- the library: header-only INTERFACE target sins::sins -------------------------------------
+add_library(sins INTERFACE)
+add_library(sins::sins ALIAS sins)
+target_include_directories(sins INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sins INTERFACE Eigen3::Eigen)
+target_compile_features(sins INTERFACE cxx_std_17)
+
+# Flags for our own binaries only (never forced on users): warnings, and -O3 -fno-math-errno
+# (lets GCC vectorise sqrt; never -ffast-math, which include/sins/config.hpp rejects).
+add_library(sins_warnings INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(sins_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion
+                         $<$<BOOL:${SINS_WERROR}>:-Werror>)
+endif()
+add_library(sins_fast INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(sins_fast INTERFACE -O3 -fno-math-errno)
+endif()
+find_package(Threads REQUIRED)
+
+if(NOT SKBUILD)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/sins DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS sins EXPORT sinsTargets)
+  install(EXPORT sinsTargets NAMESPACE sins:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sins)
+  configure_package_config_file(cmake/sinsConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/sinsConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sins)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sinsConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sinsConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/sinsConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sins)
+endif()
+
+if(SINS_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+
+if(SINS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(SINS_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+if(SINS_BUILD_EXAMPLES)
+  add_subdirectory(examples/cpp)
+endif()

@@ -1,0 +1,29 @@
+# The pybind11 extension sins._core. Python is found (Interpreter + Development.Module) before
+# pybind11, or pybind11_add_module fails with "Unknown CMake command python_add_library".
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+if(NOT pybind11_DIR)
+  execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+                  OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  set(pybind11_DIR ${_pybind11_dir})
+endif()
+find_package(pybind11 CONFIG REQUIRED)
+
+file(GLOB SINS_BIND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+pybind11_add_module(_core ${SINS_BIND_SOURCES})
+target_link_libraries(_core PRIVATE sins::sins sins_fast Threads::Threads)
+target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(_core PRIVATE SINS_VERSION="${PROJECT_VERSION}")
+
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION sins)
+else()
+  # In-tree importable package for ctest's pytest: build/python/sins = python/sins + _core.
+  set(_pkg ${CMAKE_BINARY_DIR}/python/sins)
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_pkg})
+  file(GLOB_RECURSE _py CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/python/sins
+       ${PROJECT_SOURCE_DIR}/python/sins/*.py ${PROJECT_SOURCE_DIR}/python/sins/*.pyi
+       ${PROJECT_SOURCE_DIR}/python/sins/py.typed)
+  foreach(f ${_py})
+    configure_file(${PROJECT_SOURCE_DIR}/python/sins/${f} ${_pkg}/${f} COPYONLY)
+  endforeach()
+endif()

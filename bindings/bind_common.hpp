@@ -1,0 +1,81 @@
+// bindings/bind_common.hpp — numpy conversion and validation helpers shared by the bindings.
+// Every check raises ValueError/TypeError naming the argument, before any work is done.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "sins/types.hpp"
+
+namespace sins_py {
+namespace py = pybind11;
+
+using array_d = py::array_t<double, py::array::c_style>;
+
+/// Accepts only a float64 ndarray (no silent casts from ints/objects/float32 lists of the wrong
+/// shape); raises TypeError naming `name` otherwise.
+inline array_d require_float64(const py::handle& obj, const char* name) {
+  if (!py::isinstance<py::array>(obj))
+    throw py::type_error(std::string(name) + ": expected a numpy.ndarray of float64, got " +
+                         std::string(py::str(py::type::of(obj).attr("__name__"))));
+  auto a = py::reinterpret_borrow<py::array>(obj);
+  if (!a.dtype().is(py::dtype::of<double>()))
+    throw py::type_error(std::string(name) + ": expected dtype float64, got " +
+                         std::string(py::str(a.dtype())));
+  return array_d::ensure(a);  // C-contiguous copy only if needed
+}
+
+/// Shape check: rows == -1 means any; cols == -1 means 1-D.
+inline void require_shape(const array_d& a, const char* name, py::ssize_t rows, py::ssize_t cols) {
+  const bool one_d = cols < 0;
+  bool ok = one_d ? a.ndim() == 1 : (a.ndim() == 2 && a.shape(1) == cols);
+  if (ok && rows >= 0) ok = a.shape(0) == rows;
+  if (!ok) {
+    std::string want = one_d ? "(" + (rows >= 0 ? std::to_string(rows) : std::string("N")) + ",)"
+                             : "(" + (rows >= 0 ? std::to_string(rows) : std::string("N")) + ", " +
+                                   std::to_string(cols) + ")";
+    std::string got = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+    got += a.ndim() == 1 ? ",)" : ")";
+    throw py::value_error(std::string(name) + ": expected shape " + want + ", got " + got);
+  }
+}
+
+inline void require_finite(const array_d& a, const char* name) {
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < a.size(); ++i)
+    if (!std::isfinite(p[i]))
+      throw py::value_error(std::string(name) + ": contains a non-finite value (NaN or Inf) at flat index " +
+                            std::to_string(i));
+}
+
+inline array_d checked(const py::handle& obj, const char* name, py::ssize_t rows, py::ssize_t cols) {
+  array_d a = require_float64(obj, name);
+  require_shape(a, name, rows, cols);
+  require_finite(a, name);
+  return a;
+}
+
+inline double checked_scalar(double v, const char* name, bool positive = false, bool nonneg = false) {
+  if (!std::isfinite(v)) throw py::value_error(std::string(name) + ": must be finite, got " + std::to_string(v));
+  if (positive && !(v > 0)) throw py::value_error(std::string(name) + ": must be > 0, got " + std::to_string(v));
+  if (nonneg && !(v >= 0)) throw py::value_error(std::string(name) + ": must be >= 0, got " + std::to_string(v));
+  return v;
+}
+
+inline sins::Vec3<double> row3(const array_d& a, py::ssize_t i) {
+  const double* p = a.data() + 3 * i;
+  return {p[0], p[1], p[2]};
+}
+
+/// New (n, cols) float64 array (or 1-D when cols < 0).
+inline array_d new_array(py::ssize_t n, py::ssize_t cols) {
+  if (cols < 0) return array_d(std::vector<py::ssize_t>{n});
+  return array_d(std::vector<py::ssize_t>{n, cols});
+}
+
+}  // namespace sins_py

@@ -1,0 +1,12 @@
+"""sins — strapdown inertial navigation simulation and error analysis.
+
+The numerical work is done by the C++ core (``sins._core``); this package re-exports it with
+numpy-friendly wrappers. Notation (frames, quaternion convention, units) is in the README.
+"""
+from __future__ import annotations
+
+from . import _core
+from ._core import *  # noqa: F401,F403  (names mirror the C++ ones)
+
+__version__ = getattr(_core, "__version__", "0.0.0")
+__all__ = [n for n in dir(_core) if not n.startswith("_")]

@@ -1,0 +1,37 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One executable holds every tests/cpp/test_<header>.cpp (Catch2's main compiled once).
+file(GLOB SINS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/test_*.cpp)
+add_executable(sins_tests cpp/catch_main.cpp ${SINS_TEST_SOURCES})
+target_link_libraries(sins_tests PRIVATE sins::sins sins_warnings Catch2::Catch2 Threads::Threads)
+target_include_directories(sins_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+if(SINS_SANITIZE)
+  target_compile_options(sins_tests PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all
+                         -fno-omit-frame-pointer -O1 -g)
+  target_link_options(sins_tests PRIVATE -fsanitize=address,undefined)
+else()
+  target_compile_options(sins_tests PRIVATE -O2 -fno-math-errno)
+endif()
+catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+
+# Consumer test: install the package into a scratch prefix and build examples/cpp against it
+# through find_package(sins).
+if(NOT SINS_SANITIZE)
+  set(_prefix ${CMAKE_BINARY_DIR}/install-test/prefix)
+  add_test(NAME install:consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DSINS_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DSINS_BINARY_DIR=${CMAKE_BINARY_DIR}
+      -DPREFIX=${_prefix} -DWORK=${CMAKE_BINARY_DIR}/install-test
+      -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+endif()
+
+# pytest through ctest, against the module built in this tree (SINS_BUILD_PYTHON=ON).
+if(SINS_BUILD_PYTHON AND NOT SINS_SANITIZE)
+  add_test(NAME python:pytest
+    COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(python:pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")
+endif()
