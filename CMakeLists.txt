@@ -56,6 +56,8 @@ if(NOT SKBUILD)
 endif()
 
 if(SINS_BUILD_PYTHON)
+  # Found here (not in bindings/) so that tests/ sees Python_EXECUTABLE for the pytest case.
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   add_subdirectory(bindings)
 endif()
 

@@ -1,6 +1,6 @@
-# The pybind11 extension sins._core. Python is found (Interpreter + Development.Module) before
-# pybind11, or pybind11_add_module fails with "Unknown CMake command python_add_library".
-find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+# The pybind11 extension sins._core. Python (Interpreter + Development.Module, found by the top
+# level) must be found before pybind11, or pybind11_add_module fails with "Unknown CMake command
+# python_add_library".
 if(NOT pybind11_DIR)
   execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
                   OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

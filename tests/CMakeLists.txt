@@ -35,3 +35,12 @@ if(SINS_BUILD_PYTHON AND NOT SINS_SANITIZE)
   set_tests_properties(python:pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")
 endif()
+
+# The no-heap proof (EIGEN_RUNTIME_NO_MALLOC + counting operator new) in its own executable.
+add_executable(sins_no_malloc nomalloc/test_no_malloc.cpp)
+target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings Threads::Threads)
+if(SINS_SANITIZE)
+  target_compile_options(sins_no_malloc PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -O1 -g)
+  target_link_options(sins_no_malloc PRIVATE -fsanitize=address,undefined)
+endif()
+add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)

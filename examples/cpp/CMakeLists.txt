@@ -1,0 +1,9 @@
+# Example consumer of sins. Standalone it finds the installed package (find_package(sins));
+# inside the sins build it uses the in-tree target.
+cmake_minimum_required(VERSION 3.18)
+project(sins_examples LANGUAGES CXX)
+if(NOT TARGET sins::sins)
+  find_package(sins 0.1 CONFIG REQUIRED)
+endif()
+add_executable(sins_example_ideal_mode ideal_mode.cpp)
+target_link_libraries(sins_example_ideal_mode PRIVATE sins::sins)

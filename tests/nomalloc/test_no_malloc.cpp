@@ -1,0 +1,59 @@
+// Proves that the per-step path never touches the heap: Eigen's EIGEN_RUNTIME_NO_MALLOC
+// asserts on any Eigen allocation, and a replaced global operator new counts every other one.
+// Built as its own executable so that the macro does not change Eigen in other test TUs.
+#define EIGEN_RUNTIME_NO_MALLOC
+#undef NDEBUG  // keep Eigen's allocation assert alive in Release builds
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+
+#include "sins/mechanization.hpp"
+#include "sins/sins.hpp"
+
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+template <class S>
+static int run_steps() {
+  using V = sins::Vec3<S>;
+  int failures = 0;
+  for (int n = 1; n <= 4; ++n) {
+    sins::MechanizationConfig<S> cfg;
+    cfg.coning_samples = n;
+    cfg.gravity.use_j2 = true;
+    sins::Mechanization<S> m(cfg);
+    const sins::NavState<S> x0{S(0), sins::quat_from_euler<S>({S(1.5), S(0), S(0)}), V(S(400), S(0), S(0)),
+                               V(S(0), S(6.4e6), S(0))};
+    if (m.initialize(x0) != sins::Status::ok) return 1;
+    const long before = g_allocations.load();
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int k = 0; k < 1000; ++k) {
+      const V w(S(0.01), S(-0.02), S(0.03));
+      const V f(S(15), S(0.1), S(-0.2));
+      if (m.step_increment(w * S(0.005), f * S(0.005), S(0.005)) != sins::Status::ok) ++failures;
+      if (n == 1 && m.step_rates(w, f, w, f, S(0.005)) != sins::Status::ok) ++failures;
+    }
+    // bad input paths too
+    (void)m.step_increment(V(S(NAN), S(0), S(0)), V::Zero(), S(0.005));
+    (void)m.step_increment(V::Zero(), V::Zero(), S(-1));
+    Eigen::internal::set_is_malloc_allowed(true);
+    const long used = g_allocations.load() - before;
+    std::printf("%s, %d-sample: %ld heap allocations in 1000 steps\n", sizeof(S) == 4 ? "float" : "double", n, used);
+    if (used != 0) ++failures;
+  }
+  return failures;
+}
+
+int main() {
+  const int f = run_steps<float>() + run_steps<double>();
+  std::printf("%s\n", f == 0 ? "no allocation in the step path" : "FAILED");
+  return f == 0 ? 0 : 1;
+}
