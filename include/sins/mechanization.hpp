@@ -68,6 +68,7 @@ class Mechanization {
     if (!is_ok(s)) return s;
     cfg_ = cfg;
     pending_ = 0;
+    pending_time_ = Scalar(0);
     if (initialized_) g_B_ = gravity_B(x_.R_B);
     return Status::ok;
   }
@@ -81,6 +82,7 @@ class Mechanization {
     x_.q_B_S.normalize();
     g_B_ = gravity_B(x_.R_B);
     pending_ = 0;
+    pending_time_ = Scalar(0);
     initialized_ = true;
     return Status::ok;
   }
@@ -99,11 +101,21 @@ class Mechanization {
     dv_[pending_] = dv_S;
     dt_[pending_] = dt;
     if (pending_ + 1 < cfg_.coning_samples) {
+      pending_time_ += dt;
       ++pending_;
       return Status::ok;
     }
-    const Status u = update_interval(cfg_.coning_samples);
-    if (is_ok(u)) pending_ = 0;  // on failure the new sample is not counted: nothing changed
+    Status u;
+    switch (cfg_.coning_samples) {  // N as a template argument: the subsample loops unroll
+      case 1: u = update_interval<1>(); break;
+      case 2: u = update_interval<2>(); break;
+      case 3: u = update_interval<3>(); break;
+      default: u = update_interval<4>(); break;
+    }
+    if (is_ok(u)) {  // on failure the new sample is not counted: nothing changed
+      pending_ = 0;
+      pending_time_ = Scalar(0);
+    }
     return u;
   }
 
@@ -173,13 +185,12 @@ class Mechanization {
     if (!initialized_) return Status::bad_parameter;
     if (!(dtheta_S.allFinite() && dv_S.allFinite() && std::isfinite(dt))) return Status::non_finite_input;
     if (!(dt > Scalar(0) && dt <= cfg_.max_dt)) return Status::bad_time_step;
-    Scalar t_end = x_.t + dt;
-    for (int i = 0; i < pending_; ++i) t_end += dt_[i];
-    if (!(t_end > x_.t)) return Status::time_not_increasing;
+    if (!(x_.t + (pending_time_ + dt) > x_.t)) return Status::time_not_increasing;
     return Status::ok;
   }
 
-  Status update_interval(int n) noexcept {
+  template <int n>
+  Status update_interval() noexcept {
     Vec dtheta = Vec::Zero(), dv = Vec::Zero(), dr = Vec::Zero();
     Scalar H = Scalar(0);
     for (int i = 0; i < n; ++i) {
@@ -219,6 +230,7 @@ class Mechanization {
   std::array<Vec, 4> dtheta_{};
   std::array<Vec, 4> dv_{};
   std::array<Scalar, 4> dt_{};
+  Scalar pending_time_{0};  // Σ dt of the pending subsamples
   int pending_{0};
   bool initialized_{false};
 };
