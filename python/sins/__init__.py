@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from . import _core
 from ._core import *  # noqa: F401,F403  (names mirror the C++ ones)
+from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
 
 __version__ = getattr(_core, "__version__", "0.0.0")
 __all__ = [n for n in dir(_core) if not n.startswith("_")]

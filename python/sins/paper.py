@@ -1,0 +1,449 @@
+"""The seed paper's reproduction, the main job: ``python -m sins paper --out DIR``.
+
+Builds the default launch-vehicle scenario (SPEC §3), the Table 1 sensors (SPEC §4), and runs
+
+- the six one-term-at-a-time Monte Carlo experiments (gyro / accelerometer systematic bias,
+  white noise, random walk), each beside the linear covariance prediction;
+- the ideal mode (no sensor errors: errors at round-off; the paper's Fig. 4);
+- the eq. (12) check (gyro white noise only, σ_WN = 0.0041 rad/s: σ_θ(t) = σ_WN·√(T0·t); Fig. 5);
+
+then writes Tables 2–3 (CSV + Markdown), the figures (PNG), ``report.md`` and the raw statistics
+(``paper_results.npz``) into the output folder, and prints the tables beside the paper's values.
+The columns and files are documented in docs/paper_reproduction.md.
+
+Python use::
+
+    import sins
+    job = sins.paper.reproduce("out", runs=30, seed=1)
+    job.tables["table2"][0]["R_axis_m"]
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import platform
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from . import stats as _stats
+
+__all__ = [
+    "PAPER_SIGMAS",
+    "TERMS",
+    "GYRO_TERMS",
+    "ACCEL_TERMS",
+    "QUANTITIES",
+    "PaperJob",
+    "reproduce",
+    "add_arguments",
+    "run",
+]
+
+# ---- the paper's numbers, in one place ----------------------------------------------------------
+#: Seed paper Tables 2 (gyro) and 3 (accelerometer), as transcribed in SPEC §4: σ of the position
+#: [m], velocity [m/s] and attitude [deg] error at t = 500 s, 30 realizations, T0 = 0.005 s, one
+#: error term at a time. The paper does not define its σ (see docs/paper_reproduction.md).
+PAPER_SIGMAS: dict[str, tuple[float, float, float]] = {
+    "gyro.bias": (1338.13, 7.99, 0.064),
+    "gyro.white_noise": (15.69, 0.086, 0.00063),
+    "gyro.random_walk": (12.57, 0.085, 0.00083),
+    "accel.bias": (10510.8, 38.27, 3.65e-11),
+    "accel.white_noise": (19.09, 0.069, 3.79e-11),
+    "accel.random_walk": (14.76, 0.078, 3.59e-11),
+}
+#: Table 1 of the seed paper (SPEC §4) as datasheet values, for the report only; the sensors
+#: themselves come from the presets sins.gyro_oius1000mm / sins.accel_ce1940.
+PAPER_TABLE1 = {
+    "gyro": {"bias": (2.5e-6, "rad/s"), "white_noise": (8.2e-6, "rad/s per sample"),
+             "random_walk": (7.5e-3, "deg/h (eq. 10 sigma*)")},
+    "accel": {"bias": (0.06, "m/s^2"), "white_noise": (0.0283, "m/s^2 per sample"),
+              "random_walk": (1.5e-4, "m/s^2 (eq. 10 sigma*)")},
+}
+GYRO_TERMS = ("gyro.bias", "gyro.white_noise", "gyro.random_walk")
+ACCEL_TERMS = ("accel.bias", "accel.white_noise", "accel.random_walk")
+TERMS = GYRO_TERMS + ACCEL_TERMS
+TERM_LABELS = {
+    "gyro.bias": "gyro systematic bias (eq. 3, 9)",
+    "gyro.white_noise": "gyro white noise",
+    "gyro.random_walk": "gyro rate random walk (eq. 4, 10)",
+    "accel.bias": "accelerometer systematic bias",
+    "accel.white_noise": "accelerometer white noise",
+    "accel.random_walk": "accelerometer random walk",
+}
+#: Quantity key -> (Monte Carlo runs attribute, table unit, factor SI -> table unit, symbol).
+QUANTITIES = {
+    "R": ("runs_R_B", "m", 1.0, "σ_R"),
+    "V": ("runs_V_B", "m/s", 1.0, "σ_V"),
+    "theta": ("runs_phi_B", "deg", 180.0 / math.pi, "σ_θ"),
+}
+#: Column-name suffix per quantity (unit in the name).
+UNIT_SUFFIX = {"R": "m", "V": "mps", "theta": "deg"}
+#: The eq. (12) check of the paper (Fig. 5): gyro white noise only, σ_WN per sample [rad/s].
+EQ12_SIGMA_WN = 0.0041
+#: The paper's sample period T0 [s]: Table 1 quotes σ_WN per sample of T0 and σ* in the eq. (10)
+#: form at T0, so the sensors are always built at T0 (a coarser simulation step --dt then simulates
+#: the same physical sensors: same noise density N = σ_WN·√T0 and rate random walk K = σ*·√T0).
+PAPER_T0 = 0.005
+#: Table epoch [s] (cutoff at 500 s).
+T_TABLE = 500.0
+FACTOR = 2.0  # acceptance band ours/paper ∈ [1/2, 2] for R and V (SPEC §4, issue 6)
+LEVEL = 0.95
+
+
+@dataclasses.dataclass
+class Experiment:
+    """One Monte Carlo experiment: statistics in SI units (m, m/s, rad) at the output times."""
+
+    term: str
+    stats: dict[str, dict[str, np.ndarray]]      # quantity -> vector_error_statistics(...)
+    cov_axis: dict[str, np.ndarray] | None        # quantity -> pooled per-axis covariance σ (n_out,)
+    runs: dict[str, np.ndarray]                   # quantity -> (runs, n_out, 3)
+    seconds: float
+
+
+@dataclasses.dataclass
+class PaperJob:
+    """Everything the paper job computed; written to disk by :mod:`sins.report` / :mod:`sins.plots`."""
+
+    params: dict[str, Any]
+    t: np.ndarray                                  # output times [s], (n_out,)
+    k_table: int                                   # index of t = 500 s in ``t``
+    solution: dict[str, Any]                       # the trajectory's solved steering / orbit
+    trajectory: dict[str, np.ndarray]              # truth decimated to the output times
+    experiments: dict[str, Experiment]
+    ideal: dict[str, np.ndarray]                   # quantity -> (n_out, 3) errors, SI
+    eq12: dict[str, Any]
+    references: dict[str, dict[str, float]]        # first-order closed forms (see below)
+    tables: dict[str, list[dict[str, Any]]] = dataclasses.field(default_factory=dict)
+    timings: dict[str, float] = dataclasses.field(default_factory=dict)
+    files: list[str] = dataclasses.field(default_factory=list)
+
+
+# ---- small adapters over the engine's result objects --------------------------------------------
+def _get(obj: Any, name: str) -> Any:
+    if isinstance(obj, dict):
+        return obj[name]
+    return getattr(obj, name)
+
+
+def _has(obj: Any, name: str) -> bool:
+    return (name in obj) if isinstance(obj, dict) else hasattr(obj, name)
+
+
+def _as_array(x: Any) -> np.ndarray:
+    return np.asarray(x, dtype=float)
+
+
+def _quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """(n, 4) unit quaternions, w first (q_B_S) -> (n, 3, 3) rotation matrices C_B_S."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    c = np.empty((q.shape[0], 3, 3))
+    c[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    c[:, 0, 1] = 2 * (x * y - w * z)
+    c[:, 0, 2] = 2 * (x * z + w * y)
+    c[:, 1, 0] = 2 * (x * y + w * z)
+    c[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    c[:, 1, 2] = 2 * (y * z - w * x)
+    c[:, 2, 0] = 2 * (x * z - w * y)
+    c[:, 2, 1] = 2 * (y * z + w * x)
+    c[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return c
+
+
+def _cumtrapz(y: np.ndarray, dt: float) -> np.ndarray:
+    """Cumulative trapezoid along axis 0, starting at 0."""
+    out = np.zeros_like(y)
+    out[1:] = np.cumsum(0.5 * dt * (y[1:] + y[:-1]), axis=0)
+    return out
+
+
+def first_order_references(truth: Any, gyro: dict[str, float], accel: dict[str, float],
+                           t_end: float) -> dict[str, dict[str, float]]:
+    """Sensor-and-time closed forms (pooled per-axis σ at ``t_end``), for the report's explanations.
+
+    First order, gravity feedback neglected (the 2μ/r³ radial and −μ/r³ horizontal couplings
+    change the numbers by a few per cent over 500 s), with the true attitude history C_B_S(t):
+
+    - a body-fixed bias b (σ_S per axis) enters the base frame as C_B_S·b, so with
+      A(t) = ∫₀ᵗ C_B_S dτ: accel bias σ_V = σ_S‖A(T)‖_F/√3, σ_R = σ_S‖∫₀ᵀA dt‖_F/√3;
+      gyro bias σ_θ = σ_S‖A(T)‖_F/√3 (φ̇ = −C·δω, SPEC §5). Non-rotating: σ_S·T, σ_S·T²/2.
+    - white noise (density N = σ_WN·√T0) is isotropic, so rotation drops out exactly:
+      accel σ_V = N√T, σ_R = N·T^{3/2}/√3; gyro σ_θ = N√T (seed eq. 12).
+    - random walk K = σ*·√T0 (eq. 10), non-rotating: accel σ_V = K·T^{3/2}/√3,
+      σ_R = K·T^{5/2}/√20; gyro σ_θ = K·T^{3/2}/√3 (an upper bound: rotation averages it).
+
+    Gyro-driven position/velocity errors (δV̇ = f_B × φ) depend on the specific-force history and
+    have no sensor-only closed form; the covariance column gives them.
+    ``gyro``/``accel``: dict with ``bias`` (σ_S), ``N``, ``K`` (per-axis, SI).
+    """
+    t = _as_array(_get(truth, "t"))
+    q = _as_array(_get(truth, "q_B_S"))
+    dt = float(t[1] - t[0])
+    k = int(np.argmin(np.abs(t - t_end)))
+    c = _quat_to_matrix(q[: k + 1])
+    a_mat = _cumtrapz(c, dt)                # A(t)
+    aa_mat = _cumtrapz(a_mat, dt)           # ∫A dt
+    big_t = float(t[k] - t[0])
+    norm_a = float(np.linalg.norm(a_mat[-1])) / math.sqrt(3.0)
+    norm_aa = float(np.linalg.norm(aa_mat[-1])) / math.sqrt(3.0)
+    rad2deg = 180.0 / math.pi
+    return {
+        "accel.bias": {"R": accel["bias"] * norm_aa, "V": accel["bias"] * norm_a},
+        "accel.white_noise": {"R": accel["N"] * big_t ** 1.5 / math.sqrt(3.0), "V": accel["N"] * math.sqrt(big_t)},
+        "accel.random_walk": {"R": accel["K"] * big_t ** 2.5 / math.sqrt(20.0),
+                              "V": accel["K"] * big_t ** 1.5 / math.sqrt(3.0)},
+        "gyro.bias": {"theta": gyro["bias"] * norm_a * rad2deg},
+        "gyro.white_noise": {"theta": gyro["N"] * math.sqrt(big_t) * rad2deg},
+        "gyro.random_walk": {"theta": gyro["K"] * big_t ** 1.5 / math.sqrt(3.0) * rad2deg},
+        "_geometry": {"T": big_t, "A_rms": norm_a, "A_int_rms": norm_aa},
+    }
+
+
+def _sensor_numbers(p: Any) -> dict[str, float]:
+    """Per-axis σ_S, N, K (first axis; the presets are isotropic) of a SensorErrorParams."""
+    def first(name: str) -> float:
+        return float(np.asarray(_get(p, name), dtype=float).reshape(-1)[0])
+    return {"bias": first("bias_sigma"), "N": first("white_noise_density"), "K": first("rate_random_walk")}
+
+
+def _covariance_axis_sigmas(cov: Any) -> dict[str, np.ndarray]:
+    """Pooled per-axis σ(t) = sqrt(mean over axes of σ_i²) from a covariance result."""
+    names = {"R": ("sigma_R_B", "std_R_B", "sigma_R"), "V": ("sigma_V_B", "std_V_B", "sigma_V"),
+             "theta": ("sigma_phi_B", "std_phi_B", "sigma_phi")}
+    out = {}
+    for qty, cands in names.items():
+        for name in cands:
+            if _has(cov, name):
+                s = _as_array(_get(cov, name))
+                out[qty] = np.sqrt(np.mean(s * s, axis=1)) if s.ndim == 2 else s
+                break
+        else:
+            raise AttributeError(f"covariance result has none of {cands}")
+    return out
+
+
+def _mc_runs(res: Any) -> dict[str, np.ndarray]:
+    return {qty: _as_array(_get(res, attr)) for qty, (attr, *_rest) in QUANTITIES.items()}
+
+
+def _solution_dict(traj: Any) -> dict[str, Any]:
+    sol = _get(traj, "solution") if _has(traj, "solution") else {}
+    if not isinstance(sol, dict):
+        sol = {k: getattr(sol, k) for k in dir(sol) if not k.startswith("_")}
+    out = {}
+    for k, v in sol.items():
+        if callable(v):
+            continue
+        a = np.asarray(v)
+        out[k] = a.tolist() if a.ndim else (a.item() if a.dtype.kind in "fiub" else str(v))
+    return out
+
+
+def _integral_of_specific_force(traj: Any) -> float:
+    """∫|f_S| dt over the flight [m/s] (the ideal velocity gain; the lever arm of gyro errors)."""
+    t = _as_array(_get(traj, "t"))
+    f = np.linalg.norm(_as_array(_get(traj, "f_S")), axis=1)
+    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))
+
+
+def _decimated_truth(traj: Any, t_out: np.ndarray) -> dict[str, np.ndarray]:
+    t = _as_array(_get(traj, "t"))
+    idx = np.clip(np.searchsorted(t, t_out - 1e-9), 0, t.size - 1)
+    out = {"t": t[idx]}
+    for name in ("R_B", "V_B", "q_B_S", "omega_S", "f_S", "euler"):
+        if _has(traj, name):
+            out[name] = _as_array(_get(traj, name))[idx]
+    return out
+
+
+# ---- the job --------------------------------------------------------------------------------------
+def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, threads: int = 0,
+              dt: float = 0.005, output_every: float = 1.0, progress: bool = True,
+              level: float = LEVEL, write: bool = True) -> PaperJob:
+    """Run the paper reproduction and (``write=True``) write its outputs into ``out``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created). Ignored when ``write`` is False.
+    runs : int
+        Monte Carlo realizations per experiment (paper: 30). ≥ 2.
+    seed : int
+        Base seed of every experiment (same seed → bit-identical results, any thread count).
+    threads : int
+        Worker threads for the Monte Carlo engine; 0 = all cores.
+    dt : float
+        Simulation step [s] of the truth and the IMU samples (paper: 0.005). A coarser step gives
+        a quick look at the same physical sensors (they are always built at the paper's
+        T0 = 0.005 s); the trajectory re-solves its steering at that step.
+    output_every : float
+        Output interval of the statistics [s].
+    progress : bool
+        Show a tqdm progress bar over the experiments.
+    level : float
+        Confidence level of the chi-square intervals.
+
+    Returns
+    -------
+    PaperJob
+    """
+    import sins  # the package (bindings + wrappers); imported here so that `sins.paper` is light
+
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 2:
+        raise ValueError(f"runs: must be an integer >= 2, got {runs!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+        raise ValueError(f"threads: must be an integer >= 0, got {threads!r}")
+    for name, v in (("dt", dt), ("output_every", output_every)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: must be a finite number > 0, got {v!r}")
+    if not (0.0 < level < 1.0):
+        raise ValueError(f"level: must lie in (0, 1), got {level!r}")
+
+    from tqdm.auto import tqdm
+
+    t_start = time.perf_counter()
+    timings: dict[str, float] = {}
+    steps = ["trajectory", *TERMS, "ideal mode", "eq. (12) check"]
+    bar = tqdm(total=len(steps), desc="sins paper", unit="exp", disable=not progress,
+               file=sys.stderr, dynamic_ncols=True)
+
+    def tick(name: str, t0: float) -> None:
+        timings[name] = time.perf_counter() - t0
+        bar.set_postfix_str(f"{name}: {timings[name]:.1f} s")
+        bar.update(1)
+
+    # 1. The truth: default launch-vehicle scenario, steering solved for the 360 km orbit.
+    t0 = time.perf_counter()
+    bar.set_postfix_str("trajectory")
+    traj = sins.launch_vehicle_trajectory(dt=dt)
+    tick("trajectory", t0)
+
+    # 2. The Table 1 sensors, at the paper's T0 (see PAPER_T0).
+    gyro = sins.gyro_oius1000mm(PAPER_T0)
+    accel = sins.accel_ce1940(PAPER_T0)
+
+    mc_kw = dict(runs=int(runs), seed=int(seed), threads=int(threads), output_every=float(output_every),
+                 keep_runs=True, progress=False)
+
+    # 3. Six one-term experiments, each beside the covariance prediction.
+    experiments: dict[str, Experiment] = {}
+    t_out = None
+    for term in TERMS:
+        t0 = time.perf_counter()
+        bar.set_postfix_str(term)
+        res = sins.monte_carlo(traj, gyro=gyro, accel=accel, terms=(term,), **mc_kw)
+        runs_x = _mc_runs(res)
+        t_out = _as_array(_get(res, "t"))
+        st = {qty: _stats.vector_error_statistics(x, level) for qty, x in runs_x.items()}
+        cov = sins.covariance(traj, gyro=gyro, accel=accel, terms=(term,), output_every=float(output_every))
+        cov_axis = _covariance_axis_sigmas(cov)
+        experiments[term] = Experiment(term, st, cov_axis, runs_x, time.perf_counter() - t0)
+        tick(term, t0)
+    assert t_out is not None
+
+    # 4. Ideal mode: no error term at all -> errors at round-off (paper Fig. 4).
+    t0 = time.perf_counter()
+    bar.set_postfix_str("ideal mode")
+    res = sins.monte_carlo(traj, gyro=gyro, accel=accel, terms=(), **{**mc_kw, "runs": 1})
+    ideal = {qty: x[0] for qty, x in _mc_runs(res).items()}
+    tick("ideal mode", t0)
+
+    # 5. Eq. (12) check (paper Fig. 5): gyro white noise only, σ_WN = 0.0041 rad/s per sample of
+    #    T0 = 0.005 s, i.e. density N = σ_WN·√T0; expected σ_θ(t) = σ_WN·√(T0·t) on each axis
+    #    (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance).
+    t0 = time.perf_counter()
+    bar.set_postfix_str("eq. (12) check")
+    wn_gyro = sins.SensorErrorParams()
+    wn_gyro.white_noise_density = np.full(3, EQ12_SIGMA_WN * math.sqrt(PAPER_T0))
+    res = sins.monte_carlo(traj, gyro=wn_gyro, accel=accel, terms=("gyro.white_noise",), **mc_kw)
+    phi = _mc_runs(res)["theta"]
+    t12 = _as_array(_get(res, "t"))
+    st12 = _stats.vector_error_statistics(phi, level)
+    k12 = int(np.argmin(np.abs(t12 - T_TABLE)))
+    expected = EQ12_SIGMA_WN * np.sqrt(PAPER_T0 * (t12 - t12[0]))
+    eq12 = {
+        "t": t12, "runs_phi_B": phi, "stats": st12, "expected": expected, "sigma_wn": EQ12_SIGMA_WN,
+        "T0": PAPER_T0, "k": k12,
+        "ratio": float(st12["rms_axis"][k12] / expected[k12]),
+        "in_ci": bool(st12["rms_axis_lo"][k12] <= expected[k12] <= st12["rms_axis_hi"][k12]),
+    }
+    tick("eq. (12) check", t0)
+    bar.close()
+
+    k_table = int(np.argmin(np.abs(t_out - T_TABLE)))
+    refs = first_order_references(traj, _sensor_numbers(gyro), _sensor_numbers(accel), float(t_out[k_table]))
+    params = {
+        "command": "python -m sins paper " + " ".join(
+            [f"--out {out}" if out is not None else "", f"--runs {runs}", f"--seed {seed}",
+             f"--threads {threads}", f"--dt {dt:g}", f"--output-every {output_every:g}"]).strip(),
+        "runs": int(runs), "seed": int(seed), "threads": int(threads), "dt": float(dt),
+        "output_every": float(output_every), "level": float(level), "t_table": float(t_out[k_table]),
+        "T0": PAPER_T0, "int_f": _integral_of_specific_force(traj),
+        "sins_version": getattr(sins, "__version__", "?"), "numpy": np.__version__,
+        "python": platform.python_version(), "platform": platform.platform(),
+        "cpu_count": os.cpu_count(),
+        "gyro": _sensor_numbers(gyro), "accel": _sensor_numbers(accel),
+    }
+    job = PaperJob(params=params, t=t_out, k_table=k_table, solution=_solution_dict(traj),
+                   trajectory=_decimated_truth(traj, t_out), experiments=experiments, ideal=ideal,
+                   eq12=eq12, references=refs, timings=timings)
+    from . import report as _report
+
+    job.tables = {"table2": _report.table_rows(job, GYRO_TERMS), "table3": _report.table_rows(job, ACCEL_TERMS)}
+    timings["compute"] = time.perf_counter() - t_start
+    if write:
+        t0 = time.perf_counter()
+        _report.write_all(job, out, traj=traj, t_start=t_start)
+        timings["write"] = time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - t_start
+    if write:
+        _report.write_run_json(job, out)
+    return job
+
+
+# ---- command line ---------------------------------------------------------------------------------
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``python -m sins paper``."""
+    parser.add_argument("--out", default="paper_out", help="output folder (default: %(default)s)")
+    parser.add_argument("--runs", type=int, default=30, help="realizations per experiment (default: 30, as the paper)")
+    parser.add_argument("--seed", type=int, default=1, help="base random seed (default: %(default)s)")
+    parser.add_argument("--threads", type=int, default=0, help="worker threads, 0 = all cores (default: 0)")
+    parser.add_argument("--dt", type=float, default=0.005,
+                        help="sample period T0 [s] (default: 0.005 as the paper; coarser = quick look)")
+    parser.add_argument("--output-every", type=float, default=1.0, dest="output_every",
+                        help="output interval of the statistics [s] (default: %(default)s)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Entry point of ``python -m sins paper``."""
+    from . import report as _report
+
+    try:
+        job = reproduce(args.out, runs=args.runs, seed=args.seed, threads=args.threads, dt=args.dt,
+                        output_every=args.output_every, progress=not args.no_progress)
+    except ValueError as exc:
+        print(f"sins paper: error: {exc}", file=sys.stderr)
+        return 2
+    print(_report.console_summary(job))
+    return 0
+
+
+def _json_default(o: Any) -> Any:  # used by report.write_run_json
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    return str(o)
+
+
+def dumps(obj: Any) -> str:
+    return json.dumps(obj, indent=2, default=_json_default, ensure_ascii=False)

@@ -1,0 +1,376 @@
+"""Tests of the paper job (python -m sins paper) and of its statistics (sins.stats).
+
+Each statistical check states its sampling distribution and the probability of a false alarm;
+seeds are fixed, so the tests are deterministic.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sins
+from sins import paper, report, stats
+
+# --------------------------------------------------------------------------------------------------
+# sins.stats: chi-square CDF / quantiles and RMS intervals
+# --------------------------------------------------------------------------------------------------
+
+# Quantiles of χ²_k from the standard tables (Abramowitz & Stegun Table 26.8 / NIST e-Handbook
+# 1.3.6.7.4), given to the digits printed there: the tolerance is half a unit in the last digit.
+_CHI2_TABLE = [
+    # (p, k, quantile, half-unit of the last printed digit)
+    (0.025, 1, 0.000982069, 5e-10),
+    (0.975, 1, 5.02389, 5e-6),
+    (0.025, 10, 3.24697, 5e-6),
+    (0.975, 10, 20.4832, 5e-5),
+    (0.025, 30, 16.7908, 5e-5),
+    (0.975, 30, 46.9792, 5e-5),
+    (0.025, 90, 65.6466, 5e-5),
+    (0.975, 90, 118.136, 5e-4),
+    (0.05, 100, 77.9295, 5e-5),
+    (0.95, 100, 124.342, 5e-4),
+]
+
+
+@pytest.mark.parametrize("p,k,q,tol", _CHI2_TABLE)
+def test_chi2_ppf_matches_tables(p, k, q, tol):
+    assert abs(stats.chi2_ppf(p, k) - q) <= tol
+
+
+@pytest.mark.parametrize("x", [1e-6, 0.01, 0.5, 1.0, 2.0, 3.0, 7.5, 20.0, 60.0])
+def test_chi2_cdf_closed_forms(x):
+    # Closed forms: k = 1: erf(√(x/2)); k = 2: 1 − e^{−x/2}; k = 4: 1 − (1 + x/2)·e^{−x/2}.
+    # Both branches (series for x < a+1, continued fraction otherwise) converge to 1e-15 relative;
+    # 1e-13 absolute leaves room for the few-ulp round-off of the prefactor exp/log.
+    assert abs(stats.chi2_cdf(x, 1) - math.erf(math.sqrt(x / 2))) < 1e-13
+    assert abs(stats.chi2_cdf(x, 2) - (1 - math.exp(-x / 2))) < 1e-13
+    assert abs(stats.chi2_cdf(x, 4) - (1 - (1 + x / 2) * math.exp(-x / 2))) < 1e-13
+
+
+@pytest.mark.parametrize("k", [0.7, 3.3, 29.5, 57.25, 250.0])
+def test_chi2_ppf_inverts_cdf_for_real_dof(k):
+    for p in (0.025, 0.5, 0.975):
+        assert abs(stats.chi2_cdf(stats.chi2_ppf(p, k), k) - p) < 1e-11
+
+
+def test_rms_interval_coverage():
+    # 4000 independent experiments, each an RMS of n = 30 N(0, σ²) samples (dof = 30): the number
+    # of intervals that contain σ is Binomial(4000, 0.95), mean 3800, sd √(4000·0.95·0.05) = 13.8.
+    # Accept 3800 ± 4·13.8 (false alarm 6e-5 for a correct interval; a wrong dof, e.g. 90 instead
+    # of 30, covers ~0.69 and fails by 80 sd).
+    rng = np.random.default_rng(2024)
+    sigma = 3.0
+    x = rng.normal(0.0, sigma, size=(4000, 30))
+    rel_lo, rel_hi = stats.rms_interval(1.0, 30)
+    rms = np.sqrt(np.mean(x * x, axis=1))
+    covered = int(np.sum((rms * rel_lo <= sigma) & (sigma <= rms * rel_hi)))
+    assert abs(covered - 3800) <= 4 * math.sqrt(4000 * 0.95 * 0.05)
+
+
+def test_effective_dof_limits():
+    n = 30
+    assert stats.effective_dof(np.eye(3), n) == pytest.approx(3 * n, rel=1e-15)   # iid axes: 3n
+    assert stats.effective_dof(np.diag([1.0, 0, 0]), n) == pytest.approx(n, rel=1e-15)  # one axis: n
+    # Two equal axes: (2λ)²/(2λ²) = 2 → 2n.
+    assert stats.effective_dof(np.diag([4.0, 4.0, 0]), n) == pytest.approx(2 * n, rel=1e-15)
+    # Rotation invariance (a trace formula): any rotation of diag(1, 4, 9).
+    c, s = math.cos(0.7), math.sin(0.7)
+    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    d = np.diag([1.0, 4.0, 9.0])
+    assert stats.effective_dof(rot @ d @ rot.T, n) == pytest.approx(n * 14.0 ** 2 / 98.0, rel=1e-13)
+    assert stats.effective_dof(np.zeros((3, 3)), n) == 3 * n
+
+
+def test_pooled_interval_coverage_with_unequal_axes():
+    # Axes with σ = (1, 0.3, 0.1): the pooled per-axis RMS of n = 30 runs has an effective dof
+    # ≈ 33, far from 3n = 90. Over 2000 experiments the Satterthwaite interval's coverage must be
+    # 0.95 within 4 binomial sd (±0.0195); the naive 3n interval would cover ~0.70.
+    rng = np.random.default_rng(7)
+    sig = np.array([1.0, 0.3, 0.1])
+    x = rng.normal(size=(30, 2000, 3)) * sig           # (runs, "times" = experiments, 3)
+    st = stats.vector_error_statistics(x)
+    true_axis = math.sqrt(np.mean(sig ** 2))
+    cover = np.mean((st["rms_axis_lo"] <= true_axis) & (true_axis <= st["rms_axis_hi"]))
+    assert abs(cover - 0.95) <= 4 * math.sqrt(0.95 * 0.05 / 2000)
+
+
+def test_vector_statistics_definitions():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(12, 5, 3)) * [1.0, 2.0, 3.0] + [0.5, 0.0, -0.2]
+    st = stats.vector_error_statistics(x)
+    # Definitions (module docstring), written independently here; agreement to round-off.
+    np.testing.assert_allclose(st["rms_axis"], np.sqrt(np.mean(x ** 2, axis=(0, 2))), rtol=1e-13)
+    np.testing.assert_allclose(st["rms3d"], np.sqrt(np.mean(np.sum(x ** 2, axis=2), axis=0)), rtol=1e-13)
+    np.testing.assert_allclose(st["std"], np.sqrt(np.mean(np.var(x, axis=0, ddof=1), axis=1)), rtol=1e-13)
+    np.testing.assert_allclose(st["rms3d"], math.sqrt(3) * st["rms_axis"], rtol=1e-14)
+    # Interpolated interval bounds vs the exact ones (interpolation error < 1e-5, see stats.py).
+    for k in range(5):
+        lo, hi = stats.rms_interval(st["rms_axis"][k], st["dof_rms"][k])
+        assert st["rms_axis_lo"][k] == pytest.approx(lo, rel=1e-5)
+        assert st["rms_axis_hi"][k] == pytest.approx(hi, rel=1e-5)
+
+
+def test_stats_bad_input_names_argument():
+    with pytest.raises(ValueError, match="dof"):
+        stats.chi2_ppf(0.5, 0)
+    with pytest.raises(ValueError, match="p"):
+        stats.chi2_ppf(1.5, 3)
+    with pytest.raises(ValueError, match="sigma"):
+        stats.rms_interval(-1.0, 3)
+    with pytest.raises(ValueError, match="runs_x"):
+        stats.vector_error_statistics(np.zeros((3, 4)))
+
+
+# --------------------------------------------------------------------------------------------------
+# the paper's values, in one table
+# --------------------------------------------------------------------------------------------------
+def test_paper_values_are_spec_tables():
+    # SPEC §4 Tables 2-3, re-typed here independently.
+    assert paper.PAPER_SIGMAS["gyro.bias"] == (1338.13, 7.99, 0.064)
+    assert paper.PAPER_SIGMAS["gyro.white_noise"] == (15.69, 0.086, 0.00063)
+    assert paper.PAPER_SIGMAS["gyro.random_walk"] == (12.57, 0.085, 0.00083)
+    assert paper.PAPER_SIGMAS["accel.bias"] == (10510.8, 38.27, 3.65e-11)
+    assert paper.PAPER_SIGMAS["accel.white_noise"] == (19.09, 0.069, 3.79e-11)
+    assert paper.PAPER_SIGMAS["accel.random_walk"] == (14.76, 0.078, 3.59e-11)
+    assert paper.TERMS == tuple(paper.PAPER_SIGMAS)
+
+
+def test_reproduce_rejects_bad_arguments(tmp_path):
+    for kw, name in (({"runs": 1}, "runs"), ({"seed": -1}, "seed"), ({"threads": -2}, "threads"),
+                     ({"dt": 0.0}, "dt"), ({"output_every": float("nan")}, "output_every"),
+                     ({"level": 1.0}, "level")):
+        with pytest.raises(ValueError, match=name):
+            paper.reproduce(tmp_path, **kw)
+    assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_cli_bad_argument_exit_code(tmp_path):
+    out = tmp_path / "o"
+    proc = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(out), "--runs", "0",
+                           "--no-progress"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "runs" in proc.stderr
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------------------------------
+# end to end: few runs, coarse step
+# --------------------------------------------------------------------------------------------------
+E2E_RUNS = 4
+E2E_DT = 0.02
+
+
+@pytest.fixture(scope="module")
+def quick_job(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper_quick")
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(out), "--runs", str(E2E_RUNS),
+                           "--dt", str(E2E_DT), "--seed", "5", "--threads", "2"],
+                          capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return out, proc, wall
+
+
+EXPECTED_FILES = ["table2.csv", "table3.csv", "table2.md", "table3.md", "report.md", "paper_results.npz",
+                  "run.json", "fig4_ideal_mode.png", "fig5_eq12.png", "fig6_gyro_terms.png",
+                  "fig7_accel_terms.png", "fig_trajectory.png"]
+
+
+def test_e2e_every_file_exists(quick_job):
+    out, _proc, _wall = quick_job
+    for name in EXPECTED_FILES:
+        assert (out / name).is_file(), name
+        assert (out / name).stat().st_size > 0, name
+
+
+def _read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    with open(path, newline="", encoding="utf-8") as f:
+        r = csv.DictReader(f)
+        return list(r.fieldnames or []), list(r)
+
+
+# The only cells allowed to be non-finite: MC/covariance of an accelerometer term's attitude,
+# where the covariance is exactly 0 (the attitude solution does not use the accelerometers).
+_MAY_BE_NAN = {"theta_mc_over_cov"}
+
+
+@pytest.mark.parametrize("table,terms", [("table2", paper.GYRO_TERMS), ("table3", paper.ACCEL_TERMS)])
+def test_e2e_csv_tables(quick_job, table, terms):
+    out, _proc, _wall = quick_job
+    cols, rows = _read_csv(out / f"{table}.csv")
+    assert cols == report.table_columns()
+    assert [r["term"] for r in rows] == list(terms)
+    for r in rows:
+        assert int(r["runs"]) == E2E_RUNS
+        assert float(r["t_s"]) == pytest.approx(500.0, abs=1e-6)
+        for c in cols[4:]:
+            v = float(r[c])
+            if not (c in _MAY_BE_NAN and r["term"].startswith("accel")):
+                assert math.isfinite(v), (r["term"], c, r[c])
+        for q, u in paper.UNIT_SUFFIX.items():
+            # ordering of the interval, and the definitions linking the columns
+            assert float(r[f"{q}_axis_lo_{u}"]) <= float(r[f"{q}_axis_{u}"]) <= float(r[f"{q}_axis_hi_{u}"])
+            assert float(r[f"{q}_3d_{u}"]) == pytest.approx(math.sqrt(3) * float(r[f"{q}_axis_{u}"]), rel=1e-9)
+            assert float(r[f"{q}_ratio"]) == pytest.approx(float(r[f"{q}_axis_{u}"]) / float(r[f"{q}_paper_{u}"]),
+                                                           rel=1e-9)
+            assert E2E_RUNS <= float(r[f"{q}_dof"]) <= 3 * E2E_RUNS
+        # R and V are errors driven by a switched-on term: strictly positive
+        for q in ("R", "V"):
+            assert float(r[f"{q}_axis_{paper.UNIT_SUFFIX[q]}"]) > 0
+
+
+@pytest.mark.parametrize("table", ["table2", "table3"])
+def test_e2e_markdown_tables(quick_job, table):
+    out, _proc, _wall = quick_job
+    lines = [ln for ln in (out / f"{table}.md").read_text(encoding="utf-8").splitlines() if ln.startswith("|")]
+    assert len(lines) == 2 + 3 * 3            # header, rule, 3 terms × 3 quantities
+    assert all(ln.count("|") == 9 for ln in lines)
+
+
+def test_e2e_report_md(quick_job):
+    out, _proc, _wall = quick_job
+    text = (out / "report.md").read_text(encoding="utf-8")
+    for name in EXPECTED_FILES:
+        if name.endswith(".png"):
+            assert f"]({name})" in text, name
+    for heading in ("## 1. Scenario", "## 5. Table 2", "## 6. Table 3", "## 7. Comparison", "## 8. Conclusions"):
+        assert heading in text
+    assert f"--runs {E2E_RUNS}" in text and "--seed 5" in text
+    assert "nan" not in text.lower().replace("nano", "")
+
+
+def test_e2e_npz_and_json(quick_job):
+    out, _proc, _wall = quick_job
+    d = np.load(out / "paper_results.npz")
+    t = d["t"]
+    assert t.ndim == 1 and t[0] == pytest.approx(0.0) and t[-1] == pytest.approx(500.0)
+    n_out = t.size
+    for term in paper.TERMS:
+        for q in paper.QUANTITIES:
+            assert d[f"{term}.{q}.runs"].shape == (E2E_RUNS, n_out, 3)
+            assert d[f"{term}.{q}.rms_axis"].shape == (n_out,)
+            assert d[f"{term}.{q}.cov_axis"].shape == (n_out,)
+            assert np.all(np.isfinite(d[f"{term}.{q}.runs"]))
+    for q in paper.QUANTITIES:
+        assert d[f"ideal.{q}"].shape == (n_out, 3)
+    assert d["eq12.runs_phi_B"].shape[0] == E2E_RUNS
+    meta = json.loads((out / "run.json").read_text(encoding="utf-8"))
+    assert meta["params"]["runs"] == E2E_RUNS and meta["params"]["seed"] == 5
+    assert meta["params"]["dt"] == pytest.approx(E2E_DT)
+    assert set(EXPECTED_FILES) <= set(meta["files"])
+    # the table columns in the npz equal the CSV
+    _cols, rows = _read_csv(out / "table2.csv")
+    np.testing.assert_allclose(d["table2.R_axis_m"], [float(r["R_axis_m"]) for r in rows], rtol=1e-9)
+
+
+@pytest.mark.parametrize("name", [n for n in EXPECTED_FILES if n.endswith(".png")])
+def test_e2e_figures_not_blank(quick_job, name):
+    from matplotlib import image
+
+    out, _proc, _wall = quick_job
+    img = image.imread(out / name)
+    assert img.ndim == 3 and img.shape[0] >= 300 and img.shape[1] >= 600
+    gray = img[..., :3].mean(axis=2)
+    # A blank (all-white) or flat image has zero variance; a labelled multi-panel plot has a few
+    # per cent of dark pixels (text, axes, lines) and a clearly non-zero pixel std.
+    assert gray.std() > 0.05
+    assert np.mean(gray < 0.5) > 0.01
+
+
+def test_e2e_console_summary(quick_job):
+    _out, proc, _wall = quick_job
+    text = proc.stdout
+    assert "Table 2" in text and "Table 3" in text
+    for term in paper.TERMS:
+        assert term in text
+    # the paper's values are printed beside ours
+    for vals in paper.PAPER_SIGMAS.values():
+        assert f"{vals[0]:.6g}" in text
+    assert "wall time" in text
+
+
+# --------------------------------------------------------------------------------------------------
+# the issue's acceptance criteria, at the paper's settings (30 runs, T0 = 0.005 s)
+# --------------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def paper_job(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper_default")
+    t0 = time.perf_counter()
+    job = paper.reproduce(out, runs=30, seed=1, threads=2, dt=0.005, progress=False)
+    return job, time.perf_counter() - t0
+
+
+def test_default_rv_cells_within_factor_two(paper_job):
+    # Issue 6: every R and V cell of Tables 2-3 within a factor of 2 of the paper (per-axis RMS,
+    # the statistic the paper's own eq. 12 refers to). A 30-run RMS is within ±25 % of its σ at
+    # 95 %, so a factor 2 is not a sampling effect either way.
+    job, _wall = paper_job
+    for rows in job.tables.values():
+        for r in rows:
+            for q, u in (("R", "m"), ("V", "mps")):
+                assert 0.5 <= r[f"{q}_ratio"] <= 2.0, (r["term"], q, r[f"{q}_axis_{u}"], r[f"{q}_paper_{u}"])
+
+
+def test_default_accel_attitude_is_round_off(paper_job):
+    # The SINS attitude (eq. 11, first line) uses only the gyros: accelerometer terms leave φ at
+    # the ideal mode's round-off, < 1e-8 deg (SPEC §4).
+    job, _wall = paper_job
+    for r in job.tables["table3"]:
+        assert r["theta_axis_deg"] < 1e-8, r["term"]
+        assert r["theta_3d_deg"] < 1e-8, r["term"]
+
+
+def test_default_bias_dominates_fifty_times(paper_job):
+    # The paper's conclusion: systematic bias terms exceed noise and random walk by about two
+    # orders of magnitude; issue 6 asks ≥ 50× in σ_R and σ_V for gyro and accelerometer.
+    job, _wall = paper_job
+    for table in ("table2", "table3"):
+        rows = {r["term"].split(".")[1]: r for r in job.tables[table]}
+        for q, u in (("R", "m"), ("V", "mps")):
+            for other in ("white_noise", "random_walk"):
+                assert rows["bias"][f"{q}_axis_{u}"] >= 50.0 * rows[other][f"{q}_axis_{u}"], (table, q, other)
+
+
+def test_default_eq12_check(paper_job):
+    # Eq. (12): σ_θ(t) = σ_WN·√(T0·t) for white gyro noise. The 30-run pooled per-axis RMS at 500 s
+    # has dof ≈ 90 (isotropic noise: three independent equal axes), so the formula must lie in its
+    # 95 % chi-square interval (false alarm 5 %, fixed seed: deterministic); and over the whole
+    # flight the RMS stays within ±35 % of the formula (≈ 4.5 sd of a dof-90 RMS at each of 500
+    # correlated times).
+    job, _wall = paper_job
+    e = job.eq12
+    assert e["in_ci"], e["ratio"]
+    st = e["stats"]
+    k = slice(10, None)
+    rel = st["rms_axis"][k] / e["expected"][k]
+    assert np.all(np.abs(rel - 1.0) < 0.35)
+
+
+def test_default_ideal_mode_round_off(paper_job):
+    # Ideal mode (Fig. 4): the error-free IMU fed to the SINS gives back the truth. Requirement:
+    # what is left (round-off + algorithm error) must not move any table cell by more than 1 %,
+    # i.e. stay below 1 % of the smallest R, V and gyro-θ cell; for the attitude also below the
+    # SPEC's round-off level for the accelerometer rows, 1e-8 deg.
+    job, _wall = paper_job
+    rows = job.tables["table2"] + job.tables["table3"]
+    min_r = min(r["R_axis_m"] for r in rows)
+    min_v = min(r["V_axis_mps"] for r in rows)
+    min_th = min(r["theta_axis_deg"] for r in job.tables["table2"]) * math.pi / 180
+    assert np.max(np.linalg.norm(job.ideal["R"], axis=1)) < 0.01 * min_r
+    assert np.max(np.linalg.norm(job.ideal["V"], axis=1)) < 0.01 * min_v
+    assert np.max(np.linalg.norm(job.ideal["theta"], axis=1)) < min(0.01 * min_th, 1e-8 * math.pi / 180)
+
+
+def test_default_runtime(paper_job):
+    # Issue 6: "with --runs 30 on 2 cores the whole job should take seconds, not minutes".
+    _job, wall = paper_job
+    assert wall < 60.0, wall
