@@ -24,3 +24,6 @@
 #include "sins/coning_sculling.hpp"
 #include "sins/mechanization.hpp"
 #include "sins/sensor_params.hpp"
+#include "sins/error_terms.hpp"
+#include "sins/statistics.hpp"
+#include "sins/monte_carlo.hpp"
