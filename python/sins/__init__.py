@@ -7,7 +7,10 @@ from __future__ import annotations
 
 from . import _core
 from ._core import *  # noqa: F401,F403  (names mirror the C++ ones)
+from .montecarlo import PAPER_TERMS, MonteCarloResult, chi2_interval, monte_carlo  # noqa: F401
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
 
 __version__ = getattr(_core, "__version__", "0.0.0")
-__all__ = [n for n in dir(_core) if not n.startswith("_")]
+__all__ = [n for n in dir(_core) if not n.startswith("_")] + [
+    "PAPER_TERMS", "MonteCarloResult", "chi2_interval", "monte_carlo",
+]
