@@ -110,6 +110,7 @@ class RealizationKernel {
     const Scalar dt = Scalar(truth_.dt);
     std::size_t j = 1;
     if (cfg_.form == ImuForm::increments) {
+      std::size_t countdown = stride;  // samples to the next output (no division in the loop)
       for (std::size_t k = 0; k + 1 < n; ++k) {
         Vec3<Scalar> dth = truth_.dtheta_S[k].template cast<Scalar>();
         Vec3<Scalar> dv = truth_.dv_S[k].template cast<Scalar>();
@@ -117,7 +118,8 @@ class RealizationKernel {
         if (accel_on_) dv = accel_.corrupt_increment(dv);
         s = mech_.step_increment(dth, dv, dt);
         if (!is_ok(s)) return s;
-        if ((k + 1) % stride == 0) {
+        if (--countdown == 0) {
+          countdown = stride;
           record(j, errors + j * error_components);
           ++j;
         }
@@ -130,7 +132,7 @@ class RealizationKernel {
         if (!is_ok(s)) return s;
         w0 = w1;
         f0 = f1;
-        if ((k + 1) % stride == 0) {
+        if ((k + 1) % stride == 0) {  // the rate form is ~4× costlier per step: the division is noise
           record(j, errors + j * error_components);
           ++j;
         }

@@ -221,7 +221,8 @@ def monte_carlo(
     executor=None,
     chunk_blocks: int | None = None,
     block_size: int = 4,
-) -> MonteCarloResult:
+    callback=None,
+) -> MonteCarloResult | None:
     """Monte Carlo of the SINS errors along a truth trajectory, one call for a whole study.
 
     Parameters
@@ -243,10 +244,14 @@ def monte_carlo(
     executor : a ``concurrent.futures.Executor`` (e.g. ``dask.distributed.Client.get_executor()``)
         to run aligned chunks of 2^L blocks of ``block_size`` realizations; merged exactly.
     chunk_blocks : blocks per chunk with an executor (a power of two; default: ~16 chunks).
+    callback : optional ``callback(done, total)`` called about every 0.1 s from the calling
+        thread; returning ``False`` cancels the run cleanly (threads stop at the next
+        realization) and ``monte_carlo`` returns ``None``. Ctrl-C cancels the same way and
+        re-raises ``KeyboardInterrupt``.
 
     Returns
     -------
-    MonteCarloResult
+    MonteCarloResult, or None when cancelled by ``callback``.
     """
     import time
 
@@ -295,11 +300,13 @@ def monte_carlo(
                 if bar is not None and done > last[0]:
                     bar.update(done - last[0])
                     last[0] = done
+                if callback is not None and callback(done, total) is False:
+                    return False
                 return True
 
             d = _core._monte_carlo_moments(arrays, gyro, accel, list(terms), runs, seed, progress=report, **kw)
             if d.get("cancelled"):
-                raise KeyboardInterrupt("monte_carlo cancelled")
+                return None
             mean, m2, t_out = d["mean"], d["m2"], d["t"]
             curves = d.get("curves")
         else:
