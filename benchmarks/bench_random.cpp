@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <vector>
 
+#include "sins/allan.hpp"
 #include "sins/random.hpp"
+#include "sins/sensor_model.hpp"
+#include "sins/sensor_presets.hpp"
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -38,6 +41,43 @@ void bench_next(const char* name) {
   std::printf("NormalStream::next<%s>: %.1f M normals/s (sum %.3f)\n", name, static_cast<double>(n) / t * 1e-6,
               static_cast<double>(acc));
 }
+// A whole IMU realization with the seed paper's terms on: gyro and accelerometer each with
+// bias + white noise + random walk (12 normals per sample), increment form.
+template <class S>
+void bench_imu(const char* name) {
+  using V = sins::Vec3<S>;
+  const S T0 = S(0.005);
+  sins::SensorErrorModel<S> g, a;
+  if (g.configure(sins::gyro_oius1000mm<S>(T0), T0) != sins::Status::ok ||
+      a.configure(sins::accel_ce1940<S>(T0), T0) != sins::Status::ok)
+    return;
+  const std::size_t runs = 100, n = 100000;  // 100 realizations of the paper's 500 s at 200 Hz
+  V acc = V::Zero();
+  const auto t0 = Clock::now();
+  for (std::size_t r = 0; r < runs; ++r) {
+    g.start_run(1, r, sins::SensorId::gyro);
+    a.start_run(1, r, sins::SensorId::accel);
+    const V w(S(1e-3), S(-2e-3), S(5e-4)), f(S(0.1), S(0.05), S(-0.02));
+    for (std::size_t k = 0; k < n; ++k) {
+      acc += g.corrupt_increment(w);
+      acc += a.corrupt_increment(f);
+    }
+  }
+  const double t = seconds_since(t0);
+  std::printf("SensorErrorModel gyro+accel, 12 normals/sample <%s>: %.1f M IMU samples/s (%.3g)\n", name,
+              static_cast<double>(runs * n) / t * 1e-6, static_cast<double>(acc.sum()));
+}
+
+void bench_allan() {
+  const std::size_t n = 10000000;
+  std::vector<double> x(n);
+  sins::NormalStream s({3, 0, sins::SensorId::gyro, sins::ErrorTerm::white_noise});
+  s.fill(x.data(), n);
+  sins::AllanResult<double> r;
+  const auto t0 = Clock::now();
+  if (sins::allan_deviation<double>(x, 0.005, r) != sins::Status::ok) return;
+  std::printf("allan_deviation, 1e7 samples, %zu octave taus: %.3f s\n", r.size(), seconds_since(t0));
+}
 }  // namespace
 
 int main() {
@@ -45,5 +85,8 @@ int main() {
   bench_fill<float>("float");
   bench_next<double>("double");
   bench_next<float>("float");
+  bench_imu<double>("double");
+  bench_imu<float>("float");
+  bench_allan();
   return 0;
 }

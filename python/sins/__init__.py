@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from . import _core
 from ._core import *  # noqa: F401,F403  (names mirror the C++ ones)
+from .sensors import corrupt, imu_params, parse_quantity, sensor_params  # noqa: F401  (datasheet units)
+from .allan import model_adev, plot_allan, read_ieee_coefficients  # noqa: F401  (Allan deviation)
 from .montecarlo import PAPER_TERMS, MonteCarloResult, chi2_interval, monte_carlo  # noqa: F401
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
 
