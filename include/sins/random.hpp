@@ -106,21 +106,22 @@ constexpr double exp_portable(double x) noexcept {
   const long long n = static_cast<long long>(t >= 0.0 ? t + 0.5 : t - 0.5);
   const double dn = static_cast<double>(n);
   const double r = (x - dn * kLn2Hi) - dn * kLn2Lo;
-  // Horner form of Σ r^k/k!, k = 0..13 (coefficients 1/k! as exact decimal literals of doubles).
-  double p = 1.0 / 6227020800.0;  // 1/13!
-  p = p * r + 1.0 / 479001600.0;  // 1/12!
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  // Σ r^k/k!, k = 0..13, in Estrin's scheme (pairs, then r², r⁴, r⁸): a dependency chain of
+  // 5 multiply–adds instead of Horner's 13, same accuracy class (≤ 2 ulp, tested).
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const double q0 = 1.0 + r, q1 = 0.5 + r * (1.0 / 6.0), q2 = 1.0 / 24.0 + r * (1.0 / 120.0),
+               q3 = 1.0 / 720.0 + r * (1.0 / 5040.0), q4 = 1.0 / 40320.0 + r * (1.0 / 362880.0),
+               q5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0), q6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
+  const double s0 = q0 + r2 * q1, s1 = q2 + r2 * q3, s2 = q4 + r2 * q5;
+  const double t0 = s0 + r4 * s1, t1 = s2 + r4 * q6;
+  const double p = t0 + r8 * t1;
+#if defined(__GNUC__) || defined(__clang__)
+  // At run time build 2^n from its bit pattern (exact, identical to the loop) when it is normal.
+  if (!__builtin_is_constant_evaluated() && n >= -1022 && n <= 1023) {
+    const std::uint64_t bits = static_cast<std::uint64_t>(n + 1023) << 52;
+    return p * __builtin_bit_cast(double, bits);
+  }
+#endif
   return scale_by_pow2(p, static_cast<int>(n));
 }
 
@@ -288,6 +289,21 @@ class NormalStream {
     return static_cast<S>(buf_[pos_++]);
   }
 
+  /// The next three normals (one per axis); identical to three calls of next<S>().
+  template <class S>
+  SINS_ALWAYS_INLINE void next3(S& a, S& b, S& c) noexcept {
+    if (pos_ + 3 <= block_size) {
+      a = static_cast<S>(buf_[pos_]);
+      b = static_cast<S>(buf_[pos_ + 1]);
+      c = static_cast<S>(buf_[pos_ + 2]);
+      pos_ += 3;
+    } else {
+      a = next<S>();
+      b = next<S>();
+      c = next<S>();
+    }
+  }
+
   /// The next n normals into out[0 … n−1]; identical to n calls of next<S>().
   template <class S>
   void fill(S* out, std::size_t n) noexcept {
@@ -324,15 +340,18 @@ class NormalStream {
             static_cast<std::uint64_t>(o[2]) | (static_cast<std::uint64_t>(o[3]) << 32)};
   }
 
+  // Auxiliary words in order, generated 8 blocks (16 words) at a time.
   std::uint64_t next_aux_word() noexcept {
-    if (aux_have_) {
-      aux_have_ = false;
-      return aux_spare_;
+    if (aux_pos_ == aux_words) {
+      for (std::size_t j = 0; j < aux_words / 2; ++j) {
+        const std::array<std::uint64_t, 2> w = word(aux_block_ + j, true);
+        aux_buf_[2 * j] = w[0];
+        aux_buf_[2 * j + 1] = w[1];
+      }
+      aux_block_ += aux_words / 2;
+      aux_pos_ = 0;
     }
-    const std::array<std::uint64_t, 2> w = word(aux_block_++, true);
-    aux_spare_ = w[1];
-    aux_have_ = true;
-    return w[0];
+    return aux_buf_[aux_pos_++];
   }
 
   // Generates main words for blocks [block_, block_ + block_size/2) in a loop the compiler can
@@ -425,9 +444,10 @@ class NormalStream {
   std::uint32_t tag_;          // term and sensor bits of counter word 1
   std::uint32_t c2_, c3_;      // realization
   std::uint64_t block_{0};     // next main block
+  static constexpr std::size_t aux_words = 16;
   std::uint64_t aux_block_{0}; // next auxiliary block
-  std::uint64_t aux_spare_{0};
-  bool aux_have_{false};
+  std::size_t aux_pos_{aux_words};
+  std::array<std::uint64_t, aux_words> aux_buf_{};
   std::size_t pos_{block_size};
   std::array<double, block_size> buf_{};
 };

@@ -157,9 +157,8 @@ class SensorErrorModel {
   StreamKey key(ErrorTerm t) const noexcept { return StreamKey{seed_, realization_, sensor_, t}; }
 
   static SINS_ALWAYS_INLINE Vec3<S> draw3(NormalStream& s) noexcept {
-    const S a = s.next<S>();
-    const S b = s.next<S>();
-    const S c = s.next<S>();
+    S a, b, c;
+    s.next3<S>(a, b, c);
     return Vec3<S>(a, b, c);
   }
 

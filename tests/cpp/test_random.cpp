@@ -239,6 +239,14 @@ TEMPLATE_TEST_CASE("fill equals repeated next, and S = float rounds the same dou
     CHECK(nb == static_cast<TestType>(nc));
   }
   CHECK(a.position() == 1000);
+  NormalStream e(k), f(k);  // next3 across refill boundaries (256 is not a multiple of 3)
+  for (int i = 0; i < 400; ++i) {
+    TestType x, y, z;
+    e.next3<TestType>(x, y, z);
+    CHECK(x == f.next<TestType>());
+    CHECK(y == f.next<TestType>());
+    CHECK(z == f.next<TestType>());
+  }
   NormalStream d = a;  // a copy continues the same sequence independently
   CHECK(d.next<double>() == a.next<double>());
 }
@@ -250,8 +258,8 @@ TEST_CASE("Pinned values guard the scheme against silent changes", "[random]") {
   NormalStream s({2024, 3, SensorId::accel, ErrorTerm::random_walk});
   std::vector<double> v(6);
   s.fill(v.data(), v.size());
-  const double pinned[6] = {-0x1.5b6d9f69e13cfp-1, -0x1.9ede0cd09905fp+0, 0x1.376a850a5d425p+0,
-                            0x1.7602f9579a228p-1,  0x1.25c99b79e5618p-1,  0x1.2d75f76245845p-6};
+  const double pinned[6] = {-0x1.5b6d9f69e13cfp-1, -0x1.9ede0cd099059p+0, 0x1.376a850a5d426p+0,
+                            0x1.7602f9579a228p-1,  0x1.25c99b79e5614p-1,  0x1.2d75f76245841p-6};
   for (int i = 0; i < 6; ++i) CHECK(v[i] == pinned[i]);
   // The first 2^16 normals (≈ 980 of them through the wedge/tail paths), summed in order.
   NormalStream t({2024, 3, SensorId::accel, ErrorTerm::random_walk});
@@ -261,8 +269,8 @@ TEST_CASE("Pinned values guard the scheme against silent changes", "[random]") {
     a += x;
     b += x * x;
   }
-  CHECK(a == 0x1.e10091b226a1bp+5);
-  CHECK(b == 0x1.fe32827c77ed1p+15);
+  CHECK(a == 0x1.e10091b2269d3p+5);
+  CHECK(b == 0x1.fe32827c77eccp+15);
 }
 
 TEST_CASE("Same key, same numbers: 1 or 2 threads, any order", "[random]") {
