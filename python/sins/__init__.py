@@ -11,6 +11,7 @@ from .sensors import corrupt, imu_params, parse_quantity, sensor_params  # noqa:
 from .allan import model_adev, plot_allan, read_ieee_coefficients  # noqa: F401  (Allan deviation)
 from .montecarlo import PAPER_TERMS, MonteCarloResult, chi2_interval, monte_carlo  # noqa: F401
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
+from .trajectory import launch_vehicle_params, launch_vehicle_trajectory, plot_trajectory  # noqa: F401
 
 __version__ = getattr(_core, "__version__", "0.0.0")
 __all__ = [n for n in dir(_core) if not n.startswith("_")] + [

@@ -40,6 +40,7 @@ __all__ = [
     "ACCEL_TERMS",
     "QUANTITIES",
     "PaperJob",
+    "infer_paper_statistics",
     "reproduce",
     "add_arguments",
     "run",
@@ -120,6 +121,8 @@ class PaperJob:
     ideal: dict[str, np.ndarray]                   # quantity -> (n_out, 3) errors, SI
     eq12: dict[str, Any]
     references: dict[str, dict[str, float]]        # first-order closed forms (see below)
+    scenario_text: str = ""                        # sins.trajectory.summary of the truth
+    inference: dict[str, Any] = dataclasses.field(default_factory=dict)  # infer_paper_statistics()
     tables: dict[str, list[dict[str, Any]]] = dataclasses.field(default_factory=dict)
     timings: dict[str, float] = dataclasses.field(default_factory=dict)
     files: list[str] = dataclasses.field(default_factory=list)
@@ -205,6 +208,100 @@ def first_order_references(truth: Any, gyro: dict[str, float], accel: dict[str, 
     }
 
 
+#: Candidate readings of the paper's undefined σ, in the order preferred when several fit.
+STATISTICS = ("axis", "3d")
+_STAT_FACTOR = {"axis": 1.0, "3d": math.sqrt(3.0)}
+_STAT_WORDS = {"axis": "per-axis RMS", "3d": "3-D RMS"}
+
+
+def _sinh_minus_id_over_cube(y: float) -> float:
+    """(sinh y − y)/y³, with its Taylor series for |y| < 0.1 (1/6 + y²/120 + y⁴/5040 + y⁶/362880;
+    the next term y⁸/39916800 is < 3e-16 there)."""
+    if abs(y) < 0.1:
+        y2 = y * y
+        return 1.0 / 6.0 + y2 * (1.0 / 120.0 + y2 * (1.0 / 5040.0 + y2 / 362880.0))
+    return (math.sinh(y) - y) / y ** 3
+
+
+def infer_paper_statistics(paper_runs: int = 30, t_end: float = T_TABLE, level: float = LEVEL,
+                           mu: float = 3.986004418e14, earth_radius: float = 6378137.0) -> dict[str, Any]:
+    """Which of our statistics the paper's σ can be, from its own numbers and closed forms alone.
+
+    Independent of our trajectory and of our Monte Carlo: each check uses Table 1, the flight time
+    T and bounds valid for *any* attitude history and any trajectory above the Earth's surface.
+    The first-order error equations (SPEC §5) are δV̇ = f_B×φ + C·δf + G·δR, φ̇ = −C·δω, with the
+    gravity gradient G of largest eigenvalue 2μ/r³ ≤ ω² = 2μ/R_E³. Per realization, the comparison
+    lemma for ÿ = ω²y + |u| bounds |δR|, |δV| by the scalar solutions, so for a body-fixed
+    accelerometer bias (σ_S per axis, |C·b| = |b|) the per-axis pooled RMS obeys
+    σ_V ≤ σ_S·sinh(ωT)/ω and σ_R ≤ σ_S·(cosh(ωT) − 1)/ω², and for isotropic white noise of
+    density N, σ_V² ≤ N²·(T/2 + sinh(2ωT)/(4ω)), σ_R² ≤ N²·(sinh(2ωT)/(4ω) − T/2)/ω²
+    (ω → 0: σ_S·T, σ_S·T²/2, N√T, N·T^{3/2}/√3). Gyro white noise gives exactly
+    σ_θ = N√T per axis (rotation drops out; seed eq. 12). The 3-D RMS is √3 × per-axis.
+
+    A paper value from ``paper_runs`` realizations lies, with probability ``level``, within
+    [sqrt(χ²_lo/k), sqrt(χ²_hi/k)] × σ for k ≥ paper_runs degrees of freedom; we take the widest
+    case k = paper_runs, so a candidate is rejected only if the paper's value is outside even that
+    (upper bounds: only the upper side is tested). R and V are read with one statistic (the paper's
+    eq. 7 defines both as the σ of a vector's error); θ with the one its eq. (12) check implies.
+
+    Returns
+    -------
+    dict with ``vector`` (statistic for R and V), ``attitude`` (for θ), each in STATISTICS, and
+    ``evidence``: rows (cell, kind, candidate, prediction, plausible_lo, plausible_hi, paper, fits).
+    """
+    lo_f, hi_f = _stats.rms_interval(1.0, paper_runs, level)   # σ̂/σ range is [1/hi_f, 1/lo_f]
+    f_lo, f_hi = 1.0 / hi_f, 1.0 / lo_f
+    w = math.sqrt(2.0 * mu / earth_radius ** 3)
+    big_t = float(t_end)
+    x = w * big_t
+    acc_s, acc_n = PAPER_TABLE1["accel"]["bias"][0], PAPER_TABLE1["accel"]["white_noise"][0] * math.sqrt(PAPER_T0)
+    gyro_n = PAPER_TABLE1["gyro"]["white_noise"][0] * math.sqrt(PAPER_T0)
+    # Cancellation-free forms: cosh x − 1 = 2·sinh²(x/2); sinh(2x)/(4ω) − T/2 = 2·T³·ω²·S(2x)
+    # with S(y) = (sinh y − y)/y³ (Taylor branch for small y), so σ_R² ≤ N²·2·T³·S(2x).
+    sinhc = math.sinh(x) / x if x > 1e-8 else 1.0
+    checks = [  # (cell, quantity group, kind, per-axis value, paper value)
+        ("accel.bias σ_R", "vector", "upper bound",
+         acc_s * 2.0 * (math.sinh(0.5 * x) / w) ** 2, PAPER_SIGMAS["accel.bias"][0]),
+        ("accel.bias σ_V", "vector", "upper bound", acc_s * big_t * sinhc, PAPER_SIGMAS["accel.bias"][1]),
+        ("accel.white_noise σ_R", "vector", "upper bound",
+         acc_n * math.sqrt(2.0 * big_t ** 3 * _sinh_minus_id_over_cube(2.0 * x)), PAPER_SIGMAS["accel.white_noise"][0]),
+        ("accel.white_noise σ_V", "vector", "upper bound",
+         acc_n * math.sqrt(big_t / 2 + big_t * math.sinh(2 * x) / (4 * x) if x > 1e-8 else big_t),
+         PAPER_SIGMAS["accel.white_noise"][1]),
+        ("gyro.white_noise σ_θ [deg]", "attitude", "exact", math.degrees(gyro_n * math.sqrt(big_t)),
+         PAPER_SIGMAS["gyro.white_noise"][2]),
+    ]
+    evidence = []
+    for cell, group, kind, axis_value, paper_value in checks:
+        for cand in STATISTICS:
+            pred = axis_value * _STAT_FACTOR[cand]
+            lo = 0.0 if kind == "upper bound" else pred * f_lo
+            hi = pred * f_hi
+            evidence.append({"cell": cell, "group": group, "kind": kind, "candidate": cand, "prediction": pred,
+                             "plausible_lo": lo, "plausible_hi": hi, "paper": paper_value,
+                             "fits": bool(lo <= paper_value <= hi)})
+    out: dict[str, Any] = {"evidence": evidence, "omega": w, "sampling_range": (f_lo, f_hi), "paper_runs": paper_runs}
+    for group in ("vector", "attitude"):
+        fitting = [c for c in STATISTICS
+                   if all(e["fits"] for e in evidence if e["group"] == group and e["candidate"] == c)]
+        out[group] = fitting[0] if fitting else "axis"
+        out[group + "_fitting"] = fitting
+    return out
+
+
+def compared_statistic(quantity: str, inference: dict[str, Any]) -> str:
+    """The statistic ('axis' or '3d') compared with the paper for quantity R, V or theta."""
+    return inference["attitude"] if quantity == "theta" else inference["vector"]
+
+
+def _const(name: str, default: float) -> float:
+    """A constant of include/sins/constants.hpp through the bindings (sins.constants)."""
+    import sins
+
+    c = getattr(sins, "constants", None)
+    return float(c[name]) if isinstance(c, dict) and name in c else default
+
+
 def _sensor_numbers(p: Any) -> dict[str, float]:
     """Per-axis σ_S, N, K (first axis; the presets are isotropic) of a SensorErrorParams."""
     def first(name: str) -> float:
@@ -213,19 +310,29 @@ def _sensor_numbers(p: Any) -> dict[str, float]:
 
 
 def _covariance_axis_sigmas(cov: Any) -> dict[str, np.ndarray]:
-    """Pooled per-axis σ(t) = sqrt(mean over axes of σ_i²) from a covariance result."""
-    names = {"R": ("sigma_R_B", "std_R_B", "sigma_R"), "V": ("sigma_V_B", "std_V_B", "sigma_V"),
-             "theta": ("sigma_phi_B", "std_phi_B", "sigma_phi")}
+    """Pooled per-axis RMS(t) = sqrt(mean over axes of (σ_i² + mean_i²)) of a covariance result.
+
+    (The RMS about zero is what the Monte Carlo per-axis RMS estimates; for the six paper terms
+    the mean is zero and this is the pooled σ.)
+    """
     out = {}
-    for qty, cands in names.items():
-        for name in cands:
-            if _has(cov, name):
-                s = _as_array(_get(cov, name))
-                out[qty] = np.sqrt(np.mean(s * s, axis=1)) if s.ndim == 2 else s
-                break
-        else:
-            raise AttributeError(f"covariance result has none of {cands}")
+    for qty, key in (("R", "R_B"), ("V", "V_B"), ("theta", "phi_B")):
+        s = _as_array(_get(cov, f"rms_{key}") if _has(cov, f"rms_{key}") else _get(cov, f"sigma_{key}"))
+        out[qty] = np.sqrt(np.mean(s * s, axis=1))
     return out
+
+
+def _gravity_kwargs(traj: Any) -> dict[str, Any]:
+    """The truth's gravity model, to configure the SINS (MC and covariance) identically."""
+    params = _get(traj, "params") if _has(traj, "params") else {}
+    j2 = bool(params.get("use_j2", False)) if isinstance(params, dict) else False
+    kw: dict[str, Any] = {"j2": j2}
+    if j2:
+        spin = params.get("spin_axis_B") if isinstance(params, dict) else None
+        if spin is None:
+            raise ValueError("truth: uses J2 but gives no spin_axis_B for the SINS gravity model")
+        kw["spin_axis_B"] = np.asarray(spin, dtype=float)
+    return kw
 
 
 def _mc_runs(res: Any) -> dict[str, np.ndarray]:
@@ -309,6 +416,8 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
 
     from tqdm.auto import tqdm
 
+    from . import trajectory as _trajectory
+
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
     steps = ["trajectory", *TERMS, "ideal mode", "eq. (12) check"]
@@ -330,8 +439,9 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     gyro = sins.gyro_oius1000mm(PAPER_T0)
     accel = sins.accel_ce1940(PAPER_T0)
 
+    grav = _gravity_kwargs(traj)
     mc_kw = dict(runs=int(runs), seed=int(seed), threads=int(threads), output_every=float(output_every),
-                 keep_runs=True, progress=False)
+                 keep_runs=True, progress=False, **grav)
 
     # 3. Six one-term experiments, each beside the covariance prediction.
     experiments: dict[str, Experiment] = {}
@@ -343,16 +453,17 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
         runs_x = _mc_runs(res)
         t_out = _as_array(_get(res, "t"))
         st = {qty: _stats.vector_error_statistics(x, level) for qty, x in runs_x.items()}
-        cov = sins.covariance(traj, gyro=gyro, accel=accel, terms=(term,), output_every=float(output_every))
+        cov = sins.covariance(traj, gyro=gyro, accel=accel, terms=(term,), output_every=float(output_every), **grav)
         cov_axis = _covariance_axis_sigmas(cov)
         experiments[term] = Experiment(term, st, cov_axis, runs_x, time.perf_counter() - t0)
         tick(term, t0)
     assert t_out is not None
 
-    # 4. Ideal mode: no error term at all -> errors at round-off (paper Fig. 4).
+    # 4. Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every
+    #    realization is the same deterministic run; the engine needs >= 2, we show the first.
     t0 = time.perf_counter()
     bar.set_postfix_str("ideal mode")
-    res = sins.monte_carlo(traj, gyro=gyro, accel=accel, terms=(), **{**mc_kw, "runs": 1})
+    res = sins.monte_carlo(traj, gyro=gyro, accel=accel, terms=(), **{**mc_kw, "runs": 2})
     ideal = {qty: x[0] for qty, x in _mc_runs(res).items()}
     tick("ideal mode", t0)
 
@@ -361,8 +472,9 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     #    (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance).
     t0 = time.perf_counter()
     bar.set_postfix_str("eq. (12) check")
-    wn_gyro = sins.SensorErrorParams()
-    wn_gyro.white_noise_density = np.full(3, EQ12_SIGMA_WN * math.sqrt(PAPER_T0))
+    from . import sensors as _sensors
+
+    wn_gyro = _sensors.sensor_params("gyro", dt=PAPER_T0, sigma_wn=EQ12_SIGMA_WN)  # N = σ_WN·√T0
     res = sins.monte_carlo(traj, gyro=wn_gyro, accel=accel, terms=("gyro.white_noise",), **mc_kw)
     phi = _mc_runs(res)["theta"]
     t12 = _as_array(_get(res, "t"))
@@ -387,6 +499,7 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
         "runs": int(runs), "seed": int(seed), "threads": int(threads), "dt": float(dt),
         "output_every": float(output_every), "level": float(level), "t_table": float(t_out[k_table]),
         "T0": PAPER_T0, "int_f": _integral_of_specific_force(traj),
+        "out": os.fspath(out) if out is not None else None,
         "sins_version": getattr(sins, "__version__", "?"), "numpy": np.__version__,
         "python": platform.python_version(), "platform": platform.platform(),
         "cpu_count": os.cpu_count(),
@@ -394,7 +507,9 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     }
     job = PaperJob(params=params, t=t_out, k_table=k_table, solution=_solution_dict(traj),
                    trajectory=_decimated_truth(traj, t_out), experiments=experiments, ideal=ideal,
-                   eq12=eq12, references=refs, timings=timings)
+                   eq12=eq12, references=refs, scenario_text=_trajectory.summary(traj), timings=timings,
+                   inference=infer_paper_statistics(mu=_const("mu", 3.986004418e14),
+                                                    earth_radius=_const("earth_radius", 6378137.0)))
     from . import report as _report
 
     job.tables = {"table2": _report.table_rows(job, GYRO_TERMS), "table3": _report.table_rows(job, ACCEL_TERMS)}

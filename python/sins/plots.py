@@ -5,7 +5,7 @@
                              σ(t) against σ_WN·√(T0·t) (paper Fig. 5, eq. 12);
 - ``fig6_gyro_terms.png``    σ(t) of position, velocity, attitude for each gyro term (paper Fig. 6 a–c);
 - ``fig7_accel_terms.png``   the same for the accelerometer terms (not in the paper);
-- ``fig_trajectory.png``     the trajectory overview.
+- ``fig_trajectory.png``     the trajectory overview (sins.trajectory.plot_trajectory).
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["make_figures", "figure_ideal", "figure_eq12", "figure_terms", "figure_trajectory"]
+__all__ = ["make_figures", "figure_ideal", "figure_eq12", "figure_terms"]
 
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 _RAD2DEG = 180.0 / math.pi
@@ -27,25 +27,29 @@ def _paper():
     return paper
 
 
-def _figure(rows: int, cols: int, size: tuple[float, float]):
+def _figure(rows: int, cols: int, size: tuple[float, float], **adjust: float):
+    """A Figure with a rows × cols grid and fixed margins (fractions of the figure; a layout engine
+    such as "constrained" doubles the rendering time of a 3 × 3 grid)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=size, dpi=110, layout="constrained")
+    fig = Figure(figsize=size, dpi=110)
     axes = fig.subplots(rows, cols, squeeze=False)
+    fig.subplots_adjust(**{"left": 0.07, "right": 0.98, "bottom": 0.12, "top": 0.85, "wspace": 0.3,
+                           "hspace": 0.45, **adjust})
     return fig, axes
 
 
 def figure_ideal(job: Any):
     """Paper Fig. 4: errors of the ideal (error-free) mode, per base-frame axis."""
     p = _paper()
-    fig, axes = _figure(1, 3, (13, 3.8))
+    fig, axes = _figure(1, 3, (13, 3.8), left=0.06, top=0.84, bottom=0.14)
     t = job.t
     for ax, (q, (_a, unit, scale, sym)) in zip(axes[0], p.QUANTITIES.items()):
         x = job.ideal[q] * scale
         for i, name in enumerate("xyz"):
             ax.plot(t, x[:, i], color=_AXIS_COLORS[i], lw=1.0, label=f"{name}_B")
         word = {"R": "position error δR", "V": "velocity error δV", "theta": "attitude error φ"}[q]
-        ax.set_title(f"{word}")
+        ax.set_title(f"{word}", pad=12)
         ax.set_xlabel("t [s]")
         ax.set_ylabel(f"{word.split()[-1]} [{unit}]")
         ax.grid(True, alpha=0.3)
@@ -60,7 +64,7 @@ def figure_eq12(job: Any, axis: int = 2):
     e = job.eq12
     t = e["t"]
     st = e["stats"]
-    fig, axes = _figure(1, 2, (12, 4.2))
+    fig, axes = _figure(1, 2, (12, 4.2), left=0.07, top=0.86, bottom=0.12, wspace=0.22)
     ax = axes[0, 0]
     runs = e["runs_phi_B"][:, :, axis] * _RAD2DEG
     for r in runs:
@@ -89,97 +93,58 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
     """σ(t) of position, velocity, attitude (columns) for each term (rows): Monte Carlo per-axis RMS
     with its 95 % band, 3-D RMS, covariance σ, and the paper's value at 500 s."""
     p = _paper()
-    fig, axes = _figure(len(terms), 3, (14, 3.3 * len(terms)))
+    fig, axes = _figure(len(terms), 3, (14, 3.3 * len(terms)), left=0.06, top=0.9, bottom=0.06, wspace=0.25,
+                        hspace=0.42)
     t = job.t
     for i, term in enumerate(terms):
         e = job.experiments[term]
         for j, (q, (_a, unit, scale, sym)) in enumerate(p.QUANTITIES.items()):
             ax = axes[i, j]
             st = e.stats[q]
-            ax.fill_between(t, st["rms_axis_lo"] * scale, st["rms_axis_hi"] * scale, color="tab:blue", alpha=0.2,
-                            label="95 % interval")
-            ax.plot(t, st["rms_axis"] * scale, color="tab:blue", lw=1.4, label="Monte Carlo, per-axis RMS")
+            # An error identical in every run (round-off: the accelerometer rows' attitude) has no
+            # sampling interval; draw it without a band.
+            deterministic = bool(np.all(st["std"][1:] <= 1e-6 * st["rms_axis"][1:]))
+            if not deterministic:
+                ax.fill_between(t, st["rms_axis_lo"] * scale, st["rms_axis_hi"] * scale, color="tab:blue",
+                                alpha=0.2, label="95 % interval")
+            ax.plot(t, st["rms_axis"] * scale, color="tab:blue", lw=1.4,
+                    label="Monte Carlo, per-axis RMS" + (" (same in every run)" if deterministic else ""))
             ax.plot(t, st["rms3d"] * scale, color="tab:purple", lw=0.9, ls=":", label="Monte Carlo, 3-D RMS")
             if e.cov_axis is not None:
                 ax.plot(t, e.cov_axis[q] * scale, color="black", lw=1.0, ls="--", label="covariance σ (per-axis)")
             paper_v = p.PAPER_SIGMAS[term][j]
             ax.plot([t[job.k_table]], [paper_v], marker="*", ms=11, color="tab:red", ls="none",
                     label="paper, t = 500 s")
+            if deterministic:
+                ax.legend(loc="upper left", fontsize=7)
             ax.set_xlabel("t [s]")
             ax.set_ylabel(f"{sym} [{unit}]")
             ax.grid(True, alpha=0.3)
             ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
             letter = "abcdefgh"[i]
             if j == 0:
-                ax.set_title(f"{letter}) {p.TERM_LABELS[term]}: position", loc="left", fontsize=10)
+                ax.set_title(f"{letter}) {p.TERM_LABELS[term]}: position", loc="left", fontsize=10, pad=12)
             else:
-                ax.set_title({"V": "velocity", "theta": "attitude"}[q], loc="left", fontsize=10)
+                ax.set_title({"V": "velocity", "theta": "attitude"}[q], loc="left", fontsize=10, pad=12)
     axes[0, 0].legend(loc="upper left", fontsize=7)
-    fig.suptitle(title)
+    inf = job.inference
+    words = {"axis": "per-axis RMS", "3d": "3-D RMS"}
+    fig.suptitle(f"{title}\n(the paper's values match our {words[inf['vector']]} for R, V and our "
+                 f"{words[inf['attitude']]} for θ: report.md §3)")
     return fig
 
 
-def figure_trajectory(job: Any):
-    """Overview of the truth trajectory (decimated to the output times)."""
-    tr = job.trajectory
-    t = tr["t"]
-    fig, axes = _figure(2, 3, (14, 7))
-    r = np.linalg.norm(tr["R_B"], axis=1)
-    v = np.linalg.norm(tr["V_B"], axis=1)
-    # Height above the launch-site radius (the pad radius |R(0)| minus the pad altitude is the
-    # Earth model's radius there; the solver's cutoff altitude is in the report).
-    ax = axes[0, 0]
-    ax.plot(t, (r - r[0]) / 1e3)
-    ax.set_ylabel("|R_B| − |R_B(0)| [km]")
-    ax.set_title("height above the pad radius")
-    ax = axes[0, 1]
-    ax.plot(t, v / 1e3, label="|V_B| (inertial)")
-    mu = 3.986004418e14
-    ax.plot(t, np.sqrt(mu / r) / 1e3, ls="--", label="circular speed √(μ/|R|)")
-    ax.set_ylabel("speed [km/s]")
-    ax.legend(fontsize=8)
-    ax.set_title("speed")
-    ax = axes[0, 2]
-    ax.plot(tr["R_B"][:, 0] / 1e3, (tr["R_B"][:, 1]) / 1e3)
-    ax.set_xlabel("x_B (down-range) [km]")
-    ax.set_ylabel("y_B (up at the pad) [km]")
-    ax.set_title("ground track in the launch plane (base frame)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax = axes[1, 0]
-    if "euler" in tr:
-        for i, name in enumerate(("pitch ϑ", "yaw ψ", "roll γ")):
-            ax.plot(t, tr["euler"][:, i] * _RAD2DEG, color=_AXIS_COLORS[i], label=name)
-        ax.legend(fontsize=8)
-    ax.set_ylabel("angle [deg]")
-    ax.set_title("attitude (base → body)")
-    ax = axes[1, 1]
-    if "f_S" in tr:
-        for i, name in enumerate("xyz"):
-            ax.plot(t, tr["f_S"][:, i], color=_AXIS_COLORS[i], label=f"f_S{name}")
-        ax.legend(fontsize=8)
-    ax.set_ylabel("specific force [m/s²]")
-    ax.set_title("accelerometer truth f_S")
-    ax = axes[1, 2]
-    if "omega_S" in tr:
-        for i, name in enumerate("xyz"):
-            ax.plot(t, tr["omega_S"][:, i] * _RAD2DEG, color=_AXIS_COLORS[i], label=f"ω_S{name}")
-        ax.legend(fontsize=8)
-    ax.set_ylabel("angular rate [deg/s]")
-    ax.set_title("gyro truth ω_S")
-    for ax in axes.ravel():
-        ax.grid(True, alpha=0.3)
-        if ax is not axes[0, 2]:
-            ax.set_xlabel("t [s]")
-    fig.suptitle("Default launch-vehicle scenario (truth trajectory, sampled every output interval)")
-    return fig
+def make_figures(job: Any, out: str | os.PathLike, traj: Any) -> dict[str, str]:
+    """Write every figure into ``out``; ``traj`` is the full truth (for the overview). Returns
+    {key: file name}."""
+    from . import trajectory as _trajectory
 
-
-def make_figures(job: Any, out: str | os.PathLike, traj: Any = None) -> dict[str, str]:
-    """Write every figure into ``out``; returns {key: file name}."""
     p = _paper()
     out = Path(out)
+    written = {}
+    _trajectory.plot_trajectory(traj, out / "fig_trajectory.png")
+    written["trajectory"] = "fig_trajectory.png"
     figs = {
-        "trajectory": ("fig_trajectory.png", lambda: figure_trajectory(job)),
         "fig4": ("fig4_ideal_mode.png", lambda: figure_ideal(job)),
         "fig5": ("fig5_eq12.png", lambda: figure_eq12(job)),
         "fig6": ("fig6_gyro_terms.png", lambda: figure_terms(
@@ -188,7 +153,6 @@ def make_figures(job: Any, out: str | os.PathLike, traj: Any = None) -> dict[str
             job, p.ACCEL_TERMS, "Accelerometer error terms: σ(t) of position, velocity, attitude "
                                 "(attitude: round-off, the SINS attitude does not use the accelerometers)")),
     }
-    written = {}
     for key, (name, build) in figs.items():
         fig = build()
         fig.savefig(out / name)

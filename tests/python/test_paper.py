@@ -143,6 +143,33 @@ def test_paper_values_are_spec_tables():
     assert paper.TERMS == tuple(paper.PAPER_SIGMAS)
 
 
+def test_inference_of_the_papers_statistic():
+    # From the paper's numbers and closed forms alone (no simulation): R, V read as 3-D RMS,
+    # θ per axis (report.md §3). Deterministic; fails if a bound or the decision rule changes.
+    inf = paper.infer_paper_statistics()
+    assert inf["vector"] == "3d" and inf["vector_fitting"] == ["3d"]
+    assert inf["attitude"] == "axis" and inf["attitude_fitting"] == ["axis"]
+    lo, hi = inf["sampling_range"]
+    # range of a 30-dof RMS estimate / σ: sqrt(χ²_{0.025,0.975}(30)/30) from the tables above
+    assert lo == pytest.approx(math.sqrt(16.7908 / 30), rel=2e-6)
+    assert hi == pytest.approx(math.sqrt(46.9792 / 30), rel=2e-6)
+
+
+def test_inference_bounds_reduce_to_free_space_closed_forms():
+    # With gravity → 0 (μ tiny) the bounds become the free-space closed forms: σ_S·T²/2, σ_S·T,
+    # N·T^{3/2}/√3, N·√T (N = σ_WN·√T0); the forms are cancellation-free, so to round-off.
+    inf = paper.infer_paper_statistics(mu=1.0)
+    t = 500.0
+    s_a, n_a = 0.06, 0.0283 * math.sqrt(0.005)
+    n_g = 8.2e-6 * math.sqrt(0.005)
+    want = {"accel.bias σ_R": s_a * t * t / 2, "accel.bias σ_V": s_a * t,
+            "accel.white_noise σ_R": n_a * t ** 1.5 / math.sqrt(3), "accel.white_noise σ_V": n_a * math.sqrt(t),
+            "gyro.white_noise σ_θ [deg]": math.degrees(n_g * math.sqrt(t))}
+    for e in inf["evidence"]:
+        factor = 1.0 if e["candidate"] == "axis" else math.sqrt(3)
+        assert e["prediction"] == pytest.approx(factor * want[e["cell"]], rel=1e-12), e["cell"]
+
+
 def test_reproduce_rejects_bad_arguments(tmp_path):
     for kw, name in (({"runs": 1}, "runs"), ({"seed": -1}, "seed"), ({"threads": -2}, "threads"),
                      ({"dt": 0.0}, "dt"), ({"output_every": float("nan")}, "output_every"),
@@ -201,6 +228,7 @@ def _read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
 # The only cells allowed to be non-finite: MC/covariance of an accelerometer term's attitude,
 # where the covariance is exactly 0 (the attitude solution does not use the accelerometers).
 _MAY_BE_NAN = {"theta_mc_over_cov"}
+_TEXT_COLUMNS = {f"{q}_{c}" for q in paper.QUANTITIES for c in ("compared", "deterministic")}
 
 
 @pytest.mark.parametrize("table,terms", [("table2", paper.GYRO_TERMS), ("table3", paper.ACCEL_TERMS)])
@@ -213,6 +241,8 @@ def test_e2e_csv_tables(quick_job, table, terms):
         assert int(r["runs"]) == E2E_RUNS
         assert float(r["t_s"]) == pytest.approx(500.0, abs=1e-6)
         for c in cols[4:]:
+            if c in _TEXT_COLUMNS:
+                continue
             v = float(r[c])
             if not (c in _MAY_BE_NAN and r["term"].startswith("accel")):
                 assert math.isfinite(v), (r["term"], c, r[c])
@@ -220,9 +250,14 @@ def test_e2e_csv_tables(quick_job, table, terms):
             # ordering of the interval, and the definitions linking the columns
             assert float(r[f"{q}_axis_lo_{u}"]) <= float(r[f"{q}_axis_{u}"]) <= float(r[f"{q}_axis_hi_{u}"])
             assert float(r[f"{q}_3d_{u}"]) == pytest.approx(math.sqrt(3) * float(r[f"{q}_axis_{u}"]), rel=1e-9)
-            assert float(r[f"{q}_ratio"]) == pytest.approx(float(r[f"{q}_axis_{u}"]) / float(r[f"{q}_paper_{u}"]),
-                                                           rel=1e-9)
+            axis_ratio = float(r[f"{q}_axis_{u}"]) / float(r[f"{q}_paper_{u}"])
+            assert float(r[f"{q}_ratio_axis"]) == pytest.approx(axis_ratio, rel=1e-9)
+            assert float(r[f"{q}_ratio_3d"]) == pytest.approx(math.sqrt(3) * axis_ratio, rel=1e-9)
+            assert r[f"{q}_compared"] in ("axis", "3d")
+            assert float(r[f"{q}_ratio"]) == float(r[f"{q}_ratio_{r[f'{q}_compared']}"])
             assert E2E_RUNS <= float(r[f"{q}_dof"]) <= 3 * E2E_RUNS
+            # only the accelerometer rows' attitude (round-off, same in every run) is deterministic
+            assert r[f"{q}_deterministic"] == str(q == "theta" and r["term"].startswith("accel"))
         # R and V are errors driven by a switched-on term: strictly positive
         for q in ("R", "V"):
             assert float(r[f"{q}_axis_{paper.UNIT_SUFFIX[q]}"]) > 0
@@ -310,14 +345,41 @@ def paper_job(tmp_path_factory):
 
 
 def test_default_rv_cells_within_factor_two(paper_job):
-    # Issue 6: every R and V cell of Tables 2-3 within a factor of 2 of the paper (per-axis RMS,
-    # the statistic the paper's own eq. 12 refers to). A 30-run RMS is within ±25 % of its σ at
-    # 95 %, so a factor 2 is not a sampling effect either way.
+    # Issue 6: every R and V cell of Tables 2-3 within a factor of 2 of the paper, in the statistic
+    # the paper's own numbers imply (infer_paper_statistics: 3-D RMS for R and V; decided from
+    # closed forms and Table 1 only, never from our results). A 30-run RMS is within about ±25 %
+    # of its σ at 95 %, so a factor 2 is not a sampling effect either way.
     job, _wall = paper_job
+    assert job.inference["vector"] == "3d"
     for rows in job.tables.values():
         for r in rows:
             for q, u in (("R", "m"), ("V", "mps")):
-                assert 0.5 <= r[f"{q}_ratio"] <= 2.0, (r["term"], q, r[f"{q}_axis_{u}"], r[f"{q}_paper_{u}"])
+                assert 0.5 <= r[f"{q}_ratio"] <= 2.0, (r["term"], q, r[f"{q}_3d_{u}"], r[f"{q}_paper_{u}"])
+
+
+def test_default_gyro_attitude_cells_within_factor_two(paper_job):
+    # The gyro θ cells are sensor-and-time closed forms (φ̇ = −C·δω), per axis as the paper's
+    # eq. (12): they must agree with the paper within the same factor.
+    job, _wall = paper_job
+    assert job.inference["attitude"] == "axis"
+    for r in job.tables["table2"]:
+        assert 0.5 <= r["theta_ratio"] <= 2.0, (r["term"], r["theta_axis_deg"], r["theta_paper_deg"])
+
+
+def test_default_upper_bounds_hold_for_our_trajectory(paper_job):
+    # infer_paper_statistics bounds the per-axis σ of the accelerometer bias / white-noise rows for
+    # ANY trajectory above the Earth's surface. Our covariance (no sampling noise) must respect them,
+    # and so must our Monte Carlo up to its 95 % sampling range — otherwise the derivation is wrong.
+    job, _wall = paper_job
+    rows = {r["term"]: r for r in job.tables["table3"]}
+    for e in job.inference["evidence"]:
+        if e["kind"] != "upper bound" or e["candidate"] != "axis":
+            continue
+        term, sym = e["cell"].split()
+        q = {"σ_R": "R", "σ_V": "V"}[sym]
+        u = paper.UNIT_SUFFIX[q]
+        assert rows[term][f"{q}_cov_axis_{u}"] <= e["prediction"], e["cell"]
+        assert rows[term][f"{q}_axis_lo_{u}"] <= e["prediction"], e["cell"]
 
 
 def test_default_accel_attitude_is_round_off(paper_job):
