@@ -165,6 +165,24 @@ inline Mat3<Scalar> left_jacobian_so3(const Vec3<Scalar>& theta) noexcept {
   return Mat3<Scalar>::Identity() + c1 * K + c2 * (K * K);
 }
 
+/// C·J_l(θ) = C + c1·C[θ×] + c2·(C[θ×])·[θ×], given CK = C·[θ×] (coefficients as above).
+template <class Scalar>
+inline Mat3<Scalar> left_jacobian_so3_times(const Mat3<Scalar>& C, const Mat3<Scalar>& CK,
+                                            const Vec3<Scalar>& theta) noexcept {
+  const Scalar x = theta.squaredNorm();
+  Scalar c1, c2;
+  if (x < Constants<Scalar>::small_angle() * Constants<Scalar>::small_angle()) {
+    c1 = Scalar(0.5) - x * (Scalar(1) / Scalar(24) - x / Scalar(720));
+    c2 = Scalar(1) / Scalar(6) - x * (Scalar(1) / Scalar(120) - x / Scalar(5040));
+  } else {
+    const Scalar th = std::sqrt(x);
+    const Scalar s = std::sin(Scalar(0.5) * th);
+    c1 = Scalar(2) * s * s / x;
+    c2 = (th - std::sin(th)) / (x * th);
+  }
+  return C + c1 * CK + c2 * (CK * skew(theta));
+}
+
 /// Full gravity gradient ∂g/∂R [1/s²]: GravityModel::gradient_B (central) plus, with use_j2,
 /// the derivative of g_J2 = k(r)·h(R), k = −(3/2)·J2·μ·R_E²/r⁵, h = (1 − 5z²/r²)·R + 2z·u,
 /// z = u·R (gravity.hpp):  ∂g_J2/∂R = h·(∂k/∂R)ᵀ + k·∂h/∂R with ∂k/∂R = −5k·R/r² and
@@ -216,14 +234,13 @@ struct ErrorStep {
     const Vec3<Scalar> b = C * (dt * (Scalar(0.5) * dv + cr / Scalar(6)));
     A = skew(a);
     Bm = skew(b);
-    const Mat3<Scalar> K = skew(dtheta);
+    const Mat3<Scalar> CK = C * skew(dtheta);  // C·[Δθ×], reused below
     const Mat3<Scalar> CdvX = C * skew(dv);
-    const Mat3<Scalar> I = Mat3<Scalar>::Identity();
     // Position rows, then velocity rows including ½T0·G_{k+1}·(position row), then attitude.
     const Mat3<Scalar> r_th = (-dt / Scalar(6)) * CdvX;
-    const Mat3<Scalar> r_a = dt * (C * (Scalar(0.5) * I + K / Scalar(6)));
+    const Mat3<Scalar> r_a = dt * (Scalar(0.5) * C + CK / Scalar(6));  // T0·C·(½I + ⅙[Δθ×])
     Mat3<Scalar> v_th = Scalar(-0.5) * CdvX;
-    Mat3<Scalar> v_a = C * (I + Scalar(0.5) * K);
+    Mat3<Scalar> v_a = C + Scalar(0.5) * CK;                           // C·(I + ½[Δθ×])
     if (use_gravity) {
       G0h = (Scalar(0.5) * dt) * G0;
       G1h = (Scalar(0.5) * dt) * G1;
@@ -235,7 +252,7 @@ struct ErrorStep {
     }
     gam_theta.template topRows<3>() = r_th;
     gam_theta.template middleRows<3>(3) = v_th;
-    gam_theta.template bottomRows<3>() = -(C * left_jacobian_so3(dtheta));
+    gam_theta.template bottomRows<3>() = -left_jacobian_so3_times(C, CK, dtheta);
     gam_accel.template topRows<3>() = r_a;
     gam_accel.template middleRows<3>(3) = v_a;
     gam_accel.template bottomRows<3>().setZero();
@@ -267,11 +284,42 @@ struct ErrorStep {
     R = Rn;
   }
 
-  /// P ← F·P·Fᵀ for a symmetric 9×9 P (result exactly symmetric).
+  /// The same for a 6-row block X = [δR; δV] with no attitude part (accelerometer-only terms,
+  /// whose φ rows are identically zero): X ← F_xx·X.
+  template <class Derived>
+  void apply_transition_rv(const Eigen::MatrixBase<Derived>& X_) const noexcept {
+    Eigen::MatrixBase<Derived>& X = const_cast<Eigen::MatrixBase<Derived>&>(X_);
+    using Block3 = Eigen::Matrix<Scalar, 3, Derived::ColsAtCompileTime, 0, 3, Derived::MaxColsAtCompileTime>;
+    auto R = X.template topRows<3>();
+    auto V = X.template middleRows<3>(3);
+    if (!gravity) {
+      R += T0 * V;
+      return;
+    }
+    Block3 g0r;
+    g0r.noalias() = G0h * R;
+    Block3 Rn = R + T0 * V + T0 * g0r;
+    V += g0r;
+    V.noalias() += G1h * Rn;
+    R = Rn;
+  }
+
+  /// P ← F·P·Fᵀ for a symmetric 9×9 P (result exactly symmetric). F leaves the attitude rows
+  /// alone, so (F·P·Fᵀ)[:, φ] = (F·P)[:, φ]: the second product is needed on the six δR, δV
+  /// columns only.
   void transform_covariance(NavCovariance<Scalar>& P) const noexcept {
-    apply_transition(P);                     // F·P
-    NavCovariance<Scalar> Z = P.transpose(); // P·Fᵀ
-    apply_transition(Z);                     // F·P·Fᵀ
+    apply_transition(P);  // P ← F·P (rows δR, δV)
+    Eigen::Matrix<Scalar, 9, 6> Y = P.template topRows<6>().transpose();  // (F·P)ᵀ[:, δR δV]
+    apply_transition(Y);                                                   // F·P·Fᵀ[:, δR δV]
+    P.template topLeftCorner<6, 6>() = Scalar(0.5) * (Y.template topRows<6>() + Y.template topRows<6>().transpose());
+    P.template bottomLeftCorner<3, 6>() = P.template topRightCorner<6, 3>().transpose();
+  }
+
+  /// P ← F_xx·P·F_xxᵀ for a symmetric 6×6 [δR, δV] covariance (exactly symmetric).
+  void transform_covariance_rv(Eigen::Matrix<Scalar, 6, 6>& P) const noexcept {
+    apply_transition_rv(P);
+    Eigen::Matrix<Scalar, 6, 6> Z = P.transpose();
+    apply_transition_rv(Z);
     P = Scalar(0.5) * (Z + Z.transpose());
   }
 };

@@ -44,43 +44,27 @@ class TermPropagator {
     sens_.setZero();
     P_.setZero();
     Pxs_.setZero();
+    P6_.setZero();
+    Pxs6_.setZero();
     mean_.setZero();
     p_ = dyn_.p0.template head<3>();
     sw_ = dyn_.white.cwiseSqrt();
   }
 
   void step(const ErrorStep<Scalar>& st) noexcept {
-    if (dyn_.dim == 0) {  // white noise
-      st.transform_covariance(P_);
-      const Eigen::Matrix<Scalar, 9, 3> g =
-          (term_.is_accel() ? st.gam_accel : st.gam_theta) * sw_.asDiagonal();
-      const NavCovariance<Scalar> half = Scalar(0.5) * (g * g.transpose());
-      P_ += half + half.transpose();
-    } else if (dyn_.constant) {
-      if (dyn_.dim == 3) {
-        st.apply_transition(sens_.template leftCols<3>());
-        Eigen::Matrix<Scalar, 9, 3> H;
-        term_input_columns(term_, st, H, 0);
-        sens_.template leftCols<3>() += H;
-      } else {
-        st.apply_transition(sens_);
-        Eigen::Matrix<Scalar, 9, 6> H;
-        term_input_columns(term_, st, H, 0);
-        sens_ += H;
-      }
-    } else {  // random walk / Gauss–Markov: update, then use
-      p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
-      Pxs_ *= dyn_.a;
+    if (dyn_.dim == 0 || !dyn_.constant) {
+      if (term_.is_accel()) step_covariance_rv(st);
+      else step_covariance(st);
+    } else if (dyn_.dim == 3) {
+      st.apply_transition(sens_.template leftCols<3>());
       Eigen::Matrix<Scalar, 9, 3> H;
       term_input_columns(term_, st, H, 0);
-      Eigen::Matrix<Scalar, 9, 3> Y = Pxs_;
-      st.apply_transition(Y);
-      st.transform_covariance(P_);
-      const Eigen::Matrix<Scalar, 9, 3> HD = H * p_.asDiagonal();
-      NavCovariance<Scalar> add = Scalar(0.5) * (HD * H.transpose());
-      add.noalias() += Y * H.transpose();
-      P_ += add + add.transpose();
-      Pxs_ = Y + HD;
+      sens_.template leftCols<3>() += H;
+    } else {
+      st.apply_transition(sens_);
+      Eigen::Matrix<Scalar, 9, 6> H;
+      term_input_columns(term_, st, H, 0);
+      sens_ += H;
     }
     if (fixed_) {
       st.apply_transition(mean_);
@@ -90,12 +74,22 @@ class TermPropagator {
 
   Vec9 variance() const noexcept {
     if (dyn_.constant) return sens_.cwiseAbs2() * dyn_.p0;
+    if (term_.is_accel()) {
+      Vec9 v = Vec9::Zero();
+      v.template head<6>() = P6_.diagonal();
+      return v;
+    }
     return P_.diagonal();
   }
   NavCovariance<Scalar> covariance() const noexcept {
     if (dyn_.constant) {
       const NavCovariance<Scalar> P = sens_ * dyn_.p0.asDiagonal() * sens_.transpose();
       return Scalar(0.5) * (P + P.transpose());  // exactly symmetric
+    }
+    if (term_.is_accel()) {
+      NavCovariance<Scalar> P = NavCovariance<Scalar>::Zero();
+      P.template topLeftCorner<6, 6>() = P6_;
+      return P;
     }
     return P_;
   }
@@ -107,7 +101,55 @@ class TermPropagator {
   TermDynamics<Scalar> dyn_{};
   bool fixed_{false};
   const ImuErrorParams<Scalar>* imu_{nullptr};
+  // Gyro white / Markov terms: full 9×9 blocks (the covariance of the augmented state).
+  void step_covariance(const ErrorStep<Scalar>& st) noexcept {
+    st.transform_covariance(P_);
+    if (dyn_.dim == 0) {  // white noise
+      const Eigen::Matrix<Scalar, 9, 3> g = st.gam_theta * sw_.asDiagonal();
+      const NavCovariance<Scalar> half = Scalar(0.5) * (g * g.transpose());
+      P_ += half + half.transpose();
+      return;
+    }
+    // Random walk / Gauss–Markov: update, then use.
+    p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
+    Pxs_ *= dyn_.a;
+    Eigen::Matrix<Scalar, 9, 3> H;
+    term_input_columns(term_, st, H, 0);
+    Eigen::Matrix<Scalar, 9, 3> Y = Pxs_;
+    st.apply_transition(Y);
+    const Eigen::Matrix<Scalar, 9, 3> HD = H * p_.asDiagonal();
+    NavCovariance<Scalar> add = Scalar(0.5) * (HD * H.transpose());
+    add.noalias() += Y * H.transpose();
+    P_ += add + add.transpose();
+    Pxs_ = Y + HD;
+  }
+
+  // Accelerometer white / Markov terms: φ ≡ 0 exactly (Γa has no attitude rows and φ feeds
+  // nothing back into φ), so the [δR, δV] 6×6 blocks are the whole covariance.
+  void step_covariance_rv(const ErrorStep<Scalar>& st) noexcept {
+    st.transform_covariance_rv(P6_);
+    const Eigen::Matrix<Scalar, 6, 3> gam = st.gam_accel.template topRows<6>();
+    if (dyn_.dim == 0) {
+      const Eigen::Matrix<Scalar, 6, 3> g = gam * sw_.asDiagonal();
+      const Eigen::Matrix<Scalar, 6, 6> half = Scalar(0.5) * (g * g.transpose());
+      P6_ += half + half.transpose();
+      return;
+    }
+    p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
+    Pxs6_ *= dyn_.a;
+    const Eigen::Matrix<Scalar, 6, 3> H = st.T0 * gam;  // E = T0·I for random walk / Gauss–Markov
+    Eigen::Matrix<Scalar, 6, 3> Y = Pxs6_;
+    st.apply_transition_rv(Y);
+    const Eigen::Matrix<Scalar, 6, 3> HD = H * p_.asDiagonal();
+    Eigen::Matrix<Scalar, 6, 6> add = Scalar(0.5) * (HD * H.transpose());
+    add.noalias() += Y * H.transpose();
+    P6_ += add + add.transpose();
+    Pxs6_ = Y + HD;
+  }
+
   Eigen::Matrix<Scalar, 9, 6> sens_;      // constant terms (3 or 6 columns used)
+  Eigen::Matrix<Scalar, 6, 6> P6_;        // accelerometer white / Markov terms
+  Eigen::Matrix<Scalar, 6, 3> Pxs6_;
   NavCovariance<Scalar> P_;               // white / Markov terms
   Eigen::Matrix<Scalar, 9, 3> Pxs_;       // Markov terms
   Vec3<Scalar> p_{Vec3<Scalar>::Zero()};  // Markov state variances
