@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,13 @@ inline array_d require_float64(const py::handle& obj, const char* name) {
     throw py::type_error(std::string(name) + ": expected a numpy.ndarray of float64, got " +
                          std::string(py::str(py::type::of(obj).attr("__name__"))));
   auto a = py::reinterpret_borrow<py::array>(obj);
-  if (!a.dtype().is(py::dtype::of<double>()))
+  // Compare by value (kind, size, native order), not identity: unpickled arrays (executors,
+  // Dask) carry an equal but distinct dtype object.
+  const py::dtype dt = a.dtype();
+  const std::uint16_t probe = 1;
+  const char native = *reinterpret_cast<const char*>(&probe) == 1 ? '<' : '>';
+  const char order = dt.byteorder();
+  if (!(dt.kind() == 'f' && dt.itemsize() == 8 && (order == '=' || order == '|' || order == native)))
     throw py::type_error(std::string(name) + ": expected dtype float64, got " +
                          std::string(py::str(a.dtype())));
   return array_d::ensure(a);  // C-contiguous copy only if needed

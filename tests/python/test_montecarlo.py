@@ -1,0 +1,132 @@
+"""Tests of sins.monte_carlo: determinism across threads, executors and a Dask cluster, the
+statistics' definitions, and argument validation. The physics checks of the engine (eq. 12,
+linearity, ideal mode) are in tests/cpp/test_monte_carlo.cpp; here a closed-form thrusting
+truth keeps the runs short."""
+import concurrent.futures as cf
+
+import numpy as np
+import pytest
+
+import sins
+
+
+def thrust_truth(duration=20.0, dt=0.005, w=0.01, f=20.0):
+    """Free space (run with gravity off is not exposed, so the closed form is only a source of
+    consistent arrays here): body spinning about z at w with specific force f along body x."""
+    n = int(round(duration / dt)) + 1
+    t = np.arange(n) * dt
+    c, s = np.cos(w * t), np.sin(w * t)
+    R0 = np.array([0.0, 6.4e6, 0.0])
+    R = R0 + np.stack([f / w * (1 - c) / w, f / w * (t - s / w), 0 * t], axis=1)
+    V = np.stack([f / w * s, f / w * (1 - c), 0 * t], axis=1)
+    q = np.stack([np.cos(w * t / 2), 0 * t, 0 * t, np.sin(w * t / 2)], axis=1)
+    omega = np.tile([0.0, 0.0, w], (n, 1))
+    fS = np.tile([f, 0.0, 0.0], (n, 1))
+    return dict(t=t, R_B=R, V_B=V, q_B_S=q, omega_S=omega, f_S=fS,
+                dtheta_S=np.tile([0.0, 0.0, w * dt], (n - 1, 1)), dv_S=np.tile([f * dt, 0.0, 0.0], (n - 1, 1)))
+
+
+def noisy_gyro():
+    g = sins.SensorErrorParams()
+    g.white_noise_density = np.full(3, 1e-4)
+    g.rate_random_walk = np.full(3, 1e-6)
+    g.bias_sigma = np.full(3, 1e-5)
+    return g
+
+
+TERMS = ("gyro.bias", "gyro.white_noise", "gyro.random_walk")
+
+
+def same(a, b):
+    return all(np.array_equal(a.as_dict()[k], b.as_dict()[k]) for k in a.as_dict())
+
+
+def test_statistics_definitions_and_shapes():
+    tr = thrust_truth()
+    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=9, seed=3,
+                           keep_runs=True, progress=False)
+    assert res.t.shape == (21,) and res.t[-1] == pytest.approx(20.0)
+    assert res.runs_phi_B.shape == (9, 21, 3)
+    # The moments reproduce the two-pass statistics of the stored curves.
+    for key in ("R_B", "V_B", "phi_B", "phi_S"):
+        c = getattr(res, f"runs_{key}")
+        np.testing.assert_allclose(getattr(res, f"mean_{key}"), c.mean(axis=0), rtol=1e-12, atol=1e-300)
+        np.testing.assert_allclose(getattr(res, f"rms_{key}"), np.sqrt((c**2).mean(axis=0)), rtol=1e-10, atol=1e-300)
+        np.testing.assert_allclose(getattr(res, f"std_{key}"), c.std(axis=0, ddof=1), rtol=1e-9, atol=1e-300)
+    np.testing.assert_allclose(res.rms3d_phi, np.sqrt((res.runs_phi_B**2).sum(axis=2).mean(axis=0)), rtol=1e-10)
+    np.testing.assert_allclose(res.rms_phi, res.rms3d_phi / np.sqrt(3), rtol=1e-14)
+    d = res.as_dict()
+    for k in ("t", "runs", "seed", "rms_R_B", "rms_V_B", "rms_phi_B"):
+        assert k in d
+    assert d["rms_R_B"].shape == (21, 3)
+
+
+def test_bit_identical_for_threads_and_executors():
+    tr = thrust_truth()
+    kw = dict(gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=37, seed=11, progress=False)
+    ref = sins.monte_carlo(tr, threads=1, **kw)
+    assert same(ref, sins.monte_carlo(tr, threads=2, **kw))
+    assert same(ref, sins.monte_carlo(tr, threads=7, **kw))
+    with cf.ThreadPoolExecutor(3) as ex:
+        assert same(ref, sins.monte_carlo(tr, executor=ex, chunk_blocks=2, **kw))
+        assert same(ref, sins.monte_carlo(tr, executor=ex, chunk_blocks=1, **kw))
+    assert not same(ref, sins.monte_carlo(tr, threads=2, **{**kw, "seed": 12}))
+
+
+def test_dask_local_cluster_matches_laptop():
+    distributed = pytest.importorskip("distributed")
+    tr = thrust_truth(10.0)
+    kw = dict(gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=24, seed=5, progress=False)
+    ref = sins.monte_carlo(tr, threads=2, **kw)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            res = sins.monte_carlo(tr, executor=client.get_executor(), chunk_blocks=1, **kw)
+    assert same(ref, res)
+
+
+def test_cancel_returns_none_cleanly():
+    tr = thrust_truth(20.0)
+    calls = []
+    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=4000, seed=1,
+                           progress=False, callback=lambda d, n: calls.append(d) or False)
+    assert res is None and calls
+
+
+def test_validation_errors_name_the_argument():
+    tr = thrust_truth(2.0)
+    g, a = noisy_gyro(), sins.SensorErrorParams()
+    with pytest.raises(ValueError, match="runs"):
+        sins.monte_carlo(tr, gyro=g, accel=a, terms=TERMS, runs=1, progress=False)
+    with pytest.raises(TypeError, match="runs"):
+        sins.monte_carlo(tr, gyro=g, accel=a, terms=TERMS, runs=2.5, progress=False)
+    with pytest.raises(ValueError, match="terms: unknown error term 'gyro.wobble'"):
+        sins.monte_carlo(tr, gyro=g, accel=a, terms=("gyro.wobble",), progress=False)
+    with pytest.raises(ValueError, match="output_every"):
+        sins.monte_carlo(tr, gyro=g, accel=a, terms=TERMS, output_every=0.0123, progress=False)
+    bad = dict(tr)
+    bad["dv_S"] = bad["dv_S"][:-1]
+    with pytest.raises(ValueError, match=r"truth\['dv_S'\]"):
+        sins.monte_carlo(bad, gyro=g, accel=a, terms=TERMS, progress=False)
+    bad = dict(tr)
+    bad["R_B"] = bad["R_B"].astype(np.float32)
+    with pytest.raises(TypeError, match=r"truth\['R_B'\]"):
+        sins.monte_carlo(bad, gyro=g, accel=a, terms=TERMS, progress=False)
+    bad = dict(tr)
+    bad["f_S"] = bad["f_S"].copy()
+    bad["f_S"][3, 0] = np.inf
+    with pytest.raises(ValueError, match=r"truth\['f_S'\]: contains a non-finite"):
+        sins.monte_carlo(bad, gyro=g, accel=a, terms=TERMS, progress=False)
+    missing = {k: v for k, v in tr.items() if k != "q_B_S"}
+    with pytest.raises(ValueError, match="q_B_S"):
+        sins.monte_carlo(missing, gyro=g, accel=a, terms=TERMS, progress=False)
+
+
+def test_negative_or_nan_sigma_is_refused_with_its_name():
+    g = sins.SensorErrorParams()
+    with pytest.raises(ValueError, match="bias_sigma"):
+        g.bias_sigma = np.array([-1e-6, 0.0, 0.0])
+    with pytest.raises(ValueError, match="white_noise_density"):
+        g.white_noise_density = np.array([np.nan, 0.0, 0.0])
+    # The executor path rebuilds parameters from plain dicts: validated the same way.
+    with pytest.raises(ValueError, match="rate_random_walk"):
+        sins.montecarlo._params_from_state({"rate_random_walk": np.array([0.0, -1.0, 0.0])})
