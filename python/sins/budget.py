@@ -1,0 +1,433 @@
+"""Linear covariance analysis and error budgets: ``sins.covariance``, ``sins.error_budget`` and
+the ``python -m sins budget --out DIR`` command.
+
+The covariance of the navigation errors is propagated along the truth trajectory in one pass
+(C++ core, ``include/sins/covariance.hpp``; derivation in ``docs/covariance.md``), giving σ(t)
+without sampling noise. The errors are the Monte Carlo's (computed minus true, base frame B):
+``dR_B = R̂_B − R_B`` [m], ``dV_B = V̂_B − V_B`` [m/s], ``phi_B = log(q_true ∘ q̂*)`` [rad].
+
+Statistics per output time (SI units):
+
+- ``sigma_R_B``, ``sigma_V_B``, ``sigma_phi_B`` (n_out, 3): per-axis σ (random part);
+- ``mean_R_B`` … (n_out, 3): the deterministic error of the fixed scale factors / misalignments
+  (zero for the paper's terms); ``rms_R_B`` … = √(σ² + mean²), comparable with the Monte Carlo's
+  per-axis RMS about zero;
+- ``sigma_R`` … (n_out,): pooled per-axis σ √(Σ_axes σ²/3) (the Monte Carlo's ``rms_R``);
+  ``sigma3d_R`` … (n_out,): √(Σ_axes σ²) (the 3-D RMS);
+- ``covariance`` (n_out, 9, 9) of [dR_B, dV_B, phi_B] when requested.
+
+The error budget computes each term alone (the terms are independent, so the covariances add)
+and their root-sum-square ``total``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+
+__all__ = [
+    "PAPER_TERMS",
+    "MODELLED_TERMS",
+    "CovarianceResult",
+    "ErrorBudget",
+    "covariance",
+    "error_budget",
+    "add_arguments",
+    "run",
+]
+
+#: The seed paper's six experiments (Tables 2-3).
+PAPER_TERMS = (
+    "gyro.bias",
+    "gyro.white_noise",
+    "gyro.random_walk",
+    "accel.bias",
+    "accel.white_noise",
+    "accel.random_walk",
+)
+#: Every term the linear covariance analysis models (all but quantization), in budget order.
+MODELLED_TERMS = tuple(
+    f"{s}.{k}"
+    for s in ("gyro", "accel")
+    for k in ("bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment")
+)
+#: The paper's sample period T0 [s]: Table 1 quotes σ_WN per sample and σ* in the eq. (10) form at
+#: T0, so the sensors are built at T0 whatever the simulation step (same N and K densities).
+PAPER_T0 = 0.005
+_RAD2DEG = 180.0 / math.pi
+_QTY = (("R", "R_B", "m", 1.0), ("V", "V_B", "m/s", 1.0), ("theta", "phi_B", "deg", _RAD2DEG))
+
+
+@dataclass
+class CovarianceResult:
+    """σ(t) of the navigation errors from the linear covariance analysis (see module docstring)."""
+
+    t: np.ndarray
+    index: np.ndarray
+    terms: tuple[str, ...]
+    sigma_R_B: np.ndarray
+    sigma_V_B: np.ndarray
+    sigma_phi_B: np.ndarray
+    mean_R_B: np.ndarray = field(repr=False)
+    mean_V_B: np.ndarray = field(repr=False)
+    mean_phi_B: np.ndarray = field(repr=False)
+    covariance: np.ndarray | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        for short, key in (("R", "R_B"), ("V", "V_B"), ("phi", "phi_B")):
+            s = getattr(self, f"sigma_{key}")
+            m = getattr(self, f"mean_{key}")
+            setattr(self, f"sigma_{short}", np.sqrt(np.mean(s * s, axis=1)))
+            setattr(self, f"sigma3d_{short}", np.sqrt(np.sum(s * s, axis=1)))
+            setattr(self, f"rms_{key}", np.sqrt(s * s + m * m))
+
+    @classmethod
+    def _from_core(cls, d: dict, terms: tuple[str, ...]) -> "CovarianceResult":
+        return cls(
+            t=d["t"], index=d["index"], terms=terms,
+            sigma_R_B=d["sigma_R_B"], sigma_V_B=d["sigma_V_B"], sigma_phi_B=d["sigma_phi_B"],
+            mean_R_B=d["mean_R_B"], mean_V_B=d["mean_V_B"], mean_phi_B=d["mean_phi_B"],
+            covariance=d["covariance"],
+        )
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """All arrays as a flat dict (for ``np.savez``)."""
+        out = {"t": self.t, "index": self.index, "terms": np.array(",".join(self.terms))}
+        for key in ("R_B", "V_B", "phi_B"):
+            for stat in ("sigma", "mean", "rms"):
+                out[f"{stat}_{key}"] = getattr(self, f"{stat}_{key}")
+        for short in ("R", "V", "phi"):
+            out[f"sigma_{short}"] = getattr(self, f"sigma_{short}")
+            out[f"sigma3d_{short}"] = getattr(self, f"sigma3d_{short}")
+        if self.covariance is not None:
+            out["covariance"] = self.covariance
+        return out
+
+
+def _parse_terms(terms) -> tuple[str, ...]:
+    if isinstance(terms, str):
+        if terms == "paper":
+            return PAPER_TERMS
+        if terms == "all":
+            return MODELLED_TERMS
+        terms = [t.strip() for t in terms.split(",") if t.strip()]
+    terms = tuple(terms)
+    for t in terms:
+        if not isinstance(t, str):
+            raise TypeError(f"terms: expected strings, got {type(t).__name__}")
+        if t not in MODELLED_TERMS:
+            known = ", ".join(MODELLED_TERMS)
+            if t.endswith(".quantization"):
+                raise ValueError(f"terms: {t!r} is not modelled by the linear covariance analysis "
+                                 f"(non-linear); modelled: {known}")
+            raise ValueError(f"terms: unknown error term {t!r}; modelled: {known}")
+    if len(set(terms)) != len(terms):
+        raise ValueError(f"terms: duplicate term in {terms!r}")
+    return terms
+
+
+def _dt_of(truth) -> float:
+    for getter in (lambda: truth["dt"], lambda: truth.dt):
+        try:
+            return float(getter())
+        except (KeyError, TypeError, AttributeError, IndexError):
+            pass
+    try:
+        t = np.asarray(truth["t"])
+    except (KeyError, TypeError, IndexError):
+        t = np.asarray(getattr(truth, "t"))
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError("truth['t']: expected shape (n,) with n >= 2")
+    return float(t[1] - t[0])
+
+
+def _stride(truth, output_every: float) -> int:
+    if isinstance(output_every, bool) or not isinstance(output_every, (int, float, np.floating, np.integer)):
+        raise TypeError(f"output_every: expected a number [s], got {type(output_every).__name__}")
+    output_every = float(output_every)
+    if not (math.isfinite(output_every) and output_every > 0):
+        raise ValueError(f"output_every: must be > 0, got {output_every!r}")
+    dt = _dt_of(truth)
+    stride = int(round(output_every / dt))
+    if stride < 1 or abs(stride * dt - output_every) > 1e-9 * max(1.0, output_every):
+        raise ValueError(f"output_every: must be a multiple of the sample period {dt} s, got {output_every}")
+    return stride
+
+
+def _default_sensor(kind: str):
+    factory = getattr(_core, "gyro_oius1000mm" if kind == "gyro" else "accel_ce1940", None)
+    if factory is not None:
+        return factory(PAPER_T0)
+    # Seed paper Table 1 by hand (SPEC §4), in the IEEE form N = σ_WN·√T0, K = σ*·√T0.
+    r = math.sqrt(PAPER_T0)
+    if kind == "gyro":
+        sigma_star = 7.5e-3 * math.pi / 180.0 / 3600.0
+        return {"bias_sigma": 2.5e-6, "white_noise_density": 8.2e-6 * r, "rate_random_walk": sigma_star * r}
+    return {"bias_sigma": 0.06, "white_noise_density": 0.0283 * r, "rate_random_walk": 1.5e-4 * r}
+
+
+def _kwargs(truth, gyro, accel, terms, output_every, j2, spin_axis_B, gravity_gradient, scalar):
+    terms = _parse_terms(terms)
+    if scalar not in ("double", "float"):
+        raise ValueError(f"scalar: must be 'double' or 'float', got {scalar!r}")
+    gyro = _default_sensor("gyro") if gyro is None else gyro
+    accel = _default_sensor("accel") if accel is None else accel
+    return terms, dict(truth=truth, gyro=gyro, accel=accel, terms=list(terms), output_stride=_stride(truth, output_every),
+                       gravity_gradient=bool(gravity_gradient), j2=bool(j2), spin_axis_B=spin_axis_B, scalar=scalar)
+
+
+def covariance(
+    truth,
+    gyro=None,
+    accel=None,
+    terms: str | Iterable[str] = PAPER_TERMS,
+    output_every: float = 1.0,
+    j2: bool = False,
+    spin_axis_B=None,
+    gravity_gradient: bool = True,
+    store_covariance: bool = False,
+    scalar: str = "double",
+) -> CovarianceResult:
+    """Linear covariance of the SINS errors along a truth trajectory, all ``terms`` together.
+
+    Parameters
+    ----------
+    truth : mapping or object with arrays t (n,), R_B, V_B, omega_S, f_S (n, 3), q_B_S (n, 4)
+        (w, x, y, z), dtheta_S, dv_S (n-1, 3) [SI], sampled uniformly at the IMU period T0,
+        e.g. ``sins.launch_vehicle_trajectory()``.
+    gyro, accel : SensorErrorParams (SI) or a dict of its fields; default the seed paper's
+        Table 1 sensors (built at T0 = 0.005 s).
+    terms : error terms, e.g. ``"gyro.bias"``, ``("gyro.bias", "accel.bias")``, ``"paper"`` (the
+        six of Tables 2-3, default) or ``"all"`` (the 12 modelled terms: bias, white_noise,
+        random_walk, bias_instability, scale_factor, misalignment of each triad).
+    output_every : output period [s], a multiple of T0; outputs at t[0], t[0] + output_every, …
+        (the Monte Carlo's output times for the same value).
+    j2, spin_axis_B : gravity model of the SINS (J2 adds its part of the gravity gradient).
+    gravity_gradient : False sets G = 0 (a SINS without gravity, free space).
+    store_covariance : also return the (n_out, 9, 9) covariance of [dR_B, dV_B, phi_B].
+    scalar : ``"double"`` or ``"float"`` (the propagation's arithmetic; results float64).
+
+    Returns
+    -------
+    CovarianceResult (σ per axis (n_out, 3) in m, m/s, rad; see the module docstring).
+
+    Raises
+    ------
+    ValueError / TypeError naming the argument (unknown term, bad truth array, negative σ, …).
+
+    Notes
+    -----
+    The model is the exact first-order linearisation of the single-subsample increment
+    mechanization (docs/covariance.md §2); with 2–4 coning subsamples it differs from the
+    mechanization by O(N·|Δθ|) relative, far below Monte Carlo resolution. Cost O(n·(9 + m)²)
+    with m ≤ 36 sensor states; :func:`error_budget` is faster per term.
+    """
+    terms, kw = _kwargs(truth, gyro, accel, terms, output_every, j2, spin_axis_B, gravity_gradient, scalar)
+    d = _core._covariance(budget=False, store_covariance=bool(store_covariance), **kw)
+    return CovarianceResult._from_core(d, terms)
+
+
+@dataclass
+class ErrorBudget:
+    """Per-term covariance results and their root-sum-square (``total``)."""
+
+    terms: tuple[str, ...]
+    contributions: dict[str, CovarianceResult]
+    total: CovarianceResult
+    wall_time: float = 0.0
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.total.t
+
+    def index_at(self, t: float) -> int:
+        """Index of the output time nearest to ``t`` [s] (ValueError if beyond half a period)."""
+        tt = self.total.t
+        i = int(np.argmin(np.abs(tt - t)))
+        step = tt[1] - tt[0] if tt.size > 1 else 0.0
+        if abs(tt[i] - t) > 0.5 * step + 1e-9:
+            raise ValueError(f"t: {t} s is outside the output times [{tt[0]}, {tt[-1]}] s")
+        return i
+
+    def table(self, t: float = 500.0) -> list[dict]:
+        """Budget rows at time ``t`` [s]: one per term, then the RSS.
+
+        Columns: ``term``; ``R_axis_m``, ``V_axis_mps``, ``theta_axis_deg`` (pooled per-axis σ,
+        √(Σ_axes σ²/3)); ``R_3d_m``, ``V_3d_mps``, ``theta_3d_deg`` (√(Σ_axes σ²)); and
+        ``R_share_pct`` … (the term's share of the total variance, %, summing to 100).
+        """
+        i = self.index_at(t)
+        rows = []
+        tot = {q: getattr(self.total, f"sigma3d_{'phi' if q == 'theta' else q}")[i] ** 2 for q, *_ in _QTY}
+        for name, res in list(self.contributions.items()) + [("RSS", self.total)]:
+            row: dict = {"term": name, "t_s": float(self.total.t[i])}
+            for q, key, unit, f in _QTY:
+                short = "phi" if q == "theta" else q
+                suffix = {"m": "m", "m/s": "mps", "deg": "deg"}[unit]
+                row[f"{q}_axis_{suffix}"] = float(getattr(res, f"sigma_{short}")[i] * f)
+                row[f"{q}_3d_{suffix}"] = float(getattr(res, f"sigma3d_{short}")[i] * f)
+                v = getattr(res, f"sigma3d_{short}")[i] ** 2
+                row[f"{q}_share_pct"] = float(100.0 * v / tot[q]) if tot[q] > 0 else 0.0
+            rows.append(row)
+        return rows
+
+    def write_csv(self, path, t: float = 500.0) -> None:
+        rows = self.table(t)
+        with open(path, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+    def markdown(self, t: float = 500.0) -> str:
+        rows = self.table(t)
+        ts = rows[0]["t_s"]
+        lines = [
+            f"Error budget at t = {ts:g} s (linear covariance analysis; σ per axis pooled as "
+            f"√(Σσ²/3), 3-D as √(Σσ²); share = the term's part of the total variance).",
+            "",
+            "| term | σ_R per axis, m | σ_R 3-D, m | σ_V per axis, m/s | σ_V 3-D, m/s | σ_θ per axis, ° "
+            "| σ_θ 3-D, ° | share R | share V | share θ |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in rows:
+            name = f"**{r['term']}**" if r["term"] == "RSS" else f"`{r['term']}`"
+            lines.append(
+                f"| {name} | {r['R_axis_m']:.4g} | {r['R_3d_m']:.4g} | {r['V_axis_mps']:.4g} | {r['V_3d_mps']:.4g} "
+                f"| {r['theta_axis_deg']:.3g} | {r['theta_3d_deg']:.3g} | {r['R_share_pct']:.1f} % "
+                f"| {r['V_share_pct']:.1f} % | {r['theta_share_pct']:.1f} % |"
+            )
+        return "\n".join(lines) + "\n"
+
+    def plot(self, path) -> None:
+        """Two rows × three columns (R, V, θ): σ(t) of each term and the RSS on a log axis, and the
+        stacked share of the total variance per term over time."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(2, 3, figsize=(15, 8), sharex=True)
+        t = self.total.t
+        colors = plt.get_cmap("tab10" if len(self.terms) <= 10 else "tab20")
+        for col, (q, key, unit, f) in enumerate(_QTY):
+            short = "phi" if q == "theta" else q
+            ax, ax2 = axes[0, col], axes[1, col]
+            var = np.array([getattr(self.contributions[n], f"sigma3d_{short}") ** 2 for n in self.terms])
+            tot = getattr(self.total, f"sigma3d_{short}") ** 2
+            for j, n in enumerate(self.terms):
+                s = getattr(self.contributions[n], f"sigma_{short}") * f
+                if np.any(s > 0):
+                    ax.plot(t, s, color=colors(j), lw=1.2, label=n)
+            ax.plot(t, getattr(self.total, f"sigma_{short}") * f, color="black", lw=2.0, label="RSS")
+            ax.set_yscale("log")
+            ax.set_title(f"σ per axis of δ{q if q != 'theta' else 'θ'} [{unit}]")
+            ax.grid(True, which="both", alpha=0.3)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                share = np.where(tot > 0, 100.0 * var / np.where(tot > 0, tot, 1.0), 0.0)
+            ax2.stackplot(t, share, colors=[colors(j) for j in range(len(self.terms))], labels=list(self.terms))
+            ax2.set_ylim(0, 100)
+            ax2.set_ylabel("share of variance [%]")
+            ax2.set_xlabel("t [s]")
+            ax2.grid(True, alpha=0.3)
+        axes[0, 0].legend(fontsize=8, loc="lower right")
+        fig.suptitle("Linear covariance error budget (per term, and root-sum-square)")
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        out = {f"total.{k}": v for k, v in self.total.as_dict().items()}
+        for n, r in self.contributions.items():
+            out.update({f"{n}.{k}": v for k, v in r.as_dict().items()})
+        out["terms"] = np.array(",".join(self.terms))
+        return out
+
+
+def error_budget(
+    truth,
+    gyro=None,
+    accel=None,
+    terms: str | Iterable[str] = PAPER_TERMS,
+    output_every: float = 1.0,
+    j2: bool = False,
+    spin_axis_B=None,
+    gravity_gradient: bool = True,
+    store_covariance: bool = False,
+    scalar: str = "double",
+) -> ErrorBudget:
+    """Error budget: each term's σ(t) on its own and their root-sum-square, in one pass.
+
+    Same parameters as :func:`covariance`. Each term is propagated with the cheapest exact scheme
+    for its structure (a 9×3 sensitivity for constant biases, a 9×9 covariance for white noise,
+    augmented 12×12 blocks for random walks and Gauss–Markov states); ``total`` is the per-axis
+    RSS (equal to the joint :func:`covariance` of all the terms, as the terms are independent).
+
+    Returns
+    -------
+    ErrorBudget with ``contributions[name]`` and ``total`` (CovarianceResult each), and
+    ``table(t)``, ``write_csv``, ``markdown``, ``plot`` for reports.
+    """
+    t0 = time.perf_counter()
+    terms, kw = _kwargs(truth, gyro, accel, terms, output_every, j2, spin_axis_B, gravity_gradient, scalar)
+    d = _core._covariance(budget=True, store_covariance=bool(store_covariance), **kw)
+    contributions = {n: CovarianceResult._from_core(r, (n,)) for n, r in zip(d["terms"], d["contributions"])}
+    total = CovarianceResult._from_core(d["total"], terms)
+    return ErrorBudget(terms, contributions, total, time.perf_counter() - t0)
+
+
+# ---- CLI: python -m sins budget --out DIR ------------------------------------------------------
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, help="output folder (created if needed)")
+    parser.add_argument("--dt", type=float, default=PAPER_T0, help="truth / IMU sample period [s] (default 0.005)")
+    parser.add_argument("--output-every", type=float, default=1.0, help="output period [s] (default 1)")
+    parser.add_argument("--t-table", type=float, default=500.0, help="time of the budget table [s] (default 500)")
+    parser.add_argument("--terms", default="paper",
+                        help="'paper' (the six of Tables 2-3, default), 'all' (12 modelled terms) or a comma list")
+    parser.add_argument("--scalar", choices=("double", "float"), default="double")
+
+
+def _default_truth(dt: float):
+    """The default launch-vehicle scenario (python/sins/trajectory.py), sampled every dt."""
+    from .trajectory import launch_vehicle_trajectory
+
+    return launch_vehicle_trajectory(dt=dt)
+
+
+def _truth_gravity(truth) -> dict:
+    """The gravity model the truth was generated with (its ``params['use_j2']``), so that the
+    covariance uses the SINS configured like the truth (the ideal mode)."""
+    params = truth.get("params", {}) if isinstance(truth, dict) else getattr(truth, "params", {})
+    return {"j2": bool(params.get("use_j2", False)) if isinstance(params, dict) else False}
+
+
+def run(args: argparse.Namespace) -> int:
+    os.makedirs(args.out, exist_ok=True)
+    t0 = time.perf_counter()
+    truth = _default_truth(args.dt)
+    t_truth = time.perf_counter() - t0
+    b = error_budget(truth, terms=args.terms, output_every=args.output_every, scalar=args.scalar,
+                     **_truth_gravity(truth))
+    b.write_csv(os.path.join(args.out, "budget.csv"), args.t_table)
+    md = b.markdown(args.t_table)
+    with open(os.path.join(args.out, "budget.md"), "w") as fh:
+        fh.write("# Linear covariance error budget\n\n")
+        fh.write(f"Default launch-vehicle scenario, T0 = {args.dt} s, seed paper Table 1 sensors "
+                 f"(gyro ОИУС1000ММ, accelerometer ЦЕ1940). Computed in {b.wall_time:.3f} s "
+                 f"(truth {t_truth:.2f} s).\n\n")
+        fh.write(md)
+    b.plot(os.path.join(args.out, "budget.png"))
+    np.savez_compressed(os.path.join(args.out, "budget.npz"), **b.as_dict())
+    print(md)
+    print(f"budget: {len(b.terms)} terms over {b.total.t[-1]:g} s in {b.wall_time:.3f} s; wrote "
+          f"budget.csv, budget.md, budget.png, budget.npz to {args.out}")
+    return 0

@@ -1,0 +1,240 @@
+"""Tests of sins.covariance / sins.error_budget / ``python -m sins budget``.
+
+The physics of the covariance propagation (closed forms, the mechanization's impulse responses,
+PSD, RSS = joint) is tested in tests/cpp/test_covariance.cpp. Here: the Python API, a closed
+form through the bindings, the budget table and CLI, argument validation, and the cross-check
+against the Monte Carlo engine (an independent implementation: sensor model + mechanization).
+
+Monte Carlo cross-check, statistics: each realization's error is the mechanization's own
+deterministic error (the ideal mode: round-off at T0 = 5 ms, but ~1 cm of position at 100 s at
+the coarse T0 = 50 ms used by default, as large as some of the σ's checked) plus a Gaussian
+random part with per-axis σ (the linear model makes it exactly Gaussian: a linear function of
+Gaussian draws). The per-axis sample std s (ddof = 1) removes the common deterministic part and
+obeys (n−1)·s²/σ² ~ χ²_{n−1}, so s/σ lies in [√(χ²_{0.005,n−1}/(n−1)), √(χ²_{0.995,n−1}/(n−1))]
+= [0.9426, 1.0578] for n = 1000 with probability 99 % (the "±5.8 %" band). With m such
+checks, exceedances are ~Binomial(m, 0.01) if independent (the checks of one term share its
+realizations, which only makes large counts less likely); the test requires
+  (a) every ratio inside the Bonferroni band at family-wise level 99 % (per check 1 − 0.01/m), and
+  (b) the number outside the per-check 99 % band ≤ the 99.9 % quantile of Binomial(m, 0.01),
+both of which a systematic deviation of a few percent fails. Seeds are fixed.
+"""
+import csv
+import math
+
+import numpy as np
+import pytest
+
+import sins
+from sins.stats import chi2_ppf
+
+PAPER = ("gyro.bias", "gyro.white_noise", "gyro.random_walk", "accel.bias", "accel.white_noise", "accel.random_walk")
+
+
+@pytest.fixture(scope="module")
+def lv_coarse():
+    """The default launch scenario sampled at T0 = 0.05 s (10 001 samples): the sensors keep
+    their physical densities N, K (built at the paper's 0.005 s), so covariance and Monte Carlo
+    simulate the same IMU at a coarser rate."""
+    return sins.launch_vehicle_trajectory(dt=0.05)
+
+
+def paper_sensors():
+    return sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005)
+
+
+def static_truth(n=2001, dt=0.005):
+    """Non-rotating, non-accelerating vehicle (C = I, no increments): for the closed forms with
+    gravity_gradient=False."""
+    t = np.arange(n) * dt
+    return dict(t=t, dt=dt, R_B=np.tile([0.0, 6.4e6, 0.0], (n, 1)), V_B=np.zeros((n, 3)),
+                q_B_S=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)), omega_S=np.zeros((n, 3)), f_S=np.zeros((n, 3)),
+                dtheta_S=np.zeros((n - 1, 3)), dv_S=np.zeros((n - 1, 3)))
+
+
+# ---- API and closed forms ----------------------------------------------------------------------
+
+def test_gyro_white_noise_closed_form_and_shapes():
+    # Seed paper eq. (12): σ_θ(t) = σ_WN·√(T0·t) per axis for gyro white noise alone (C = I).
+    dt, sigma_wn = 0.005, 0.0041
+    tr = static_truth(dt=dt)
+    gyro = {"white_noise_density": sigma_wn * math.sqrt(dt)}
+    r = sins.covariance(tr, gyro=gyro, accel={}, terms="gyro.white_noise", output_every=1.0,
+                        gravity_gradient=False, store_covariance=True)
+    assert r.t.shape == (11,) and r.sigma_phi_B.shape == (11, 3) and r.covariance.shape == (11, 9, 9)
+    assert r.sigma_phi_B.dtype == np.float64
+    np.testing.assert_array_equal(r.index, np.arange(11) * 200)
+    # n·u accumulation over 2 000 steps, u = 1.1e-16.
+    np.testing.assert_allclose(r.sigma_phi_B, sigma_wn * np.sqrt(dt * r.t)[:, None] * np.ones(3), rtol=1e-12)
+    np.testing.assert_allclose(r.sigma_phi, sigma_wn * np.sqrt(dt * r.t), rtol=1e-12)
+    np.testing.assert_allclose(r.sigma3d_phi, math.sqrt(3) * r.sigma_phi, rtol=1e-14)
+    np.testing.assert_array_equal(r.sigma_V_B, 0.0)
+    np.testing.assert_allclose(np.diagonal(r.covariance, axis1=1, axis2=2)[:, 6:], r.sigma_phi_B**2, rtol=1e-14)
+    assert r.terms == ("gyro.white_noise",)
+
+
+def test_fixed_scale_factor_gives_a_mean_not_a_sigma():
+    # A fixed accelerometer scale factor k on a constant specific force f: δV = k·f·t exactly.
+    n, dt, f, k = 1001, 0.01, 20.0, 1e-4
+    tr = static_truth(n, dt)
+    tr["f_S"][:] = [f, 0, 0]
+    tr["dv_S"][:] = [f * dt, 0, 0]
+    r = sins.covariance(tr, gyro={}, accel={"scale_factor": [k, 0, 0]}, terms="accel.scale_factor",
+                        gravity_gradient=False)
+    np.testing.assert_allclose(r.mean_V_B[:, 0], k * f * r.t, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(r.rms_V_B, np.abs(r.mean_V_B), rtol=1e-14)
+    np.testing.assert_array_equal(r.sigma_V_B, 0.0)
+
+
+def test_output_times_match_the_monte_carlo(lv_coarse):
+    gyro, accel = paper_sensors()
+    mc = sins.monte_carlo(lv_coarse, gyro=gyro, accel=accel, terms=("gyro.bias",), runs=2, output_every=10.0,
+                          progress=False)
+    cov = sins.covariance(lv_coarse, gyro=gyro, accel=accel, terms=("gyro.bias",), output_every=10.0)
+    np.testing.assert_array_equal(cov.t, mc.t)
+
+
+def test_budget_rss_equals_joint_and_float(lv_coarse):
+    # The six single-term budgets' RSS against the joint propagation of all six (different code:
+    # sensitivities / small covariances vs one augmented covariance): 1e-6 relative (measured
+    # ~1e-12 in double). Float: ~1e4 steps of ~30 flops per element, ≤ 30·n·ε_f ≈ 0.04 worst
+    # case; we hold it to 1e-3 (the errors are random-signed).
+    gyro, accel = paper_sensors()
+    b = sins.error_budget(lv_coarse, gyro=gyro, accel=accel, terms="paper", output_every=10.0)
+    c = sins.covariance(lv_coarse, gyro=gyro, accel=accel, terms="paper", output_every=10.0)
+    assert b.terms == PAPER and tuple(b.contributions) == PAPER
+    for key in ("R_B", "V_B", "phi_B"):
+        rss = np.sqrt(sum(getattr(b.contributions[n], f"sigma_{key}") ** 2 for n in PAPER))
+        joint = getattr(c, f"sigma_{key}")
+        np.testing.assert_allclose(rss[1:], joint[1:], rtol=1e-6)
+        np.testing.assert_allclose(getattr(b.total, f"sigma_{key}")[1:], joint[1:], rtol=1e-6)
+    bf = sins.error_budget(lv_coarse, gyro=gyro, accel=accel, terms="paper", output_every=10.0, scalar="float")
+    for key in ("R_B", "V_B"):
+        np.testing.assert_allclose(getattr(bf.total, f"sigma_{key}")[1:], getattr(b.total, f"sigma_{key}")[1:], rtol=1e-3)
+    np.testing.assert_allclose(bf.total.sigma_phi_B[1:], b.total.sigma_phi_B[1:], rtol=1e-3)
+
+
+def test_budget_table_shares_and_cli(tmp_path):
+    out = tmp_path / "budget"
+    from sins.__main__ import main
+
+    assert main(["budget", "--out", str(out), "--dt", "0.05", "--output-every", "5"]) == 0
+    for name in ("budget.csv", "budget.md", "budget.png", "budget.npz"):
+        assert (out / name).stat().st_size > 0
+    with open(out / "budget.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["term"] for r in rows] == list(PAPER) + ["RSS"]
+    for q, unit in (("R", "m"), ("V", "mps"), ("theta", "deg")):
+        terms = np.array([float(r[f"{q}_3d_{unit}"]) for r in rows[:-1]])
+        # RSS row = √Σσ² of the rows above; the CSV keeps 10 significant digits (≤ 5e-10 each).
+        assert float(rows[-1][f"{q}_3d_{unit}"]) == pytest.approx(math.sqrt(np.sum(terms**2)), rel=2e-9)
+        assert sum(float(r[f"{q}_share_pct"]) for r in rows[:-1]) == pytest.approx(100.0, abs=1e-3)
+    # The paper's conclusion (SPEC §4): the systematic biases dominate noise and random walk by
+    # about two orders of magnitude, in position and velocity.
+    by = {r["term"]: r for r in rows}
+    for s in ("gyro", "accel"):
+        for q, unit in (("R", "m"), ("V", "mps")):
+            bias = float(by[f"{s}.bias"][f"{q}_3d_{unit}"])
+            for other in ("white_noise", "random_walk"):
+                assert bias > 30 * float(by[f"{s}.{other}"][f"{q}_3d_{unit}"])
+    md = (out / "budget.md").read_text()
+    assert "| **RSS** |" in md and "`accel.bias`" in md
+    with np.load(out / "budget.npz") as z:
+        assert z["total.sigma_R_B"].shape == (101, 3)
+
+
+def test_bad_arguments_raise_naming_the_argument():
+    tr = static_truth(101)
+    with pytest.raises(ValueError, match="terms: unknown error term 'gyro.bogus'"):
+        sins.covariance(tr, terms="gyro.bogus")
+    with pytest.raises(ValueError, match="accel.quantization.*not modelled"):
+        sins.covariance(tr, terms=("accel.quantization",))
+    with pytest.raises(ValueError, match="output_every: must be a multiple"):
+        sins.covariance(tr, output_every=0.0123)
+    with pytest.raises(ValueError, match="output_every: must be > 0"):
+        sins.covariance(tr, output_every=-1.0)
+    with pytest.raises(TypeError, match="output_every"):
+        sins.covariance(tr, output_every="1")
+    with pytest.raises(ValueError, match="gyro.bias_sigma"):
+        sins.covariance(tr, gyro={"bias_sigma": -1.0})
+    with pytest.raises(ValueError, match="gyro: unknown sensor parameter 'bias'"):
+        sins.covariance(tr, gyro={"bias": 1.0})
+    with pytest.raises(ValueError, match="scalar"):
+        sins.covariance(tr, scalar="half")
+    with pytest.raises(ValueError, match="duplicate"):
+        sins.covariance(tr, terms=("gyro.bias", "gyro.bias"))
+    bad = dict(tr)
+    bad["q_B_S"] = bad["q_B_S"] * 2.0
+    with pytest.raises(ValueError, match=r"truth\['q_B_S'\]"):
+        sins.covariance(bad)
+    bad = dict(tr)
+    bad["dv_S"] = bad["dv_S"][:-1]
+    with pytest.raises(ValueError, match=r"truth\['dv_S'\]"):
+        sins.covariance(bad)
+    bad = dict(tr)
+    bad["R_B"] = bad["R_B"].astype(np.float32)
+    with pytest.raises(TypeError, match=r"truth\['R_B'\]"):
+        sins.covariance(bad)
+    with pytest.raises(ValueError, match="t: 900"):
+        sins.error_budget(tr, output_every=0.1).table(900.0)
+
+
+# ---- cross-check against the Monte Carlo engine ----------------------------------------------
+
+def bands(n_runs, m):
+    """Per-check 99 % and Bonferroni (family-wise 99 % over m) bands on s/σ for the sample std of
+    n_runs (dof = n_runs − 1), and the 99.9 % quantile of Binomial(m, 0.01) (the allowed count
+    outside the per-check band)."""
+    dof = n_runs - 1
+    per = (math.sqrt(chi2_ppf(0.005, dof) / dof), math.sqrt(chi2_ppf(0.995, dof) / dof))
+    a = 0.01 / m
+    bonf = (math.sqrt(chi2_ppf(a / 2, dof) / dof), math.sqrt(chi2_ppf(1 - a / 2, dof) / dof))
+    p, cdf, k = 0.01, 0.0, 0
+    while True:
+        cdf += math.comb(m, k) * p**k * (1 - p) ** (m - k)
+        if cdf >= 0.999:
+            return per, bonf, k
+        k += 1
+
+
+def monte_carlo_cross_check(truth, runs, seed):
+    gyro, accel = paper_sensors()
+    times = (100.0, 250.0, 500.0)
+    ratios, labels = [], []
+    for i, term in enumerate(PAPER):
+        mc = sins.monte_carlo(truth, gyro=gyro, accel=accel, terms=(term,), runs=runs, seed=seed + i,
+                              output_every=50.0, progress=False)
+        cov = sins.covariance(truth, gyro=gyro, accel=accel, terms=(term,), output_every=50.0)
+        np.testing.assert_array_equal(mc.t, cov.t)
+        idx = [int(np.argmin(np.abs(cov.t - t))) for t in times]
+        quantities = ("R_B", "V_B", "phi_B") if term.startswith("gyro") else ("R_B", "V_B")
+        for key in quantities:
+            for j, t in zip(idx, times):
+                for axis in range(3):
+                    ratios.append(getattr(mc, f"std_{key}")[j, axis] / getattr(cov, f"sigma_{key}")[j, axis])
+                    labels.append(f"{term} {key}[{axis}] t={t:g}")
+        if term.startswith("accel"):
+            # Accelerometer errors never reach the attitude: the covariance is exactly 0 and the
+            # Monte Carlo's φ is quaternion round-off, ≤ n_steps·u ≈ 1e5·1.1e-16 rad ≪ 1e-9 rad.
+            assert np.all(cov.sigma_phi_B == 0.0)
+            assert np.max(mc.rms_phi_B) < 1e-9
+    ratios = np.array(ratios)
+    per, bonf, allowed = bands(runs, ratios.size)
+    outside = [(lab, r) for lab, r in zip(labels, ratios) if not per[0] <= r <= per[1]]
+    report = "\n".join(f"  {lab}: MC std/cov = {r:.4f}" for lab, r in outside)
+    assert np.all((ratios >= bonf[0]) & (ratios <= bonf[1])), (
+        f"outside the Bonferroni band {bonf}:\n" + "\n".join(
+            f"  {lab}: {r:.4f}" for lab, r in zip(labels, ratios) if not bonf[0] <= r <= bonf[1]))
+    assert len(outside) <= allowed, f"{len(outside)} of {ratios.size} outside the 99 % band {per}:\n{report}"
+    return ratios
+
+
+def test_monte_carlo_agrees_with_covariance(lv_coarse):
+    """1 000 realizations per paper term, T0 = 0.05 s (10 000 steps: ~1e7 steps per term)."""
+    ratios = monte_carlo_cross_check(lv_coarse, runs=1000, seed=2024)
+    assert ratios.size == 6 * 3 * 3 * 3 - 3 * 3 * 3  # gyro: R, V, φ; accel: R, V (φ ≡ 0)
+
+
+@pytest.mark.slow
+def test_monte_carlo_agrees_with_covariance_at_paper_T0():
+    """The same at the paper's T0 = 0.005 s (100 000 steps: 1e8 steps per term, ~1 min)."""
+    monte_carlo_cross_check(sins.launch_vehicle_trajectory(dt=0.005), runs=1000, seed=7)
