@@ -34,6 +34,9 @@
 // sample split at any event inside it (a default event time on the default grid needs no
 // split). The RK4 global error is O(h⁴); with h = 2.5 ms it is below 1e-6 m in position at
 // 500 s (measured by step halving, docs/launch_vehicle.md), far below the SINS' own error.
+// The step (derivative, rk4_step, advance) uses fixed-size Eigen types only: no heap, no
+// exceptions; allocation happens only for the output arrays and the solver's messages. The
+// TruthTrajectory is written once and then shared read-only (e.g. by Monte Carlo threads).
 //
 // Targeting (solve_launch): unknowns x = (ϑ_1, b, m_pl) — the pitch reached at the end of the
 // first-stage programme, the linear-tangent rate, and the payload mass (the energy parameter:

@@ -11,6 +11,8 @@
 #include <limits>
 #include <string>
 
+#include <malloc.h>
+
 #include "launch_vehicle_fixture.hpp"
 #include "sins/launch_vehicle.hpp"
 #include "test_tolerances.hpp"
@@ -573,4 +575,22 @@ TEST_CASE("float model agrees with the double model", "[launch_vehicle]") {
     CHECK((dx_f.segment<3>(10).cast<double>() - dx_d.segment<3>(10)).norm() <= 4e-6);
     CHECK((dx_f.segment<3>(19).cast<double>() - dx_d.segment<3>(19)).norm() <= 1e-5 * 60.0);
   }
+}
+
+TEST_CASE("the truth integrator step does not touch the heap", "[launch_vehicle]") {
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && defined(__GLIBC_MINOR__) && \
+    (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+  sins::LaunchVehicleParams<double> p;
+  const sins::detail::LaunchVehicleModel<double> model(p, sins::deg2rad(40.0), 3.7e-3, 800.0);
+  auto x = model.initial_state();
+  const struct mallinfo2 before = mallinfo2();
+  // 150 s across three events (vertical rise end, tail-off start, separation) at T0 = 0.005 s.
+  for (int k = 0; k < 30000; ++k) model.advance(0.005 * k, 0.005 * (k + 1), 0.0025, x);
+  const struct mallinfo2 after = mallinfo2();
+  CHECK(after.uordblks == before.uordblks);
+  CHECK(after.hblkhd == before.hblkhd);
+  CHECK(x.allFinite());
+#else
+  SUCCEED("allocation count needs glibc >= 2.33 without ASan");
+#endif
 }

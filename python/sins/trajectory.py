@@ -1,0 +1,336 @@
+"""The launch-vehicle truth trajectory (SPEC §3): build, save, load and plot it.
+
+The model (C++ ``sins/launch_vehicle.hpp``, documented in ``docs/launch_vehicle.md``) flies a light
+two-stage vehicle from the pad to stage-2 cutoff at 500 s on a 360 km circular orbit, solving its
+own steering and payload (Newton) and sampling the error-free IMU output every ``dt``.
+
+Stable API (used by ``sins.paper``, ``sins.montecarlo`` and the CLI):
+
+- :func:`launch_vehicle_trajectory` — dict of numpy arrays + ``solution`` dict;
+- :func:`launch_vehicle_params` — a ``LaunchVehicleParams`` with keyword overrides;
+- :func:`save_npz` / :func:`load_npz` — the ``.npz`` layout of ``python -m sins trajectory``;
+- :func:`plot_trajectory` — altitude, speed, attitude angles, specific force and body rates;
+- :func:`add_arguments` / :func:`run` — the CLI ``python -m sins trajectory --out FILE.npz``.
+
+Frames and units: base B (inertial, frozen at lift-off: x down-range, y up, z = x × y), body S
+(x = nose); q_B_S (w, x, y, z) takes body vectors to base; SI everywhere (m, s, rad, kg).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+__all__ = [
+    "TRUTH_KEYS",
+    "launch_vehicle_params",
+    "launch_vehicle_trajectory",
+    "save_npz",
+    "load_npz",
+    "plot_trajectory",
+    "summary",
+    "add_arguments",
+    "run",
+]
+
+#: Arrays of a truth trajectory (n samples, n−1 increments); all SI, q_B_S as (w, x, y, z).
+TRUTH_KEYS = ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S", "euler", "dtheta_S", "dv_S")
+
+_G0 = 9.80665
+_EARTH_RADIUS = 6378137.0
+
+
+def launch_vehicle_params(**overrides: Any) -> "_core.LaunchVehicleParams":
+    """Default scenario parameters with keyword overrides.
+
+    Parameters
+    ----------
+    **overrides
+        Any field of ``sins.LaunchVehicleParams`` (SI units; list them with
+        ``sins.LaunchVehicleParams.fields()``), e.g. ``site_latitude=np.radians(62.9)``,
+        ``stage2_thrust=120e3``, ``atmosphere_model="none"``, ``use_j2=True``.
+
+    Returns
+    -------
+    LaunchVehicleParams
+
+    Raises
+    ------
+    TypeError
+        Unknown field name or wrong type (the message starts with the field name).
+    ValueError
+        A value out of its domain (checked by the C++ validation, message starts with the field).
+    """
+    p = _core.LaunchVehicleParams(**overrides)
+    p.validate()
+    return p
+
+
+def launch_vehicle_trajectory(dt: float = 0.005, **overrides: Any) -> dict[str, Any]:
+    """Solve the launch scenario and return its truth trajectory sampled every ``dt``.
+
+    The steering (pitch at staging, linear-tangent rate) and the payload mass are solved so that at
+    cutoff (t = 500 s by default) |h − 360 km| < 1 km, |flight-path angle| < 0.05° and
+    |v − √(μ/r)| < 1 m/s; the conditions are re-checked on the run at ``dt``. The whole call takes
+    about one second at the default dt (100 001 samples), most of it in C++ with the GIL released.
+
+    Parameters
+    ----------
+    dt : float
+        Sample period T0 [s]; ``cutoff_time / dt`` must be an integer. Default 0.005.
+    **overrides
+        Scenario parameters, see :func:`launch_vehicle_params`.
+
+    Returns
+    -------
+    dict
+        ``t`` (n,) [s]; ``dt`` [s]; ``R_B``, ``V_B`` (n, 3) [m, m/s] base frame; ``q_B_S`` (n, 4)
+        (w, x, y, z); ``omega_S`` (n, 3) [rad/s] absolute body rate; ``f_S`` (n, 3) [m/s²] specific
+        force (the accelerometers' "apparent acceleration" n_S); ``euler`` (n, 3) (pitch, yaw,
+        roll) [rad]; ``dtheta_S``, ``dv_S`` (n − 1, 3) [rad, m/s], the exact integrals of ω_S and
+        f_S over each sample (what an ideal IMU delivers); ``solution`` — dict of the solved
+        parameters (``pitch_at_staging`` [rad], ``steering_rate`` [1/s], ``payload_mass`` [kg]),
+        the cutoff orbit (``orbit_altitude``, ``orbit_eccentricity``, ``orbit_inclination``, …),
+        the residuals (``altitude_error`` [m], ``flight_path_angle`` [rad], ``speed_error``
+        [m/s]) and the run's figures (``liftoff_mass``, ``max_axial_load`` [m/s²],
+        ``max_axial_load_g``, ``max_dynamic_pressure`` [Pa], ``separation_time`` [s], …);
+        ``params`` — the parameters used (:meth:`LaunchVehicleParams.to_dict`).
+
+    Raises
+    ------
+    TypeError, ValueError
+        Messages start with the offending field (``dt``, ``stage1_thrust``, ``target_altitude`` for
+        an unreachable orbit, …).
+
+    Examples
+    --------
+    >>> import sins
+    >>> tr = sins.launch_vehicle_trajectory()                  # doctest: +SKIP
+    >>> tr["solution"]["orbit_altitude"]                       # doctest: +SKIP
+    359999.99...
+    """
+    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
+        raise TypeError(f"dt: expected a number, got {type(dt).__name__}")
+    dt = float(dt)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: must be a finite number > 0, got {dt!r}")
+    p = launch_vehicle_params(**overrides)
+    out = _core.launch_vehicle_truth(p, dt)
+    out["params"] = p.to_dict()
+    return out
+
+
+def save_npz(traj: dict[str, Any], path: str | Path) -> Path:
+    """Write a trajectory to ``path`` (.npz): the arrays of :data:`TRUTH_KEYS` (SI, q as w, x, y, z),
+    ``dt``, and the solution and parameters as JSON strings ``solution_json`` / ``params_json``."""
+    path = Path(path)
+    arrays = {k: np.asarray(traj[k], dtype=np.float64) for k in TRUTH_KEYS if k in traj}
+    missing = [k for k in ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S", "dtheta_S", "dv_S") if k not in arrays]
+    if missing:
+        raise ValueError(f"traj: missing arrays {missing}")
+    arrays["dt"] = np.float64(traj.get("dt", arrays["t"][1] - arrays["t"][0]))
+    arrays["solution_json"] = np.array(json.dumps(_jsonable(traj.get("solution", {}))))
+    arrays["params_json"] = np.array(json.dumps(_jsonable(traj.get("params", {}))))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, **arrays)
+    return path
+
+
+def load_npz(path: str | Path) -> dict[str, Any]:
+    """Read a file written by :func:`save_npz` back into the dict layout of
+    :func:`launch_vehicle_trajectory` (``solution`` and ``params`` as dicts)."""
+    with np.load(Path(path), allow_pickle=False) as z:
+        out: dict[str, Any] = {k: z[k] for k in z.files if not k.endswith("_json")}
+        out["dt"] = float(out["dt"]) if "dt" in out else float(out["t"][1] - out["t"][0])
+        for key in ("solution", "params"):
+            name = f"{key}_json"
+            out[key] = json.loads(str(z[name])) if name in z.files else {}
+    return out
+
+
+def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
+    out = {}
+    for k, v in d.items():
+        a = np.asarray(v)
+        out[k] = a.tolist() if a.ndim else (a.item() if a.dtype.kind in "fiub" else str(v))
+    return out
+
+
+def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title: str | None = None):
+    """Plot altitude, speed, attitude angles, specific force and body rates against time.
+
+    Parameters
+    ----------
+    traj : dict
+        As returned by :func:`launch_vehicle_trajectory` or :func:`load_npz` (needs t, R_B, V_B,
+        f_S, omega_S; euler or q_B_S).
+    path : path, optional
+        Write the figure there (PNG/PDF/SVG by extension) and close it.
+    title : str, optional
+        Figure title (default: a summary of the solution when present).
+
+    Returns
+    -------
+    matplotlib.figure.Figure (already closed when ``path`` is given).
+    """
+    import matplotlib.pyplot as plt
+
+    t = np.asarray(traj["t"])
+    R = np.asarray(traj["R_B"])
+    V = np.asarray(traj["V_B"])
+    f = np.asarray(traj["f_S"])
+    w = np.asarray(traj["omega_S"])
+    if "euler" in traj:
+        eul = np.asarray(traj["euler"])
+    else:
+        eul = np.array([_core.euler_from_quat(q) for q in np.asarray(traj["q_B_S"])])
+    # Decimate to ≤ 5000 points for plotting (the arrays are kept intact).
+    step = max(1, t.size // 5000)
+    sl = slice(None, None, step)
+    r = np.linalg.norm(R, axis=1)
+    sol = traj.get("solution", {}) or {}
+    par = traj.get("params", {}) or {}
+    omega_e = 7.292115e-5
+    if "site_latitude" in par and "site_azimuth" in par:
+        lat, az = float(par["site_latitude"]), float(par["site_azimuth"])
+        u = np.array([math.cos(lat) * math.cos(az), math.sin(lat), -math.cos(lat) * math.sin(az)])
+        v_rel = V - np.cross(omega_e * u, R)
+    else:
+        v_rel = None
+
+    fig, axes = plt.subplots(5, 1, figsize=(9, 13), sharex=True)
+    ax = axes[0]
+    ax.plot(t[sl], (r[sl] - _EARTH_RADIUS) / 1e3)
+    ax.set_ylabel("altitude |R_B| − R_E [km]")
+    ax = axes[1]
+    ax.plot(t[sl], np.linalg.norm(V, axis=1)[sl] / 1e3, label="|V_B| inertial")
+    if v_rel is not None:
+        ax.plot(t[sl], np.linalg.norm(v_rel, axis=1)[sl] / 1e3, label="air-relative")
+    ax.plot(t[sl], np.sqrt(3.986004418e14 / r[sl]) / 1e3, ls="--", lw=0.8, label="circular √(μ/r)")
+    ax.set_ylabel("speed [km/s]")
+    ax.legend(fontsize=8, loc="upper left")
+    ax = axes[2]
+    for i, name in enumerate(("pitch ϑ", "yaw ψ", "roll γ")):
+        ax.plot(t[sl], np.degrees(eul[sl, i]), label=name)
+    ax.set_ylabel("attitude [deg]")
+    ax.legend(fontsize=8)
+    ax = axes[3]
+    ax.plot(t[sl], f[sl, 0] / _G0, label="axial f_S,x")
+    ax.plot(t[sl], np.linalg.norm(f[:, 1:], axis=1)[sl] / _G0, label="lateral |f_S,yz|")
+    ax.set_ylabel("specific force [g]")
+    ax.legend(fontsize=8)
+    ax = axes[4]
+    for i, name in enumerate("xyz"):
+        ax.plot(t[sl], np.degrees(w[sl, i]), lw=0.8, label=f"ω_S,{name}")
+    ax.set_ylabel("body rate [deg/s]")
+    ax.set_xlabel("t [s]")
+    ax.legend(fontsize=8)
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    if title is None:
+        title = "Launch-vehicle truth trajectory"
+        if sol:
+            title += (f" — cutoff h = {sol.get('orbit_altitude', float('nan')) / 1e3:.3f} km, "
+                      f"e = {sol.get('orbit_eccentricity', float('nan')):.1e}, "
+                      f"payload {sol.get('payload_mass', float('nan')):.0f} kg, "
+                      f"max {sol.get('max_axial_load_g', float('nan')):.2f} g, "
+                      f"max q {sol.get('max_dynamic_pressure', float('nan')) / 1e3:.1f} kPa")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+    return fig
+
+
+def summary(traj: dict[str, Any]) -> str:
+    """A few lines with the solved parameters, the cutoff orbit and the physics figures."""
+    s = traj.get("solution", {}) or {}
+    if not s:
+        return "(no solution summary)"
+    return "\n".join([
+        f"solved: pitch at staging {s['pitch_at_staging_deg']:.4f} deg, linear-tangent rate "
+        f"{s['steering_rate']:.6e} 1/s, payload {s['payload_mass']:.2f} kg ({s['iterations']} Newton iterations)",
+        f"cutoff orbit: h = {s['orbit_altitude'] / 1e3:.4f} km (error {s['altitude_error']:.3g} m), "
+        f"flight-path angle {s['flight_path_angle_deg']:.3g} deg, v - v_circ = {s['speed_error']:.3g} m/s, "
+        f"e = {s['orbit_eccentricity']:.2e}, i = {s['orbit_inclination_deg']:.3f} deg, "
+        f"perigee/apogee {s['orbit_periapsis_altitude'] / 1e3:.3f}/{s['orbit_apoapsis_altitude'] / 1e3:.3f} km",
+        f"vehicle: lift-off {s['liftoff_mass'] / 1e3:.2f} t (T/W {s['liftoff_thrust_to_weight']:.3f}), "
+        f"separation at {s['separation_time']:.1f} s, stage-2 ignition at {s['stage2_ignition_time']:.1f} s, "
+        f"final mass {s['final_mass']:.1f} kg",
+        f"loads: max axial {s['max_axial_load_g']:.3f} g at {s['max_axial_load_time']:.2f} s, max q "
+        f"{s['max_dynamic_pressure'] / 1e3:.2f} kPa at {s['max_dynamic_pressure_time']:.2f} s, max body rate "
+        f"{math.degrees(s['max_body_rate']):.3f} deg/s",
+    ])
+
+
+# ---- CLI: python -m sins trajectory --out FILE.npz [--dt 0.005] [--plot FILE.png] -------------
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``python -m sins trajectory``."""
+    p.add_argument("--out", required=True, help="output .npz (t, R_B, V_B, q_B_S, omega_S, f_S, euler, "
+                   "dtheta_S, dv_S, dt, solution_json, params_json; SI, q as w, x, y, z)")
+    p.add_argument("--dt", type=float, default=0.005, help="sample period T0 [s] (default 0.005)")
+    p.add_argument("--plot", default=None, help="also write the overview plot (PNG/PDF/SVG)")
+    p.add_argument("--latitude-deg", type=float, default=None, help="launch latitude [deg] (default 45)")
+    p.add_argument("--azimuth-deg", type=float, default=None, help="launch azimuth [deg] (default 90)")
+    p.add_argument("--j2", action="store_true", help="J2 gravity (default central)")
+    p.add_argument("--atmosphere", choices=("us_standard_1976", "exponential", "none"), default=None,
+                   help="drag model (default us_standard_1976)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="override any LaunchVehicleParams field (SI), repeatable, e.g. --set stage2_thrust=120e3")
+
+
+def _parse_value(text: str) -> Any:
+    t = text.strip()
+    if t.lower() in ("true", "false"):
+        return t.lower() == "true"
+    if "," in t:
+        return [float(x) for x in t.split(",")]
+    try:
+        return int(t)
+    except ValueError:
+        pass
+    try:
+        return float(t)
+    except ValueError:
+        return t
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``python -m sins trajectory``: generate, write the .npz (and the plot), print a summary."""
+    overrides: dict[str, Any] = {}
+    if args.latitude_deg is not None:
+        overrides["site_latitude"] = math.radians(args.latitude_deg)
+    if args.azimuth_deg is not None:
+        overrides["site_azimuth"] = math.radians(args.azimuth_deg)
+    if args.j2:
+        overrides["use_j2"] = True
+    if args.atmosphere is not None:
+        overrides["atmosphere_model"] = args.atmosphere
+    for item in args.set:
+        if "=" not in item:
+            raise SystemExit(f"--set: expected FIELD=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        overrides[k.strip()] = _parse_value(v)
+    try:
+        traj = launch_vehicle_trajectory(dt=args.dt, **overrides)
+    except (TypeError, ValueError) as e:  # messages start with the offending field
+        print(f"sins trajectory: error: {e}", file=sys.stderr)
+        return 2
+    out = save_npz(traj, args.out)
+    print(summary(traj))
+    print(f"{traj['t'].size} samples every {traj['dt']} s -> {out}")
+    if args.plot:
+        plot_trajectory(traj, args.plot)
+        print(f"plot -> {args.plot}")
+    return 0
