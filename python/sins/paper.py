@@ -414,6 +414,14 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     if not (0.0 < level < 1.0):
         raise ValueError(f"level: must lie in (0, 1), got {level!r}")
 
+    if write:
+        if out is None:
+            raise ValueError("out: an output folder is required when write=True")
+        try:  # fail now, not after the computation
+            os.makedirs(out, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"out: cannot create the output folder {os.fspath(out)!r}: {exc.strerror}") from None
+
     from tqdm.auto import tqdm
 
     from . import trajectory as _trajectory

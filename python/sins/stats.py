@@ -23,6 +23,7 @@ sample covariance n → n − 1.
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -145,6 +146,20 @@ def effective_dof(second_moment: np.ndarray, n: float) -> np.ndarray:
     return np.clip(dof, n, 3.0 * n)  # mathematically in [n, 3n]; clip round-off
 
 
+@functools.lru_cache(maxsize=32)
+def _relative_interval_table(n_eff: float, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """rms_interval(1, dof) on 129 points of dof ∈ [n_eff, 3·n_eff] (the range of the effective dof).
+
+    The relative interval is smooth in dof; linear interpolation on this grid is accurate to
+    < 1e-5 relative (tested). Cached: it depends only on (n_eff, level).
+    """
+    grid = np.linspace(n_eff, 3.0 * n_eff, 129)
+    rel = np.array([rms_interval(1.0, d, level) for d in grid])
+    grid.setflags(write=False)
+    rel.setflags(write=False)
+    return grid, rel
+
+
 def vector_error_statistics(runs_x: np.ndarray, level: float = 0.95) -> dict[str, np.ndarray]:
     """Pooled statistics of a 3-vector error over realizations, at every output time.
 
@@ -181,10 +196,7 @@ def vector_error_statistics(runs_x: np.ndarray, level: float = 0.95) -> dict[str
         "dof_std": effective_dof(cov, n - 1),
     }
     for key, dof_key, n_eff in (("rms_axis", "dof_rms", n), ("std", "dof_std", n - 1)):
-        # The relative interval depends only on dof ∈ [n_eff, 3·n_eff]: tabulate it on 129 points
-        # and interpolate (smooth in dof; interpolation error < 1e-5 relative for n_eff ≥ 1).
-        grid = np.linspace(n_eff, 3.0 * n_eff, 129)
-        rel = np.array([rms_interval(1.0, d, level) for d in grid])
+        grid, rel = _relative_interval_table(float(n_eff), float(level))
         out[key + "_lo"] = out[key] * np.interp(out[dof_key], grid, rel[:, 0])
         out[key + "_hi"] = out[key] * np.interp(out[dof_key], grid, rel[:, 1])
     out["rms3d_lo"] = math.sqrt(3.0) * out["rms_axis_lo"]

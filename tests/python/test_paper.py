@@ -179,6 +179,15 @@ def test_reproduce_rejects_bad_arguments(tmp_path):
     assert not any(tmp_path.iterdir())  # nothing written
 
 
+def test_reproduce_rejects_unusable_out(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="out"):
+        paper.reproduce(blocker / "sub", runs=2)
+    assert time.perf_counter() - t0 < 1.0   # rejected before any computation
+
+
 def test_cli_bad_argument_exit_code(tmp_path):
     out = tmp_path / "o"
     proc = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(out), "--runs", "0",
