@@ -1,8 +1,9 @@
 // benchmarks/bench_random.cpp — throughput of the normal streams (random.hpp), of one sensor triad
 // (sensor_model.hpp) and of the Allan deviation (allan.hpp). A timing, not a test: run by hand,
-// e.g. ./build/benchmarks/bench_random. Prints M normals/s, M samples/s and seconds.
+// e.g. ./build/benchmarks/bench_random. Prints M normals/s, M samples/s and seconds (CPU time).
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "sins/allan.hpp"
@@ -11,8 +12,13 @@
 #include "sins/sensor_presets.hpp"
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// Process CPU time, not wall time: on a shared machine it measures the throughput of one core
+// while this process runs on it (single-threaded benchmark).
+struct Clock {
+  using time_point = std::clock_t;
+  static time_point now() { return std::clock(); }
+};
+double seconds_since(Clock::time_point t0) { return static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC; }
 
 template <class S>
 void bench_fill(const char* name) {
