@@ -427,20 +427,22 @@ TEMPLATE_TEST_CASE("Rate and increment forms use the same draws for all terms", 
   CHECK(worst < 16 * static_cast<double>(std::numeric_limits<S>::epsilon()));
 }
 
-TEMPLATE_TEST_CASE("Seed paper: gyro random walk gives sigma_theta = sigma* sqrt(T0) t^1.5/sqrt(3) at 500 s",
-                   "[sensor_model][paper]", float, double) {
-  using S = TestType;
+namespace {
+// Seed paper check (SPEC §2): Table 1 gyro random walk alone, T0 = 0.005 s, 500 s; R runs × 3
+// axes of θ = Σ Δθ̃ (zero true rate), the attitude error of one axis.
+template <class S>
+void paper_random_walk_check(std::size_t R) {
   const S T0 = S(0.005);
   SensorErrorParams<S> p = sins::gyro_oius1000mm<S>(T0);
-  p.bias_sigma.setZero();           // the random-walk term alone (one term at a time, §4)
+  p.bias_sigma.setZero();  // the random-walk term alone (one term at a time, SPEC §4)
   p.white_noise_density.setZero();
   SensorErrorModel<S> m;
   REQUIRE(m.configure(p, T0) == Status::ok);
-  const std::size_t n = 100000, R = 200;  // 500 s at 200 Hz; 200 runs × 3 axes = 600 samples
+  const std::size_t n = 100000;  // 500 s at 200 Hz
   double sumsq = 0;
   for (std::size_t r = 0; r < R; ++r) {
     m.start_run(2026, r, SensorId::gyro);
-    double th[3] = {0, 0, 0};  // θ = Σ Δθ̃ − Δθ (zero true rate): the attitude error of one axis
+    double th[3] = {0, 0, 0};
     for (std::size_t k = 0; k < n; ++k) {
       const V3<S> y = m.corrupt_increment(V3<S>::Zero());
       for (int i = 0; i < 3; ++i) th[i] += static_cast<double>(y[i]);
@@ -454,11 +456,21 @@ TEMPLATE_TEST_CASE("Seed paper: gyro random walk gives sigma_theta = sigma* sqrt
   const double sigma_cont = K * std::pow(t, 1.5) / std::sqrt(3.0);
   CHECK(std::abs(std::sqrt(var_exact) / sigma_cont - 1) < 2e-5);            // O(3/(2n)) apart
   CHECK(std::abs(sins::to_deg<double>(sigma_cont) - 0.00095) < 0.000005);  // SPEC §2: 0.00095°
-  // Σθ²/σ² ~ χ²_600: relative sd of the mean square √(2/600) = 5.8 %; 3.29σ (1e-3 two-sided).
-  const double ms = sumsq / (3.0 * R);
-  INFO("sigma_theta sampled = " << sins::to_deg<double>(std::sqrt(ms)) << " deg, theory "
-                                << sins::to_deg<double>(std::sqrt(var_exact)) << " deg");
-  CHECK(std::abs(ms / var_exact - 1) < 3.29 * std::sqrt(2.0 / (3.0 * R)));
+  // Σθ²/σ² ~ χ²_{3R}: relative sd of the mean square √(2/(3R)); 3.29σ (two-sided 1e-3).
+  const double ms = sumsq / (3.0 * static_cast<double>(R));
+  INFO("sigma_theta sampled = " << sins::to_deg<double>(std::sqrt(ms)) << " deg over " << 3 * R
+                                << " axis-runs, theory " << sins::to_deg<double>(std::sqrt(var_exact)) << " deg");
+  CHECK(std::abs(ms / var_exact - 1) < 3.29 * std::sqrt(2.0 / (3.0 * static_cast<double>(R))));
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE("Seed paper: gyro random walk gives sigma_theta = sigma* sqrt(T0) t^1.5/sqrt(3) at 500 s",
+                   "[sensor_model][paper]", float, double) {
+  paper_random_walk_check<TestType>(200);  // 600 axis-runs: ±19 % on σ², ±9.5 % on σ
+}
+
+TEST_CASE("Seed paper random-walk attitude error, 3000 runs (slow)", "[.slow][sensor_model][paper]") {
+  paper_random_walk_check<double>(3000);  // 9000 axis-runs: ±4.9 % on σ², ±2.5 % on σ
 }
 
 TEST_CASE("Same seed, same output: 1 or 2 threads, any run order", "[sensor_model]") {
