@@ -130,3 +130,19 @@ def test_negative_or_nan_sigma_is_refused_with_its_name():
     # The executor path rebuilds parameters from plain dicts: validated the same way.
     with pytest.raises(ValueError, match="rate_random_walk"):
         sins.montecarlo._params_from_state({"rate_random_walk": np.array([0.0, -1.0, 0.0])})
+
+
+def test_cli_writes_documented_npz(tmp_path):
+    """python -m sins montecarlo on the default scenario at a coarse T0 (fast), two terms."""
+    from sins.__main__ import main
+
+    out = tmp_path / "mc.npz"
+    assert main(["montecarlo", "--terms", "gyro.bias,accel.bias", "--runs", "4", "--seed", "3", "--dt", "0.05",
+                 "--output-every", "10", "--out", str(out)]) == 0
+    d = np.load(out)
+    n_out = d["t"].shape[0]
+    assert n_out == 51 and d["t"][-1] == pytest.approx(500.0)
+    for key in ("rms_R_B", "rms_V_B", "rms_phi_B", "std_R_B", "mean_phi_S"):
+        assert d[key].shape == (n_out, 3) and np.all(np.isfinite(d[key]))
+    assert int(d["runs"]) == 4 and int(d["seed"]) == 3 and str(d["terms"]) == "gyro.bias,accel.bias"
+    assert d["rms_R_B"][-1].max() > 100.0  # accelerometer bias: kilometres after 500 s
