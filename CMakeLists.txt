@@ -29,7 +29,7 @@ target_link_libraries(sins INTERFACE Eigen3::Eigen)
 target_compile_features(sins INTERFACE cxx_std_17)
 
 # Flags for our own binaries only (never forced on users): warnings, and -O3 -fno-math-errno
-# (lets GCC vectorise sqrt; never -ffast-math, which include/sins/config.hpp rejects).
+# -ffp-contract=off (lets GCC vectorise sqrt; never -ffast-math, which config.hpp rejects).
 add_library(sins_warnings INTERFACE)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(sins_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion
@@ -37,7 +37,9 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 add_library(sins_fast INTERFACE)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(sins_fast INTERFACE -O3 -fno-math-errno)
+  # -ffp-contract=off: no a·b + c fusion, so results are bit-identical on FMA and non-FMA
+  # targets alike (docs/random_streams.md).
+  target_compile_options(sins_fast INTERFACE -O3 -fno-math-errno -ffp-contract=off)
 endif()
 find_package(Threads REQUIRED)
 

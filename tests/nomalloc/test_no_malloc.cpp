@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <new>
 
-#include "sins/mechanization.hpp"
+#include "sins/sensor_presets.hpp"
 #include "sins/sins.hpp"
 
 static std::atomic<long> g_allocations{0};
@@ -52,8 +52,42 @@ static int run_steps() {
   return failures;
 }
 
+// The Monte Carlo's per-sample path: sensor models corrupting increments, then the SINS step.
+template <class S>
+static int run_corrupted_steps() {
+  using V = sins::Vec3<S>;
+  sins::SensorErrorParams<S> g = sins::gyro_oius1000mm<S>(S(0.005)), a = sins::accel_ce1940<S>(S(0.005));
+  g.bias_instability_sigma.setConstant(S(1e-6));
+  g.quantization.setConstant(S(1e-7));
+  g.scale_factor_sigma.setConstant(S(1e-4));
+  g.misalignment_sigma = S(1e-4);
+  sins::SensorErrorModel<S> gyro, accel;
+  if (gyro.configure(g, S(0.005)) != sins::Status::ok || accel.configure(a, S(0.005)) != sins::Status::ok) return 1;
+  sins::Mechanization<S> m;
+  const sins::NavState<S> x0{S(0), sins::quat_from_euler<S>({S(1.5), S(0), S(0)}), V(S(400), S(0), S(0)),
+                             V(S(0), S(6.4e6), S(0))};
+  if (m.initialize(x0) != sins::Status::ok) return 1;
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  int failures = 0;
+  for (std::uint64_t r = 0; r < 3; ++r) {
+    gyro.start_run(7, r, sins::SensorId::gyro);
+    accel.start_run(7, r, sins::SensorId::accel);
+    for (int k = 0; k < 2000; ++k) {
+      const V dth = gyro.corrupt_increment(V(S(1e-5), S(-2e-5), S(3e-5)));
+      const V dv = accel.corrupt_increment(V(S(0.1), S(0.0), S(-0.001)));
+      if (m.step_increment(dth, dv, S(0.005)) != sins::Status::ok) ++failures;
+    }
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  const long used = g_allocations.load() - before;
+  std::printf("%s, sensor models + SINS: %ld heap allocations in 3 runs x 2000 samples\n",
+              sizeof(S) == 4 ? "float" : "double", used);
+  return failures + (used != 0);
+}
+
 int main() {
-  const int f = run_steps<float>() + run_steps<double>();
+  const int f = run_steps<float>() + run_steps<double>() + run_corrupted_steps<float>() + run_corrupted_steps<double>();
   std::printf("%s\n", f == 0 ? "no allocation in the step path" : "FAILED");
   return f == 0 ? 0 : 1;
 }
