@@ -39,7 +39,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -517,7 +516,7 @@ inline void prepare_result(CovarianceResult<Scalar>& r, const TruthTrajectory<Sc
 
 /// Appends one output from the variances (diagonal, 9) and the mean (9).
 template <class Scalar>
-inline void record(CovarianceResult<Scalar>& r, const Eigen::Matrix<Scalar, 9, 1>& var,
+inline void record_output(CovarianceResult<Scalar>& r, const Eigen::Matrix<Scalar, 9, 1>& var,
                    const Eigen::Matrix<Scalar, 9, 1>& mean) noexcept {
   // Round-off can leave a variance a few ulps below zero where its exact value is 0.
   const Eigen::Matrix<Scalar, 9, 1> s = var.cwiseMax(Scalar(0)).cwiseSqrt();
@@ -590,7 +589,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
 
   NavCovariance<Scalar> Pxx = NavCovariance<Scalar>::Zero();
   StateCols Pxs = StateCols::Zero(9, m);
-  StateCols H(9, m), Y(9, m), HD(9, m);
+  StateCols H = StateCols::Zero(9, m), Y(9, m), HD(9, m);
   Vec9 mean = Vec9::Zero();
   Eigen::Matrix<Scalar, 9, 3> gw;
 
@@ -599,7 +598,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
   const std::size_t n = truth.size();
   for (std::size_t k = 0;; ++k) {
     if (next_out < idx.size() && idx[next_out] == k) {
-      detail::record(res, Vec9(Pxx.diagonal()), mean);
+      detail::record_output(res, Vec9(Pxx.diagonal()), mean);
       if (cfg.store_covariance) res.covariance.push_back(Pxx);
       ++next_out;
     }

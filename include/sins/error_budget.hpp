@@ -57,12 +57,12 @@ class TermPropagator {
       else step_covariance(st);
     } else if (dyn_.dim == 3) {
       st.apply_transition(sens_.template leftCols<3>());
-      Eigen::Matrix<Scalar, 9, 3> H;
+      Eigen::Matrix<Scalar, 9, 3> H = Eigen::Matrix<Scalar, 9, 3>::Zero();
       term_input_columns(term_, st, H, 0);
       sens_.template leftCols<3>() += H;
     } else {
       st.apply_transition(sens_);
-      Eigen::Matrix<Scalar, 9, 6> H;
+      Eigen::Matrix<Scalar, 9, 6> H = Eigen::Matrix<Scalar, 9, 6>::Zero();
       term_input_columns(term_, st, H, 0);
       sens_ += H;
     }
@@ -113,7 +113,7 @@ class TermPropagator {
     // Random walk / Gauss–Markov: update, then use.
     p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
     Pxs_ *= dyn_.a;
-    Eigen::Matrix<Scalar, 9, 3> H;
+    Eigen::Matrix<Scalar, 9, 3> H = Eigen::Matrix<Scalar, 9, 3>::Zero();
     term_input_columns(term_, st, H, 0);
     Eigen::Matrix<Scalar, 9, 3> Y = Pxs_;
     st.apply_transition(Y);
@@ -195,7 +195,7 @@ Status error_budget(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<S
       NavCovariance<Scalar> P_total = NavCovariance<Scalar>::Zero();
       for (std::size_t i = 0; i < nt; ++i) {
         const Vec9 v = props[i].variance();
-        detail::record(b.contribution[i], v, props[i].mean());
+        detail::record_output(b.contribution[i], v, props[i].mean());
         var_total += v.cwiseMax(Scalar(0));
         mean_total += props[i].mean();
         if (cfg.store_covariance) {
@@ -204,7 +204,7 @@ Status error_budget(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<S
           P_total += P;
         }
       }
-      detail::record(b.total, var_total, mean_total);
+      detail::record_output(b.total, var_total, mean_total);
       if (cfg.store_covariance) b.total.covariance.push_back(P_total);
       ++next_out;
     }

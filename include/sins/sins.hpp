@@ -27,3 +27,5 @@
 #include "sins/error_terms.hpp"
 #include "sins/statistics.hpp"
 #include "sins/monte_carlo.hpp"
+#include "sins/covariance.hpp"
+#include "sins/error_budget.hpp"

@@ -327,7 +327,7 @@ class ErrorBudget:
                 s = getattr(self.contributions[n], f"sigma_{short}") * f
                 if np.any(s > 0):
                     ax.plot(t, s, color=colors(j), lw=1.2, label=n)
-            ax.plot(t, getattr(self.total, f"sigma_{short}") * f, color="black", lw=2.0, label="RSS")
+            ax.plot(t, getattr(self.total, f"sigma_{short}") * f, color="black", lw=1.5, ls="--", label="RSS")
             ax.set_yscale("log")
             ax.set_title(f"σ per axis of δ{q if q != 'theta' else 'θ'} [{unit}]")
             ax.grid(True, which="both", alpha=0.3)
