@@ -195,11 +195,15 @@ def _run_chunk(truth, gyro_state, accel_state, terms, runs, seed, first_block, e
     )
 
 
-def _default_sensor(kind: str, dt: float):
-    factory = getattr(_core, "gyro_oius1000mm" if kind == "gyro" else "accel_ce1940", None)
-    if factory is None:
-        return _core.SensorErrorParams()
-    return factory(dt)
+#: The seed paper's sample period: Table 1's per-sample σ_WN and eq. (10)'s σ* refer to it.
+PAPER_T0 = 0.005
+
+
+def _default_sensor(kind: str):
+    """Table 1 sensor. Its densities N = σ_WN·√T0 and K = σ*·√T0 are fixed at the paper's
+    T0 = 5 ms, so a simulation at another step sees the same physical sensor."""
+    factory = _core.gyro_oius1000mm if kind == "gyro" else _core.accel_ce1940
+    return factory(PAPER_T0)
 
 
 def monte_carlo(
@@ -229,7 +233,8 @@ def monte_carlo(
     ----------
     truth : mapping or object with arrays t (n,), R_B, V_B, omega_S, f_S (n, 3), q_B_S (n, 4)
         (w, x, y, z), dtheta_S, dv_S (n-1, 3) [SI], e.g. ``sins.launch_vehicle_trajectory()``.
-    gyro, accel : SensorErrorParams (SI); default the seed paper's Table 1 sensors.
+    gyro, accel : SensorErrorParams (SI); default the seed paper's Table 1 sensors (defined at
+        its T0 = 5 ms, whatever the truth's step).
     terms : the error terms switched on, e.g. ``"gyro.bias"`` or ``("gyro.bias", "accel.bias")``;
         ``()`` is the ideal mode. Names: ``sins.term_names()``.
     runs : number of realizations (>= 2). seed : master seed.
@@ -273,8 +278,8 @@ def monte_carlo(
     stride = int(round(output_every / dt))
     if stride < 1 or abs(stride * dt - output_every) > 1e-9 * max(1.0, output_every):
         raise ValueError(f"output_every: must be a multiple of the sample period {dt} s, got {output_every}")
-    gyro = _default_sensor("gyro", dt) if gyro is None else gyro
-    accel = _default_sensor("accel", dt) if accel is None else accel
+    gyro = _default_sensor("gyro") if gyro is None else gyro
+    accel = _default_sensor("accel") if accel is None else accel
     kw = dict(
         threads=threads,
         output_stride=stride,
