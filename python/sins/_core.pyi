@@ -1,0 +1,1278 @@
+"""
+sins C++ core: strapdown inertial navigation simulation and error analysis
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['AllanResult', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_quantile', 'constants', 'corrupt', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'error_components', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'gravity_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'integrate_increments', 'integrate_rates', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'solve_launch', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'white_noise_density_from_sigma', 'white_noise_sigma']
+class Status:
+    """
+    Status returned by every per-step call (ok = success).
+    
+    Members:
+    
+      ok
+    
+      non_finite_input
+    
+      bad_time_step
+    
+      time_not_increasing
+    
+      degenerate_quaternion
+    
+      non_finite_result
+    
+      bad_parameter
+    
+      size_mismatch
+    
+      cancelled
+    """
+    __members__: typing.ClassVar[dict[str, Status]]
+    bad_parameter: typing.ClassVar[Status]
+    bad_time_step: typing.ClassVar[Status]
+    cancelled: typing.ClassVar[Status]
+    degenerate_quaternion: typing.ClassVar[Status]
+    non_finite_input: typing.ClassVar[Status]
+    non_finite_result: typing.ClassVar[Status]
+    ok: typing.ClassVar[Status]
+    size_mismatch: typing.ClassVar[Status]
+    time_not_increasing: typing.ClassVar[Status]
+    @typing.overload
+    def __eq__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SensorId:
+    """
+    Sensor triad of a random stream key (random.hpp).
+    
+    Members:
+    
+      gyro
+    
+      accel
+    """
+    __members__: typing.ClassVar[dict[str, SensorId]]
+    accel: typing.ClassVar[SensorId]
+    gyro: typing.ClassVar[SensorId]
+    @typing.overload
+    def __eq__(self, other: SensorId) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SensorId) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ErrorTerm:
+    """
+    Error term of a random stream key (random.hpp).
+    
+    Members:
+    
+      bias
+    
+      white_noise
+    
+      random_walk
+    
+      gauss_markov
+    
+      scale_factor
+    
+      misalignment
+    """
+    __members__: typing.ClassVar[dict[str, ErrorTerm]]
+    bias: typing.ClassVar[ErrorTerm]
+    gauss_markov: typing.ClassVar[ErrorTerm]
+    misalignment: typing.ClassVar[ErrorTerm]
+    random_walk: typing.ClassVar[ErrorTerm]
+    scale_factor: typing.ClassVar[ErrorTerm]
+    white_noise: typing.ClassVar[ErrorTerm]
+    @typing.overload
+    def __eq__(self, other: ErrorTerm) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ErrorTerm) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SensorErrorParams:
+    """
+    Error parameters of one sensor triad, SI units (sensor_params.hpp; seed paper eq. 1-10, IEEE Std 952).
+    
+    "unit" below is rad/s for a gyro and m/s^2 for an accelerometer. Vector fields are numpy arrays of
+    shape (3,) (one value per sensitive axis); assigning a scalar sets the three axes. Every term is
+    off when its value is zero. Build them in datasheet units with ``sins.sensor_params``.
+    
+    Attributes
+    ----------
+    bias_sigma : (3,) ndarray
+        Turn-on bias sigma_S [unit], drawn once per run (eq. 9).
+    white_noise_density : (3,) ndarray
+        White-noise density N [unit*sqrt(s)] (angle / velocity random walk); per sample
+        sigma_WN = N / sqrt(T0).
+    rate_random_walk : (3,) ndarray
+        Rate random walk K [unit/sqrt(s)]; increment K*sqrt(T0) per sample (paper sigma* = K/sqrt(T0)).
+    bias_instability_sigma : (3,) ndarray
+        sigma_b of the first-order Gauss-Markov bias instability [unit].
+    bias_instability_time : float
+        Its correlation time T_c [s] (> 0).
+    quantization : (3,) ndarray
+        Quantiser step q of the increment output [unit*s] (IEEE Q = q/sqrt(12)); 0 = off.
+    range : float
+        Saturation |output| <= range [unit]; 0 = none.
+    scale_factor : (3,) ndarray
+        Fixed relative scale-factor error k [-] (paper 1e-2*K).
+    misalignment : (3, 3) ndarray
+        Fixed misalignment M [rad], zero diagonal.
+    scale_factor_sigma : (3,) ndarray
+        Sigma of the per-run scale-factor error [-].
+    misalignment_sigma : float
+        Sigma of each per-run off-diagonal misalignment [rad].
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __copy__(self) -> SensorErrorParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> SensorErrorParams:
+        ...
+    def __eq__(self, arg0: SensorErrorParams) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    @typing.overload
+    def __init__(self) -> None:
+        """
+        All terms off.
+        """
+    @typing.overload
+    def __init__(self, **kwargs) -> None:
+        """
+        SensorErrorParams(**fields): SI values by field name (see the class docstring).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def copy(self) -> SensorErrorParams:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Fields as a dict of floats / numpy arrays (SI).
+        """
+    def validate(self) -> None:
+        """
+        Full validation (SensorErrorParams::validate); raises ValueError naming the field.
+        """
+    @property
+    def bias_instability_sigma(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) Gauss-Markov sigma_b [unit].
+        """
+    @bias_instability_sigma.setter
+    def bias_instability_sigma(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def bias_instability_time(self) -> float:
+        """
+        Gauss-Markov correlation time T_c [s].
+        """
+    @bias_instability_time.setter
+    def bias_instability_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def bias_sigma(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) turn-on bias sigma_S [unit].
+        """
+    @bias_sigma.setter
+    def bias_sigma(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def misalignment(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3, 3) fixed misalignment [rad], zero diagonal.
+        """
+    @misalignment.setter
+    def misalignment(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def misalignment_sigma(self) -> float:
+        """
+        Per-run misalignment sigma [rad].
+        """
+    @misalignment_sigma.setter
+    def misalignment_sigma(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def quantization(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) quantiser step q [unit*s].
+        """
+    @quantization.setter
+    def quantization(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def range(self) -> float:
+        """
+        Measurement range [unit], 0 = none.
+        """
+    @range.setter
+    def range(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def rate_random_walk(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) rate random walk K [unit/sqrt(s)].
+        """
+    @rate_random_walk.setter
+    def rate_random_walk(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def scale_factor(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) fixed scale-factor error [-].
+        """
+    @scale_factor.setter
+    def scale_factor(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def scale_factor_sigma(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) per-run scale-factor sigma [-].
+        """
+    @scale_factor_sigma.setter
+    def scale_factor_sigma(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def white_noise_density(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3,) white-noise density N [unit*sqrt(s)].
+        """
+    @white_noise_density.setter
+    def white_noise_density(self, arg1: typing.Any) -> None:
+        ...
+class ImuErrorParams:
+    """
+    Gyro triad (rad/s) and accelerometer triad (m/s^2).
+    """
+    accel: SensorErrorParams
+    gyro: SensorErrorParams
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, gyro: SensorErrorParams, accel: SensorErrorParams) -> None:
+        ...
+class NormalStream:
+    """
+    Reproducible stream of N(0, 1) numbers keyed by (seed, realization, sensor, term) (random.hpp):
+    Philox4x32-10 counter-based bits and a 256-layer ziggurat with our own tables and exp/log, so the
+    numbers are the same on every platform, standard library and thread count.
+    """
+    def __init__(self, seed: typing.Any, realization: typing.Any, sensor: typing.Any, term: ErrorTerm) -> None:
+        ...
+    def fill(self, n: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The next n normals, shape (n,) float64 (same as n calls of next()).
+        """
+    def next(self) -> float:
+        """
+        The next normal.
+        """
+    @property
+    def position(self) -> int:
+        """
+        Normals delivered so far.
+        """
+class SensorErrorModel:
+    """
+    The error model of one sensor triad for one realization (sensor_model.hpp).
+    
+    Per sample k (period T0 = dt), rate form
+        x~_k = (I + diag(k) + M) x_k + b_S + eps_RW[k] + b_GM[k] + (N/sqrt(T0)) w_k,
+    increment form
+        dx~_k = (I + diag(k) + M) dx_k + T0 (b_S + eps_RW[k] + b_GM[k]) + N sqrt(T0) w_k,
+    then saturation and quantisation (residual carried). See docs/sensor_model.md.
+    """
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, params: SensorErrorParams, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def configure(self, params: SensorErrorParams, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Validate and adopt params at sample period dt [s]; ValueError names the bad field.
+        """
+    def corrupt_increment(self, dx: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One sample, increment form: (3,) true increment [unit*s] -> measured.
+        """
+    def corrupt_increments(self, dx: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 3) true increments -> (N, 3) measured, continuing the current run.
+        """
+    def corrupt_rate(self, x: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One sample, rate form: (3,) true rate [unit] -> measured.
+        """
+    def corrupt_rates(self, x: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 3) true rates -> (N, 3) measured, continuing the current run.
+        """
+    def is_zero(self) -> bool:
+        """
+        True when no term is on (output = input).
+        """
+    def start_run(self, seed: typing.Any, realization: typing.Any, sensor: typing.Any) -> None:
+        """
+        Start realization `realization` of study `seed` for `sensor` ('gyro' | 'accel').
+        """
+    @property
+    def dt(self) -> float:
+        ...
+    @property
+    def gauss_markov_state(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def misalignment(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def params(self) -> SensorErrorParams:
+        ...
+    @property
+    def quantization_residual(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def random_walk_state(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def samples(self) -> int:
+        ...
+    @property
+    def scale_factor(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def sensor_matrix(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def turn_on_bias(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+class AllanResult:
+    """
+    Overlapping Allan deviation of a record (allan.hpp). Unpacks as ``taus, adev, adev_ci``.
+    
+    Attributes
+    ----------
+    tau, taus : (M,) ndarray
+        Averaging times [s].
+    adev : (M,) or (M, k) ndarray
+        Allan deviation [unit] (per column for an (N, k) input).
+    avar : (M,) or (M, k) ndarray
+        Allan variance [unit^2].
+    ci_low, ci_high : like adev
+        Confidence interval of adev at level ``confidence`` (chi-square with the EDF).
+    adev_ci : (M, 2) or (M, k, 2) ndarray
+        ci_low and ci_high stacked on the last axis.
+    edf : (M,) ndarray
+        Equivalent degrees of freedom (NIST SP 1065 Table 5) for the chosen noise type.
+    n_terms : (M,) ndarray
+        Number of second differences averaged, n - 2m + 1.
+    m : (M,) int64 ndarray
+        Cluster sizes, tau = m*dt.
+    confidence : float
+    """
+    def __iter__(self) -> collections.abc.Iterator:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def adev(self) -> numpy.ndarray:
+        ...
+    @property
+    def adev_ci(self) -> numpy.ndarray:
+        ...
+    @property
+    def avar(self) -> numpy.ndarray:
+        ...
+    @property
+    def ci_high(self) -> numpy.ndarray:
+        ...
+    @property
+    def ci_low(self) -> numpy.ndarray:
+        ...
+    @property
+    def confidence(self) -> float:
+        ...
+    @property
+    def edf(self) -> numpy.ndarray:
+        ...
+    @property
+    def m(self) -> numpy.ndarray:
+        ...
+    @property
+    def n_terms(self) -> numpy.ndarray:
+        ...
+    @property
+    def tau(self) -> numpy.ndarray:
+        ...
+    @property
+    def taus(self) -> numpy.ndarray:
+        ...
+class LaunchVehicleParams:
+    """
+    Scenario parameters of the launch-vehicle truth model (C++ sins::LaunchVehicleParams<double>).
+    
+    Defaults are the seed paper's scenario: a light two-stage vehicle (~65 t at lift-off) from
+    latitude 45 deg, azimuth 90 deg, cutoff at 500 s on a 360 km circular orbit, US76 drag, central
+    gravity. Attributes are the C++ fields with '.' written '_' (site_latitude, stage1_thrust,
+    control_damping, ...), all SI (rad, m, s, kg, N). ``fields()`` lists them with their units;
+    ``to_dict()`` returns them all. Keyword arguments of the constructor set fields by name.
+    """
+    @staticmethod
+    def fields() -> dict:
+        """
+        {field name: description with unit} of every parameter.
+        """
+    def __init__(self, **kwargs) -> None:
+        """
+        LaunchVehicleParams(**fields): defaults overridden by the given fields (TypeError on an unknown name).
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        All parameters as a dict (vectors as (3,) float64 arrays).
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first invalid field (the C++ configuration-time validation).
+        """
+    @property
+    def atmosphere_model(self) -> typing.Any:
+        """
+        'us_standard_1976' (default), 'exponential' or 'none' (drag off)
+        """
+    @atmosphere_model.setter
+    def atmosphere_model(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def atmosphere_scale_height(self) -> typing.Any:
+        """
+        H of the exponential model [m]
+        """
+    @atmosphere_scale_height.setter
+    def atmosphere_scale_height(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def atmosphere_surface_density(self) -> typing.Any:
+        """
+        rho0 of the exponential model [kg/m^3]
+        """
+    @atmosphere_surface_density.setter
+    def atmosphere_surface_density(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def coast(self) -> typing.Any:
+        """
+        separation to stage-2 ignition [s]
+        """
+    @coast.setter
+    def coast(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def coning_frequency(self) -> typing.Any:
+        """
+        coning vibration frequency [Hz]
+        """
+    @coning_frequency.setter
+    def coning_frequency(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def coning_rate_amplitude(self) -> typing.Any:
+        """
+        optional coning vibration amplitude [rad/s] (0 = off)
+        """
+    @coning_rate_amplitude.setter
+    def coning_rate_amplitude(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def control_actuator_time_constant(self) -> typing.Any:
+        """
+        actuator lag tau [s] (0 = ideal)
+        """
+    @control_actuator_time_constant.setter
+    def control_actuator_time_constant(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def control_damping(self) -> typing.Any:
+        """
+        attitude loop damping per body axis [-]
+        """
+    @control_damping.setter
+    def control_damping(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def control_natural_frequency(self) -> typing.Any:
+        """
+        attitude loop omega_n per body axis (x, y, z) [rad/s]
+        """
+    @control_natural_frequency.setter
+    def control_natural_frequency(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cutoff_time(self) -> typing.Any:
+        """
+        t_f, stage-2 cutoff = end of the trajectory [s]
+        """
+    @cutoff_time.setter
+    def cutoff_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drag_coefficient(self) -> typing.Any:
+        """
+        C_D [-]
+        """
+    @drag_coefficient.setter
+    def drag_coefficient(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_iterations(self) -> typing.Any:
+        """
+        Newton iterations of the targeting
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def payload_guess(self) -> typing.Any:
+        """
+        initial guess of the payload mass [kg]
+        """
+    @payload_guess.setter
+    def payload_guess(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pitch_guess(self) -> typing.Any:
+        """
+        initial guess of the pitch at staging [rad]
+        """
+    @pitch_guess.setter
+    def pitch_guess(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def reference_area(self) -> typing.Any:
+        """
+        drag reference area A [m^2]
+        """
+    @reference_area.setter
+    def reference_area(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def site_altitude(self) -> typing.Any:
+        """
+        pad height above R_E [m]
+        """
+    @site_altitude.setter
+    def site_altitude(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def site_azimuth(self) -> typing.Any:
+        """
+        launch azimuth A from north, clockwise [rad]
+        """
+    @site_azimuth.setter
+    def site_azimuth(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def site_latitude(self) -> typing.Any:
+        """
+        geocentric launch latitude phi [rad], |phi| <= pi/2
+        """
+    @site_latitude.setter
+    def site_latitude(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def solve_dt(self) -> typing.Any:
+        """
+        integration step of the targeting runs [s]
+        """
+    @solve_dt.setter
+    def solve_dt(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_cutoff(self) -> typing.Any:
+        """
+        t_1, end of stage-1 full thrust and of the pitch-over [s]
+        """
+    @stage1_cutoff.setter
+    def stage1_cutoff(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_dry_mass(self) -> typing.Any:
+        """
+        dry mass [kg]
+        """
+    @stage1_dry_mass.setter
+    def stage1_dry_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_isp(self) -> typing.Any:
+        """
+        specific impulse I_sp [s]
+        """
+    @stage1_isp.setter
+    def stage1_isp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_radius_of_gyration(self) -> typing.Any:
+        """
+        radii of gyration (x, y, z) of the stack [m], J = m diag(k^2)
+        """
+    @stage1_radius_of_gyration.setter
+    def stage1_radius_of_gyration(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_tail_off(self) -> typing.Any:
+        """
+        stage-1 thrust decay duration [s] (separation at its end)
+        """
+    @stage1_tail_off.setter
+    def stage1_tail_off(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_thrust(self) -> typing.Any:
+        """
+        thrust T [N]
+        """
+    @stage1_thrust.setter
+    def stage1_thrust(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage1_thrust_torque_arm(self) -> typing.Any:
+        """
+        thrust-line moment arm d_S [m], disturbance torque T d_S
+        """
+    @stage1_thrust_torque_arm.setter
+    def stage1_thrust_torque_arm(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage2_dry_mass(self) -> typing.Any:
+        """
+        dry mass [kg]
+        """
+    @stage2_dry_mass.setter
+    def stage2_dry_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage2_isp(self) -> typing.Any:
+        """
+        specific impulse I_sp [s]
+        """
+    @stage2_isp.setter
+    def stage2_isp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage2_radius_of_gyration(self) -> typing.Any:
+        """
+        radii of gyration (x, y, z) of the stack [m], J = m diag(k^2)
+        """
+    @stage2_radius_of_gyration.setter
+    def stage2_radius_of_gyration(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage2_thrust(self) -> typing.Any:
+        """
+        thrust T [N]
+        """
+    @stage2_thrust.setter
+    def stage2_thrust(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage2_thrust_rise(self) -> typing.Any:
+        """
+        stage-2 thrust build-up duration [s]
+        """
+    @stage2_thrust_rise.setter
+    def stage2_thrust_rise(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stage2_thrust_torque_arm(self) -> typing.Any:
+        """
+        thrust-line moment arm d_S [m], disturbance torque T d_S
+        """
+    @stage2_thrust_torque_arm.setter
+    def stage2_thrust_torque_arm(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def steering_rate_guess(self) -> typing.Any:
+        """
+        initial guess of the linear-tangent rate b [1/s]
+        """
+    @steering_rate_guess.setter
+    def steering_rate_guess(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def substeps(self) -> typing.Any:
+        """
+        RK4 steps per output sample
+        """
+    @substeps.setter
+    def substeps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def target_altitude(self) -> typing.Any:
+        """
+        circular-orbit altitude above R_E [m]
+        """
+    @target_altitude.setter
+    def target_altitude(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def use_j2(self) -> typing.Any:
+        """
+        J2 term in the gravity model (the SINS must use the same)
+        """
+    @use_j2.setter
+    def use_j2(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def vertical_rise_end(self) -> typing.Any:
+        """
+        t_v, end of the vertical rise [s]
+        """
+    @vertical_rise_end.setter
+    def vertical_rise_end(self, arg1: typing.Any) -> None:
+        ...
+def _covariance(truth: typing.Any, gyro: typing.Any, accel: typing.Any, terms: collections.abc.Sequence[str], output_stride: typing.SupportsInt | typing.SupportsIndex = 200, budget: bool = False, gravity_gradient: bool = True, j2: bool = False, spin_axis_B: typing.Any = None, store_covariance: bool = False, scalar: str = 'double') -> dict:
+    """
+    Low-level linear covariance analysis (GIL released). budget=False: the joint propagation of
+    all the terms (dict t, index, sigma_/mean_ R_B, V_B, phi_B of shape (n_out, 3), covariance
+    (n_out, 9, 9) or None); budget=True: dict terms, contributions (one such dict per term),
+    total (RSS). Use sins.covariance() / sins.error_budget() instead.
+    """
+def _merge_moments_tree(chunks: list) -> dict:
+    """
+    Merge the moments of consecutive aligned chunks (each 2^L blocks, in order) exactly as the
+    single-process tree does, so a cluster reproduces a laptop bit for bit.
+    """
+def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, j2: bool = False, spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None) -> dict:
+    """
+    Low-level: run the realizations of blocks [first_block, end_block) and return their moments
+    (count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S) and t (n_out,). GIL released.
+    Use sins.monte_carlo() instead.
+    """
+def accel_ce1940(dt: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> SensorErrorParams:
+    """
+    Accelerometer CE1940, seed paper Table 1: sigma_S = 0.06 m/s^2, sigma_WN = 0.0283 m/s^2 per sample of dt, sigma* = 1.5e-4 (eq. 10).
+    """
+def accel_tactical_mems() -> SensorErrorParams:
+    """
+    Illustrative tactical-grade MEMS accelerometer: bias 1000 ug, VRW 0.03 m/s/sqrt(h), B 20 ug (T_c 300 s), ARW 5 ug/sqrt(h), range 16 g, SF 300 ppm, misalignment 180 arcsec, LSB 1e-5 m/s.
+    """
+def allan_deviation(x: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, taus: typing.Any = None, *, input: str = 'rate', noise: str = 'white_fm', confidence: typing.SupportsFloat | typing.SupportsIndex = 0.6826894921370859) -> AllanResult:
+    """
+    Overlapping Allan deviation (IEEE Std 952 Annex C; NIST SP 1065 eq. 14), O(N) per tau.
+    
+    Parameters
+    ----------
+    x : (N,) or (N, k) float64 ndarray
+        Rate samples [unit] (input="rate") or increments [unit*s] (input="increment"), period dt.
+    dt : float
+        Sample period [s].
+    taus : array of float, optional
+        Averaging times [s], rounded to the nearest cluster m = round(tau/dt) in [1, (N-1)/2] and
+        deduplicated. Default: octave spacing m = 1, 2, 4, ...
+    input : {'rate', 'increment'}
+    noise : str
+        Power-law type used for the EDF of the confidence interval: 'white_pm' ('quantization'),
+        'flicker_pm', 'white_fm' ('white', 'arw', 'vrw'), 'flicker_fm' ('bias_instability'),
+        'random_walk_fm' ('rate_random_walk').
+    confidence : float
+        Two-sided level of the interval (default 0.683, "1 sigma").
+    
+    Returns
+    -------
+    AllanResult
+        Unpacks as ``taus, adev, adev_ci``; also has avar, edf, n_terms, m.
+    """
+def allan_edf(n_phase: typing.SupportsInt | typing.SupportsIndex, m: typing.SupportsInt | typing.SupportsIndex, noise: str = 'white_fm') -> float:
+    """
+    Equivalent degrees of freedom of the overlapping Allan variance (NIST SP 1065 Table 5); n_phase = N + 1.
+    """
+def allan_log_clusters(n: typing.SupportsInt | typing.SupportsIndex, per_decade: typing.SupportsInt | typing.SupportsIndex) -> list[int]:
+    """
+    Log-spaced cluster sizes, per_decade per decade, <= (n-1)/2.
+    """
+def allan_octave_clusters(n: typing.SupportsInt | typing.SupportsIndex) -> list[int]:
+    """
+    Cluster sizes 1, 2, 4, ... <= (n-1)/2.
+    """
+def allan_variance_flicker(B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    (2 ln2 / pi) B^2.
+    """
+def allan_variance_gauss_markov(sigma_b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tc: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    First-order Gauss-Markov (IEEE Std 952 C.1.5).
+    """
+def allan_variance_quantization(Q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    3 Q^2 / tau^2.
+    """
+def allan_variance_rate_ramp(R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    R^2 tau^2 / 2.
+    """
+def allan_variance_rate_random_walk(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    K^2 tau / 3.
+    """
+def allan_variance_white(N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    N^2 / tau.
+    """
+def arcmin(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    arcmin -> rad.
+    """
+def arcsec(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    arcsec -> rad.
+    """
+def atmosphere_state(h: typing.Any, model: str = 'us_standard_1976', surface_density: typing.SupportsFloat | typing.SupportsIndex = 1.225, scale_height: typing.SupportsFloat | typing.SupportsIndex = 7200.0) -> dict:
+    """
+    Atmosphere at geometric altitudes h [m] (any shape): dict density [kg/m^3], pressure [Pa], temperature [K], speed_of_sound [m/s]. model: 'us_standard_1976' (US76 to 86 km, isothermal above), 'exponential' (rho0 exp(-h/H)) or 'none'.
+    """
+def attitude_error_B(q_true: typing.Any, q_hat: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Small rotation phi_B [rad] from computed to true attitude: C_hat = (I - [phi_B x]) C, phi_B = log(q_true * conj(q_hat)).
+    """
+def bias_instability_from_gauss_markov_sigma(sigma_b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    B = sigma_b/1.0760 (inverse of gauss_markov_sigma_from_bias_instability).
+    """
+def chi2_quantile(p: typing.SupportsFloat | typing.SupportsIndex, nu: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Chi-square quantile P(X <= x) = p.
+    """
+def corrupt(truth: typing.Any, params: SensorErrorParams, dt: typing.SupportsFloat | typing.SupportsIndex, seed: typing.Any = 0, realization: typing.Any = 0, sensor: typing.Any = 'gyro', form: str = 'increment') -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Corrupt a truth array with one realization of a sensor triad's errors.
+    
+    Parameters
+    ----------
+    truth : (N, 3) float64 ndarray
+        True increments [unit*s] (form="increment") or rates [unit] (form="rate") per sample.
+    params : SensorErrorParams
+        SI parameters (see sins.sensor_params for datasheet units).
+    dt : float
+        Sample period T0 [s].
+    seed, realization : int
+        Master seed and realization index of the random streams.
+    sensor : {'gyro', 'accel'} or SensorId
+        Which stream family (the same seed gives independent gyro and accel errors).
+    form : {'increment', 'rate'}
+    
+    Returns
+    -------
+    (N, 3) float64 ndarray
+        Measured increments or rates.
+    """
+def deg(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    deg -> rad.
+    """
+def deg_per_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    deg/h -> rad/s.
+    """
+def deg_per_hour_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Rate random walk (deg/h)/sqrt(h) -> rad/s/sqrt(s).
+    """
+def deg_per_hour_per_sqrt_hz(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Angle random walk (deg/h)/sqrt(Hz) -> rad/sqrt(s).
+    """
+def deg_per_s(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    deg/s -> rad/s.
+    """
+def deg_per_s_per_sqrt_hz(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Angle random walk (deg/s)/sqrt(Hz) -> rad/sqrt(s).
+    """
+def deg_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Angle random walk deg/sqrt(h) -> rad/sqrt(s).
+    """
+def euler_from_quat(q_B_S: typing.Any) -> tuple[float, float, float]:
+    """
+    (pitch, yaw, roll) [rad] from q_B_S; at gimbal lock roll = 0.
+    """
+def g_units(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    g -> m/s^2 (g0 = 9.80665).
+    """
+def gauss_markov_sigma_from_bias_instability(B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    sigma_b = 1.0760*B: the Gauss-Markov whose Allan peak is 0.664*B (units.hpp convention).
+    """
+def gravity_B(R_B: typing.Any, j2: bool = False, spin_axis_B: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Gravitational acceleration g_B [m/s^2], shape (N, 3), at positions R_B (N, 3) [m]; central field, optionally J2.
+    """
+def gyro_oius1000mm(dt: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> SensorErrorParams:
+    """
+    Gyro OIUS1000MM (FOG), seed paper Table 1: sigma_S = 2.5e-6 rad/s, sigma_WN = 8.2e-6 rad/s per sample of dt, sigma* = 7.5e-3 deg/h (eq. 10). dt [s] is the sample period the table refers to.
+    """
+def gyro_tactical_mems() -> SensorErrorParams:
+    """
+    Illustrative tactical-grade MEMS gyro (IEEE form): bias 10 deg/h, ARW 0.1 deg/sqrt(h), B 1 deg/h (T_c 300 s), RRW 2 deg/h/sqrt(h), range 400 deg/s, SF 300 ppm, misalignment 180 arcsec, LSB 0.02 arcsec.
+    """
+def ieee_quantization_coefficient(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    IEEE quantisation coefficient Q = q/sqrt(12) of a quantiser step q.
+    """
+def imu_oius1000mm_ce1940(dt: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> ImuErrorParams:
+    """
+    ImuErrorParams of the seed paper's Table 1 sensors.
+    """
+def imu_tactical_mems() -> ImuErrorParams:
+    """
+    ImuErrorParams of the tactical MEMS presets.
+    """
+def integrate_increments(dtheta_S: typing.Any, dv_S: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, q0_B_S: typing.Any, V0_B: typing.Any, R0_B: typing.Any, t0: typing.SupportsFloat | typing.SupportsIndex = 0.0, coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity: bool = True, j2: bool = False, spin_axis_B: typing.Any = None, scalar: str = 'double') -> dict:
+    """
+    Run the increment-form SINS over whole arrays (GIL released).
+    
+        dtheta_S, dv_S : (N, 3) float64, angle [rad] and velocity [m/s] increments per sample; N a multiple of coning_samples.
+        coning_samples : 1..4, subsamples per update (Ignagni coning + sculling); M = N / coning_samples + 1.
+    
+        dt : float, sample period T0 [s] (> 0).
+        q0_B_S : (4,) float64, initial attitude (w, x, y, z), unit.
+        V0_B, R0_B : (3,) float64, initial inertial velocity [m/s] and position [m].
+        t0 : float, initial time [s].
+        gravity : bool, central gravity on (default) or g = 0.
+        j2 : bool, add the J2 term (spin axis spin_axis_B, default base y).
+        scalar : 'double' (default) or 'float' (the flight build; results returned as float64).
+    
+        Returns
+        -------
+        dict with t (M,), q_B_S (M, 4) (w, x, y, z), V_B (M, 3), R_B (M, 3); row 0 is the initial state.
+    
+        Raises
+        ------
+        TypeError for non-float64 arrays; ValueError naming the argument for wrong shapes, non-finite
+        values, dt <= 0, a non-unit quaternion, or a failing step (no partial output).
+    """
+def integrate_rates(omega_S: typing.Any, f_S: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, q0_B_S: typing.Any, V0_B: typing.Any, R0_B: typing.Any, t0: typing.SupportsFloat | typing.SupportsIndex = 0.0, gravity: bool = True, j2: bool = False, spin_axis_B: typing.Any = None, scalar: str = 'double') -> dict:
+    """
+    Run the rate-form SINS (seed eq. 11, RK4 with the normalised Poisson equation) over whole arrays.
+    
+        omega_S, f_S : (N, 3) float64, body rate [rad/s] and specific force [m/s^2] at the N sample times; M = N.
+    
+        dt : float, sample period T0 [s] (> 0).
+        q0_B_S : (4,) float64, initial attitude (w, x, y, z), unit.
+        V0_B, R0_B : (3,) float64, initial inertial velocity [m/s] and position [m].
+        t0 : float, initial time [s].
+        gravity : bool, central gravity on (default) or g = 0.
+        j2 : bool, add the J2 term (spin axis spin_axis_B, default base y).
+        scalar : 'double' (default) or 'float' (the flight build; results returned as float64).
+    
+        Returns
+        -------
+        dict with t (M,), q_B_S (M, 4) (w, x, y, z), V_B (M, 3), R_B (M, 3); row 0 is the initial state.
+    
+        Raises
+        ------
+        TypeError for non-float64 arrays; ValueError naming the argument for wrong shapes, non-finite
+        values, dt <= 0, a non-unit quaternion, or a failing step (no partial output).
+    """
+def launch_vehicle_truth(params: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> dict:
+    """
+    Solve the scenario and generate its truth trajectory sampled every dt (GIL released).
+    
+    Parameters
+    ----------
+    params : LaunchVehicleParams
+    dt : float
+        Sample period T0 [s]; cutoff_time / dt must be an integer (default 0.005: 100 001 samples).
+    
+    Returns
+    -------
+    dict with t (n,) [s], dt [s], R_B, V_B (n, 3) [m, m/s], q_B_S (n, 4) (w, x, y, z),
+    omega_S (n, 3) [rad/s], f_S (n, 3) [m/s^2] (specific force), euler (n, 3) (pitch, yaw, roll)
+    [rad], dtheta_S, dv_S (n-1, 3) [rad, m/s] exact integrals of omega_S, f_S over each sample, and
+    solution (dict, see solve_launch; its figures come from this run).
+    
+    Raises
+    ------
+    ValueError "<field>: <reason>" (bad parameter, unreachable orbit, dt not dividing cutoff_time).
+    """
+def m_per_s2_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Acceleration random walk (m/s^2)/sqrt(h) -> m/s^2/sqrt(s).
+    """
+def m_per_s_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Velocity random walk m/s/sqrt(h) -> m/s/sqrt(s).
+    """
+def micro_g(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    ug -> m/s^2.
+    """
+def micro_g_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Acceleration random walk ug/sqrt(h) -> m/s^2/sqrt(s).
+    """
+def micro_g_per_sqrt_hz(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Velocity random walk ug/sqrt(Hz) -> m/s/sqrt(s).
+    """
+def milli_g(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    mg -> m/s^2.
+    """
+def mrad(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    mrad -> rad.
+    """
+def normal_quantile(p: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Standard normal quantile.
+    """
+def orbit_elements(R_B: typing.Any, V_B: typing.Any, spin_axis_B: typing.Any) -> dict:
+    """
+    Osculating two-body elements of (R_B (3,) [m], V_B (3,) [m/s]); spin_axis_B (3,) defines the equator. dict radius, altitude [m], speed, circular_speed [m/s], flight_path_angle, inclination [rad], semi_major_axis, periapsis_altitude, apoapsis_altitude [m], eccentricity, specific_energy [m^2/s^2].
+    """
+def pad_imu_truth(params: typing.Any) -> dict:
+    """
+    IMU truth on the pad before lift-off: dict q_B_S (4,), omega_S (3,) = C_S_B Omega_E [rad/s], f_S (3,) = C_S_B (Omega x (Omega x R) - g(R)) [m/s^2].
+    """
+def paper_params(sigma_s: typing.Any, sigma_wn: typing.Any, sigma_star: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> SensorErrorParams:
+    """
+    The seed paper's parametrisation (eq. 9, 10) at sample period dt.
+    
+    Parameters
+    ----------
+    sigma_s : float or (3,) array
+        Turn-on bias sigma_S [unit].
+    sigma_wn : float or (3,) array
+        White-sequence sigma per sample of period dt [unit]; stored as N = sigma_wn*sqrt(dt).
+    sigma_star : float or (3,) array
+        sigma* of eq. (10), eps(t) = eps(t - dt) + dt*sigma**N(0,1) [unit/s]; stored as K = sigma**sqrt(dt).
+    dt : float
+        Sample period T0 [s].
+    """
+def paper_sigma_star(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    sigma* = K/sqrt(T0) of eq. (10).
+    """
+def percent(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    % -> relative.
+    """
+def ppm(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    ppm -> relative.
+    """
+def quantization_step(Q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    Quantiser step q = sqrt(12)*Q.
+    """
+def quat_from_euler(pitch: typing.SupportsFloat | typing.SupportsIndex, yaw: typing.SupportsFloat | typing.SupportsIndex, roll: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    q_B_S (4,) from pitch, yaw, roll [rad]; sequence base->body z(pitch), y(yaw), x(roll).
+    """
+def quat_from_rotation_vector(phi: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    exp map: rotation vector phi (3,) [rad] -> unit quaternion (4,) (w, x, y, z); Taylor branch below 1e-2 rad.
+    """
+def rate_random_walk_from_paper(sigma_star: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    K = sigma* sqrt(T0) from the paper's eq. (10) sigma*.
+    """
+def read_ieee_coefficients(tau: typing.Any, adev: typing.Any, edf: typing.Any = None, min_edf: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
+    """
+    Read the IEEE Std 952 coefficients off one Allan curve (allan.hpp).
+    
+    Returns a dict with Q [unit*s] (sigma at sqrt(3) s of the -1 line), N [unit*sqrt(s)] (sigma at 1 s
+    of the -1/2 line), K [unit/sqrt(s)] (sigma at 3 s of the +1/2 line), R [unit/s] (+1 line at
+    sqrt(2) s) from a non-negative weighted least-squares fit of the five power laws, B [unit] = the
+    flat extremum / 0.664 (NaN if none) at tau_B [s], and avar_coefficients (the fitted c0..c4 of
+    sigma^2 = c0/tau^2 + c1/tau + c2 + c3*tau + c4*tau^2). With edf, points are weighted by it and
+    those with edf < min_edf are ignored.
+    """
+def rotation_vector_from_quat(q: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    log map: unit quaternion (4,) (w, x, y, z) -> rotation vector (3,) [rad], |phi| <= pi.
+    """
+def solve_launch(params: typing.Any) -> dict:
+    """
+    Solve the steering (pitch at staging, linear-tangent rate) and the payload so that the vehicle
+    is on the target circular orbit at cutoff (Newton on coarse truth runs; GIL released).
+    
+    Returns
+    -------
+    dict: the solved parameters, the cutoff orbit (orbit_*), the residuals altitude_error [m],
+    flight_path_angle [rad], speed_error [m/s], and the run's figures (liftoff_mass [kg],
+    max_axial_load [m/s^2], max_dynamic_pressure [Pa], separation_time [s], ...).
+    
+    Raises
+    ------
+    ValueError "<field>: <reason>" for an invalid parameter or an unreachable target orbit.
+    """
+def term_names() -> list[str]:
+    """
+    All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization').
+    """
+def to_arcsec(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    rad -> arcsec.
+    """
+def to_deg(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    rad -> deg.
+    """
+def to_deg_per_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    rad/s -> deg/h.
+    """
+def to_deg_per_hour_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    rad/s/sqrt(s) -> (deg/h)/sqrt(h).
+    """
+def to_deg_per_s(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    rad/s -> deg/s.
+    """
+def to_deg_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    rad/sqrt(s) -> deg/sqrt(h).
+    """
+def to_m_per_s_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    m/s/sqrt(s) -> m/s/sqrt(h).
+    """
+def to_micro_g(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    m/s^2 -> ug.
+    """
+def to_micro_g_per_sqrt_hour(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    m/s^2/sqrt(s) -> ug/sqrt(h).
+    """
+def to_micro_g_per_sqrt_hz(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    m/s/sqrt(s) -> ug/sqrt(Hz).
+    """
+def to_milli_g(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    m/s^2 -> mg.
+    """
+def to_percent(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    relative -> %.
+    """
+def to_ppm(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    relative -> ppm.
+    """
+def white_noise_density_from_sigma(sigma_wn: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    N = sigma_WN*sqrt(T0) [unit*sqrt(s)] from the per-sample sigma.
+    """
+def white_noise_sigma(N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    sigma_WN = N/sqrt(T0) per sample.
+    """
+__version__: str = '0.1.0'
+constants: dict = {'mu': 398600441800000.0, 'earth_radius': 6378137.0, 'j2': 0.00108262668, 'earth_rate': 7.292115e-05, 'g0': 9.80665}
+error_components: int = 12
