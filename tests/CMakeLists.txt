@@ -44,3 +44,14 @@ if(SINS_SANITIZE)
   target_link_options(sins_no_malloc PRIVATE -fsanitize=address,undefined)
 endif()
 add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)
+
+# -ffast-math must be refused at compile time (include/sins/config.hpp).
+get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+add_test(NAME cpp:fast_math_is_refused
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -ffast-math -fsyntax-only -I${PROJECT_SOURCE_DIR}/include
+          "-I$<JOIN:${_eigen_inc},;-I>" ${CMAKE_CURRENT_SOURCE_DIR}/fastmath/refuse_fast_math.cpp)
+set_tests_properties(cpp:fast_math_is_refused PROPERTIES WILL_FAIL TRUE)
+# And the same file without -ffast-math compiles, so the failure above is the #error itself.
+add_test(NAME cpp:fast_math_control_compiles
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${PROJECT_SOURCE_DIR}/include
+          "-I$<JOIN:${_eigen_inc},;-I>" ${CMAKE_CURRENT_SOURCE_DIR}/fastmath/refuse_fast_math.cpp)
