@@ -18,6 +18,7 @@ option(SINS_SANITIZE "Build our tests with AddressSanitizer + UBSan" OFF)
 option(SINS_WERROR "Treat warnings as errors in our own targets" ON)
 
 include(cmake/FindEigenWithCmeel.cmake)
+include(GNUInstallDirs)  # before the target: its INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR
 
 # ---- the library: header-only INTERFACE target sins::sins -------------------------------------
 add_library(sins INTERFACE)
@@ -44,7 +45,6 @@ endif()
 find_package(Threads REQUIRED)
 
 if(NOT SKBUILD)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   install(DIRECTORY include/sins DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS sins EXPORT sinsTargets)
