@@ -1,18 +1,26 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-# One executable holds every tests/cpp/test_<header>.cpp (Catch2's main compiled once).
-file(GLOB SINS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/test_*.cpp)
-add_executable(sins_tests cpp/catch_main.cpp ${SINS_TEST_SOURCES})
-target_link_libraries(sins_tests PRIVATE sins::sins sins_warnings Catch2::Catch2 Threads::Threads)
-target_include_directories(sins_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+# Build flags of our test binaries: the sanitizers when SINS_SANITIZE, else -O2.
+add_library(sins_test_flags INTERFACE)
 if(SINS_SANITIZE)
-  target_compile_options(sins_tests PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all
+  target_compile_options(sins_test_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
                          -fno-omit-frame-pointer -O1 -g)
-  target_link_options(sins_tests PRIVATE -fsanitize=address,undefined)
+  target_link_options(sins_test_flags INTERFACE -fsanitize=address,undefined)
 else()
-  target_compile_options(sins_tests PRIVATE -O2 -fno-math-errno)
+  target_compile_options(sins_test_flags INTERFACE -O2 -fno-math-errno)
 endif()
+
+# Catch2's main is third-party code: compiled once, without our -Werror (GCC 12 at -O1 raises
+# false -Wmaybe-uninitialized inside libstdc++'s <regex> that Catch2 includes).
+add_library(sins_catch_main OBJECT cpp/catch_main.cpp)
+target_link_libraries(sins_catch_main PRIVATE Catch2::Catch2 sins_test_flags)
+
+# One executable holds every tests/cpp/test_<header>.cpp.
+file(GLOB SINS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/test_*.cpp)
+add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
+target_link_libraries(sins_tests PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
+target_include_directories(sins_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
 
 # Consumer test: install the package into a scratch prefix and build examples/cpp against it
@@ -38,11 +46,7 @@ endif()
 
 # The no-heap proof (EIGEN_RUNTIME_NO_MALLOC + counting operator new) in its own executable.
 add_executable(sins_no_malloc nomalloc/test_no_malloc.cpp)
-target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings Threads::Threads)
-if(SINS_SANITIZE)
-  target_compile_options(sins_no_malloc PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -O1 -g)
-  target_link_options(sins_no_malloc PRIVATE -fsanitize=address,undefined)
-endif()
+target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings sins_test_flags Threads::Threads)
 add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)
 
 # -ffast-math must be refused at compile time (include/sins/config.hpp).
