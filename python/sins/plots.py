@@ -55,7 +55,7 @@ def figure_ideal(job: Any):
         ax.grid(True, alpha=0.3)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
     axes[0, 0].legend(loc="best", fontsize=8)
-    fig.suptitle("Fig. 4 — ideal mode (error-free IMU fed to the SINS): errors are round-off")
+    fig.suptitle("Fig. 4 — ideal mode (error-free IMU fed to the SINS): only the algorithm's truncation (mm, µm/s) and round-off (attitude) remain")
     return fig
 
 
