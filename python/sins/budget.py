@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
+from .montecarlo import PAPER_T0, PAPER_TERMS, _default_sensor
 
 __all__ = [
     "PAPER_TERMS",
@@ -44,24 +45,12 @@ __all__ = [
     "run",
 ]
 
-#: The seed paper's six experiments (Tables 2-3).
-PAPER_TERMS = (
-    "gyro.bias",
-    "gyro.white_noise",
-    "gyro.random_walk",
-    "accel.bias",
-    "accel.white_noise",
-    "accel.random_walk",
-)
 #: Every term the linear covariance analysis models (all but quantization), in budget order.
 MODELLED_TERMS = tuple(
     f"{s}.{k}"
     for s in ("gyro", "accel")
     for k in ("bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment")
 )
-#: The paper's sample period T0 [s]: Table 1 quotes σ_WN per sample and σ* in the eq. (10) form at
-#: T0, so the sensors are built at T0 whatever the simulation step (same N and K densities).
-PAPER_T0 = 0.005
 _RAD2DEG = 180.0 / math.pi
 _QTY = (("R", "R_B", "m", 1.0), ("V", "V_B", "m/s", 1.0), ("theta", "phi_B", "deg", _RAD2DEG))
 
@@ -160,18 +149,6 @@ def _stride(truth, output_every: float) -> int:
     if stride < 1 or abs(stride * dt - output_every) > 1e-9 * max(1.0, output_every):
         raise ValueError(f"output_every: must be a multiple of the sample period {dt} s, got {output_every}")
     return stride
-
-
-def _default_sensor(kind: str):
-    factory = getattr(_core, "gyro_oius1000mm" if kind == "gyro" else "accel_ce1940", None)
-    if factory is not None:
-        return factory(PAPER_T0)
-    # Seed paper Table 1 by hand (SPEC §4), in the IEEE form N = σ_WN·√T0, K = σ*·√T0.
-    r = math.sqrt(PAPER_T0)
-    if kind == "gyro":
-        sigma_star = 7.5e-3 * math.pi / 180.0 / 3600.0
-        return {"bias_sigma": 2.5e-6, "white_noise_density": 8.2e-6 * r, "rate_random_walk": sigma_star * r}
-    return {"bias_sigma": 0.06, "white_noise_density": 0.0283 * r, "rate_random_walk": 1.5e-4 * r}
 
 
 def _kwargs(truth, gyro, accel, terms, output_every, j2, spin_axis_B, gravity_gradient, scalar):

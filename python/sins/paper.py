@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from . import stats as _stats
+from .montecarlo import PAPER_T0
 
 __all__ = [
     "PAPER_SIGMAS",
@@ -87,10 +88,8 @@ QUANTITIES = {
 UNIT_SUFFIX = {"R": "m", "V": "mps", "theta": "deg"}
 #: The eq. (12) check of the paper (Fig. 5): gyro white noise only, σ_WN per sample [rad/s].
 EQ12_SIGMA_WN = 0.0041
-#: The paper's sample period T0 [s]: Table 1 quotes σ_WN per sample of T0 and σ* in the eq. (10)
-#: form at T0, so the sensors are always built at T0 (a coarser simulation step --dt then simulates
-#: the same physical sensors: same noise density N = σ_WN·√T0 and rate random walk K = σ*·√T0).
-PAPER_T0 = 0.005
+# The paper's sample period PAPER_T0 (sins.montecarlo): the sensors are always built at it, so a
+# coarser simulation step --dt simulates the same physical sensors (same N and K densities).
 #: Table epoch [s] (cutoff at 500 s).
 T_TABLE = 500.0
 FACTOR = 2.0  # acceptance band ours/paper ∈ [1/2, 2] for R and V (SPEC §4, issue 6)
