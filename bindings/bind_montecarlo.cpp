@@ -71,28 +71,19 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
     curves = array_d(std::vector<py::ssize_t>{py::ssize_t(run1 - run0), py::ssize_t(n_out), sins::error_components});
     curves_ptr = curves.mutable_data();
   }
-  sins::ProgressFn fn;
+  // Called from the calling thread (GIL re-acquired): Ctrl-C cancels cleanly and is re-raised
+  // after the join; a user callback returning False cancels too.
   bool interrupted = false;
-  if (!progress.is_none()) {
-    fn = [&](std::uint64_t done, std::uint64_t total) {
-      py::gil_scoped_acquire gil;
-      if (PyErr_CheckSignals() != 0) {  // Ctrl-C: cancel cleanly, re-raise after the join
-        interrupted = true;
-        return false;
-      }
-      const py::object r = progress(done, total);
-      return r.is_none() ? true : py::cast<bool>(r);
-    };
-  } else {
-    fn = [&](std::uint64_t, std::uint64_t) {
-      py::gil_scoped_acquire gil;
-      if (PyErr_CheckSignals() != 0) {
-        interrupted = true;
-        return false;
-      }
-      return true;
-    };
-  }
+  const sins::ProgressFn fn = [&](std::uint64_t done, std::uint64_t total) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      interrupted = true;
+      return false;
+    }
+    if (progress.is_none()) return true;
+    const py::object r = progress(done, total);
+    return r.is_none() ? true : py::cast<bool>(r);
+  };
   sins::MonteCarloOutput out;
   sins::Status s;
   {

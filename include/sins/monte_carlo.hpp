@@ -126,13 +126,15 @@ class RealizationKernel {
       }
     } else {
       Vec3<Scalar> w0 = sample_rate(0, true), f0 = sample_rate(0, false);
+      std::size_t countdown = stride;
       for (std::size_t k = 0; k + 1 < n; ++k) {
         const Vec3<Scalar> w1 = sample_rate(k + 1, true), f1 = sample_rate(k + 1, false);
         s = mech_.step_rates(w0, f0, w1, f1, dt);
         if (!is_ok(s)) return s;
         w0 = w1;
         f0 = f1;
-        if ((k + 1) % stride == 0) {  // the rate form is ~4× costlier per step: the division is noise
+        if (--countdown == 0) {
+          countdown = stride;
           record(j, errors + j * error_components);
           ++j;
         }

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .montecarlo import PAPER_T0, PAPER_TERMS, _default_sensor
+from .montecarlo import PAPER_T0, PAPER_TERMS, _default_sensor, _stride
 
 __all__ = [
     "PAPER_TERMS",
@@ -121,34 +121,6 @@ def _parse_terms(terms) -> tuple[str, ...]:
     if len(set(terms)) != len(terms):
         raise ValueError(f"terms: duplicate term in {terms!r}")
     return terms
-
-
-def _dt_of(truth) -> float:
-    for getter in (lambda: truth["dt"], lambda: truth.dt):
-        try:
-            return float(getter())
-        except (KeyError, TypeError, AttributeError, IndexError):
-            pass
-    try:
-        t = np.asarray(truth["t"])
-    except (KeyError, TypeError, IndexError):
-        t = np.asarray(getattr(truth, "t"))
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError("truth['t']: expected shape (n,) with n >= 2")
-    return float(t[1] - t[0])
-
-
-def _stride(truth, output_every: float) -> int:
-    if isinstance(output_every, bool) or not isinstance(output_every, (int, float, np.floating, np.integer)):
-        raise TypeError(f"output_every: expected a number [s], got {type(output_every).__name__}")
-    output_every = float(output_every)
-    if not (math.isfinite(output_every) and output_every > 0):
-        raise ValueError(f"output_every: must be > 0, got {output_every!r}")
-    dt = _dt_of(truth)
-    stride = int(round(output_every / dt))
-    if stride < 1 or abs(stride * dt - output_every) > 1e-9 * max(1.0, output_every):
-        raise ValueError(f"output_every: must be a multiple of the sample period {dt} s, got {output_every}")
-    return stride
 
 
 def _kwargs(truth, gyro, accel, terms, output_every, j2, spin_axis_B, gravity_gradient, scalar):

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -148,6 +148,34 @@ def _truth_arrays(truth) -> dict[str, np.ndarray]:
     return out
 
 
+def _dt_of(truth) -> float:
+    for getter in (lambda: truth["dt"], lambda: truth.dt):
+        try:
+            return float(getter())
+        except (KeyError, TypeError, AttributeError, IndexError):
+            pass
+    try:
+        t = np.asarray(truth["t"])
+    except (KeyError, TypeError, IndexError):
+        t = np.asarray(getattr(truth, "t"))
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError("truth['t']: expected shape (n,) with n >= 2")
+    return float(t[1] - t[0])
+
+
+def _stride(truth, output_every: float) -> int:
+    if isinstance(output_every, bool) or not isinstance(output_every, (int, float, np.floating, np.integer)):
+        raise TypeError(f"output_every: expected a number [s], got {type(output_every).__name__}")
+    output_every = float(output_every)
+    if not (math.isfinite(output_every) and output_every > 0):
+        raise ValueError(f"output_every: must be > 0, got {output_every!r}")
+    dt = _dt_of(truth)
+    stride = int(round(output_every / dt))
+    if stride < 1 or abs(stride * dt - output_every) > 1e-9 * max(1.0, output_every):
+        raise ValueError(f"output_every: must be a multiple of the sample period {dt} s, got {output_every}")
+    return stride
+
+
 def _params_state(p) -> dict:
     if p is None:
         return {}
@@ -269,15 +297,7 @@ def monte_carlo(
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: must be a non-negative int, got {seed!r}")
     arrays = _truth_arrays(truth)
-    t = np.asarray(arrays["t"], dtype=float)
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError("truth['t']: expected shape (n,) with n >= 2")
-    dt = float(arrays.get("dt", t[1] - t[0]))
-    if not (math.isfinite(output_every) and output_every > 0):
-        raise ValueError(f"output_every: must be > 0, got {output_every!r}")
-    stride = int(round(output_every / dt))
-    if stride < 1 or abs(stride * dt - output_every) > 1e-9 * max(1.0, output_every):
-        raise ValueError(f"output_every: must be a multiple of the sample period {dt} s, got {output_every}")
+    stride = _stride(arrays, output_every)
     gyro = _default_sensor("gyro") if gyro is None else gyro
     accel = _default_sensor("accel") if accel is None else accel
     kw = dict(
