@@ -22,12 +22,15 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <new>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "sins/analysis/error_terms.hpp"
+#include "sins/analysis/isa.hpp"
 #include "sins/flight/mechanization.hpp"
 #include "sins/flight/quaternion.hpp"
 #include "sins/imu/sensor_model.hpp"
@@ -52,6 +55,9 @@ struct MonteCarloConfig {
   std::size_t end_block{0};
   ImuForm form{ImuForm::increments};
   MechanizationConfig<Scalar> mechanization{};
+  /// Instruction-set path (isa.hpp): automatic = SINS_ISA if set, else the widest the CPU has.
+  /// Every path gives the same bits; a forced path the CPU lacks is refused (bad_parameter).
+  IsaPath isa{IsaPath::automatic};
 
   std::size_t n_blocks() const noexcept { return std::size_t((runs + block_size - 1) / block_size); }
   std::size_t chunk_end() const noexcept { return end_block == 0 ? n_blocks() : end_block; }
@@ -104,8 +110,15 @@ Status validate(const TruthTrajectory<double>& truth, const MonteCarloConfig<Sca
   return Status::ok;
 }
 
+template <class S, int W> class LaneKernel;
+#if SINS_HAVE_LANES
+template <class S> SINS_TARGET_AVX2 Status lane_flight_avx2(LaneKernel<S, 4>& k, double* const* errors) noexcept;
+template <class S> SINS_TARGET_AVX512 Status lane_flight_avx512(LaneKernel<S, 8>& k, double* const* errors) noexcept;
+#endif
+
 /// Runs one realization; writes errors[n_out × error_components]. The kernel is separate from the
-/// threading so that a later kernel can advance several realizations in SIMD lanes.
+/// threading; the lane kernel (monte_carlo_lanes.hpp) runs start() per lane and then advances W
+/// realizations of the same flight loop in SIMD lanes.
 template <class Scalar>
 class RealizationKernel {
  public:
@@ -119,12 +132,21 @@ class RealizationKernel {
     accel_on_ = !accel_.is_zero();
   }
 
-  Status run(std::uint64_t realization, double* errors) noexcept {
+  /// Starts realization `realization`: draws its sensor errors (the models are left in their
+  /// lift-off state) and initialises the mechanization; *x0 receives the initial state.
+  Status start(std::uint64_t realization, NavState<nav_scalar_t<Scalar>>* x0) noexcept {
     if (!(gyro_ok_ && accel_ok_)) return Status::bad_parameter;
     gyro_.start_run(cfg_.seed, realization, SensorId::gyro);
     accel_.start_run(cfg_.seed, realization, SensorId::accel);
-    const NavState<nav_scalar_t<Scalar>> x0 = truth_.state(0).template cast<nav_scalar_t<Scalar>>();
-    Status s = mech_.initialize(x0);
+    const NavState<nav_scalar_t<Scalar>> x = truth_.state(0).template cast<nav_scalar_t<Scalar>>();
+    const Status s = mech_.initialize(x);
+    if (!is_ok(s)) return s;
+    if (x0) *x0 = mech_.state();
+    return Status::ok;
+  }
+
+  Status run(std::uint64_t realization, double* errors) noexcept {
+    Status s = start(realization, nullptr);
     if (!is_ok(s)) return s;
     record(0, errors);
     const std::size_t n = truth_.size(), stride = cfg_.output_stride;
@@ -164,7 +186,24 @@ class RealizationKernel {
     return Status::ok;
   }
 
+  /// Errors of the state x against truth sample k into out[0 … 11], in double (header comment).
+  static void record_errors(const TruthTrajectory<double>& truth, std::size_t k, const NavState<double>& x,
+                            double* out) noexcept {
+    const Vec3<double> dR = x.R_B - truth.R_B[k];
+    const Vec3<double> dV = x.V_B - truth.V_B[k];
+    const Vec3<double> phi_B = attitude_error_B(truth.q_B_S[k], x.q_B_S);
+    const Vec3<double> phi_S = truth.q_B_S[k].conjugate() * phi_B;
+    for (int i = 0; i < 3; ++i) {
+      out[i] = dR[i];
+      out[3 + i] = dV[i];
+      out[6 + i] = phi_B[i];
+      out[9 + i] = phi_S[i];
+    }
+  }
+
  private:
+  template <class, int> friend class LaneKernel;
+
   Vec3<Scalar> sample_rate(std::size_t k, bool gyro) noexcept {
     if (gyro) {
       const Vec3<Scalar> w = truth_.omega_S[k].template cast<Scalar>();
@@ -176,18 +215,7 @@ class RealizationKernel {
 
   // Errors at output index j (truth sample j·stride) into out[0 … 11], in double.
   void record(std::size_t j, double* out) const noexcept {
-    const NavState<double> x = mech_.state().template cast<double>();
-    const std::size_t k = j * cfg_.output_stride;
-    const Vec3<double> dR = x.R_B - truth_.R_B[k];
-    const Vec3<double> dV = x.V_B - truth_.V_B[k];
-    const Vec3<double> phi_B = attitude_error_B(truth_.q_B_S[k], x.q_B_S);
-    const Vec3<double> phi_S = truth_.q_B_S[k].conjugate() * phi_B;
-    for (int i = 0; i < 3; ++i) {
-      out[i] = dR[i];
-      out[3 + i] = dV[i];
-      out[6 + i] = phi_B[i];
-      out[9 + i] = phi_S[i];
-    }
+    record_errors(truth_, j * cfg_.output_stride, mech_.state().template cast<double>(), out);
   }
 
   const TruthTrajectory<double>& truth_;
@@ -201,6 +229,7 @@ class RealizationKernel {
 struct MonteCarloOutput {
   ErrorMoments moments;
   std::uint64_t first_run{0};  ///< realizations [first_run, first_run + moments.count)
+  IsaPath isa{IsaPath::scalar}; ///< the instruction-set path that ran (isa.hpp)
   Status status{Status::ok};   ///< ok once a run succeeded (a failed run leaves the whole struct untouched)
 };
 
@@ -239,6 +268,14 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
                        const char** what = nullptr, const RealizationHook& after_realization = {}) {
   const Status v = validate(truth, cfg, what);
   if (!is_ok(v)) return v;
+  IsaPath path = IsaPath::scalar;
+  const Status vi = resolve_isa(cfg.isa, &path, what);
+  if (!is_ok(vi)) return vi;
+#if SINS_HAVE_LANES
+  if (!LaneKernel<Scalar, 4>::covers(cfg)) path = IsaPath::scalar;  // (header comment of monte_carlo_lanes.hpp)
+#else
+  path = IsaPath::scalar;
+#endif
   const std::size_t n_out = output_count(truth.size(), cfg.output_stride);
   const std::size_t b0 = cfg.first_block, b1 = cfg.chunk_end();
   const std::uint64_t run0 = std::uint64_t(b0) * cfg.block_size;
@@ -268,37 +305,113 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
     cancel.store(true);
   };
 
+  // One realization is recorded: its moments into its block's leaf, its curve, the hook.
+  auto recorded = [&](std::uint64_t r, const double* errors, ErrorMoments& m) {
+    m.add(errors);
+    if (curves) std::copy(errors, errors + n_out * error_components, curves + (r - run0) * n_out * error_components);
+    if (after_realization) after_realization(r);
+    done.fetch_add(1);
+  };
+
+  auto scalar_worker = [&]() {
+    RealizationKernel<Scalar> kernel(truth, cfg);
+    std::vector<double> errors(n_out * error_components);
+    while (!cancel.load()) {
+      const std::size_t b = next_block.fetch_add(1);
+      if (b >= b1) break;
+      ErrorMoments m(n_out);
+      const std::uint64_t r_begin = std::uint64_t(b) * cfg.block_size;
+      const std::uint64_t r_end = std::min<std::uint64_t>(cfg.runs, r_begin + cfg.block_size);
+      bool complete = true;
+      for (std::uint64_t r = r_begin; r < r_end; ++r) {
+        if (cancel.load()) {
+          complete = false;
+          break;
+        }
+        const Status s = kernel.run(r, errors.data());
+        if (!is_ok(s)) {
+          fail(s, "realization");
+          complete = false;
+          break;
+        }
+        recorded(r, errors.data(), m);
+      }
+      if (!complete) break;
+      std::lock_guard<std::mutex> lock(mutex);
+      reducer.add_leaf(b, std::move(m));  // a finished block counts even if cancelled later
+    }
+  };
+
+#if SINS_HAVE_LANES
+  // W realizations per lane group; a worker takes ⌈W/block_size⌉ consecutive blocks at a time and
+  // runs their realizations in order, W at a time (the last group padded with copies of its last
+  // realization, whose results are dropped). Each block's leaf is added once its last
+  // realization is recorded, exactly as in the scalar worker.
+  auto lane_worker = [&](auto width, auto flight) {
+    constexpr int W = decltype(width)::value;
+    RealizationKernel<Scalar> kernel(truth, cfg);  // a failed group is redone by it
+    auto lanes = std::make_unique<LaneKernel<Scalar, W>>(truth, cfg);
+    std::vector<double> errors(std::size_t(W) * n_out * error_components);
+    double* lane_errors[W];
+    for (int l = 0; l < W; ++l) lane_errors[l] = errors.data() + std::size_t(l) * n_out * error_components;
+    const std::size_t per_claim = std::max<std::size_t>(1, (std::size_t(W) + cfg.block_size - 1) / cfg.block_size);
+    std::vector<ErrorMoments> leaves;
+    while (!cancel.load()) {
+      const std::size_t b = next_block.fetch_add(per_claim);
+      if (b >= b1) break;
+      const std::size_t be = std::min(b1, b + per_claim);
+      leaves.clear();
+      for (std::size_t i = b; i < be; ++i) leaves.emplace_back(n_out);
+      const std::uint64_t r_begin = std::uint64_t(b) * cfg.block_size;
+      const std::uint64_t r_end = std::min<std::uint64_t>(cfg.runs, std::uint64_t(be) * cfg.block_size);
+      bool complete = true;
+      for (std::uint64_t r = r_begin; r < r_end && complete; r += std::uint64_t(W)) {
+        if (cancel.load()) {
+          complete = false;
+          break;
+        }
+        const int valid = int(std::min<std::uint64_t>(std::uint64_t(W), r_end - r));
+        std::uint64_t rs[W];
+        for (int l = 0; l < W; ++l) rs[l] = r + std::uint64_t(std::min(l, valid - 1));
+        Status s = lanes->start(rs);
+        if (is_ok(s)) s = flight(*lanes, lane_errors);
+        if (!is_ok(s)) {  // the scalar kernel redoes the group and reports the failing realization
+          for (int l = 0; l < valid && complete; ++l) {
+            const Status sl = kernel.run(rs[l], lane_errors[l]);
+            if (!is_ok(sl)) {
+              fail(sl, "realization");
+              complete = false;
+            }
+          }
+          if (!complete) break;
+        }
+        for (int l = 0; l < valid; ++l) {
+          const std::uint64_t rl = rs[l];
+          const std::size_t blk = std::size_t(rl / cfg.block_size);
+          recorded(rl, lane_errors[l], leaves[blk - b]);
+          if (rl + 1 == std::min<std::uint64_t>(cfg.runs, std::uint64_t(blk + 1) * cfg.block_size)) {
+            std::lock_guard<std::mutex> lock(mutex);
+            reducer.add_leaf(blk, std::move(leaves[blk - b]));  // a finished block counts even if cancelled later
+          }
+        }
+      }
+      if (!complete) break;
+    }
+  };
+#endif
+
   auto worker = [&]() noexcept {
     try {
-      RealizationKernel<Scalar> kernel(truth, cfg);
-      std::vector<double> errors(n_out * error_components);
-      while (!cancel.load()) {
-        const std::size_t b = next_block.fetch_add(1);
-        if (b >= b1) break;
-        ErrorMoments m(n_out);
-        const std::uint64_t r_begin = std::uint64_t(b) * cfg.block_size;
-        const std::uint64_t r_end = std::min<std::uint64_t>(cfg.runs, r_begin + cfg.block_size);
-        bool complete = true;
-        for (std::uint64_t r = r_begin; r < r_end; ++r) {
-          if (cancel.load()) {
-            complete = false;
-            break;
-          }
-          const Status s = kernel.run(r, errors.data());
-          if (!is_ok(s)) {
-            fail(s, "realization");
-            complete = false;
-            break;
-          }
-          m.add(errors.data());
-          if (curves) std::copy(errors.begin(), errors.end(), curves + (r - run0) * n_out * error_components);
-          if (after_realization) after_realization(r);
-          done.fetch_add(1);
-        }
-        if (!complete) break;
-        std::lock_guard<std::mutex> lock(mutex);
-        reducer.add_leaf(b, std::move(m));  // a finished block counts even if cancelled later
-      }
+#if SINS_HAVE_LANES
+      if (path == IsaPath::avx512)
+        lane_worker(std::integral_constant<int, 8>{},
+                    [](LaneKernel<Scalar, 8>& k, double* const* e) { return lane_flight_avx512<Scalar>(k, e); });
+      else if (path == IsaPath::avx2)
+        lane_worker(std::integral_constant<int, 4>{},
+                    [](LaneKernel<Scalar, 4>& k, double* const* e) { return lane_flight_avx2<Scalar>(k, e); });
+      else
+#endif
+        scalar_worker();
     } catch (const std::bad_alloc&) {
       fail(Status::worker_failed, "worker (out of memory)");
     } catch (...) {
@@ -358,8 +471,12 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
   if (!reducer.done()) return Status::cancelled;
   out.moments = std::move(reducer.root());
   out.first_run = run0;
+  out.isa = path;
   out.status = Status::ok;
   return Status::ok;
 }
 
 }  // namespace sins
+
+// The lane kernel (it uses RealizationKernel, and run_monte_carlo above instantiates it).
+#include "sins/analysis/monte_carlo_lanes.hpp"

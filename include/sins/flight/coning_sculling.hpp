@@ -20,26 +20,44 @@
 // H for N = 1…4 (docs/coning_sculling.md, "Orders"; tested within 10 %).
 #pragma once
 
+#include "sins/flight/lanes.hpp"
 #include "sins/flight/types.hpp"
 
 namespace sins {
 
+/// Σ_{i<j} k_ij · (a_i × b_j) over a value type T (scalar or Pack, flight/lanes.hpp), N = n
+/// (1…4; 1 gives 0): the one implementation, used by the Eigen form below and the lane kernel.
+template <int n, class T>
+SINS_ALWAYS_INLINE V3<T> ignagni_cross_sum_lanes(const V3<T>* a, const V3<T>* b) noexcept {
+  using S = lane_scalar_t<T>;
+  if constexpr (n == 2) {
+    return T(S(2) / S(3)) * cross(a[0], b[1]);
+  } else if constexpr (n == 3) {
+    return T(S(27) / S(40)) * (cross(a[0], b[1]) + cross(a[1], b[2])) + T(S(9) / S(20)) * cross(a[0], b[2]);
+  } else if constexpr (n == 4) {
+    return T(S(214) / S(315)) * (cross(a[0], b[1]) + cross(a[1], b[2]) + cross(a[2], b[3])) +
+           T(S(46) / S(105)) * (cross(a[0], b[2]) + cross(a[1], b[3])) + T(S(18) / S(35)) * cross(a[0], b[3]);
+  } else {
+    return V3<T>{T(S(0)), T(S(0)), T(S(0))};
+  }
+}
+
 /// Σ_{i<j} k_ij · (a_i × b_j) for the N-sample Ignagni coefficients (N = 1…4; N = 1 gives 0).
 template <class Scalar>
 inline Vec3<Scalar> ignagni_cross_sum(const Vec3<Scalar>* a, const Vec3<Scalar>* b, int n) noexcept {
-  switch (n) {
-    case 2:
-      return (Scalar(2) / Scalar(3)) * a[0].cross(b[1]);
-    case 3:
-      return (Scalar(27) / Scalar(40)) * (a[0].cross(b[1]) + a[1].cross(b[2])) +
-             (Scalar(9) / Scalar(20)) * a[0].cross(b[2]);
-    case 4:
-      return (Scalar(214) / Scalar(315)) * (a[0].cross(b[1]) + a[1].cross(b[2]) + a[2].cross(b[3])) +
-             (Scalar(46) / Scalar(105)) * (a[0].cross(b[2]) + a[1].cross(b[3])) +
-             (Scalar(18) / Scalar(35)) * a[0].cross(b[3]);
-    default:
-      return Vec3<Scalar>::Zero();
+  V3<Scalar> va[4], vb[4];
+  for (int i = 0; i < n && i < 4; ++i) {
+    va[i] = V3<Scalar>{a[i].x(), a[i].y(), a[i].z()};
+    vb[i] = V3<Scalar>{b[i].x(), b[i].y(), b[i].z()};
   }
+  V3<Scalar> r{Scalar(0), Scalar(0), Scalar(0)};
+  switch (n) {
+    case 2: r = ignagni_cross_sum_lanes<2>(va, vb); break;
+    case 3: r = ignagni_cross_sum_lanes<3>(va, vb); break;
+    case 4: r = ignagni_cross_sum_lanes<4>(va, vb); break;
+    default: break;
+  }
+  return Vec3<Scalar>(r.x, r.y, r.z);
 }
 
 /// Coning-corrected rotation vector over N subsamples.
@@ -52,6 +70,14 @@ inline Vec3<Scalar> coning_rotation_vector(const Vec3<Scalar>* dtheta, int n) no
 
 /// Rotation- and sculling-compensated body-frame velocity change over N subsamples, expressed
 /// in the body frame at the start of the interval.
+template <int n, class T>
+SINS_ALWAYS_INLINE V3<T> sculling_velocity_lanes(const V3<T>* dtheta, const V3<T>* dv, const V3<T>& dtheta_sum,
+                                                 const V3<T>& dv_sum) noexcept {
+  using S = lane_scalar_t<T>;
+  return dv_sum + T(S(0.5)) * cross(dtheta_sum, dv_sum) + ignagni_cross_sum_lanes<n>(dtheta, dv) +
+         ignagni_cross_sum_lanes<n>(dv, dtheta);
+}
+
 template <class Scalar>
 inline Vec3<Scalar> sculling_velocity(const Vec3<Scalar>* dtheta, const Vec3<Scalar>* dv, int n,
                                       const Vec3<Scalar>& dtheta_sum, const Vec3<Scalar>& dv_sum) noexcept {

@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "sins/flight/constants.hpp"
+#include "sins/flight/lanes.hpp"
 #include "sins/flight/status.hpp"
 #include "sins/flight/types.hpp"
 
@@ -78,16 +79,30 @@ struct GravityModel {
 
   /// g_B [m/s²] at R_B [m]; R_B must be non-zero (callers check |R| > 0 at configuration).
   Vec3<Scalar> acceleration_B(const Vec3<Scalar>& R_B) const noexcept {
-    const Scalar r2 = R_B.squaredNorm();
-    const Scalar r = std::sqrt(r2);
-    const Scalar mu_r3 = Constants<Scalar>::mu() / (r2 * r);
-    Vec3<Scalar> g = -mu_r3 * R_B;
+    const V3<Scalar> g = acceleration_lanes(V3<Scalar>{R_B.x(), R_B.y(), R_B.z()});
+    Vec3<Scalar> out(g.x, g.y, g.z);
+    if (kind == GravityKind::wgs84) {
+      const Scalar r = std::sqrt(R_B.squaredNorm());
+      out += higher_zonal(R_B, r, spin_axis_B.dot(R_B) / r, nullptr);
+    }
+    return out;
+  }
+
+  /// The central and J2 terms of g_B over a value type T of Scalar (scalar or Pack,
+  /// flight/lanes.hpp): the one implementation, used by acceleration_B (which adds the wgs84
+  /// J4…J8 terms in scalar code) and by the Monte Carlo lane kernel (central and j2 only).
+  template <class T>
+  SINS_ALWAYS_INLINE V3<T> acceleration_lanes(const V3<T>& R_B) const noexcept {
+    const T r2 = dot(R_B, R_B);
+    const T r = lane_sqrt(r2);
+    const T mu_r3 = T(Constants<Scalar>::mu()) / (r2 * r);
+    V3<T> g = (-mu_r3) * R_B;
     if (kind != GravityKind::central) {
-      const Scalar re = Constants<Scalar>::earth_radius();
-      const Scalar z = spin_axis_B.dot(R_B);
-      const Scalar k = Scalar(-1.5) * Constants<Scalar>::j2() * mu_r3 * re * re / r2;
-      g += k * ((Scalar(1) - Scalar(5) * z * z / r2) * R_B + Scalar(2) * z * spin_axis_B);
-      if (kind == GravityKind::wgs84) g += higher_zonal(R_B, r, z / r, nullptr);
+      const T re = T(Constants<Scalar>::earth_radius());
+      const V3<T> u{T(spin_axis_B.x()), T(spin_axis_B.y()), T(spin_axis_B.z())};
+      const T z = dot(u, R_B);
+      const T k = T(Scalar(-1.5)) * T(Constants<Scalar>::j2()) * mu_r3 * re * re / r2;
+      g += k * ((T(Scalar(1)) - T(Scalar(5)) * z * z / r2) * R_B + (T(Scalar(2)) * z) * u);
     }
     return g;
   }

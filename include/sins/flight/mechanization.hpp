@@ -51,12 +51,53 @@
 #include "sins/flight/coning_sculling.hpp"
 #include "sins/flight/constants.hpp"
 #include "sins/flight/gravity.hpp"
+#include "sins/flight/lanes.hpp"
 #include "sins/flight/nav_state.hpp"
 #include "sins/flight/quaternion.hpp"
 #include "sins/flight/status.hpp"
 #include "sins/flight/types.hpp"
 
 namespace sins {
+
+/// One attitude/velocity/position update of the increment form over n subsamples (header
+/// comment), over value types T (samples: Scalar or Pack<Scalar, W>) and N (navigation:
+/// NavScalar or Pack<NavScalar, W>), flight/lanes.hpp. The one implementation of the update:
+/// Mechanization::step_increment and the Monte Carlo lane kernel both call it. dt_i and H are
+/// the same for every lane (the sample periods); g0 = g(R0); `gravity(R)` gives g_B(R).
+template <int n, class T, class N, class NS, class Gravity>
+SINS_ALWAYS_INLINE void increment_update_lanes(const V3<T>* dtheta_i, const V3<T>* dv_i, const NS* dt_i,
+                                               const Q4<N>& q0, const V3<N>& V0, const V3<N>& R0,
+                                               const V3<N>& g0, const Gravity& gravity, Q4<N>& q1,
+                                               V3<N>& V1, V3<N>& R1, V3<N>& g1, NS& H) noexcept {
+  using S = lane_scalar_t<T>;
+  const T zero(S(0));
+  V3<T> dtheta{zero, zero, zero}, dv{zero, zero, zero}, dr{zero, zero, zero};
+  H = NS(0);
+  for (std::size_t i = 0; i < std::size_t(n); ++i) {
+    dr += T(S(dt_i[i])) * (dv + T(S(0.5)) * dv_i[i]);  // Σ h·(v_{<i} + ½Δv_i)
+    dtheta += dtheta_i[i];
+    dv += dv_i[i];
+    H += dt_i[i];
+  }
+  const V3<T> phi = dtheta + ignagni_cross_sum_lanes<n>(dtheta_i, dtheta_i);
+  const V3<T> dv_sf_S = sculling_velocity_lanes<n>(dtheta_i, dv_i, dtheta, dv);
+  const V3<T> dr_sf_S = dr + T(S(H) / S(6)) * cross(dtheta, dv);
+
+  const V3<N> dV_sf_B = quat_rotate(q0, to_lane<N>(dv_sf_S));
+  const V3<N> dR_sf_B = quat_rotate(q0, to_lane<N>(dr_sf_S));
+  R1 = R0 + N(H) * V0 + dR_sf_B + N(NS(0.5) * H * H) * g0;
+  g1 = gravity(R1);
+  V1 = V0 + dV_sf_B + N(NS(0.5) * H) * (g0 + g1);
+  q1 = quat_mul(q0, quat_exp_lanes<N>(to_lane<N>(phi)));
+  // Renormalise only when |q|² has drifted beyond a few ulps, so that a zero rotation leaves
+  // q bit-identical (a stationary vehicle stays exactly put).
+  const auto drift = lane_abs(squared_norm(q1) - N(NS(1))) > N(NS(8) * Constants<NS>::epsilon());
+  if (any(drift)) {
+    const Q4<N> r = renormalize_first_order(q1);
+    q1 = Q4<N>{select(drift, r.w, q1.w), select(drift, r.x, q1.x), select(drift, r.y, q1.y),
+               select(drift, r.z, q1.z)};
+  }
+}
 
 template <class Scalar, class NavScalar = nav_scalar_t<Scalar>>
 struct MechanizationConfig {
@@ -236,39 +277,37 @@ class Mechanization {
 
   template <int n>
   Status update_interval() noexcept {
-    Vec dtheta = Vec::Zero(), dv = Vec::Zero(), dr = Vec::Zero();
-    NavScalar H = NavScalar(0);
+    V3<Scalar> dth[n], dvi[n];
     for (std::size_t i = 0; i < std::size_t(n); ++i) {
-      dr += Scalar(dt_[i]) * (dv + Scalar(0.5) * dv_[i]);  // Σ h·(v_{<i} + ½Δv_i)
-      dtheta += dtheta_[i];
-      dv += dv_[i];
-      H += dt_[i];
+      dth[i] = V3<Scalar>{dtheta_[i].x(), dtheta_[i].y(), dtheta_[i].z()};
+      dvi[i] = V3<Scalar>{dv_[i].x(), dv_[i].y(), dv_[i].z()};
     }
-    const Vec phi = dtheta + ignagni_cross_sum(dtheta_.data(), dtheta_.data(), n);
-    const Vec dv_sf_S = sculling_velocity(dtheta_.data(), dv_.data(), n, dtheta, dv);
-    const Vec dr_sf_S = dr + (Scalar(H) / Scalar(6)) * dtheta.cross(dv);
-
-    const Q& q0 = x_.q_B_S;
-    const VecN dV_sf_B = q0 * dv_sf_S.template cast<NavScalar>();
-    const VecN dR_sf_B = q0 * dr_sf_S.template cast<NavScalar>();
-    const VecN g0 = g_valid_ ? g_B_ : gravity_B(x_.R_B);
-    const VecN R1 = x_.R_B + H * x_.V_B + dR_sf_B + (NavScalar(0.5) * H * H) * g0;
-    const VecN g1 = gravity_B(R1);
-    const VecN V1 = x_.V_B + dV_sf_B + (NavScalar(0.5) * H) * (g0 + g1);
-    Q q1 = q0 * quat_from_rotation_vector<NavScalar>(phi.template cast<NavScalar>());
-    // Renormalise only when |q|² has drifted beyond a few ulps, so that a zero rotation leaves
-    // q bit-identical (a stationary vehicle stays exactly put).
-    if (std::abs(q1.squaredNorm() - NavScalar(1)) > NavScalar(8) * Constants<NavScalar>::epsilon())
-      q1 = renormalize_first_order(q1);
-    if (!(q1.coeffs().allFinite() && V1.allFinite() && R1.allFinite() && g1.allFinite() && std::isfinite(x_.t + H)))
+    const Q4<NavScalar> q0{x_.q_B_S.w(), x_.q_B_S.x(), x_.q_B_S.y(), x_.q_B_S.z()};
+    const V3<NavScalar> V0{x_.V_B.x(), x_.V_B.y(), x_.V_B.z()}, R0{x_.R_B.x(), x_.R_B.y(), x_.R_B.z()};
+    const V3<NavScalar> g0 = g_valid_ ? V3<NavScalar>{g_B_.x(), g_B_.y(), g_B_.z()} : gravity_lanes(R0);
+    Q4<NavScalar> q1;
+    V3<NavScalar> V1, R1, g1;
+    NavScalar H = NavScalar(0);
+    increment_update_lanes<n>(dth, dvi, dt_.data(), q0, V0, R0, g0,
+                              [this](const V3<NavScalar>& R) { return gravity_lanes(R); }, q1, V1, R1, g1, H);
+    if (!(all_finite(Q4vec(q1)) && std::isfinite(q1.w) && all_finite(V1) && all_finite(R1) && all_finite(g1) &&
+          std::isfinite(x_.t + H)))
       return Status::non_finite_result;  // (t + H overflowing to inf: as step_rates, found by fuzz_step_rates)
-    x_.q_B_S = q1;
-    x_.V_B = V1;
-    x_.R_B = R1;
+    x_.q_B_S = Q(q1.w, q1.x, q1.y, q1.z);
+    x_.V_B = VecN(V1.x, V1.y, V1.z);
+    x_.R_B = VecN(R1.x, R1.y, R1.z);
     x_.t += H;
-    g_B_ = g1;
+    g_B_ = VecN(g1.x, g1.y, g1.z);
     g_valid_ = true;
     return Status::ok;
+  }
+
+  static V3<NavScalar> Q4vec(const Q4<NavScalar>& q) noexcept { return V3<NavScalar>{q.x, q.y, q.z}; }
+
+  V3<NavScalar> gravity_lanes(const V3<NavScalar>& R) const noexcept {
+    if (!cfg_.gravity_on) return V3<NavScalar>{NavScalar(0), NavScalar(0), NavScalar(0)};
+    const VecN g = cfg_.gravity.acceleration_B(VecN(R.x, R.y, R.z));
+    return V3<NavScalar>{g.x(), g.y(), g.z()};
   }
 
   Config cfg_{};

@@ -23,6 +23,7 @@
 #include <type_traits>
 
 #include "sins/flight/config.hpp"
+#include "sins/flight/lanes.hpp"
 
 namespace sins {
 
@@ -57,72 +58,68 @@ inline constexpr double kAtanLo[9] = {0.0,
                                       -2.1478388444456983e-17,
                                       3.061616997868383e-17};
 
-/// sin(r + d) and cos(r + d) for |r| ≤ π/4 (+ a few ulps), |d| ≤ ulp(r) the low part of the
-/// reduced argument: Taylor series in r² (Horner), d added to first order (d·cos r ≈ d·(1 − r²/2),
-/// −d·sin r ≈ −d·r; the neglected d·r⁴/24 is below 1e-33).
-inline void sin_cos_kernel(double r, double d, double& s, double& c) noexcept {
-  const double z = r * r;
+/// sin x and cos x, lane-wise over a value type T of doubles (double or Pack<double, W>,
+/// flight/lanes.hpp): the one implementation of the portable sin/cos (NaN for non-finite x).
+template <class T>
+SINS_ALWAYS_INLINE void sin_cos_lanes(const T& x, T& s, T& c) noexcept {
+  // NaN, ±Inf, and |x| ≥ 2^20·π/2 (beyond the exact k·kPio2_1 products; no per-step caller
+  // passes a rotation of 1.6e6 rad per sample, and the mechanization reports the NaN as
+  // Status::non_finite_result): NaN. ±0: sin keeps the sign, cos = 1.
+  const auto in_range = lane_abs(x) < T(kMaxReducedArg);
+  const auto is_zero = x == T(0.0);
+  // k = nearest integer to x·2/π (half away from zero; any k within ±1 of it would also do, as
+  // the kernel's Taylor series is accurate slightly beyond π/4), as a double (exact, |k| ≤ 2^20);
+  // + 0.0 turns a −0 into +0. Quadrant k mod 4 = k − 4·⌊k/4⌋ (exact for these integers).
+  const T kd = x * T(kTwoOverPi);
+  const T dk = select(kd >= T(0.0), lane_floor(kd + T(0.5)), -lane_floor(T(0.5) - kd)) + T(0.0);
+  const T quadrant = dk - T(4.0) * lane_floor(dk * T(0.25));
+  // r = x − k·π/2 as r + d: y exact (k·kPio2_1 exact, then Sterbenz), y − k·kPio2_2 rounded
+  // with its error recovered exactly (Fast2Sum, |y| ≥ |k·kPio2_2|), then the third part.
+  const T y = x - dk * T(kPio2_1);
+  const T p2 = dk * T(kPio2_2);
+  const T r1 = y - p2;
+  const T e1 = ((y - r1) - p2) - dk * T(kPio2_3);
+  const T r = r1 + e1;
+  const T d = e1 - (r - r1);
+  // sin(r + d) and cos(r + d) for |r| ≤ π/4 (+ a few ulps), |d| ≤ ulp(r) the low part of the
+  // reduced argument: Taylor series in r² (Horner), d added to first order (d·cos r ≈ d·(1 − r²/2),
+  // −d·sin r ≈ −d·r; the neglected d·r⁴/24 is below 1e-33).
+  const T z = r * r;
   // sin r = r + r·z·(−1/3! + z/5! − … + z⁷/17!)
-  double ps = 1.0 / 355687428096000.0;  // 1/17!
-  ps = ps * z - 1.0 / 1307674368000.0;  // 1/15!
-  ps = ps * z + 1.0 / 6227020800.0;     // 1/13!
-  ps = ps * z - 1.0 / 39916800.0;       // 1/11!
-  ps = ps * z + 1.0 / 362880.0;         // 1/9!
-  ps = ps * z - 1.0 / 5040.0;           // 1/7!
-  ps = ps * z + 1.0 / 120.0;            // 1/5!
-  ps = ps * z - 1.0 / 6.0;              // 1/3!
-  const double hz = 0.5 * z;
-  s = r + ((r * z) * ps + d * (1.0 - hz));
+  T ps = T(1.0 / 355687428096000.0);  // 1/17!
+  ps = ps * z - T(1.0 / 1307674368000.0);  // 1/15!
+  ps = ps * z + T(1.0 / 6227020800.0);     // 1/13!
+  ps = ps * z - T(1.0 / 39916800.0);       // 1/11!
+  ps = ps * z + T(1.0 / 362880.0);         // 1/9!
+  ps = ps * z - T(1.0 / 5040.0);           // 1/7!
+  ps = ps * z + T(1.0 / 120.0);            // 1/5!
+  ps = ps * z - T(1.0 / 6.0);              // 1/3!
+  const T hz = T(0.5) * z;
+  const T sr = r + ((r * z) * ps + d * (T(1.0) - hz));
   // cos r = 1 − z/2 + z²·(1/4! − z/6! + … − z⁷/18!); w = 1 − z/2 rounded, with its rounding
   // error (1 − w) − z/2 (both subtractions exact by Sterbenz's lemma) added back.
-  double pc = -1.0 / 6402373705728000.0;  // 1/18!
-  pc = pc * z + 1.0 / 20922789888000.0;   // 1/16!
-  pc = pc * z - 1.0 / 87178291200.0;      // 1/14!
-  pc = pc * z + 1.0 / 479001600.0;        // 1/12!
-  pc = pc * z - 1.0 / 3628800.0;          // 1/10!
-  pc = pc * z + 1.0 / 40320.0;            // 1/8!
-  pc = pc * z - 1.0 / 720.0;              // 1/6!
-  pc = pc * z + 1.0 / 24.0;               // 1/4!
-  const double w = 1.0 - hz;
-  c = w + (((1.0 - w) - hz) + ((z * z) * pc - r * d));
+  T pc = T(-1.0 / 6402373705728000.0);  // 1/18!
+  pc = pc * z + T(1.0 / 20922789888000.0);   // 1/16!
+  pc = pc * z - T(1.0 / 87178291200.0);      // 1/14!
+  pc = pc * z + T(1.0 / 479001600.0);        // 1/12!
+  pc = pc * z - T(1.0 / 3628800.0);          // 1/10!
+  pc = pc * z + T(1.0 / 40320.0);            // 1/8!
+  pc = pc * z - T(1.0 / 720.0);              // 1/6!
+  pc = pc * z + T(1.0 / 24.0);               // 1/4!
+  const T w = T(1.0) - hz;
+  const T cr = w + (((T(1.0) - w) - hz) + ((z * z) * pc - r * d));
+  // Quadrant 0: (sr, cr); 1: (cr, −sr); 2: (−sr, −cr); 3: (−cr, sr).
+  const auto swap = (quadrant == T(1.0)) | (quadrant == T(3.0));
+  const T s0 = select(swap, cr, sr), c0 = select(swap, sr, cr);
+  const T s1 = select(quadrant >= T(2.0), -s0, s0);
+  const T c1 = select((quadrant == T(1.0)) | (quadrant == T(2.0)), -c0, c0);
+  const T nan = T(std::numeric_limits<double>::quiet_NaN());
+  s = select(is_zero, x, select(in_range, s1, nan));
+  c = select(is_zero, T(1.0), select(in_range, c1, nan));
 }
 
 /// sin x and cos x in double (NaN for non-finite x).
-inline void sin_cos_double(double x, double& s, double& c) noexcept {
-  // NaN, ±Inf, and |x| ≥ 2^20·π/2 (beyond the exact k·kPio2_1 products; no per-step caller
-  // passes a rotation of 1.6e6 rad per sample, and the mechanization reports the NaN as
-  // Status::non_finite_result): NaN.
-  if (x == 0.0) {  // ±0: sin keeps the sign
-    s = x;
-    c = 1.0;
-    return;
-  }
-  if (!(std::fabs(x) < kMaxReducedArg)) {
-    s = c = std::numeric_limits<double>::quiet_NaN();
-    return;
-  }
-  // k = nearest integer to x·2/π (half away from zero; any k within ±1 of it would also do, as
-  // the kernel's Taylor series is accurate slightly beyond π/4).
-  const double kd = x * kTwoOverPi;
-  const long long k = static_cast<long long>(kd >= 0.0 ? kd + 0.5 : kd - 0.5);
-  const double dk = static_cast<double>(k);
-  // r = x − k·π/2 as r + d: y exact (k·kPio2_1 exact, then Sterbenz), y − k·kPio2_2 rounded
-  // with its error recovered exactly (Fast2Sum, |y| ≥ |k·kPio2_2|), then the third part.
-  const double y = x - dk * kPio2_1;
-  const double p2 = dk * kPio2_2;
-  const double r1 = y - p2;
-  const double e1 = ((y - r1) - p2) - dk * kPio2_3;
-  const double r = r1 + e1;
-  const double d = e1 - (r - r1);
-  double sr = 0.0, cr = 0.0;
-  sin_cos_kernel(r, d, sr, cr);
-  switch (static_cast<int>(k & 3)) {
-    case 0: s = sr; c = cr; break;
-    case 1: s = cr; c = -sr; break;
-    case 2: s = -sr; c = -cr; break;
-    default: s = -cr; c = sr; break;
-  }
-}
+inline void sin_cos_double(double x, double& s, double& c) noexcept { sin_cos_lanes<double>(x, s, c); }
 
 /// atan2(y, x) in double, C99 conventions for signed zeros and infinities.
 inline double atan2_double(double y, double x) noexcept {

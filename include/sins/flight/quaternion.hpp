@@ -11,28 +11,50 @@
 #include <cmath>
 
 #include "sins/flight/constants.hpp"
+#include "sins/flight/lanes.hpp"
 #include "sins/flight/portable_trig.hpp"
 #include "sins/flight/types.hpp"
 
 namespace sins {
 
+/// exp map over a value type T of NavScalar (scalar or Pack, flight/lanes.hpp): the one
+/// implementation, used by quat_from_rotation_vector and the Monte Carlo lane kernel.
+template <class T>
+SINS_ALWAYS_INLINE Q4<T> quat_exp_lanes(const V3<T>& phi) noexcept {
+  using S = lane_scalar_t<T>;
+  const T x = dot(phi, phi);  // θ²
+  const auto small = x < T(Constants<S>::small_angle() * Constants<S>::small_angle());
+  T c(S(0)), s_over_theta(S(0));  // cos(θ/2), sin(θ/2)/θ
+  if (any(small)) {
+    // Taylor series in θ², truncation < θ⁸/10⁷ (< 1e-23 at θ = 1e-2).
+    c = T(S(1)) - x * (T(S(1) / S(8)) - x * (T(S(1) / S(384)) - x / T(S(46080))));
+    s_over_theta =
+        T(S(0.5)) - x * (T(S(1) / S(48)) - x * (T(S(1) / S(3840)) - x / T(S(645120))));
+  }
+  if (!all(small)) {
+    const T theta = lane_sqrt(x);
+    T sn, cs;
+    if constexpr (std::is_same<S, double>::value) {
+      detail::sin_cos_lanes<T>(T(S(0.5)) * theta, sn, cs);
+    } else {
+      // float: computed in double and rounded once (as sin_cos_portable<float>)
+      using D = rebind_lane_t<double, T>;
+      D sd, cd;
+      detail::sin_cos_lanes<D>(to_lane<D>(T(S(0.5)) * theta), sd, cd);
+      sn = to_lane<T>(sd);
+      cs = to_lane<T>(cd);
+    }
+    c = select(small, c, cs);
+    s_over_theta = select(small, s_over_theta, sn / theta);
+  }
+  return Q4<T>{c, s_over_theta * phi.x, s_over_theta * phi.y, s_over_theta * phi.z};
+}
+
 /// exp map: rotation vector φ [rad] → unit quaternion.
 template <class Scalar>
 inline Quat<Scalar> quat_from_rotation_vector(const Vec3<Scalar>& phi) noexcept {
-  const Scalar x = phi.squaredNorm();  // θ²
-  Scalar c, s_over_theta;              // cos(θ/2), sin(θ/2)/θ
-  if (x < Constants<Scalar>::small_angle() * Constants<Scalar>::small_angle()) {
-    // Taylor series in θ², truncation < θ⁸/10⁷ (< 1e-23 at θ = 1e-2).
-    c = Scalar(1) - x * (Scalar(1) / Scalar(8) - x * (Scalar(1) / Scalar(384) - x / Scalar(46080)));
-    s_over_theta = Scalar(0.5) - x * (Scalar(1) / Scalar(48) - x * (Scalar(1) / Scalar(3840) -
-                                                                    x / Scalar(645120)));
-  } else {
-    const Scalar theta = std::sqrt(x);
-    Scalar s;
-    sin_cos_portable(Scalar(0.5) * theta, s, c);
-    s_over_theta = s / theta;
-  }
-  return Quat<Scalar>(c, s_over_theta * phi.x(), s_over_theta * phi.y(), s_over_theta * phi.z());
+  const Q4<Scalar> q = quat_exp_lanes<Scalar>(V3<Scalar>{phi.x(), phi.y(), phi.z()});
+  return Quat<Scalar>(q.w, q.x, q.y, q.z);
 }
 
 /// log map: unit quaternion → rotation vector φ [rad], |φ| ≤ π (q and −q give the same φ).
@@ -85,9 +107,18 @@ inline Vec3<Scalar> rotate_by_nonunit(const Quat<Scalar>& q, const Vec3<Scalar>&
 }
 
 /// Cheap renormalisation q·(3 − |q|²)/2 (one Newton step of 1/√|q|²): exact to O((|q|²−1)²).
+/// |q|² summed as squared_norm (flight/lanes.hpp), the order of the per-step path.
+template <class T>
+SINS_ALWAYS_INLINE Q4<T> renormalize_first_order(const Q4<T>& q) noexcept {
+  using S = lane_scalar_t<T>;
+  const T k = T(S(0.5)) * (T(S(3)) - squared_norm(q));
+  return Q4<T>{q.w * k, q.x * k, q.y * k, q.z * k};
+}
+
 template <class Scalar>
 inline Quat<Scalar> renormalize_first_order(const Quat<Scalar>& q) noexcept {
-  return Quat<Scalar>(q.coeffs() * (Scalar(0.5) * (Scalar(3) - q.squaredNorm())));
+  const Q4<Scalar> r = renormalize_first_order(Q4<Scalar>{q.w(), q.x(), q.y(), q.z()});
+  return Quat<Scalar>(r.w, r.x, r.y, r.z);
 }
 
 }  // namespace sins

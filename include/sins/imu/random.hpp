@@ -318,6 +318,17 @@ class NormalStream {
     }
   }
 
+  /// The next n normals (n ≤ block_size) as a pointer into the buffer, consumed, if they are
+  /// contiguous there (refilling first when the buffer is used up); nullptr and nothing consumed
+  /// if they straddle a refill. The values are those of n calls of next<double>().
+  SINS_ALWAYS_INLINE const double* take(std::size_t n) noexcept {
+    if (pos_ == block_size) refill();
+    if (pos_ + n > block_size) return nullptr;
+    const double* p = buf_.data() + pos_;
+    pos_ += n;
+    return p;
+  }
+
   const StreamKey& key() const noexcept { return key_; }
   /// Number of normals delivered so far.
   std::uint64_t position() const noexcept { return block_ * 2u - (block_size - pos_); }
@@ -390,17 +401,30 @@ class NormalStream {
     }
     block_ += nb;
 
+    // The ziggurat in two passes: (1) the fast path for every word, branch-free so that it
+    // vectorises (under the lane kernel's AVX2/AVX-512 targets as well); (2) the ≈1.2 % of words
+    // outside their layer's rectangle redone by the scalar slow path, in order (it consumes the
+    // auxiliary sequence in that order), so every normal has the bits of the one-pass loop.
+    // Layer i = bits 0–7, sign = bit 8 (folded into the table ws), magnitude u = bits 11–63.
     const detail::ZigguratTables& z = detail::kZiggurat;
+    bool any_slow = false;
     for (std::size_t j = 0; j < block_size; ++j) {
-      // Layer i = bits 0–7, sign = bit 8 (folded into the table ws so that the hot path has no
-      // data-dependent branch but the 98.5 %-predictable rectangle test), magnitude bits 11–63.
       const std::uint64_t w = words[j];
-      const unsigned i = static_cast<unsigned>(w & 0xFFu);
-      const unsigned is = static_cast<unsigned>(w & 0x1FFu);
       const std::uint64_t u = w >> 11;
-      if (SINS_LIKELY(u < z.k[i])) {
-        buf_[j] = static_cast<double>(static_cast<std::int64_t>(u)) * z.ws[is];
-      } else {
+      // double(u) for u < 2^53, exactly, from its 32-bit halves (2^52 + lo and 2^84 + hi·2^32 by
+      // their bit patterns; both differences and the sum are exact): no int64 → double
+      // conversion instruction, which AVX2 lacks.
+      const double lo = __builtin_bit_cast(double, (u & 0xFFFFFFFFu) | 0x4330000000000000u) - 0x1p52;
+      const double hi = __builtin_bit_cast(double, (u >> 32) | 0x4530000000000000u) - 0x1p84;
+      buf_[j] = (hi + lo) * z.ws[w & 0x1FFu];
+      any_slow |= !(u < z.k[w & 0xFFu]);
+    }
+    if (any_slow) {
+      for (std::size_t j = 0; j < block_size; ++j) {
+        const std::uint64_t w = words[j];
+        const unsigned i = static_cast<unsigned>(w & 0xFFu);
+        const std::uint64_t u = w >> 11;
+        if (SINS_LIKELY(u < z.k[i])) continue;
         buf_[j] = slow_path(i, u) * ((w & 0x100u) ? -1.0 : 1.0);
       }
     }

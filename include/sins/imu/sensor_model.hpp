@@ -24,12 +24,90 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "sins/flight/lanes.hpp"
 #include "sins/imu/random.hpp"
 #include "sins/imu/sensor_params.hpp"
 #include "sins/flight/status.hpp"
 #include "sins/flight/types.hpp"
 
 namespace sins {
+
+/// Per-sample constants of one sensor triad's error model (the same in every realization of a
+/// study): derived once by SensorErrorModel::configure.
+template <class S>
+struct SensorSampleConstants {
+  S dt{S(0.005)};
+  V3<S> white_rate{S(0), S(0), S(0)}, white_inc{S(0), S(0), S(0)}, rw_step{S(0), S(0), S(0)};
+  V3<S> gm_drive{S(0), S(0), S(0)}, quantization{S(0), S(0), S(0)};
+  S phi{S(0)}, range{S(0)}, range_inc{S(0)};
+  bool has_white{false}, has_rw{false}, has_gm{false}, has_offset{false}, has_range{false}, has_quant{false};
+};
+
+/// The per-sample state of one realization (one per lane for a Pack T): sensor matrix
+/// A = I + diag(k) + M (row-major), b_S, ε_RW, b_GM, the quantiser residual, and whether A ≠ I.
+template <class T>
+struct SensorSampleState {
+  T A[9];
+  V3<T> bias, rw, gm, residual;
+  lane_mask_t<T> has_matrix;
+};
+
+/// One sample of the measurement model (header comment), increment form (Δx̃ from Δx) or rate
+/// form (x̃ from x), over a value type T (scalar or Pack, flight/lanes.hpp). The one
+/// implementation: SensorErrorModel::corrupt_increment/corrupt_rate and the Monte Carlo lane
+/// kernel call it. `draw(term)` returns the next three normals of that term's stream.
+template <bool increment, class T, class S, class Draw>
+SINS_ALWAYS_INLINE V3<T> corrupt_sample_lanes(const SensorSampleConstants<S>& c, SensorSampleState<T>& st,
+                                              const V3<T>& x, Draw&& draw) noexcept {
+  V3<T> y = x;
+  if (any(st.has_matrix)) {
+    const T* A = st.A;
+    const V3<T> Ax{A[0] * x.x + A[1] * x.y + A[2] * x.z, A[3] * x.x + A[4] * x.y + A[5] * x.z,
+                   A[6] * x.x + A[7] * x.y + A[8] * x.z};
+    y = select(st.has_matrix, Ax, x);
+  }
+  if (c.has_offset) {  // b_S + ε_RW[k] + b_GM[k], advancing the walk and the Gauss–Markov state first
+    V3<T> e = st.bias;
+    if (c.has_rw) {
+      st.rw += cwise(V3<T>{T(c.rw_step.x), T(c.rw_step.y), T(c.rw_step.z)}, draw(ErrorTerm::random_walk));
+      e += st.rw;
+    }
+    if (c.has_gm) {
+      const V3<T> w = draw(ErrorTerm::gauss_markov);
+      st.gm = T(c.phi) * st.gm + cwise(V3<T>{T(c.gm_drive.x), T(c.gm_drive.y), T(c.gm_drive.z)}, w);
+      e += st.gm;
+    }
+    if (increment) y += T(c.dt) * e;
+    else y += e;
+  }
+  if (c.has_white) {
+    const V3<S>& k = increment ? c.white_inc : c.white_rate;
+    y += cwise(V3<T>{T(k.x), T(k.y), T(k.z)}, draw(ErrorTerm::white_noise));
+  }
+  if (c.has_range) {
+    const T lim(increment ? c.range_inc : c.range), nlim(-(increment ? c.range_inc : c.range));
+    auto sat = [&](const T& v) { return select(v > lim, lim, select(v < nlim, nlim, v)); };
+    y = V3<T>{sat(y.x), sat(y.y), sat(y.z)};
+  }
+  if (c.has_quant) {
+    // Quantisation of an increment with the residual carried: t = Δ + r, Δq = q·⌊t/q + ½⌋, r = t − Δq.
+    // (Rate form: the quantised increment y·T0, divided by T0.)
+    V3<T> inc = increment ? y : T(c.dt) * y;
+    T* o[3] = {&inc.x, &inc.y, &inc.z};
+    T* r[3] = {&st.residual.x, &st.residual.y, &st.residual.z};
+    const S qs[3] = {c.quantization.x, c.quantization.y, c.quantization.z};
+    for (int i = 0; i < 3; ++i) {
+      if (!(qs[i] > S(0))) continue;
+      const T q(qs[i]);
+      const T t = *o[i] + *r[i];
+      const T v = q * lane_floor(t / q + T(S(0.5)));
+      *r[i] = select(lane_isfinite(v), t - v, *r[i]);
+      *o[i] = v;
+    }
+    y = increment ? inc : V3<T>{inc.x / T(c.dt), inc.y / T(c.dt), inc.z / T(c.dt)};
+  }
+  return y;
+}
 
 template <class S>
 class SensorErrorModel {
@@ -102,26 +180,10 @@ class SensorErrorModel {
   }
 
   /// One sample, increment form: Δx_true [unit·s] over (t_k, t_k + T0] → measured Δx̃.
-  SINS_ALWAYS_INLINE Vec3<S> corrupt_increment(const Vec3<S>& dx_true) noexcept {
-    Vec3<S> y = has_matrix_ ? Vec3<S>(A_ * dx_true) : dx_true;
-    if (has_offset_) y += dt_ * offset();
-    if (has_white_) y += white_inc_.cwiseProduct(draw3(white_));
-    ++samples_;
-    if (has_range_) y = saturate(y, range_inc_);
-    if (has_quant_) y = quantize(y);
-    return y;
-  }
+  SINS_ALWAYS_INLINE Vec3<S> corrupt_increment(const Vec3<S>& dx_true) noexcept { return corrupt<true>(dx_true); }
 
   /// One sample, rate form: x_true [unit] at sample k → measured x̃.
-  SINS_ALWAYS_INLINE Vec3<S> corrupt_rate(const Vec3<S>& x_true) noexcept {
-    Vec3<S> y = has_matrix_ ? Vec3<S>(A_ * x_true) : x_true;
-    if (has_offset_) y += offset();
-    if (has_white_) y += white_rate_.cwiseProduct(draw3(white_));
-    ++samples_;
-    if (has_range_) y = saturate(y, p_.range);
-    if (has_quant_) y = quantize(Vec3<S>(y * dt_)) / dt_;
-    return y;
-  }
+  SINS_ALWAYS_INLINE Vec3<S> corrupt_rate(const Vec3<S>& x_true) noexcept { return corrupt<false>(x_true); }
 
   /// n samples of either form, in[j] → out[j] (in and out may alias).
   void corrupt_increments(const Vec3<S>* in, Vec3<S>* out, std::size_t n) noexcept {
@@ -156,44 +218,28 @@ class SensorErrorModel {
  private:
   StreamKey key(ErrorTerm t) const noexcept { return StreamKey{seed_, realization_, sensor_, t}; }
 
-  static SINS_ALWAYS_INLINE Vec3<S> draw3(NormalStream& s) noexcept {
-    S a, b, c;
-    s.next3<S>(a, b, c);
-    return Vec3<S>(a, b, c);
-  }
+  template <class, int> friend class LaneSensors;  // the Monte Carlo lane kernel reads the run's state
 
-  // b_S + ε_RW[k] + b_GM[k], advancing the walk and the Gauss–Markov state first.
-  SINS_ALWAYS_INLINE Vec3<S> offset() noexcept {
-    Vec3<S> e = bias_;
-    if (has_rw_) {
-      rw_ += rw_step_.cwiseProduct(draw3(walk_));
-      e += rw_;
-    }
-    if (has_gm_) {
-      gm_ = phi_ * gm_ + gm_drive_.cwiseProduct(draw3(markov_));
-      e += gm_;
-    }
-    return e;
-  }
-
-  static SINS_ALWAYS_INLINE Vec3<S> saturate(const Vec3<S>& y, S lim) noexcept {
-    Vec3<S> o;
-    for (int i = 0; i < 3; ++i) o[i] = y[i] > lim ? lim : (y[i] < -lim ? -lim : y[i]);
-    return o;
-  }
-
-  // Quantisation of an increment with the residual carried: t = Δ + r, Δq = q·⌊t/q + ½⌋, r = t − Δq.
-  SINS_ALWAYS_INLINE Vec3<S> quantize(const Vec3<S>& inc) noexcept {
-    Vec3<S> o = inc;
-    for (int i = 0; i < 3; ++i) {
-      const S q = p_.quantization[i];
-      if (!(q > S(0))) continue;
-      const S t = inc[i] + residual_[i];
-      const S v = q * std::floor(t / q + S(0.5));
-      if (std::isfinite(v)) residual_[i] = t - v;
-      o[i] = v;
-    }
-    return o;
+  template <bool increment>
+  SINS_ALWAYS_INLINE Vec3<S> corrupt(const Vec3<S>& x) noexcept {
+    SensorSampleState<S> st{{A_(0, 0), A_(0, 1), A_(0, 2), A_(1, 0), A_(1, 1), A_(1, 2), A_(2, 0), A_(2, 1), A_(2, 2)},
+                            V3<S>{bias_.x(), bias_.y(), bias_.z()},
+                            V3<S>{rw_.x(), rw_.y(), rw_.z()},
+                            V3<S>{gm_.x(), gm_.y(), gm_.z()},
+                            V3<S>{residual_.x(), residual_.y(), residual_.z()},
+                            has_matrix_};
+    auto draw = [this](ErrorTerm t) {
+      NormalStream& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
+      V3<S> w;
+      s.next3<S>(w.x, w.y, w.z);
+      return w;
+    };
+    const V3<S> y = corrupt_sample_lanes<increment>(k_, st, V3<S>{x.x(), x.y(), x.z()}, draw);
+    if (k_.has_rw) rw_ = Vec3<S>(st.rw.x, st.rw.y, st.rw.z);
+    if (k_.has_gm) gm_ = Vec3<S>(st.gm.x, st.gm.y, st.gm.z);
+    if (k_.has_quant) residual_ = Vec3<S>(st.residual.x, st.residual.y, st.residual.z);
+    ++samples_;
+    return Vec3<S>(y.x, y.y, y.z);
   }
 
   void apply(const SensorErrorParams<S>& p, S dt) noexcept {
@@ -219,6 +265,10 @@ class SensorErrorModel {
     has_range_ = p.range > S(0);
     has_sf_sigma_ = !p.scale_factor_sigma.isZero(S(0));
     has_mis_sigma_ = p.misalignment_sigma > S(0);
+    auto v3 = [](const Vec3<S>& v) { return V3<S>{v.x(), v.y(), v.z()}; };
+    k_ = SensorSampleConstants<S>{dt_, v3(white_rate_), v3(white_inc_), v3(rw_step_), v3(gm_drive_),
+                                  v3(p.quantization), phi_, p.range, range_inc_, has_white_, has_rw_, has_gm_,
+                                  has_offset_, has_range_, has_quant_};
   }
 
   SensorErrorParams<S> p_{};
@@ -229,6 +279,7 @@ class SensorErrorModel {
   bool has_bias_{false}, has_white_{false}, has_rw_{false}, has_gm_{false}, has_offset_{false};
   bool has_quant_{false}, has_range_{false}, has_sf_sigma_{false}, has_mis_sigma_{false};
   bool has_matrix_{false};
+  SensorSampleConstants<S> k_{};
 
   std::uint64_t seed_{0}, realization_{0};
   SensorId sensor_{SensorId::gyro};
