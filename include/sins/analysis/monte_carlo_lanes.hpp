@@ -25,6 +25,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 
 #include "sins/analysis/monte_carlo.hpp"
@@ -37,6 +38,47 @@
 
 namespace sins {
 
+/// The normals of W streams (one per lane) in structure-of-arrays form: `depth` normals per lane
+/// taken from each stream in its order (NormalStream::fill), so that three draws are three
+/// vector loads. depth is a multiple of 3, so a draw never straddles a refill.
+template <int W>
+class LaneStream {
+ public:
+  static constexpr std::size_t depth = 255;
+
+  void attach(NormalStream* const* s) noexcept {
+    for (int l = 0; l < W; ++l) s_[l] = s[l];
+    pos_ = depth;
+  }
+
+  /// The next three normals of every lane, rounded to the scalar of T (as next3<S>).
+  template <class T>
+  SINS_ALWAYS_INLINE V3<T> next3() noexcept {
+    if (pos_ == depth) refill();
+    const double* p = buf_ + pos_ * std::size_t(W);
+    pos_ += 3;
+    Pack<double, W> a, b, c;
+    std::memcpy(&a.v, p, sizeof(a.v));
+    std::memcpy(&b.v, p + W, sizeof(b.v));
+    std::memcpy(&c.v, p + 2 * W, sizeof(c.v));
+    return V3<T>{to_lane<T>(a), to_lane<T>(b), to_lane<T>(c)};
+  }
+
+ private:
+  void refill() noexcept {
+    double tmp[depth];
+    for (int l = 0; l < W; ++l) {
+      s_[l]->template fill<double>(tmp, depth);
+      for (std::size_t i = 0; i < depth; ++i) buf_[i * std::size_t(W) + std::size_t(l)] = tmp[i];
+    }
+    pos_ = 0;
+  }
+
+  alignas(64) double buf_[depth * std::size_t(W)];
+  NormalStream* s_[W]{};
+  std::size_t pos_{depth};
+};
+
 /// The per-sample state of one sensor triad in W lanes, loaded from W started SensorErrorModels.
 template <class S, int W>
 class LaneSensors {
@@ -45,6 +87,9 @@ class LaneSensors {
 
   void load(SensorErrorModel<S>* const* models) noexcept {
     k_ = models[0]->k_;  // the same constants in every lane (one configuration)
+    NormalStream* white[W];
+    NormalStream* walk[W];
+    NormalStream* markov[W];
     for (int l = 0; l < W; ++l) {
       const SensorErrorModel<S>& m = *models[l];
       for (int i = 0; i < 9; ++i) st_.A[i].set(l, m.A_(i / 3, i % 3));
@@ -53,16 +98,20 @@ class LaneSensors {
       set(st_.gm, l, m.gm_);
       set(st_.residual, l, m.residual_);
       st_.has_matrix.v[l] = m.has_matrix_ ? -1 : 0;
-      white_[l] = &models[l]->white_;
-      walk_[l] = &models[l]->walk_;
-      markov_[l] = &models[l]->markov_;
+      white[l] = &models[l]->white_;
+      walk[l] = &models[l]->walk_;
+      markov[l] = &models[l]->markov_;
     }
+    white_.attach(white);
+    walk_.attach(walk);
+    markov_.attach(markov);
   }
 
   template <bool increment>
   SINS_ALWAYS_INLINE V3<T> corrupt(const V3<T>& x) noexcept {
     auto draw = [this](ErrorTerm t) {
-      return draw3(t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_));
+      LaneStream<W>& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
+      return s.template next3<T>();
     };
     return corrupt_sample_lanes<increment>(k_, st_, x, draw);
   }
@@ -74,31 +123,9 @@ class LaneSensors {
     v.z.set(l, x.z());
   }
 
-  // The next three normals of each lane's stream, rounded to S (as NormalStream::next3<S>).
-  static SINS_ALWAYS_INLINE V3<T> draw3(NormalStream* const* s) noexcept {
-    V3<T> w;
-    for (int l = 0; l < W; ++l) {
-      const double* p = s[l]->take(3);
-      if (SINS_LIKELY(p != nullptr)) {
-        w.x.set(l, static_cast<S>(p[0]));
-        w.y.set(l, static_cast<S>(p[1]));
-        w.z.set(l, static_cast<S>(p[2]));
-      } else {
-        S a, b, c;
-        s[l]->template next3<S>(a, b, c);
-        w.x.set(l, a);
-        w.y.set(l, b);
-        w.z.set(l, c);
-      }
-    }
-    return w;
-  }
-
   SensorSampleConstants<S> k_{};
   SensorSampleState<T> st_{};
-  NormalStream* white_[W]{};
-  NormalStream* walk_[W]{};
-  NormalStream* markov_[W]{};
+  LaneStream<W> white_, walk_, markov_;
 };
 
 /// W realizations of the increment-form flight loop in lanes (header comment).
@@ -148,6 +175,7 @@ class LaneKernel {
     g_valid_ = false;
     pending_ = 0;
     pending_time_ = NS(0);
+    poison_ = T(S(0));
     return Status::ok;
   }
 
@@ -183,8 +211,10 @@ class LaneKernel {
       V3<T> dv{T(S(b.x())), T(S(b.y())), T(S(b.z()))};
       if (gyro_on_) dth = gyro_.template corrupt<true>(dth);
       if (accel_on_) dv = accel_.template corrupt<true>(dv);
-      // Mechanization::check_sample: finite samples; dt was validated; time increasing.
-      if (!all(all_finite(dth) & all_finite(dv))) return Status::non_finite_input;
+      // Mechanization::check_sample: finite samples (x − x is 0 for a finite x, NaN otherwise;
+      // the sum keeps a NaN, checked at each output: a failed group is redone anyway); dt was
+      // validated; time increasing.
+      poison_ += nonfinite(dth) + nonfinite(dv);
       if (!(t_ + (pending_time_ + dt) > t_)) return Status::time_not_increasing;
       dth_[pending_] = dth;
       dv_[pending_] = dv;
@@ -200,11 +230,17 @@ class LaneKernel {
       }
       if (--countdown == 0) {
         countdown = stride;
+        if (!all(poison_ == T(S(0)))) return Status::non_finite_input;
         record(j, errors);
         ++j;
       }
     }
-    return Status::ok;
+    return all(poison_ == T(S(0))) ? Status::ok : Status::non_finite_input;
+  }
+
+  template <class P>
+  static SINS_ALWAYS_INLINE P nonfinite(const V3<P>& a) noexcept {
+    return (a.x - a.x) + (a.y - a.y) + (a.z - a.z);
   }
 
   template <int n>
@@ -219,9 +255,9 @@ class LaneKernel {
     NS H = NS(0);
     increment_update_lanes<n>(dth_, dv_, dts_, q_, V_, R_, g0, gravity, q1, V1, R1, g1, H);
     const V3<N> qv{q1.x, q1.y, q1.z};
-    if (!(all(all_finite(qv) & lane_isfinite(q1.w) & all_finite(V1) & all_finite(R1) & all_finite(g1)) &&
-          std::isfinite(t_ + H)))
-      return Status::non_finite_result;
+    // Non-finite results: into the poison sum (the scalar kernel reports which status).
+    poison_ += to_lane<T>(nonfinite(qv) + (q1.w - q1.w) + nonfinite(V1) + nonfinite(R1) + nonfinite(g1));
+    if (!std::isfinite(t_ + H)) return Status::non_finite_result;
     q_ = q1;
     V_ = V1;
     R_ = R1;
@@ -255,6 +291,7 @@ class LaneKernel {
   V3<N> V_{}, R_{}, g_{};
   NS t_{0}, pending_time_{0};
   int pending_{0};
+  T poison_{S(0)};  // Σ (x − x) over the samples and states so far: 0 while all are finite
   V3<T> dth_[4]{}, dv_[4]{};
   NS dts_[4]{};
 };

@@ -407,7 +407,8 @@ class NormalStream {
     // auxiliary sequence in that order), so every normal has the bits of the one-pass loop.
     // Layer i = bits 0–7, sign = bit 8 (folded into the table ws), magnitude u = bits 11–63.
     const detail::ZigguratTables& z = detail::kZiggurat;
-    bool any_slow = false;
+    std::uint8_t slow[block_size];  // 1 where the word is outside its layer's rectangle
+    double* const out = buf_.data();
     for (std::size_t j = 0; j < block_size; ++j) {
       const std::uint64_t w = words[j];
       const std::uint64_t u = w >> 11;
@@ -416,19 +417,33 @@ class NormalStream {
       // conversion instruction, which AVX2 lacks.
       const double lo = __builtin_bit_cast(double, (u & 0xFFFFFFFFu) | 0x4330000000000000u) - 0x1p52;
       const double hi = __builtin_bit_cast(double, (u >> 32) | 0x4530000000000000u) - 0x1p84;
-      buf_[j] = (hi + lo) * z.ws[w & 0x1FFu];
-      any_slow |= !(u < z.k[w & 0xFFu]);
+      out[j] = (hi + lo) * z.ws[w & 0x1FFu];
+      slow[j] = static_cast<std::uint8_t>(u >= z.k[w & 0xFFu]);
     }
-    if (any_slow) {
-      for (std::size_t j = 0; j < block_size; ++j) {
+    for (std::size_t c = 0; c < block_size; c += 8) {  // 8 flags at a time, in order
+      std::uint64_t m = 0;
+      for (std::size_t b = 0; b < 8; ++b) m |= static_cast<std::uint64_t>(slow[c + b]) << (8 * b);
+      while (m != 0) {
+        const std::size_t j = c + static_cast<std::size_t>(count_trailing_zeros(m) / 8);
+        m &= m - 1;  // flags are 0/1 bytes: this clears flag j
         const std::uint64_t w = words[j];
-        const unsigned i = static_cast<unsigned>(w & 0xFFu);
-        const std::uint64_t u = w >> 11;
-        if (SINS_LIKELY(u < z.k[i])) continue;
-        buf_[j] = slow_path(i, u) * ((w & 0x100u) ? -1.0 : 1.0);
+        buf_[j] = slow_path(static_cast<unsigned>(w & 0xFFu), w >> 11) * ((w & 0x100u) ? -1.0 : 1.0);
       }
     }
     pos_ = 0;
+  }
+
+  static int count_trailing_zeros(std::uint64_t m) noexcept {  // m ≠ 0
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctzll(m);
+#else
+    int n = 0;
+    while (!(m & 1u)) {
+      m >>= 1;
+      ++n;
+    }
+    return n;
+#endif
   }
 
   // Outside the rectangle of layer i: wedge test (i ≥ 1) or tail (i = 0); on rejection a fresh
