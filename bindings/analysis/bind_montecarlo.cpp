@@ -43,8 +43,9 @@ template <class S>
 py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorParams<double>& imu,
              sins::TermMask mask, std::uint64_t runs, std::uint64_t seed, unsigned threads, std::size_t stride,
              std::size_t block_size, std::size_t first_block, std::size_t end_block, sins::ImuForm form, int coning,
-             const sins::GravityModel<double>& gm, bool keep_runs, const py::object& progress) {
+             const sins::GravityModel<double>& gm, bool keep_runs, const py::object& progress, sins::IsaPath isa) {
   sins::MonteCarloConfig<S> cfg;
+  cfg.isa = isa;
   cfg.imu = {imu.gyro.cast<S>(), imu.accel.cast<S>()};
   cfg.terms = mask;
   cfg.runs = runs;
@@ -104,6 +105,7 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
   py::dict d = moments_out(out.moments);
   d["cancelled"] = false;
   d["first_run"] = out.first_run;
+  d["isa"] = std::string(sins::to_string(out.isa));
   d["t"] = [&] {
     array_d t = new_array(py::ssize_t(n_out), -1);
     for (std::size_t j = 0; j < n_out; ++j) t.mutable_data()[j] = truth.t[j * stride];
@@ -134,7 +136,10 @@ void bind_montecarlo(py::module_& m) {
          const sins::SensorErrorParams<double>& accel, const std::vector<std::string>& terms, std::uint64_t runs,
          std::uint64_t seed, unsigned threads, std::size_t stride, std::size_t block_size, std::size_t first_block,
          std::size_t end_block, const std::string& form, int coning, const std::string& gravity_model, const py::object& spin_obj,
-         const std::string& scalar, bool keep_runs, const py::object& progress) {
+         const std::string& scalar, bool keep_runs, const py::object& progress, const std::string& isa_name) {
+        sins::IsaPath isa = sins::IsaPath::automatic;
+        if (!sins::isa_path_from_string(isa_name.c_str(), &isa))
+          throw py::value_error("isa: must be 'auto', 'scalar', 'avx2' or 'avx512', got '" + isa_name + "'");
         sins::TermMask mask;
         for (const auto& t : terms)
           if (!is_ok(mask.add(t.c_str())))
@@ -151,18 +156,33 @@ void bind_montecarlo(py::module_& m) {
         const auto f = form == "rates" ? sins::ImuForm::rates : sins::ImuForm::increments;
         if (scalar == "float")
           return run<float>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                            coning, gm, keep_runs, progress);
+                            coning, gm, keep_runs, progress, isa);
         return run<double>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                           coning, gm, keep_runs, progress);
+                           coning, gm, keep_runs, progress, isa);
       },
       py::arg("truth"), py::arg("gyro"), py::arg("accel"), py::arg("terms"), py::arg("runs"), py::arg("seed"),
       py::arg("threads") = 0, py::arg("output_stride") = 200, py::arg("block_size") = 4, py::arg("first_block") = 0,
       py::arg("end_block") = 0, py::arg("form") = "increments", py::arg("coning_samples") = 2, py::arg("gravity_model") = "central",
       py::arg("spin_axis_B") = py::none(), py::arg("scalar") = "double", py::arg("keep_runs") = false,
-      py::arg("progress") = py::none(),
+      py::arg("progress") = py::none(), py::arg("isa") = "auto",
       "Low-level: run the realizations of blocks [first_block, end_block) and return their moments\n"
-      "(count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S) and t (n_out,). GIL released.\n"
-      "Use sins.monte_carlo() instead.");
+      "(count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S), t (n_out,) and the\n"
+      "instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.");
+
+  m.def(
+      "isa_paths",
+      [] {
+        std::vector<std::string> p;
+        for (auto i : {sins::IsaPath::scalar, sins::IsaPath::avx2, sins::IsaPath::avx512})
+          if (sins::isa_supported(i)) p.push_back(sins::to_string(i));
+        return p;
+      },
+      "The Monte Carlo instruction-set paths this CPU supports ('scalar', then 'avx2', 'avx512'); every\n"
+      "path gives the same bits. monte_carlo(isa='auto') takes SINS_ISA if set, else the widest.");
+  m.def(
+      "_set_isa_feature_mask_for_testing", [](unsigned mask) { sins::set_isa_feature_mask_for_testing(mask); },
+      py::arg("mask"),
+      "Tests only: treat the lane features outside `mask` (1 = avx2, 2 = avx512) as absent; ~0 restores.");
 
   m.def(
       "_merge_moments_tree",

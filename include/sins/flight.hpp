@@ -7,6 +7,7 @@
 #include "sins/flight/constants.hpp"
 #include "sins/flight/status.hpp"
 #include "sins/flight/types.hpp"
+#include "sins/flight/lanes.hpp"
 #include "sins/flight/quaternion.hpp"
 #include "sins/flight/euler.hpp"
 #include "sins/flight/gravity.hpp"

@@ -69,6 +69,8 @@ class MonteCarloResult:
     m2: np.ndarray = field(repr=False)
     curves: np.ndarray | None = field(default=None, repr=False)  # (runs, n_out, 12)
     wall_time: float = 0.0
+    #: The instruction-set path that ran ('scalar', 'avx2', 'avx512'); the numbers do not depend on it.
+    isa: str = "scalar"
     #: What reproduces the study besides runs/seed/terms: dt, output_every, form, scalar,
     #: coning_samples, gravity_model, and the gyro/accel SensorErrorParams fields (SI). Stored in the .npz.
     config: dict = field(default_factory=dict, repr=False)
@@ -301,6 +303,7 @@ PAPER_T0 = float(seed_paper()["scenario"]["T0_s"])
 #: IMU input forms and SINS scalars of the Monte Carlo engine (and of the covariance analysis).
 FORMS = ("increments", "rates")
 SCALARS = ("double", "float")
+ISAS = ("auto", "scalar", "avx2", "avx512")
 #: Help texts of --form / --scalar, shared by the subcommands that take them.
 FORM_HELP = ("IMU input form: 'increments' (Δθ, Δv per sample, coning/sculling compensated; default) or "
              "'rates' (ω, f samples, the seed paper's eq. 11 by RK4)")
@@ -335,6 +338,7 @@ def monte_carlo(
     chunk_blocks: int | None = None,
     block_size: int = 4,
     callback=None,
+    isa: str = "auto",
 ) -> MonteCarloResult | None:
     """Monte Carlo of the SINS errors along a truth trajectory, one call for a whole study.
 
@@ -374,6 +378,12 @@ def monte_carlo(
         every realization has finished (e.g. the answer to the final call) cancels nothing: the
         complete result is returned (the contract of ``run_monte_carlo`` in monte_carlo.hpp).
         Ctrl-C cancels the same way and re-raises ``KeyboardInterrupt``.
+    isa : instruction-set path of the C++ engine: ``"auto"`` (the environment variable SINS_ISA if
+        set, else the widest this CPU supports, ``sins._core.isa_paths()``), ``"scalar"``,
+        ``"avx2"`` or ``"avx512"`` (W = 4 or 8 realizations per SIMD lane group). Every path gives
+        the same bits; a path the CPU lacks raises ValueError. The lanes cover the increment form
+        with central or j2 gravity; other configurations run the scalar kernel. The path that ran
+        is ``result.isa``.
 
     Returns
     -------
@@ -395,6 +405,10 @@ def monte_carlo(
         raise ValueError(f"form: must be one of {', '.join(FORMS)}, got {form!r}")
     if scalar not in SCALARS:
         raise ValueError(f"scalar: must be one of {', '.join(SCALARS)}, got {scalar!r}")
+    if not isinstance(isa, str):
+        raise TypeError(f"isa: expected a str, got {type(isa).__name__}")
+    if isa not in ISAS:
+        raise ValueError(f"isa: must be one of {', '.join(ISAS)}, got {isa!r}")
     if isinstance(coning_samples, bool) or not isinstance(coning_samples, (int, np.integer)) \
             or not 1 <= coning_samples <= 4:
         raise ValueError(f"coning_samples: must be an integer in 1..4, got {coning_samples!r}")
@@ -412,6 +426,7 @@ def monte_carlo(
         spin_axis_B=spin_axis_B,
         scalar=scalar,
         keep_runs=keep_runs,
+        isa=isa,
     )
     if keep_runs:  # the whole study's curves, refused before any chunk runs (C++ sins::max_curves_bytes)
         need = _core.curves_bytes(int(runs), int(np.asarray(arrays["t"]).reshape(-1).shape[0]), stride)
@@ -443,6 +458,7 @@ def monte_carlo(
                 return None
             mean, m2, t_out = d["mean"], d["m2"], d["t"]
             curves = d.get("curves")
+            isa_ran = d["isa"]
         else:
             n_blocks = -(-runs // block_size)
             if chunk_blocks is None:
@@ -461,13 +477,14 @@ def monte_carlo(
                 return None
             merged = _core._merge_moments_tree(parts)
             mean, m2, t_out = merged["mean"], merged["m2"], parts[0]["t"]
+            isa_ran = parts[0]["isa"]
             curves = np.concatenate([p["curves"] for p in parts]) if keep_runs else None
     finally:
         if bar is not None:
             bar.close()
     return MonteCarloResult(
         t=t_out, runs=int(runs), seed=int(seed), terms=terms, mean=mean, m2=m2, curves=curves,
-        wall_time=time.perf_counter() - t_start,
+        wall_time=time.perf_counter() - t_start, isa=isa_ran,
         config={"dt": _dt_of(arrays), "output_every": float(output_every), "form": form, "scalar": scalar,
                 "coning_samples": int(coning_samples), "gravity_model": str(gravity_model),
                 **({} if spin_axis_B is None else {"spin_axis_B": np.asarray(spin_axis_B, dtype=float)}),

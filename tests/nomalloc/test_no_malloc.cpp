@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <new>
 
 #include "sins/imu/sensor_presets.hpp"
@@ -121,9 +122,62 @@ static int run_replay() {
   return (s != sins::Status::ok) + (rows != n) + (used != 0);
 }
 
+// The Monte Carlo lane kernel (analysis/monte_carlo_lanes.hpp): W realizations started and
+// flown in lanes, over a truth and error buffers allocated before the no-malloc region, on every
+// lane path this CPU has.
+template <class S>
+static int run_lanes() {
+#if SINS_HAVE_LANES
+  static sins::TruthTrajectory<double> truth;
+  truth = sins::TruthTrajectory<double>{};
+  truth.dt = 0.005;
+  for (std::size_t k = 0; k <= 2000; ++k) {
+    truth.t.push_back(0.005 * double(k));
+    truth.R_B.emplace_back(0, 6.4e6, 0);
+    truth.V_B.emplace_back(0, 0, 0);
+    truth.q_B_S.push_back(sins::Quat<double>::Identity());
+    truth.omega_S.emplace_back(0, 0, 0);
+    truth.f_S.emplace_back(0, 0, 9.8);
+    truth.euler.push_back({0, 0, 0});
+    if (k < 2000) {
+      truth.dtheta_S.emplace_back(1e-5, -2e-5, 3e-5);
+      truth.dv_S.emplace_back(0.049, 0.0, -0.001);
+    }
+  }
+  sins::MonteCarloConfig<S> cfg;
+  cfg.imu = sins::imu_oius1000mm_ce1940<S>(S(0.005));
+  for (const char* t : {"gyro.bias", "gyro.white_noise", "gyro.random_walk", "accel.bias", "accel.white_noise",
+                        "accel.random_walk"})
+    if (cfg.terms.add(t) != sins::Status::ok) return 1;
+  cfg.output_stride = 200;
+  const std::size_t n_out = sins::output_count(truth.size(), cfg.output_stride);
+  static double errors[8 * 11 * 12];
+  if (8 * n_out * 12 > sizeof(errors) / sizeof(double)) return 1;
+  double* lanes[8];
+  for (int l = 0; l < 8; ++l) lanes[l] = errors + std::size_t(l) * n_out * 12;
+  const std::uint64_t r[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  int failures = 0;
+  auto k4 = std::make_unique<sins::LaneKernel<S, 4>>(truth, cfg);
+  auto k8 = std::make_unique<sins::LaneKernel<S, 8>>(truth, cfg);
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  if (sins::isa_supported(sins::IsaPath::avx2))
+    failures += k4->start(r) != sins::Status::ok || sins::lane_flight_avx2<S>(*k4, lanes) != sins::Status::ok;
+  if (sins::isa_supported(sins::IsaPath::avx512))
+    failures += k8->start(r) != sins::Status::ok || sins::lane_flight_avx512<S>(*k8, lanes) != sins::Status::ok;
+  Eigen::internal::set_is_malloc_allowed(true);
+  const long used = g_allocations.load() - before;
+  std::printf("Monte Carlo lane kernel (%s, six terms): %ld heap allocations\n", sizeof(S) == 4 ? "float" : "double",
+              used);
+  return failures + (used != 0);
+#else
+  return 0;
+#endif
+}
+
 int main() {
   const int f = run_steps<float>() + run_steps<double>() + run_corrupted_steps<float>() + run_corrupted_steps<double>() +
-                run_replay<float>() + run_replay<double>();
+                run_replay<float>() + run_replay<double>() + run_lanes<float>() + run_lanes<double>();
   std::printf("%s\n", f == 0 ? "no allocation in the step path" : "FAILED");
   return f == 0 ? 0 : 1;
 }

@@ -74,6 +74,66 @@ def test_bit_identical_for_threads_and_executors():
     assert not same(ref, sins.monte_carlo(tr, threads=2, **{**kw, "seed": 12}))
 
 
+def noisy_accel():
+    a = sins.SensorErrorParams()
+    a.bias_sigma = np.full(3, 0.06)
+    a.white_noise_density = np.full(3, 1e-3)
+    a.rate_random_walk = np.full(3, 1e-4)
+    return a
+
+
+PAPER_TERMS = TERMS + ("accel.bias", "accel.white_noise", "accel.random_walk")
+
+
+@pytest.mark.parametrize("scalar", ["double", "float"])
+def test_every_isa_path_gives_the_scalar_kernels_bits(scalar):
+    """Moments and keep_runs curves of each lane path (W realizations per SIMD instruction) equal the
+    scalar kernel's bit for bit: all six paper terms, each alone, 1 and 2 threads, an executor."""
+    tr = thrust_truth(duration=4.0)
+    paths = sins._core.isa_paths()
+    assert paths[0] == "scalar"
+    for terms in (PAPER_TERMS,) + tuple((t,) for t in PAPER_TERMS):
+        kw = dict(gyro=noisy_gyro(), accel=noisy_accel(), terms=terms, runs=11, seed=5, progress=False,
+                  keep_runs=True, scalar=scalar)
+        ref = sins.monte_carlo(tr, threads=1, isa="scalar", **kw)
+        assert ref.isa == "scalar"
+        for isa in paths[1:]:
+            for threads in (1, 2):
+                res = sins.monte_carlo(tr, threads=threads, isa=isa, **kw)
+                assert res.isa == isa
+                assert same(ref, res), (terms, isa, threads)
+                assert np.array_equal(ref.curves, res.curves)
+            with cf.ThreadPoolExecutor(2) as ex:
+                res = sins.monte_carlo(tr, executor=ex, chunk_blocks=1, isa=isa, **kw)
+                assert res.isa == isa and same(ref, res)
+
+
+def test_isa_argument_is_validated_and_unsupported_paths_are_refused():
+    tr = thrust_truth(duration=2.0)
+    kw = dict(gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=4, progress=False)
+    with pytest.raises(ValueError, match="isa"):
+        sins.monte_carlo(tr, isa="sse9", **kw)
+    with pytest.raises(TypeError, match="isa"):
+        sins.monte_carlo(tr, isa=2, **kw)
+    assert sins.monte_carlo(tr, isa="auto", **kw).isa in sins._core.isa_paths()
+    sins._core._set_isa_feature_mask_for_testing(0)  # as on a CPU without AVX2 / AVX-512
+    try:
+        for isa in ("avx2", "avx512"):
+            with pytest.raises(ValueError, match=f"isa \\({isa} not supported by this CPU\\)"):
+                sins.monte_carlo(tr, isa=isa, **kw)
+        assert sins._core.isa_paths() == ["scalar"]
+        assert sins.monte_carlo(tr, isa="scalar", **kw).isa == "scalar"
+    finally:
+        sins._core._set_isa_feature_mask_for_testing(0xFFFFFFFF)
+
+
+def test_rate_form_runs_the_scalar_kernel_and_says_so():
+    tr = thrust_truth(duration=2.0)
+    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=4,
+                           progress=False, form="rates", coning_samples=1)
+    assert res.isa == "scalar"
+
+
 def test_dask_local_cluster_matches_laptop():
     distributed = pytest.importorskip("distributed")
     tr = thrust_truth(10.0)

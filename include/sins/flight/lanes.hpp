@@ -34,10 +34,20 @@
 #endif
 
 #if SINS_HAVE_LANES
-/// Function attributes of the lane targets: AVX2, and AVX-512 (F, DQ, VL, BW). No FMA: the
-/// lanes must round as the baseline scalar code does.
+/// Function attributes of the lane targets: AVX2, and AVX-512 (F, DQ, VL, BW), with everything
+/// inlined into them (flatten). GCC's AVX-512 code generator fuses a·b + c into an FMA whenever
+/// contraction is allowed (GCC's default outside ISO modes), which the baseline scalar code
+/// cannot do: so GCC also gets optimize("fp-contract=off") here, and the lanes round as the
+/// scalar code does whatever the user's -ffp-contract. (Clang contracts only within one
+/// expression and has no such attribute: build with -ffp-contract=off, as our builds do.)
+#if defined(__clang__)
 #define SINS_TARGET_AVX2 __attribute__((target("avx2"), flatten))
 #define SINS_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw"), flatten))
+#else
+#define SINS_TARGET_AVX2 __attribute__((target("avx2"), flatten, optimize("fp-contract=off")))
+#define SINS_TARGET_AVX512 \
+  __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw"), flatten, optimize("fp-contract=off")))
+#endif
 #endif
 
 namespace sins {
@@ -125,47 +135,45 @@ template <class T, int W> struct lane_traits<Pack<T, W>> {
 };
 
 template <class T, int W>
-SINS_ALWAYS_INLINE bool any(PackMask<T, W> m) noexcept {
+SINS_ALWAYS_INLINE bool any(const PackMask<T, W>& m) noexcept {
   typename PackMask<T, W>::I r = 0;
   for (int l = 0; l < W; ++l) r |= m.v[l];
   return r != 0;
 }
 template <class T, int W>
-SINS_ALWAYS_INLINE bool all(PackMask<T, W> m) noexcept { return !any(!m); }
+SINS_ALWAYS_INLINE bool all(const PackMask<T, W>& m) noexcept { return !any(!m); }
 /// Lane l of the result is a[l] where m[l], else b[l] (bit-exact: a blend of the bit patterns).
 template <class T, int W>
-SINS_ALWAYS_INLINE Pack<T, W> select(PackMask<T, W> m, Pack<T, W> a, Pack<T, W> b) noexcept {
+SINS_ALWAYS_INLINE Pack<T, W> select(const PackMask<T, W>& m, const Pack<T, W>& a, const Pack<T, W>& b) noexcept {
   using MV = typename PackMask<T, W>::V;
   const MV r = (((MV)a.v) & m.v) | (((MV)b.v) & ~m.v);
   return {(typename Pack<T, W>::V)r, 0};
 }
 template <class T, int W>
-SINS_ALWAYS_INLINE Pack<T, W> lane_sqrt(Pack<T, W> x) noexcept {
+SINS_ALWAYS_INLINE Pack<T, W> lane_sqrt(const Pack<T, W>& x) noexcept {
   Pack<T, W> r;
   for (int l = 0; l < W; ++l) r.v[l] = std::sqrt(x.v[l]);  // correctly rounded per lane (IEEE-754)
   return r;
 }
 template <class T, int W>
-SINS_ALWAYS_INLINE Pack<T, W> lane_floor(Pack<T, W> x) noexcept {
+SINS_ALWAYS_INLINE Pack<T, W> lane_floor(const Pack<T, W>& x) noexcept {
   Pack<T, W> r;
   for (int l = 0; l < W; ++l) r.v[l] = std::floor(x.v[l]);
   return r;
 }
 template <class T, int W>
-SINS_ALWAYS_INLINE Pack<T, W> lane_abs(Pack<T, W> x) noexcept {
+SINS_ALWAYS_INLINE Pack<T, W> lane_abs(const Pack<T, W>& x) noexcept {
   return select(x < Pack<T, W>(T(0)), -x, x);  // (−0 stays −0: only its sign differs, |·| is not used on it)
 }
 template <class T, int W>
-SINS_ALWAYS_INLINE PackMask<T, W> lane_isfinite(Pack<T, W> x) noexcept {
+SINS_ALWAYS_INLINE PackMask<T, W> lane_isfinite(const Pack<T, W>& x) noexcept {
   const Pack<T, W> d = x - x;  // 0 for finite x, NaN for ±Inf and NaN
   return d == d;
 }
 template <class To, class From, int W, class = std::enable_if_t<std::is_floating_point<To>::value>>
-SINS_ALWAYS_INLINE Pack<To, W> lane_cast(Pack<From, W> x) noexcept {
+SINS_ALWAYS_INLINE Pack<To, W> lane_cast(const Pack<From, W>& x) noexcept {
   return {__builtin_convertvector(x.v, typename Pack<To, W>::V), 0};
 }
-template <class T, int W>
-SINS_ALWAYS_INLINE Pack<T, W> lane_cast_same(Pack<T, W> x) noexcept { return x; }
 
 #pragma GCC diagnostic pop
 #endif  // SINS_HAVE_LANES
@@ -179,7 +187,7 @@ template <class To, class From> using rebind_lane_t = typename rebind_lane<To, F
 
 /// Converts scalar or pack values to the value type To (same lanes), rounding per lane.
 template <class To, class From>
-SINS_ALWAYS_INLINE To to_lane(From x) noexcept {
+SINS_ALWAYS_INLINE To to_lane(const From& x) noexcept {
   if constexpr (std::is_same<To, From>::value) return x;
   else return lane_cast<lane_scalar_t<To>>(x);
 }
