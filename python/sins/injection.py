@@ -517,14 +517,13 @@ def plot_injection(acc: Mapping[str, InjectionAccuracy], path, title: str = "",
                    monte_carlo: Mapping[str, "MonteCarloInjection"] | None = None) -> None:
     """Element RMS per term on a log axis, one panel per element, the RSS marked; with
     ``monte_carlo`` (term -> MonteCarloInjection) its RMS as black diamonds beside each bar."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
 
     terms = [t for t in acc if t != "RSS"]
-    fig, axes = plt.subplots(1, len(_TABLE_ELEMENTS), figsize=(17, 4.6), sharey=False)
-    colors = plt.get_cmap("tab10" if len(terms) <= 10 else "tab20")
+    fig = Figure(figsize=(17, 4.6))
+    axes = fig.subplots(1, len(_TABLE_ELEMENTS), sharey=False)
+    colors = colormaps["tab10" if len(terms) <= 10 else "tab20"]
     for ax, n in zip(axes, _TABLE_ELEMENTS):
         sym, unit, f = _SHOW[n]
         vals = np.array([acc[t].rms[n] * f for t in terms])
@@ -543,8 +542,9 @@ def plot_injection(acc: Mapping[str, InjectionAccuracy], path, title: str = "",
     fig.suptitle(title or "Injection accuracy per error term (RMS of true minus target elements at cutoff)")
     if "RSS" in acc or monte_carlo:
         fig.legend(*axes[0].get_legend_handles_labels(), loc="upper right", fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    # Fixed margins (tight_layout would draw the figure once more): room for the rotated term names.
+    longest = max((len(t) for t in terms), default=10)
+    fig.subplots_adjust(left=0.035, right=0.995, top=0.80, bottom=min(0.5, 0.06 + 0.013 * longest), wspace=0.32)
     from .cli import save_figure
 
     save_figure(fig, path, dpi=110)
-    plt.close(fig)

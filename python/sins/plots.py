@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["make_figures", "figure_ideal", "figure_eq12", "figure_terms"]
+__all__ = ["make_figures", "start_figures", "figure_workers", "figure_ideal", "figure_eq12", "figure_terms"]
 
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 _RAD2DEG = 180.0 / math.pi
@@ -162,37 +162,113 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
     return fig
 
 
-def make_figures(job: Any, out: str | os.PathLike, traj: Any) -> dict[str, str]:
-    """Write every figure into ``out``; ``traj`` is the full truth (for the overview). Returns
-    {key: file name}."""
-    from . import trajectory as _trajectory
+# Figures are rendered in this many worker processes (fork; Linux): matplotlib is single-threaded
+# and the figures are independent, so two cores halve the figure phase. 1 = in this process.
+_FIGURE_WORKERS_ENV = "SINS_FIGURE_WORKERS"
+_PENDING: Any = None  # (job, out, traj) for the forked workers (inherited, not pickled)
 
-    p = _paper()
-    out = Path(out)
-    written = {}
-    _trajectory.plot_trajectory(traj, out / "fig_trajectory.png")
-    written["trajectory"] = "fig_trajectory.png"
-    figs = {
-        "fig4": ("fig4_ideal_mode.png", lambda: figure_ideal(job)),
-        "fig5": ("fig5_eq12.png", lambda: figure_eq12(job)),
-        "fig6": ("fig6_gyro_terms.png", lambda: figure_terms(
-            job, p.GYRO_TERMS, "Fig. 6 — gyro error terms: σ(t) of position, velocity, attitude")),
-        "fig7": ("fig7_accel_terms.png", lambda: figure_terms(
-            job, p.ACCEL_TERMS, "Accelerometer error terms: σ(t) of position, velocity, attitude "
-                                "(attitude: round-off, the SINS attitude does not use the accelerometers)")),
-    }
+
+def _figure_tasks(job: Any) -> list[tuple[str, str]]:
+    """(key, file name) of every figure of the job, the slowest first (for the worker pool)."""
+    tasks = [("injection", "fig_injection.png")] if getattr(job, "injection", None) else []
+    return tasks + [("trajectory", "fig_trajectory.png"), ("fig6", "fig6_gyro_terms.png"),
+                    ("fig7", "fig7_accel_terms.png"), ("fig5", "fig5_eq12.png"), ("fig4", "fig4_ideal_mode.png")]
+
+
+def _render(key: str, name: str, job: Any, out: Path, traj: Any) -> str:
+    """Build and write one figure; returns its file name."""
     from . import cli
 
-    for key, (name, build) in figs.items():
-        fig = build()
-        cli.save_figure(fig, out / name)
-        written[key] = name
-    if getattr(job, "injection", None):
+    p = _paper()
+    if key == "trajectory":
+        from . import trajectory as _trajectory
+
+        _trajectory.plot_trajectory(traj, out / name)
+    elif key == "injection":
         from . import injection as _injection
 
-        _injection.plot_injection({t: d["cov"] for t, d in job.injection.items()}, out / "fig_injection.png",
+        _injection.plot_injection({t: d["cov"] for t, d in job.injection.items()}, out / name,
                                   title="Injection accuracy per paper term: RMS of true minus target elements at "
                                         "cutoff (bars: covariance)",
                                   monte_carlo={t: d["mc"] for t, d in job.injection.items()})
-        written["injection"] = "fig_injection.png"
-    return written
+    else:
+        fig = {"fig4": lambda: figure_ideal(job),
+               "fig5": lambda: figure_eq12(job),
+               "fig6": lambda: figure_terms(job, p.GYRO_TERMS,
+                                            "Fig. 6 — gyro error terms: σ(t) of position, velocity, attitude"),
+               "fig7": lambda: figure_terms(job, p.ACCEL_TERMS,
+                                            "Accelerometer error terms: σ(t) of position, velocity, attitude "
+                                            "(attitude: round-off, the SINS attitude does not use the "
+                                            "accelerometers)")}[key]()
+        cli.save_figure(fig, out / name)
+    return name
+
+
+def _render_pending(task: tuple[str, str]) -> str:
+    job, out, traj = _PENDING
+    return _render(task[0], task[1], job, out, traj)
+
+
+def figure_workers() -> int:
+    """Worker processes for the figures: ``SINS_FIGURE_WORKERS`` if set (≥ 1), else min(2, cores);
+    1 where fork is not available (the workers inherit the job instead of pickling it)."""
+    import multiprocessing
+
+    env = os.environ.get(_FIGURE_WORKERS_ENV, "").strip()
+    if env:
+        if not env.isdigit() or int(env) < 1:
+            raise ValueError(f"{_FIGURE_WORKERS_ENV}: expected an integer >= 1, got {env!r}")
+        n = int(env)
+    else:
+        n = min(2, os.cpu_count() or 1)
+    return n if "fork" in multiprocessing.get_all_start_methods() else 1
+
+
+class FigureJob:
+    """Figures being rendered (see :func:`start_figures`); :meth:`wait` returns {key: file name}."""
+
+    def __init__(self, job: Any, out: str | os.PathLike, traj: Any) -> None:
+        global _PENDING
+
+        self._out = Path(out)
+        self._tasks = _figure_tasks(job)
+        self._pool = self._async = None
+        workers = min(figure_workers(), len(self._tasks))
+        if workers <= 1:
+            self._names = [_render(k, n, job, self._out, traj) for k, n in self._tasks]
+            return
+        import multiprocessing
+
+        _PENDING = (job, self._out, traj)
+        try:  # the workers fork here and inherit _PENDING
+            self._pool = multiprocessing.get_context("fork").Pool(workers)
+        finally:
+            _PENDING = None
+        self._async = self._pool.map_async(_render_pending, self._tasks, chunksize=1)
+
+    def wait(self) -> dict[str, str]:
+        """Blocks until every figure is written; re-raises a worker's error."""
+        if self._pool is not None:
+            try:
+                self._names = self._async.get()
+            finally:
+                self._pool.terminate()
+                self._pool.join()
+                self._pool = None
+        written = dict(zip((k for k, _ in self._tasks), self._names))
+        order = ("trajectory", "fig4", "fig5", "fig6", "fig7", "injection")  # the order of the report
+        return {k: written[k] for k in order if k in written}
+
+
+def start_figures(job: Any, out: str | os.PathLike, traj: Any) -> FigureJob:
+    """Start writing every figure into ``out`` in :func:`figure_workers` processes and return at
+    once (in this process when there is one worker); the caller writes its other files meanwhile and
+    then calls :meth:`FigureJob.wait`."""
+    return FigureJob(job, out, traj)
+
+
+def make_figures(job: Any, out: str | os.PathLike, traj: Any) -> dict[str, str]:
+    """Write every figure into ``out``; ``traj`` is the full truth (for the overview). Returns
+    {key: file name}. The files are the same whatever the number of worker processes (each is
+    written by one process, atomically)."""
+    return start_figures(job, out, traj).wait()

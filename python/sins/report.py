@@ -620,19 +620,21 @@ def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None
 
     from . import cli
 
+    _plots.figure_workers()  # a bad SINS_FIGURE_WORKERS raises before anything is written
     out = cli.make_output_dir(out, "out")  # checked before the computation (sins.paper.reproduce)
     files = []
     for tname, rows in job.tables.items():
         _write_csv(out / f"{tname}.csv", rows)
         _write_text(out / f"{tname}.md", markdown_table(rows))
         files += [f"{tname}.csv", f"{tname}.md"]
-    figures = _plots.make_figures(job, out, traj=traj)
-    files += list(figures.values())
+    rendering = _plots.start_figures(job, out, traj=traj)  # in worker processes while we write the rest
     cli.save_npz(out / "paper_results.npz", **_npz_payload(job))
-    files.append("paper_results.npz")
     if job.injection:
         cli.write_csv(out / "injection.csv", _injection_rows(job))
         _write_text(out / "injection.md", "\n".join(_injection_lines(job, {})))
+    figures = rendering.wait()
+    files += list(figures.values()) + ["paper_results.npz"]
+    if job.injection:
         files += ["injection.csv", "injection.md"]
     if t_start is not None:
         job.timings["total"] = time.perf_counter() - t_start

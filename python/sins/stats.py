@@ -59,8 +59,10 @@ def rms_interval(sigma, dof, level: float = 0.95):
     if not np.all(np.isfinite(d) & (d > 0.0)):
         raise ValueError(f"dof: must be finite and > 0, got {dof!r}")
     level = float(level)
-    upper_q = chi2_quantile(0.5 * (1.0 + level), d)
-    lower_q = chi2_quantile(0.5 * (1.0 - level), d)
+    # The quantiles once per distinct dof (a curve's dof is often one value for all its times).
+    d_unique, where = np.unique(d, return_inverse=True)
+    upper_q = np.reshape(chi2_quantile(0.5 * (1.0 + level), d_unique)[where], d.shape)
+    lower_q = np.reshape(chi2_quantile(0.5 * (1.0 - level), d_unique)[where], d.shape)
     lo, hi = s * np.sqrt(d / upper_q), s * np.sqrt(d / lower_q)
     if lo.ndim == 0:
         return float(lo), float(hi)

@@ -283,7 +283,8 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
                       f"max {sol.get('max_axial_load_g', float('nan')):.2f} g, "
                       f"max q {sol.get('max_dynamic_pressure', float('nan')) / 1e3:.1f} kPa")
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.985))  # keep the title above the first panel
+    # Fixed margins (tight_layout would draw the figure once more just to place them).
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.965, bottom=0.035, hspace=0.42)
     if path is not None:
         path = Path(path)
         from . import cli

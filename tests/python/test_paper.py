@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import subprocess
 import sys
 import time
@@ -306,6 +307,27 @@ def test_e2e_figures_not_blank(quick_job, name):
     # per cent of dark pixels (text, axes, lines) and a clearly non-zero pixel std.
     assert gray.std() > 0.05
     assert np.mean(gray < 0.5) > 0.01
+
+
+def test_e2e_figures_same_whatever_the_worker_count(quick_job, tmp_path):
+    # The figures are rendered in worker processes (plots.figure_workers); one worker (in process)
+    # must write byte-identical PNGs and the same tables. A bug such as a figure drawn from another
+    # figure's data, or a worker writing before its data is complete, would differ here.
+    out, _proc, _wall = quick_job
+    one = tmp_path / "one"
+    env = {**os.environ, "SINS_FIGURE_WORKERS": "1"}
+    proc = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(one), "--runs", str(E2E_RUNS),
+                           "--dt", str(E2E_DT), "--seed", "5", "--threads", "2"],
+                          capture_output=True, text=True, env=env)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    for name in EXPECTED_FILES:
+        if name.endswith((".png", ".csv")):
+            assert (one / name).read_bytes() == (out / name).read_bytes(), name
+    bad = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(tmp_path / "bad"), "--runs", "2",
+                          "--dt", "0.05"], capture_output=True, text=True,
+                         env={**os.environ, "SINS_FIGURE_WORKERS": "two"})
+    assert bad.returncode == 2 and "SINS_FIGURE_WORKERS" in bad.stderr, bad.stderr
+    assert not (tmp_path / "bad").exists()  # nothing written
 
 
 def test_e2e_console_summary(quick_job):
