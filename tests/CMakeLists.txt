@@ -102,6 +102,8 @@ add_test(NAME cpp:fast_math_control_compiles
 # for float and double, and each header alone, under -Wconversion -Wsign-conversion
 # -Wold-style-cast -Wshadow -Wdouble-promotion -Wcast-qual (-Wuseless-cast on GCC) -Werror
 # -fno-exceptions -fno-rtti, Eigen as -isystem (tests/profile/profile.cmake).
+# They compile with their own flags (no sanitizer), so the sanitizer build does not repeat them.
+if(NOT SINS_SANITIZE)
 find_program(SINS_CLANGXX NAMES clang++ clang++-19 clang++-16 clang++-15 clang++-14)
 set(_profile_compilers "gcc=${CMAKE_CXX_COMPILER}")
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -144,6 +146,7 @@ foreach(_control ALLOC THROW THREAD)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/profile/per_step.cmake)
   set_tests_properties(profile:per_step_control_${_control} PROPERTIES WILL_FAIL TRUE)
 endforeach()
+endif()
 
 # ---- fuzz regression corpus (issue 12 item 4) ---------------------------------------------------
 # Each libFuzzer harness of tests/fuzz/ linked with a plain main that replays its corpus
