@@ -105,10 +105,20 @@ Status validate(const TruthTrajectory<double>& truth, const MonteCarloConfig<Sca
 }
 
 /// Runs one realization; writes errors[n_out × error_components]. The kernel is separate from the
-/// threading so that a later kernel can advance several realizations in SIMD lanes.
+/// threading so that a later kernel can advance several realizations in SIMD lanes. A realization
+/// is two phases:
+///   start(r, &x0)     draws realization r's sensor errors and returns the flight's initial
+///                     navigation state x0; afterwards the two SensorErrorModel objects are in
+///                     the state they have at lift-off (everything the flight needs is in them
+///                     and in x0);
+///   flight(x0, out)   the flight loop from x0 over the whole truth, recording the errors.
+/// run(r, out) = start + flight. A lane kernel may call start() per lane (scalar code) and then
+/// advance the flights in lanes.
 template <class Scalar>
 class RealizationKernel {
  public:
+  using NavScalar = nav_scalar_t<Scalar>;
+
   RealizationKernel(const TruthTrajectory<double>& truth, const MonteCarloConfig<Scalar>& cfg) noexcept
       : truth_(truth), cfg_(cfg), mech_(cfg.mechanization) {
     const ImuErrorParams<Scalar> p = masked(cfg.imu, cfg.terms);
@@ -119,11 +129,19 @@ class RealizationKernel {
     accel_on_ = !accel_.is_zero();
   }
 
-  Status run(std::uint64_t realization, double* errors) noexcept {
-    if (!(gyro_ok_ && accel_ok_)) return Status::bad_parameter;
+  /// Phase (a) of realization `realization`: draws its sensor errors and writes the flight's
+  /// initial navigation state to *x0. bad_parameter if the kernel's parameters were invalid;
+  /// *x0 is untouched on failure.
+  Status start(std::uint64_t realization, NavState<NavScalar>* x0) noexcept {
+    if (!(gyro_ok_ && accel_ok_) || x0 == nullptr) return Status::bad_parameter;
     gyro_.start_run(cfg_.seed, realization, SensorId::gyro);
     accel_.start_run(cfg_.seed, realization, SensorId::accel);
-    const NavState<nav_scalar_t<Scalar>> x0 = truth_.state(0).template cast<nav_scalar_t<Scalar>>();
+    *x0 = truth_.state(0).template cast<NavScalar>();
+    return Status::ok;
+  }
+
+  /// Phase (b): the flight from x0 with the sensor models as start() left them.
+  Status flight(const NavState<NavScalar>& x0, double* errors) noexcept {
     Status s = mech_.initialize(x0);
     if (!is_ok(s)) return s;
     record(0, errors);
@@ -163,6 +181,17 @@ class RealizationKernel {
     }
     return Status::ok;
   }
+
+  Status run(std::uint64_t realization, double* errors) noexcept {
+    NavState<NavScalar> x0;
+    const Status s = start(realization, &x0);
+    if (!is_ok(s)) return s;
+    return flight(x0, errors);
+  }
+
+  /// The sensor models (after start(): their state at lift-off).
+  const SensorErrorModel<Scalar>& gyro() const noexcept { return gyro_; }
+  const SensorErrorModel<Scalar>& accel() const noexcept { return accel_; }
 
  private:
   Vec3<Scalar> sample_rate(std::size_t k, bool gyro) noexcept {
