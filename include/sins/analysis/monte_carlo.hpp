@@ -117,11 +117,19 @@ template <class S> SINS_TARGET_AVX512 Status lane_flight_avx512(LaneKernel<S, 8>
 #endif
 
 /// Runs one realization; writes errors[n_out × error_components]. The kernel is separate from the
-/// threading; the lane kernel (monte_carlo_lanes.hpp) runs start() per lane and then advances W
-/// realizations of the same flight loop in SIMD lanes.
+/// threading. A realization is two phases:
+///   start(r, &x0)     draws realization r's sensor errors and returns the flight's initial
+///                     navigation state x0; afterwards the two SensorErrorModel objects are in
+///                     the state they have at lift-off (everything the flight needs is in them
+///                     and in x0);
+///   flight(x0, out)   the flight loop from x0 over the whole truth, recording the errors.
+/// run(r, out) = start + flight. The lane kernel (monte_carlo_lanes.hpp) calls start() per lane
+/// (scalar code) and then advances W flights in SIMD lanes.
 template <class Scalar>
 class RealizationKernel {
  public:
+  using NavScalar = nav_scalar_t<Scalar>;
+
   RealizationKernel(const TruthTrajectory<double>& truth, const MonteCarloConfig<Scalar>& cfg) noexcept
       : truth_(truth), cfg_(cfg), mech_(cfg.mechanization) {
     const ImuErrorParams<Scalar> p = masked(cfg.imu, cfg.terms);
@@ -132,21 +140,20 @@ class RealizationKernel {
     accel_on_ = !accel_.is_zero();
   }
 
-  /// Starts realization `realization`: draws its sensor errors (the models are left in their
-  /// lift-off state) and initialises the mechanization; *x0 receives the initial state.
-  Status start(std::uint64_t realization, NavState<nav_scalar_t<Scalar>>* x0) noexcept {
-    if (!(gyro_ok_ && accel_ok_)) return Status::bad_parameter;
+  /// Phase (a) of realization `realization`: draws its sensor errors and writes the flight's
+  /// initial navigation state to *x0. bad_parameter if the kernel's parameters were invalid;
+  /// *x0 is untouched on failure.
+  Status start(std::uint64_t realization, NavState<NavScalar>* x0) noexcept {
+    if (!(gyro_ok_ && accel_ok_) || x0 == nullptr) return Status::bad_parameter;
     gyro_.start_run(cfg_.seed, realization, SensorId::gyro);
     accel_.start_run(cfg_.seed, realization, SensorId::accel);
-    const NavState<nav_scalar_t<Scalar>> x = truth_.state(0).template cast<nav_scalar_t<Scalar>>();
-    const Status s = mech_.initialize(x);
-    if (!is_ok(s)) return s;
-    if (x0) *x0 = mech_.state();
+    *x0 = truth_.state(0).template cast<NavScalar>();
     return Status::ok;
   }
 
-  Status run(std::uint64_t realization, double* errors) noexcept {
-    Status s = start(realization, nullptr);
+  /// Phase (b): the flight from x0 with the sensor models as start() left them.
+  Status flight(const NavState<NavScalar>& x0, double* errors) noexcept {
+    Status s = mech_.initialize(x0);
     if (!is_ok(s)) return s;
     record(0, errors);
     const std::size_t n = truth_.size(), stride = cfg_.output_stride;
@@ -185,6 +192,17 @@ class RealizationKernel {
     }
     return Status::ok;
   }
+
+  Status run(std::uint64_t realization, double* errors) noexcept {
+    NavState<NavScalar> x0;
+    const Status s = start(realization, &x0);
+    if (!is_ok(s)) return s;
+    return flight(x0, errors);
+  }
+
+  /// The sensor models (after start(): their state at lift-off).
+  const SensorErrorModel<Scalar>& gyro() const noexcept { return gyro_; }
+  const SensorErrorModel<Scalar>& accel() const noexcept { return accel_; }
 
   /// Errors of the state x against truth sample k into out[0 … 11], in double (header comment).
   static void record_errors(const TruthTrajectory<double>& truth, std::size_t k, const NavState<double>& x,

@@ -151,9 +151,15 @@ class LaneKernel {
     SensorErrorModel<S>* gyro[W];
     SensorErrorModel<S>* accel[W];
     for (int l = 0; l < W; ++l) {
-      NavState<NS> x0;
-      const Status s = kernels_[std::size_t(l)].start(r[l], &x0);
+      // RealizationKernel::start, then the mechanization's initialisation as its flight() does
+      // it (q renormalised there): the lane starts from the state the scalar flight starts from.
+      RealizationKernel<S>& k = kernels_[std::size_t(l)];
+      NavState<NS> x_start;
+      Status s = k.start(r[l], &x_start);
       if (!is_ok(s)) return s;
+      s = k.mech_.initialize(x_start);
+      if (!is_ok(s)) return s;
+      const NavState<NS>& x0 = k.mech_.state();
       q_.w.set(l, x0.q_B_S.w());
       q_.x.set(l, x0.q_B_S.x());
       q_.y.set(l, x0.q_B_S.y());
