@@ -35,18 +35,31 @@
 
 #if SINS_HAVE_LANES
 /// Function attributes of the lane targets: AVX2, and AVX-512 (F, DQ, VL, BW), with everything
-/// inlined into them (flatten). GCC's AVX-512 code generator fuses a·b + c into an FMA whenever
+/// inlined into them (flatten, in optimised builds without sanitizers). GCC's AVX-512 code generator fuses a·b + c into an FMA whenever
 /// contraction is allowed (GCC's default outside ISO modes), which the baseline scalar code
 /// cannot do: so GCC also gets optimize("fp-contract=off") here, and the lanes round as the
 /// scalar code does whatever the user's -ffp-contract. (Clang contracts only within one
 /// expression and has no such attribute: build with -ffp-contract=off, as our builds do.)
-#if defined(__clang__)
-#define SINS_TARGET_AVX2 __attribute__((target("avx2"), flatten))
-#define SINS_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw"), flatten))
+// Sanitizer and unoptimised builds skip `flatten` (the always_inline step functions are inlined
+// anyway): a flattened lane loop under ASan instrumentation takes minutes to compile.
+#if defined(__SANITIZE_ADDRESS__) || !defined(__OPTIMIZE__)
+#define SINS_LANES_FLATTEN
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SINS_LANES_FLATTEN
 #else
-#define SINS_TARGET_AVX2 __attribute__((target("avx2"), flatten, optimize("fp-contract=off")))
+#define SINS_LANES_FLATTEN , flatten
+#endif
+#else
+#define SINS_LANES_FLATTEN , flatten
+#endif
+#if defined(__clang__)
+#define SINS_TARGET_AVX2 __attribute__((target("avx2") SINS_LANES_FLATTEN))
+#define SINS_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw") SINS_LANES_FLATTEN))
+#else
+#define SINS_TARGET_AVX2 __attribute__((target("avx2") SINS_LANES_FLATTEN, optimize("fp-contract=off")))
 #define SINS_TARGET_AVX512 \
-  __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw"), flatten, optimize("fp-contract=off")))
+  __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw") SINS_LANES_FLATTEN, optimize("fp-contract=off")))
 #endif
 #endif
 
@@ -65,6 +78,8 @@ template <class T> using lane_scalar_t = typename lane_traits<T>::scalar;
 template <class T> using lane_mask_t = typename lane_traits<T>::mask;
 
 SINS_ALWAYS_INLINE constexpr bool any(bool m) noexcept { return m; }
+SINS_ALWAYS_INLINE constexpr bool mask_and(bool a, bool b) noexcept { return a && b; }
+SINS_ALWAYS_INLINE constexpr bool mask_or(bool a, bool b) noexcept { return a || b; }
 SINS_ALWAYS_INLINE constexpr bool all(bool m) noexcept { return m; }
 template <class T, class = std::enable_if_t<std::is_floating_point<T>::value>>
 SINS_ALWAYS_INLINE constexpr T select(bool m, T a, T b) noexcept { return m ? a : b; }
@@ -142,6 +157,10 @@ SINS_ALWAYS_INLINE bool any(const PackMask<T, W>& m) noexcept {
 }
 template <class T, int W>
 SINS_ALWAYS_INLINE bool all(const PackMask<T, W>& m) noexcept { return !any(!m); }
+template <class T, int W>
+SINS_ALWAYS_INLINE PackMask<T, W> mask_and(const PackMask<T, W>& a, const PackMask<T, W>& b) noexcept { return a & b; }
+template <class T, int W>
+SINS_ALWAYS_INLINE PackMask<T, W> mask_or(const PackMask<T, W>& a, const PackMask<T, W>& b) noexcept { return a | b; }
 /// Lane l of the result is a[l] where m[l], else b[l] (bit-exact: a blend of the bit patterns).
 template <class T, int W>
 SINS_ALWAYS_INLINE Pack<T, W> select(const PackMask<T, W>& m, const Pack<T, W>& a, const Pack<T, W>& b) noexcept {
@@ -228,7 +247,7 @@ SINS_ALWAYS_INLINE V3<To> to_lane(const V3<From>& a) noexcept {
 }
 template <class T>
 SINS_ALWAYS_INLINE lane_mask_t<T> all_finite(const V3<T>& a) noexcept {
-  return lane_isfinite(a.x) & lane_isfinite(a.y) & lane_isfinite(a.z);
+  return mask_and(mask_and(lane_isfinite(a.x), lane_isfinite(a.y)), lane_isfinite(a.z));
 }
 
 /// Hamilton quaternion (w, x, y, z) over a value type.

@@ -109,10 +109,10 @@ SINS_ALWAYS_INLINE void sin_cos_lanes(const T& x, T& s, T& c) noexcept {
   const T w = T(1.0) - hz;
   const T cr = w + (((T(1.0) - w) - hz) + ((z * z) * pc - r * d));
   // Quadrant 0: (sr, cr); 1: (cr, −sr); 2: (−sr, −cr); 3: (−cr, sr).
-  const auto swap = (quadrant == T(1.0)) | (quadrant == T(3.0));
+  const auto swap = mask_or(quadrant == T(1.0), quadrant == T(3.0));
   const T s0 = select(swap, cr, sr), c0 = select(swap, sr, cr);
   const T s1 = select(quadrant >= T(2.0), -s0, s0);
-  const T c1 = select((quadrant == T(1.0)) | (quadrant == T(2.0)), -c0, c0);
+  const T c1 = select(mask_or(quadrant == T(1.0), quadrant == T(2.0)), -c0, c0);
   const T nan = T(std::numeric_limits<double>::quiet_NaN());
   s = select(is_zero, x, select(in_range, s1, nan));
   c = select(is_zero, T(1.0), select(in_range, c1, nan));
