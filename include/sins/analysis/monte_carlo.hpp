@@ -364,14 +364,15 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
   // W realizations per lane group; a worker takes ⌈W/block_size⌉ consecutive blocks at a time and
   // runs their realizations in order, W at a time (the last group padded with copies of its last
   // realization, whose results are dropped). Each block's leaf is added once its last
-  // realization is recorded, exactly as in the scalar worker.
+  // realization is recorded, exactly as in the scalar worker; a cancel seen between two
+  // realizations of a group stops the recording there (the contract of run_monte_carlo).
   auto lane_worker = [&](auto width, auto flight) {
     constexpr int W = decltype(width)::value;
     RealizationKernel<Scalar> kernel(truth, cfg);  // a failed group is redone by it
     auto lanes = std::make_unique<LaneKernel<Scalar, W>>(truth, cfg);
     std::vector<double> errors(std::size_t(W) * n_out * error_components);
-    double* lane_errors[W];
-    for (int l = 0; l < W; ++l) lane_errors[l] = errors.data() + std::size_t(l) * n_out * error_components;
+    double* lane_errors[std::size_t(W)];
+    for (std::size_t l = 0; l < std::size_t(W); ++l) lane_errors[l] = errors.data() + l * n_out * error_components;
     const std::size_t per_claim = std::max<std::size_t>(1, (std::size_t(W) + cfg.block_size - 1) / cfg.block_size);
     std::vector<ErrorMoments> leaves;
     while (!cancel.load()) {
@@ -388,13 +389,13 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
           complete = false;
           break;
         }
-        const int valid = int(std::min<std::uint64_t>(std::uint64_t(W), r_end - r));
-        std::uint64_t rs[W];
-        for (int l = 0; l < W; ++l) rs[l] = r + std::uint64_t(std::min(l, valid - 1));
+        const std::size_t valid = std::size_t(std::min<std::uint64_t>(std::uint64_t(W), r_end - r));
+        std::uint64_t rs[std::size_t(W)];
+        for (std::size_t l = 0; l < std::size_t(W); ++l) rs[l] = r + std::uint64_t(std::min(l, valid - 1));
         Status s = lanes->start(rs);
         if (is_ok(s)) s = flight(*lanes, lane_errors);
         if (!is_ok(s)) {  // the scalar kernel redoes the group and reports the failing realization
-          for (int l = 0; l < valid && complete; ++l) {
+          for (std::size_t l = 0; l < valid && complete; ++l) {
             const Status sl = kernel.run(rs[l], lane_errors[l]);
             if (!is_ok(sl)) {
               fail(sl, "realization");
@@ -403,7 +404,11 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
           }
           if (!complete) break;
         }
-        for (int l = 0; l < valid; ++l) {
+        for (std::size_t l = 0; l < valid; ++l) {
+          if (l > 0 && cancel.load()) {  // stop at the next realization, as the scalar worker does
+            complete = false;
+            break;
+          }
           const std::uint64_t rl = rs[l];
           const std::size_t blk = std::size_t(rl / cfg.block_size);
           recorded(rl, lane_errors[l], leaves[blk - b]);

@@ -47,7 +47,7 @@ class LaneStream {
   static constexpr std::size_t depth = 255;
 
   void attach(NormalStream* const* s) noexcept {
-    for (int l = 0; l < W; ++l) s_[l] = s[l];
+    for (std::size_t l = 0; l < std::size_t(W); ++l) s_[l] = s[l];
     pos_ = depth;
   }
 
@@ -67,7 +67,7 @@ class LaneStream {
  private:
   void refill() noexcept {
     double tmp[depth];
-    for (int l = 0; l < W; ++l) {
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
       s_[l]->template fill<double>(tmp, depth);
       for (std::size_t i = 0; i < depth; ++i) buf_[i * std::size_t(W) + std::size_t(l)] = tmp[i];
     }
@@ -75,7 +75,7 @@ class LaneStream {
   }
 
   alignas(64) double buf_[depth * std::size_t(W)];
-  NormalStream* s_[W]{};
+  NormalStream* s_[std::size_t(W)]{};
   std::size_t pos_{depth};
 };
 
@@ -87,10 +87,10 @@ class LaneSensors {
 
   void load(SensorErrorModel<S>* const* models) noexcept {
     k_ = models[0]->k_;  // the same constants in every lane (one configuration)
-    NormalStream* white[W];
-    NormalStream* walk[W];
-    NormalStream* markov[W];
-    for (int l = 0; l < W; ++l) {
+    NormalStream* white[std::size_t(W)];
+    NormalStream* walk[std::size_t(W)];
+    NormalStream* markov[std::size_t(W)];
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
       const SensorErrorModel<S>& m = *models[l];
       for (int i = 0; i < 9; ++i) st_.A[i].set(l, m.A_(i / 3, i % 3));
       set(st_.bias, l, m.bias_);
@@ -117,7 +117,7 @@ class LaneSensors {
   }
 
  private:
-  static void set(V3<T>& v, int l, const Vec3<S>& x) noexcept {
+  static void set(V3<T>& v, std::size_t l, const Vec3<S>& x) noexcept {
     v.x.set(l, x.x());
     v.y.set(l, x.y());
     v.z.set(l, x.z());
@@ -138,7 +138,7 @@ class LaneKernel {
   static constexpr int width = W;
 
   LaneKernel(const TruthTrajectory<double>& truth, const MonteCarloConfig<S>& cfg) noexcept
-      : truth_(truth), cfg_(cfg), kernels_(make_kernels(truth, cfg, std::make_index_sequence<W>{})) {}
+      : truth_(truth), cfg_(cfg), kernels_(make_kernels(truth, cfg, std::make_index_sequence<std::size_t(W)>{})) {}
 
   /// True if the lane kernel covers this configuration (header comment).
   static bool covers(const MonteCarloConfig<S>& cfg) noexcept {
@@ -148,9 +148,9 @@ class LaneKernel {
 
   /// Starts realizations r[0 … W−1] (scalar code, one per lane) and loads the lanes.
   Status start(const std::uint64_t* r) noexcept {
-    SensorErrorModel<S>* gyro[W];
-    SensorErrorModel<S>* accel[W];
-    for (int l = 0; l < W; ++l) {
+    SensorErrorModel<S>* gyro[std::size_t(W)];
+    SensorErrorModel<S>* accel[std::size_t(W)];
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
       // RealizationKernel::start, then the mechanization's initialisation as its flight() does
       // it (q renormalised there): the lane starts from the state the scalar flight starts from.
       RealizationKernel<S>& k = kernels_[std::size_t(l)];
@@ -198,7 +198,7 @@ class LaneKernel {
 
  private:
   template <std::size_t... I>
-  static std::array<RealizationKernel<S>, W> make_kernels(const TruthTrajectory<double>& truth,
+  static std::array<RealizationKernel<S>, std::size_t(W)> make_kernels(const TruthTrajectory<double>& truth,
                                                            const MonteCarloConfig<S>& cfg,
                                                            std::index_sequence<I...>) noexcept {
     return {{(static_cast<void>(I), RealizationKernel<S>(truth, cfg))...}};
@@ -278,7 +278,7 @@ class LaneKernel {
   __attribute__((noinline))
 #endif
   void record(std::size_t j, double* const* errors) const noexcept {
-    for (int l = 0; l < W; ++l) {
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
       NavState<double> x;
       x.t = double(t_);
       x.q_B_S = Quat<double>(double(q_.w[l]), double(q_.x[l]), double(q_.y[l]), double(q_.z[l]));
@@ -290,7 +290,7 @@ class LaneKernel {
 
   const TruthTrajectory<double>& truth_;
   const MonteCarloConfig<S>& cfg_;
-  std::array<RealizationKernel<S>, W> kernels_;
+  std::array<RealizationKernel<S>, std::size_t(W)> kernels_;
   LaneSensors<S, W> gyro_, accel_;
   bool gyro_on_{false}, accel_on_{false}, g_valid_{false};
   Q4<N> q_{};

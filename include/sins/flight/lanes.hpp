@@ -110,7 +110,7 @@ struct PackMask {
   SINS_ALWAYS_INLINE PackMask operator&(PackMask o) const noexcept { return {v & o.v}; }
   SINS_ALWAYS_INLINE PackMask operator|(PackMask o) const noexcept { return {v | o.v}; }
   SINS_ALWAYS_INLINE PackMask operator!() const noexcept { return {~v}; }
-  SINS_ALWAYS_INLINE bool operator[](int l) const noexcept { return v[l] != 0; }
+  SINS_ALWAYS_INLINE bool operator[](std::size_t l) const noexcept { return v[l] != 0; }
 };
 
 /// W values of T, one per lane; element-wise IEEE arithmetic.
@@ -125,8 +125,8 @@ struct Pack {
   Pack() noexcept = default;
   SINS_ALWAYS_INLINE Pack(T s) noexcept : v(V{} + s) {}  // NOLINT(google-explicit-constructor): broadcast
   SINS_ALWAYS_INLINE Pack(V x, int /*raw*/) noexcept : v(x) {}
-  SINS_ALWAYS_INLINE T operator[](int l) const noexcept { return v[l]; }
-  SINS_ALWAYS_INLINE void set(int l, T x) noexcept { v[l] = x; }
+  SINS_ALWAYS_INLINE T operator[](std::size_t l) const noexcept { return v[l]; }
+  SINS_ALWAYS_INLINE void set(std::size_t l, T x) noexcept { v[l] = x; }
 
   SINS_ALWAYS_INLINE friend Pack operator+(Pack a, Pack b) noexcept { return {a.v + b.v, 0}; }
   SINS_ALWAYS_INLINE friend Pack operator-(Pack a, Pack b) noexcept { return {a.v - b.v, 0}; }
@@ -136,11 +136,11 @@ struct Pack {
   SINS_ALWAYS_INLINE Pack& operator+=(Pack b) noexcept { v = v + b.v; return *this; }
   SINS_ALWAYS_INLINE Pack& operator-=(Pack b) noexcept { v = v - b.v; return *this; }
   SINS_ALWAYS_INLINE Pack& operator*=(Pack b) noexcept { v = v * b.v; return *this; }
-  SINS_ALWAYS_INLINE friend Mask operator<(Pack a, Pack b) noexcept { return {(typename Mask::V)(a.v < b.v)}; }
-  SINS_ALWAYS_INLINE friend Mask operator>(Pack a, Pack b) noexcept { return {(typename Mask::V)(a.v > b.v)}; }
-  SINS_ALWAYS_INLINE friend Mask operator<=(Pack a, Pack b) noexcept { return {(typename Mask::V)(a.v <= b.v)}; }
-  SINS_ALWAYS_INLINE friend Mask operator>=(Pack a, Pack b) noexcept { return {(typename Mask::V)(a.v >= b.v)}; }
-  SINS_ALWAYS_INLINE friend Mask operator==(Pack a, Pack b) noexcept { return {(typename Mask::V)(a.v == b.v)}; }
+  SINS_ALWAYS_INLINE friend Mask operator<(Pack a, Pack b) noexcept { return {__builtin_bit_cast(typename Mask::V, a.v < b.v)}; }
+  SINS_ALWAYS_INLINE friend Mask operator>(Pack a, Pack b) noexcept { return {__builtin_bit_cast(typename Mask::V, a.v > b.v)}; }
+  SINS_ALWAYS_INLINE friend Mask operator<=(Pack a, Pack b) noexcept { return {__builtin_bit_cast(typename Mask::V, a.v <= b.v)}; }
+  SINS_ALWAYS_INLINE friend Mask operator>=(Pack a, Pack b) noexcept { return {__builtin_bit_cast(typename Mask::V, a.v >= b.v)}; }
+  SINS_ALWAYS_INLINE friend Mask operator==(Pack a, Pack b) noexcept { return {__builtin_bit_cast(typename Mask::V, a.v == b.v)}; }
 };
 
 template <class T, int W> struct lane_traits<Pack<T, W>> {
@@ -152,7 +152,7 @@ template <class T, int W> struct lane_traits<Pack<T, W>> {
 template <class T, int W>
 SINS_ALWAYS_INLINE bool any(const PackMask<T, W>& m) noexcept {
   typename PackMask<T, W>::I r = 0;
-  for (int l = 0; l < W; ++l) r |= m.v[l];
+  for (std::size_t l = 0; l < std::size_t(W); ++l) r |= m.v[l];
   return r != 0;
 }
 template <class T, int W>
@@ -165,19 +165,19 @@ SINS_ALWAYS_INLINE PackMask<T, W> mask_or(const PackMask<T, W>& a, const PackMas
 template <class T, int W>
 SINS_ALWAYS_INLINE Pack<T, W> select(const PackMask<T, W>& m, const Pack<T, W>& a, const Pack<T, W>& b) noexcept {
   using MV = typename PackMask<T, W>::V;
-  const MV r = (((MV)a.v) & m.v) | (((MV)b.v) & ~m.v);
-  return {(typename Pack<T, W>::V)r, 0};
+  const MV r = (__builtin_bit_cast(MV, a.v) & m.v) | (__builtin_bit_cast(MV, b.v) & ~m.v);
+  return {__builtin_bit_cast(typename Pack<T, W>::V, r), 0};
 }
 template <class T, int W>
 SINS_ALWAYS_INLINE Pack<T, W> lane_sqrt(const Pack<T, W>& x) noexcept {
   Pack<T, W> r;
-  for (int l = 0; l < W; ++l) r.v[l] = std::sqrt(x.v[l]);  // correctly rounded per lane (IEEE-754)
+  for (std::size_t l = 0; l < std::size_t(W); ++l) r.v[l] = std::sqrt(x.v[l]);  // correctly rounded per lane (IEEE-754)
   return r;
 }
 template <class T, int W>
 SINS_ALWAYS_INLINE Pack<T, W> lane_floor(const Pack<T, W>& x) noexcept {
   Pack<T, W> r;
-  for (int l = 0; l < W; ++l) r.v[l] = std::floor(x.v[l]);
+  for (std::size_t l = 0; l < std::size_t(W); ++l) r.v[l] = std::floor(x.v[l]);
   return r;
 }
 template <class T, int W>
@@ -212,8 +212,10 @@ SINS_ALWAYS_INLINE To to_lane(const From& x) noexcept {
 }
 
 // ---- 3-vectors and quaternions over a value type ---------------------------------------------
-// The orders of evaluation below are those of Eigen's expressions for Vector3 (sums left to
-// right: a dot product is (a₀b₀ + a₁b₁) + a₂b₂, a cross product Eigen's cross formula).
+// Sums are evaluated left to right: a dot product is (a₀b₀ + a₁b₁) + a₂b₂ for every scalar and
+// ISA. (Eigen's own order is not one formula: its unrolled scalar reduction of 3 terms is
+// a₀b₀ + (a₁b₁ + a₂b₂), used for float, its SSE2 reduction (a₀b₀ + a₁b₁) + a₂b₂ for double, and
+// both change with the packet size of the build; the step path therefore does not use them.)
 
 template <class T>
 struct V3 {

@@ -277,7 +277,7 @@ class Mechanization {
 
   template <int n>
   Status update_interval() noexcept {
-    V3<Scalar> dth[n], dvi[n];
+    V3<Scalar> dth[std::size_t(n)], dvi[std::size_t(n)];
     for (std::size_t i = 0; i < std::size_t(n); ++i) {
       dth[i] = V3<Scalar>{dtheta_[i].x(), dtheta_[i].y(), dtheta_[i].z()};
       dvi[i] = V3<Scalar>{dv_[i].x(), dv_[i].y(), dv_[i].z()};

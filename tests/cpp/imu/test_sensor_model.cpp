@@ -313,8 +313,14 @@ TEMPLATE_TEST_CASE("Scale factor and misalignment: fixed values exact, per-run d
   sins::Mat3<S> A = sins::Mat3<S>::Identity() + p.misalignment;
   A.diagonal() += p.scale_factor;
   const V3<S> x(S(0.3), S(-1.1), S(2.2));
-  CHECK(m.corrupt_rate(x) == V3<S>(A * x));  // ω̃ = (I + 10⁻²K + M)·ω, eq. (1), bit-exact
-  CHECK(m.corrupt_increment(x) == V3<S>(A * x));
+  // ω̃ = (I + 10⁻²K + M)·ω, eq. (1). The model sums each row left to right (flight/lanes.hpp);
+  // Eigen's A·x may group the three products otherwise: two roundings of ½ ulp each of a sum of
+  // magnitude ≤ Σ_j |A_ij x_j|, so the two agree to 2ε·Σ_j |A_ij x_j| per component (and a
+  // wrong A, a missing term or a transposed M is off by > 1e-5 here).
+  const V3<S> bound = S(2) * std::numeric_limits<S>::epsilon() * (A.cwiseAbs() * x.cwiseAbs());
+  const V3<S> ref = A * x;
+  CHECK(((m.corrupt_rate(x) - ref).cwiseAbs().array() <= bound.array()).all());
+  CHECK(((m.corrupt_increment(x) - ref).cwiseAbs().array() <= bound.array()).all());
 
   SensorErrorParams<S> q;
   q.scale_factor_sigma = V3<S>(S(1e-4), S(3e-4), S(1e-3));
