@@ -57,10 +57,10 @@ class LaneStream {
     if (pos_ == depth) refill();
     const double* p = buf_ + pos_ * std::size_t(W);
     pos_ += 3;
-    Pack<double, W> a, b, c;
+    Pack<double, W> a{}, b{}, c{};
     std::memcpy(&a.v, p, sizeof(a.v));
     std::memcpy(&b.v, p + W, sizeof(b.v));
-    std::memcpy(&c.v, p + 2 * W, sizeof(c.v));
+    std::memcpy(&c.v, p + 2 * std::size_t(W), sizeof(c.v));
     return V3<T>{to_lane<T>(a), to_lane<T>(b), to_lane<T>(c)};
   }
 
@@ -74,7 +74,7 @@ class LaneStream {
     pos_ = 0;
   }
 
-  alignas(64) double buf_[depth * std::size_t(W)];
+  alignas(64) double buf_[depth * std::size_t(W)]{};
   NormalStream* s_[std::size_t(W)]{};
   std::size_t pos_{depth};
 };
@@ -256,8 +256,8 @@ class LaneKernel {
       return cfg_.mechanization.gravity.template acceleration_lanes<N>(R);
     };
     const V3<N> g0 = g_valid_ ? g_ : gravity(R_);
-    Q4<N> q1;
-    V3<N> V1, R1, g1;
+    Q4<N> q1{};
+    V3<N> V1{}, R1{}, g1{};
     NS H = NS(0);
     increment_update_lanes<n>(dth_, dv_, dts_, q_, V_, R_, g0, gravity, q1, V1, R1, g1, H);
     const V3<N> qv{q1.x, q1.y, q1.z};

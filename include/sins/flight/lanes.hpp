@@ -170,13 +170,13 @@ SINS_ALWAYS_INLINE Pack<T, W> select(const PackMask<T, W>& m, const Pack<T, W>& 
 }
 template <class T, int W>
 SINS_ALWAYS_INLINE Pack<T, W> lane_sqrt(const Pack<T, W>& x) noexcept {
-  Pack<T, W> r;
+  Pack<T, W> r{};
   for (std::size_t l = 0; l < std::size_t(W); ++l) r.v[l] = std::sqrt(x.v[l]);  // correctly rounded per lane (IEEE-754)
   return r;
 }
 template <class T, int W>
 SINS_ALWAYS_INLINE Pack<T, W> lane_floor(const Pack<T, W>& x) noexcept {
-  Pack<T, W> r;
+  Pack<T, W> r{};
   for (std::size_t l = 0; l < std::size_t(W); ++l) r.v[l] = std::floor(x.v[l]);
   return r;
 }

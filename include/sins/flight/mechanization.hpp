@@ -285,8 +285,8 @@ class Mechanization {
     const Q4<NavScalar> q0{x_.q_B_S.w(), x_.q_B_S.x(), x_.q_B_S.y(), x_.q_B_S.z()};
     const V3<NavScalar> V0{x_.V_B.x(), x_.V_B.y(), x_.V_B.z()}, R0{x_.R_B.x(), x_.R_B.y(), x_.R_B.z()};
     const V3<NavScalar> g0 = g_valid_ ? V3<NavScalar>{g_B_.x(), g_B_.y(), g_B_.z()} : gravity_lanes(R0);
-    Q4<NavScalar> q1;
-    V3<NavScalar> V1, R1, g1;
+    Q4<NavScalar> q1{};
+    V3<NavScalar> V1{}, R1{}, g1{};
     NavScalar H = NavScalar(0);
     increment_update_lanes<n>(dth, dvi, dt_.data(), q0, V0, R0, g0,
                               [this](const V3<NavScalar>& R) { return gravity_lanes(R); }, q1, V1, R1, g1, H);

@@ -33,13 +33,13 @@ SINS_ALWAYS_INLINE Q4<T> quat_exp_lanes(const V3<T>& phi) noexcept {
   }
   if (!all(small)) {
     const T theta = lane_sqrt(x);
-    T sn, cs;
+    T sn{}, cs{};
     if constexpr (std::is_same<S, double>::value) {
       detail::sin_cos_lanes<T>(T(S(0.5)) * theta, sn, cs);
     } else {
       // float: computed in double and rounded once (as sin_cos_portable<float>)
       using D = rebind_lane_t<double, T>;
-      D sd, cd;
+      D sd{}, cd{};
       detail::sin_cos_lanes<D>(to_lane<D>(T(S(0.5)) * theta), sd, cd);
       sn = to_lane<T>(sd);
       cs = to_lane<T>(cd);

@@ -230,7 +230,7 @@ class SensorErrorModel {
                             has_matrix_};
     auto draw = [this](ErrorTerm t) {
       NormalStream& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
-      V3<S> w;
+      V3<S> w{};
       s.next3<S>(w.x, w.y, w.z);
       return w;
     };
