@@ -16,7 +16,10 @@
   template struct sins::detail::RunFigures<S>;                                                 \
   template struct sins::OrbitElements<S>;                                                      \
   template struct sins::PitchProgram<S>;                                                       \
-  template struct sins::TruthTrajectory<S>;
+  template struct sins::TruthTrajectory<S>;                                                    \
+  template struct sins::PiecewiseQuintic<S, 3>;                                                \
+  template struct sins::PiecewiseQuintic<S, 4>;                                                \
+  template struct sins::PoseSpline<S>;
 
 SINS_PROFILE_TRUTH(float)
 SINS_PROFILE_TRUTH(double)
@@ -36,8 +39,19 @@ int use_functions() {
   (void)&generate_truth<S>;  // instantiates detail::propagate with its observer
   (void)&launch_vehicle_truth<S>;
   (void)&orbit_elements<S>;
+  (void)&fit_interpolating_quintic<S, 3>;
+  (void)&fit_interpolating_quintic<S, 4>;
+  (void)&align_quaternions<S>;
+  (void)&fit_pose_spline<S>;
   return int(to_string(AtmosphereModel::none)[0]);
 }
 }  // namespace
 
-int sins_profile_truth() { return use_functions<float>() + use_functions<double>(); }
+int sins_profile_truth() {
+  // The pose-history truth is double only (it fills a TruthTrajectory<double>).
+  (void)&sins::truth_from_spline;
+  (void)&sins::truth_from_poses;
+  (void)&sins::waypoint_spline;
+  (void)&sins::spline_increments<sins::kQuadraturePoints>;
+  return use_functions<float>() + use_functions<double>();
+}
