@@ -15,6 +15,7 @@ void bind_covariance(py::module_& m);     // analysis/bind_covariance.cpp: linea
 void bind_injection(py::module_& m);      // analysis/bind_injection.cpp: orbit elements at cutoff, Jacobian
 void bind_earth(py::module_& m);          // flight/bind_earth.cpp: WGS 84, geodetic, NED, base frame, alignment
 void bind_replay(py::module_& m);         // analysis/bind_replay.cpp: replay of recorded IMU logs
+void bind_poses(py::module_& m);          // truth/bind_poses.cpp: truth from own poses / waypoints
 }  // namespace sins_py
 
 PYBIND11_MODULE(_core, m) {
@@ -31,4 +32,5 @@ PYBIND11_MODULE(_core, m) {
   sins_py::bind_injection(m);
   sins_py::bind_earth(m);
   sins_py::bind_replay(m);
+  sins_py::bind_poses(m);
 }

@@ -239,6 +239,15 @@ array_d rows3(const std::vector<Vd>& v) {
   return a;
 }
 
+const P& params_arg(const py::handle& obj) {
+  if (!py::isinstance<P>(obj))
+    throw py::type_error("params: expected a sins.LaunchVehicleParams, got " +
+                         std::string(py::str(py::type::of(obj).attr("__name__"))));
+  return *py::cast<const P*>(obj);
+}
+
+}  // namespace
+
 py::dict truth_dict(const sins::TruthTrajectory<double>& tr) {
   py::dict d;
   const py::ssize_t n = py::ssize_t(tr.size());
@@ -273,15 +282,6 @@ py::dict truth_dict(const sins::TruthTrajectory<double>& tr) {
   d["dv_S"] = rows3(tr.dv_S);
   return d;
 }
-
-const P& params_arg(const py::handle& obj) {
-  if (!py::isinstance<P>(obj))
-    throw py::type_error("params: expected a sins.LaunchVehicleParams, got " +
-                         std::string(py::str(py::type::of(obj).attr("__name__"))));
-  return *py::cast<const P*>(obj);
-}
-
-}  // namespace
 
 void bind_trajectory(py::module_& m) {
   py::class_<P> cls(m, "LaunchVehicleParams", R"doc(

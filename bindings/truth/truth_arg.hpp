@@ -13,6 +13,10 @@
 
 namespace sins_py {
 
+/// The truth arrays as the dict of sins.launch_vehicle_trajectory (t, dt, R_B, V_B, q_B_S, omega_S,
+/// f_S, euler, dtheta_S, dv_S); defined in bind_trajectory.cpp.
+py::dict truth_dict(const sins::TruthTrajectory<double>& tr);
+
 inline py::object truth_field(const py::handle& obj, const char* key) {
   if (py::isinstance<py::dict>(obj) || py::hasattr(obj, "__getitem__")) {
     try {

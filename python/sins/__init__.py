@@ -15,6 +15,9 @@ from .budget import covariance, error_budget  # noqa: F401  (linear covariance a
 from . import injection  # noqa: F401  (injection accuracy: orbit-element errors at cutoff)
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
 from .trajectory import launch_vehicle_params, launch_vehicle_trajectory, plot_trajectory, truth_gravity  # noqa: F401
+from .poses import (  # noqa: F401  (bring your own trajectory: poses, waypoints)
+    read_poses, replay_initial_state, truth_from_poses, truth_from_waypoints, validation_report, write_imu_log,
+)
 from .replay import (  # noqa: F401  (recorded IMU logs on the rotating Earth)
     circle_log, compare_reference, read_imu_log, replay, stationary_alignment, write_imu_csv, write_reference_csv,
 )
@@ -24,4 +27,6 @@ __all__ = [n for n in dir(_core) if not n.startswith("_")] + [
     "PAPER_TERMS", "MonteCarloResult", "monte_carlo", "rms_interval",
     "truth_gravity", "replay", "read_imu_log", "stationary_alignment", "compare_reference", "circle_log",
     "write_imu_csv", "write_reference_csv",
+    "truth_from_poses", "truth_from_waypoints", "read_poses", "write_imu_log", "replay_initial_state",
+    "validation_report",
 ]

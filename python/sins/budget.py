@@ -356,8 +356,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="truth / IMU sample period [s] (default 0.005)")
     parser.add_argument("--output-every", type=cli.positive_float, default=1.0,
                         help="output period [s]; must divide the 500 s flight (default 1)")
-    parser.add_argument("--t-table", type=cli.positive_float, default=500.0,
-                        help="time of the budget table [s] (default 500)")
+    parser.add_argument("--t-table", type=cli.positive_float, default=None,
+                        help="time of the budget table [s] (default: the end of the truth, 500 s for the built-in)")
     parser.add_argument("--terms", default="paper", type=cli.terms_list(_parse_terms, {"paper": PAPER_TERMS,
                                                                                         "all": MODELLED_TERMS}),
                         help="'paper' (the six of Tables 2-3, default), 'all' (12 modelled terms) or a comma list")
@@ -367,6 +367,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "--require-sigma k): prints and writes the largest σ of each term that meets them")
     parser.add_argument("--require-sigma", type=cli.positive_float, default=1.0,
                         help="the --require values are this many σ (default 1; e.g. 3 for 3σ figures)")
+    cli.add_truth_argument(parser)
 
 
 def validate(args: argparse.Namespace) -> None:
@@ -374,12 +375,19 @@ def validate(args: argparse.Namespace) -> None:
     from . import cli, injection
     from .montecarlo import check_default_scenario_output
 
-    check_default_scenario_output(args.dt, args.output_every)
+    args.truth_data = cli.load_truth_argument(args, args.output_every)
+    if args.truth_data is None:
+        check_default_scenario_output(args.dt, args.output_every)
+    elif args.require is not None:
+        raise cli.ArgumentError("--require", "injection requirements need the built-in launch vehicle (not --truth)")
     if not args.terms:
         raise cli.ArgumentError("--terms", "a budget needs at least one term ('none' is the ideal mode: nothing to budget)")
     from .trajectory import launch_vehicle_params
 
-    t_end = float(launch_vehicle_params().cutoff_time)
+    t_end = float(launch_vehicle_params().cutoff_time) if args.truth_data is None else \
+        float(args.truth_data["t"][-1] - args.truth_data["t"][0])
+    if args.t_table is None:
+        args.t_table = t_end
     if args.t_table > t_end:
         raise cli.ArgumentError("--t-table", f"must lie within the flight (<= {t_end:g} s), got {args.t_table:g}")
     args.requirements = None
@@ -410,7 +418,8 @@ def run(args: argparse.Namespace) -> int:
 
     requirements = getattr(args, "requirements", None)
     t0 = time.perf_counter()
-    truth = _default_truth(args.dt)
+    own = getattr(args, "truth_data", None)
+    truth = _default_truth(args.dt) if own is None else own
     t_truth = time.perf_counter() - t0
     b = error_budget(truth, terms=args.terms, output_every=args.output_every, scalar=args.scalar,
                      store_covariance=True, **_truth_gravity(truth))
@@ -420,13 +429,20 @@ def run(args: argparse.Namespace) -> int:
         b.write_csv(fh, args.t_table)
     with cli.atomic_write(out / "budget.md", "w") as fh:
         fh.write("# Linear covariance error budget\n\n")
-        fh.write(f"Default launch-vehicle scenario, T0 = {args.dt} s, seed paper Table 1 sensors "
+        scenario = (f"Default launch-vehicle scenario, T0 = {args.dt} s" if own is None else
+                    f"Truth {args.truth} (T0 = {float(truth['dt']):g} s)")
+        fh.write(f"{scenario}, seed paper Table 1 sensors "
                  f"(gyro ОИУС1000ММ, accelerometer ЦЕ1940). Computed in {b.wall_time:.3f} s "
                  f"(truth {t_truth:.2f} s).\n\n")
         fh.write(md)
     b.plot(out / "budget.png")
     cli.save_npz(out / "budget.npz", **b.as_dict())
     print(md)
+    written = ["budget.csv", "budget.md", "budget.png", "budget.npz"]
+    if own is not None:  # orbit-element errors at cutoff are the launch vehicle's question, not any truth's
+        print(f"budget: {len(b.terms)} terms over {b.total.t[-1]:g} s in {b.wall_time:.3f} s (truth {args.truth}, "
+              "no injection accuracy); wrote " + ", ".join(str(out / n) for n in written))
+        return 0
     # Injection accuracy at cutoff (the last output), and the requirement allocation.
     acc = injection.budget_injection(b, truth)
     inj_md = injection.injection_markdown(acc, float(b.total.t[-1]))
@@ -435,7 +451,7 @@ def run(args: argparse.Namespace) -> int:
         fh.write("# Injection accuracy\n\n" + inj_md)
     injection.plot_injection(acc, out / "injection.png")
     print(inj_md)
-    written = ["budget.csv", "budget.md", "budget.png", "budget.npz", "injection.csv", "injection.md", "injection.png"]
+    written += ["injection.csv", "injection.md", "injection.png"]
     if requirements is not None:
         i = len(b.total.t) - 1
         parts = {n: (r.covariance[i], np.concatenate([r.mean_R_B[i], r.mean_V_B[i]]))

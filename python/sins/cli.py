@@ -46,6 +46,7 @@ __all__ = [
     "ArgumentError", "Parser", "int_at_least", "nonneg_int", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "check_output_file", "check_output_dir",
     "make_output_dir", "atomic_write", "save_npz", "save_figure", "write_csv", "handle_errors",
+    "add_truth_argument", "load_truth_argument",
 ]
 
 
@@ -215,6 +216,44 @@ def terms_list(parse: Callable[[Any], tuple[str, ...]], aliases: dict[str, Any] 
             raise argparse.ArgumentTypeError(msg.split(": ", 1)[1] if msg.startswith("terms:") else msg) from None
     convert.__name__ = "terms"
     return convert
+
+
+# ---- a truth file given to a command (--truth FILE.npz) ----------------------------------------
+def add_truth_argument(parser: argparse.ArgumentParser) -> None:
+    """``--truth FILE.npz``: a truth written by ``python -m sins trajectory`` or ``python -m sins
+    truth`` instead of the built-in launch vehicle (the command's ``--dt`` is then not used)."""
+    parser.add_argument("--truth", type=input_file, default=None, metavar="FILE.npz",
+                        help="truth .npz (from 'python -m sins trajectory' or 'python -m sins truth'); default: the "
+                             "built-in launch vehicle sampled at --dt")
+
+
+def load_truth_argument(args: argparse.Namespace, output_every: float) -> Any:
+    """The truth of ``--truth`` (None when not given), loaded and checked before any work:
+    its arrays (the ``python -m sins trajectory`` keys) and the output period against its step
+    and duration. ArgumentError naming ``--truth`` / ``--output-every``."""
+    path = getattr(args, "truth", None)
+    if path is None:
+        return None
+    import numpy as np
+
+    from .montecarlo import output_stride
+    from .trajectory import load_npz, truth_gravity
+
+    try:
+        truth = load_npz(path)
+    except Exception as exc:  # noqa: BLE001  (not an npz, truncated, ...)
+        raise ArgumentError("--truth", f"cannot read {os.fspath(path)!r} as a truth .npz: {exc}") from None
+    missing = [k for k in ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S", "dtheta_S", "dv_S") if k not in truth]
+    if missing:
+        raise ArgumentError("--truth", f"{os.fspath(path)!r} lacks the truth arrays {missing}")
+    try:
+        truth_gravity(truth)
+        output_stride(float(truth["dt"]), output_every, int(np.asarray(truth["t"]).size))
+    except ValueError as exc:
+        msg = str(exc)
+        arg = "--output-every" if msg.startswith("output_every") else "--truth"
+        raise ArgumentError(arg, msg.split(": ", 1)[1] if ": " in msg else msg) from None
+    return truth
 
 
 # ---- writing ------------------------------------------------------------------------------------

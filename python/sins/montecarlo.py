@@ -501,12 +501,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "(injection.* keys, see README)")
     p.add_argument("--out", required=True, type=cli.output_file(".npz"),
                    help="output .npz file (the suffix is added when missing)")
+    cli.add_truth_argument(p)
 
 
 def validate(args: argparse.Namespace) -> None:
     """Checks across arguments, before the trajectory is solved: the output period against the
-    default scenario's duration and step."""
-    check_default_scenario_output(args.dt, args.output_every)
+    default scenario's duration and step (or against the --truth file's)."""
+    from . import cli
+
+    args.truth_data = cli.load_truth_argument(args, args.output_every)
+    if args.truth_data is None:
+        check_default_scenario_output(args.dt, args.output_every)
 
 
 def check_default_scenario_output(dt: float, output_every: float) -> None:
@@ -529,10 +534,14 @@ def run(args: argparse.Namespace) -> int:
     from . import cli
     from .trajectory import launch_vehicle_trajectory
 
-    truth = launch_vehicle_trajectory(dt=args.dt)
+    from .trajectory import truth_gravity
+
+    truth = getattr(args, "truth_data", None)
+    if truth is None:
+        truth = launch_vehicle_trajectory(dt=args.dt)
     res = monte_carlo(truth, terms=args.terms, runs=args.runs, seed=args.seed, threads=args.threads,
                       output_every=args.output_every, form=args.form, scalar=args.scalar,
-                      keep_runs=args.keep_runs, progress=True)
+                      keep_runs=args.keep_runs, progress=True, **truth_gravity(truth))
     arrays = res.as_dict()
     inj_text = ""
     if args.keep_runs:  # every realization is there: the orbit-element errors at cutoff too
