@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AllanResult', 'BaseFrame', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_cdf', 'chi2_quantile', 'chi2_sf', 'constants', 'corrupt', 'curves_bytes', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'ecef_from_geodetic', 'ecef_from_ned_matrix', 'error_components', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'geodetic_from_ecef', 'gravity_B', 'gravity_gradient_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'injection_element_names', 'injection_elements', 'injection_jacobian', 'integrate_increments', 'integrate_rates', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'max_curves_bytes', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'quat_from_rpy', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'rpy_from_quat', 'rsw_from_B', 'solve_launch', 'static_alignment', 'stationary_specific_force_ned', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'wgs84', 'white_noise_density_from_sigma', 'white_noise_sigma']
+__all__: list[str] = ['AllanResult', 'BaseFrame', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'PoseSpline', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_cdf', 'chi2_quantile', 'chi2_sf', 'constants', 'corrupt', 'curves_bytes', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'ecef_from_geodetic', 'ecef_from_ned_matrix', 'error_components', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'geodetic_from_ecef', 'gravity_B', 'gravity_gradient_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'injection_element_names', 'injection_elements', 'injection_jacobian', 'integrate_increments', 'integrate_rates', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'max_curves_bytes', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'quat_from_rpy', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'rpy_from_quat', 'rsw_from_B', 'solve_launch', 'static_alignment', 'stationary_specific_force_ned', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'truth_from_poses', 'truth_from_spline', 'waypoint_spline', 'wgs84', 'white_noise_density_from_sigma', 'white_noise_sigma']
 class Status:
     """
     Status returned by every per-step call (ok = success).
@@ -886,6 +886,37 @@ class BaseFrame:
     @property
     def epoch(self) -> float:
         ...
+class PoseSpline:
+    """
+    Smooth interpolant of a pose history (C++ sins::PoseSpline<double>, truth/pose_spline.hpp): the
+    not-a-knot quintic spline through R_B (C4) and the normalised quintic spline through the
+    sign-aligned quaternions q_B_S (C4 on SO(3)); omega_S is its exact derivative
+    2 Im(conj(p) p')/|p|^2. Build with PoseSpline.fit(t, R_B, q_B_S) or waypoint_spline(...).
+    """
+    @staticmethod
+    def fit(t: typing.Any, R_B: typing.Any, q_B_S: typing.Any) -> PoseSpline:
+        """
+        Fit through t (n,) [s] strictly increasing, R_B (n, 3) [m] Earth-centred base frame, q_B_S (n, 4) (w, x, y, z), n >= 6. ValueError '<field>: row <i>: <reason>' on bad input.
+        """
+    def evaluate(self, t: typing.Any) -> dict:
+        """
+        dict R_B, V_B, A_B (N, 3) [m, m/s, m/s^2] (position and its exact derivatives), q_B_S (N, 4), omega_S (N, 3) [rad/s] at times t (N,) inside [begin_time, end_time].
+        """
+    @property
+    def begin_time(self) -> float:
+        """
+        first sample time [s]
+        """
+    @property
+    def end_time(self) -> float:
+        """
+        last sample time [s]
+        """
+    @property
+    def sample_times(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the position curve's sample (knot) times [s]
+        """
 def _covariance(truth: typing.Any, gyro: typing.Any, accel: typing.Any, terms: collections.abc.Sequence[str], output_stride: typing.SupportsInt | typing.SupportsIndex = 200, budget: bool = False, gravity_gradient: bool = True, gravity_model: str = 'central', spin_axis_B: typing.Any = None, store_covariance: bool = False, scalar: str = 'double') -> dict:
     """
     Low-level linear covariance analysis (GIL released). budget=False: the joint propagation of
@@ -1390,6 +1421,25 @@ def to_percent(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> ty
 def to_ppm(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """
     relative -> ppm.
+    """
+def truth_from_poses(t: typing.Any, R_B: typing.Any, q_B_S: typing.Any, imu_rate: typing.SupportsFloat | typing.SupportsIndex, gravity: str = 'central', spin_axis_B: typing.Any = None) -> dict:
+    """
+    PoseSpline.fit then truth_from_spline in one call (the C++ sins::truth_from_poses).
+    """
+def truth_from_spline(spline: PoseSpline, imu_rate: typing.SupportsFloat | typing.SupportsIndex, gravity: str = 'central', spin_axis_B: typing.Any = None) -> dict:
+    """
+    Error-free IMU output of a PoseSpline sampled at imu_rate [Hz] from its first time
+    (truth/truth_from_poses.hpp): the dict of launch_vehicle_truth (t, dt, R_B, V_B, q_B_S, omega_S,
+    f_S, euler, dtheta_S, dv_S) plus gravity_model and spin_axis_B. f_S = C_S_B (A_B - g(R_B));
+    dtheta_S, dv_S are the integrals of omega_S, f_S over each sample (8-point Gauss-Legendre on
+    every polynomial piece). GIL released.
+    """
+def waypoint_spline(t: typing.Any, R_B: typing.Any, q_B_S: typing.Any = None, gravity: str = 'central', spin_axis_B: typing.Any = None, earth_rate_B: typing.Any = None, attitude_rate: typing.SupportsFloat | typing.SupportsIndex = 100.0, min_speed: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> PoseSpline:
+    """
+    PoseSpline through timed waypoints (truth/waypoints.hpp): the spline of degree min(5, n - 1)
+    through R_B (n >= 2); attitude q_B_S given, or (None) derived at attitude_rate [Hz]: body x along
+    the Earth-relative velocity V_B - earth_rate_B x R_B, z along minus the specific force normal to
+    it (coordinated turn, forward-right-down body axes). min_speed [m/s]: least speed for it.
     """
 def white_noise_density_from_sigma(sigma_wn: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """

@@ -317,8 +317,9 @@ def _with_line(exc: Exception, poses: Mapping[str, Any]) -> ValueError:
         return ValueError(f"{poses.get('_path', 'poses')}: {msg}")
     row = int(m.group(2))
     lines = poses["_lines"]
-    where = f"{poses['_path']}:{int(lines[row])}" if row < len(lines) else f"{poses['_path']}"
-    return ValueError(f"{where} (row {row}): {m.group(1)}: {m.group(3)}")
+    if row >= len(lines):
+        return ValueError(f"{poses['_path']}: {msg}")
+    return ValueError(f"{poses['_path']}:{int(lines[row])} (row {row}): {m.group(1)}: {m.group(3)}")
 
 
 def write_imu_log(path: str | os.PathLike, truth: Mapping[str, Any], input: str = "increments") -> Path:
@@ -326,7 +327,8 @@ def write_imu_log(path: str | os.PathLike, truth: Mapping[str, Any], input: str 
     CSV with the header ``t,dtheta_x,...,dv_z`` (increments: row k holds the integrals over
     (t[k-1], t[k]], row 0 zeros) or ``t,gyro_x,...,accel_z`` (rates: ω_S, f_S at t[k]), 17
     significant digits, written atomically. The IMU axes are the body axes S."""
-    from . import cli, replay
+    from . import cli
+    from .replay import INCREMENT_COLUMNS, RATE_COLUMNS
 
     if input not in ("increments", "rates"):
         raise ValueError(f"input: expected 'increments' or 'rates', got {input!r}")
@@ -336,7 +338,7 @@ def write_imu_log(path: str | os.PathLike, truth: Mapping[str, Any], input: str 
         b = np.vstack([np.zeros((1, 3)), np.asarray(truth["dv_S"])])
     else:
         a, b = np.asarray(truth["omega_S"]), np.asarray(truth["f_S"])
-    cols = replay.INCREMENT_COLUMNS if input == "increments" else replay.RATE_COLUMNS
+    cols = INCREMENT_COLUMNS if input == "increments" else RATE_COLUMNS
     log = {"t": t}
     for i in range(3):
         log[cols[1 + i]] = a[:, i]
@@ -425,17 +427,20 @@ def validation_report(poses: Mapping[str, Any], truth: Mapping[str, Any], out_di
     if cv_t is not None:
         ax.semilogy(cv_t, np.maximum(cv_R, 1e-16), ".", ms=3, label="position |ΔR| [m]")
         ax.semilogy(cv_t, np.maximum(np.degrees(cv_a), 1e-16), ".", ms=3, label="attitude [deg]")
+        ax.axhline(8 * np.finfo(float).eps * float(np.max(np.linalg.norm(R, axis=1))), color="C0", lw=0.8, ls="--",
+                   label="round-off of |R_B| (8 ulp)")
         ax.legend(fontsize=8)
     ax.set_ylabel("half-rate fit − sample")
     ax.set_title("Spline fitted to every other sample, evaluated at the omitted ones "
                  "(the full fit errs ≈ 2⁻⁶ of this for smooth motion)", fontsize=9)
     ax = axes[1]
     step_every = max(1, tt.size // 5000)
-    ax.plot(tt[::step_every], np.degrees(w[::step_every]), lw=0.8, label="|ω_S| of the spline")
-    ax.plot(0.5 * (t[1:] + t[:-1]), np.degrees(fd_rate), ".", ms=3, label="rotation between samples / Δt")
+    ax.semilogy(tt[::step_every], np.maximum(np.degrees(w[::step_every]), 1e-12), lw=0.8, label="|ω_S| of the spline")
+    ax.semilogy(0.5 * (t[1:] + t[:-1]), np.maximum(np.degrees(fd_rate), 1e-12), ".", ms=2,
+                label="rotation between samples / Δt")
     ax.axhline(np.degrees(0.5 * math.pi / np.min(np.diff(t))), color="r", lw=0.8, ls="--",
                label="90° per sample (refused above)")
-    ax.set_ylabel("angular rate [deg/s]")
+    ax.set_ylabel("angular rate [deg/s] (log)")
     ax.legend(fontsize=8)
     ax = axes[2]
     ax.plot(tt[::step_every], f[::step_every], lw=0.8, label="|f_S| of the spline")

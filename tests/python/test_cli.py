@@ -70,6 +70,15 @@ BAD_INPUTS = [
     ("replay --imu {tmp}/file.txt --out {tmp}/r.npz --lat 45 --lon 10 --max-gap 0", "--max-gap"),
     ("replay --imu {tmp}/file.txt --out {tmp}/r.npz --lat 45 --lon 10 --reference {tmp}/none.csv", "--reference"),
     ("replay --imu {tmp}/file.txt --out {tmp}/r.npz --lat 45", "--lon"),
+    ("truth --poses {tmp}/missing.csv --imu-rate 200 --out {tmp}/t.npz", "--poses"),
+    ("truth --poses {tmp}/file.txt --imu-rate 0 --out {tmp}/t.npz", "--imu-rate"),
+    ("truth --poses {tmp}/file.txt --imu-rate 200 --out {tmp}/nonexistent/t.npz", "--out"),
+    ("truth --poses {tmp}/file.txt --imu-rate 200 --out {tmp}/t.npz --gravity flat", "--gravity"),
+    ("truth --poses {tmp}/file.txt --imu-rate 200 --out {tmp}/t.npz --spin-axis 1,2", "--spin-axis"),
+    ("truth --poses {tmp}/file.txt --imu-rate 200 --out {tmp}/t.npz --report /proc/forbidden", "--report"),
+    ("montecarlo --truth {tmp}/missing.npz --out {tmp}/x.npz", "--truth"),
+    ("montecarlo --truth {tmp}/file.txt --out {tmp}/x.npz", "--truth"),
+    ("budget --truth {tmp}/file.txt --out {tmp}/b", "--truth"),
 ]
 
 

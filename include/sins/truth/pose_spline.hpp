@@ -195,7 +195,7 @@ Status fit_interpolating_quintic(const std::vector<Scalar>& t,
   if (!out) return fit_fail(diag, Status::bad_parameter, FitDiagnostic::npos, "out", "null output");
   if (y.size() != n) return fit_fail(diag, Status::size_mismatch, FitDiagnostic::npos, field, "length differs from t");
   if (n < min_samples || n < 2)
-    return fit_fail(diag, Status::size_mismatch, n, "t",
+    return fit_fail(diag, Status::size_mismatch, FitDiagnostic::npos, "t",
                     min_samples >= 6 ? "too few samples for the quintic spline (at least 6 needed)"
                                      : "too few samples (at least 2 needed)");
   for (std::size_t i = 0; i < n; ++i) {

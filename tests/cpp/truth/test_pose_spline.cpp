@@ -192,6 +192,6 @@ TEST_CASE("quaternion samples: double cover handled, non-unit and too sparse ref
     const std::vector<double> tt(t.begin(), t.begin() + 5);
     const std::vector<Vd> RR(R.begin(), R.begin() + 5);
     const std::vector<Qd> qq(q.begin(), q.begin() + 5);
-    expect(tt, RR, qq, {"too few samples", 5, "t", Status::size_mismatch});
+    expect(tt, RR, qq, {"too few samples", FitDiagnostic::npos, "t", Status::size_mismatch});
   }
 }
