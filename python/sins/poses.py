@@ -351,7 +351,7 @@ def write_imu_log(path: str | os.PathLike, truth: Mapping[str, Any], input: str 
 
 
 def replay_initial_state(truth: Mapping[str, Any], k: int = 0) -> dict[str, Any]:
-    """The truth's state at sample k in Earth terms — the keyword arguments ``lat_deg``,
+    """The truth's state at sample k (negative: from the end) in Earth terms — the keyword arguments ``lat_deg``,
     ``lon_deg``, ``height_m``, ``v_ned``, ``rpy_deg`` of ``sins.replay`` — through the truth's base
     frame (geodetic input: ``params['C_B_E0']``, ``params['epoch']``)."""
     par = truth.get("params", {}) or {}
@@ -360,6 +360,10 @@ def replay_initial_state(truth: Mapping[str, Any], k: int = 0) -> dict[str, Any]
                          "epoch: geodetic input only)")
     frame = _core.BaseFrame.at_site(math.radians(par["site_lat_deg"]), math.radians(par["site_lon_deg"]),
                                     math.radians(par["azimuth_deg"]), float(par["epoch"]))
+    n = int(np.asarray(truth["t"]).size)
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -n <= k < n:
+        raise ValueError(f"k: must be a sample index in [-{n}, {n}), got {k!r}")
+    k = int(k) % n
     sl = slice(k, k + 1)
     e = frame.earth_from_base(np.asarray(truth["R_B"])[sl], np.asarray(truth["V_B"])[sl],
                               np.asarray(truth["q_B_S"])[sl], np.asarray(truth["t"], dtype=np.float64)[sl])

@@ -95,7 +95,7 @@ struct Err {
 // over the interior [1.5 s, T − 1.5 s]: near the ends the not-a-knot conditions add an error of
 // the same order but ~100× larger, which decays by ≈ 0.43 per sample into the interior (docs §2);
 // 1.5 s is 15 samples at 10 Hz, leaving < 1e-3 of it.
-Err fit_errors(const Motion& m, double h, double T, const sins::GravityModel<double>& g) {
+Err fit_errors(const Motion& m, double h, double T, const sins::GravityModel<double>& g, double margin = 1.5) {
   std::vector<double> t;
   std::vector<Vd> R;
   std::vector<Qd> q;
@@ -112,7 +112,7 @@ Err fit_errors(const Motion& m, double h, double T, const sins::GravityModel<dou
   Err e;
   for (std::size_t k = 0; k < tr.size(); ++k) {
     const double x = tr.t[k];
-    if (x < 1.5 || x > T - 1.5) continue;
+    if (x < margin || x > T - margin) continue;
     e.omega = std::max(e.omega, (tr.omega_S[k] - m.omega(x)).norm());
     e.f = std::max(e.f, (tr.f_S[k] - f_true(x)).norm());
     if (k + 1 == tr.size()) break;
@@ -143,6 +143,12 @@ TEST_CASE("fitted truth of analytic motions sampled at 10 Hz converges at the pr
     check_order("coning dtheta", a.dtheta, b.dtheta, 5);
     check_order("coning f", a.f, b.f, 6);
     check_order("coning dv", a.dv, b.dv, 6);
+    // Over the whole span (ends included) ω keeps the order; the error is far larger near the
+    // ends (not-a-knot conditions; measured 475× the interior's), which the interior excludes.
+    const Err fa = fit_errors(coning(), 0.1, 6.0, g, 0.0), fb = fit_errors(coning(), 0.05, 6.0, g, 0.0);
+    check_order("coning omega, whole span", fa.omega, fb.omega, 5);
+    INFO("end / interior error at 10 Hz: omega " << fa.omega / a.omega << ", f " << fa.f / a.f);
+    CHECK(fa.omega > 10 * a.omega);
   }
   SECTION("circular orbit with body rotation: omega, dtheta O(h^5); f at the samples' round-off floor") {
     const Err a = fit_errors(orbit(), 0.1, 6.0, g), b = fit_errors(orbit(), 0.05, 6.0, g);
