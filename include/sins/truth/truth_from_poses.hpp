@@ -111,7 +111,7 @@ inline void spline_increments(const PoseSpline<double>& s, const GravityModel<do
 /// The error-free IMU output of the motion s, sampled at imu_rate [Hz] from s.begin_time()
 /// (header comment). Refuses a bad rate (bad_time_step), fewer than 2 IMU samples, more than
 /// kMaxTruthSamples (too_large), a gravity model that does not validate (bad_parameter),
-/// attitude and position curves on different knots (size_mismatch), or a non-finite result.
+/// position and attitude curves over different spans (size_mismatch), or a non-finite result.
 inline Status truth_from_spline(const PoseSpline<double>& s, const GravityModel<double>& gravity, double imu_rate,
                                 TruthTrajectory<double>* out, FitDiagnostic* diag = nullptr) {
   using detail::fit_fail;
