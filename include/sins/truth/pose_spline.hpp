@@ -122,6 +122,9 @@ std::size_t bspline_span(const std::vector<Scalar>& U, std::size_t nb, int p, Sc
 /// Values and derivatives 0…p of the p + 1 basis functions N_{s−p…s} at x (span s):
 /// ders[k][j] = d^k N_{s−p+j}/dx^k. The Cox–de Boor triangle, then its differentiation
 /// (de Boor ch. X; the same recurrences as Piegl & Tiller's algorithm A2.3).
+/// An int index (≥ 0 by construction in the recurrences below) as a size_t.
+constexpr std::size_t ix(int i) noexcept { return static_cast<std::size_t>(i); }
+
 template <class Scalar>
 void bspline_basis_derivatives(const std::vector<Scalar>& U, std::size_t s, int p, Scalar x,
                                std::array<std::array<Scalar, 6>, 6>* ders) noexcept {
@@ -129,19 +132,19 @@ void bspline_basis_derivatives(const std::vector<Scalar>& U, std::size_t s, int 
   std::array<Scalar, 6> left{}, right{};
   ndu[0][0] = Scalar(1);
   for (int j = 1; j <= p; ++j) {
-    left[std::size_t(j)] = x - U[s + 1 - std::size_t(j)];
-    right[std::size_t(j)] = U[s + std::size_t(j)] - x;
+    left[ix(j)] = x - U[s + 1 - ix(j)];
+    right[ix(j)] = U[s + ix(j)] - x;
     Scalar saved = Scalar(0);
     for (int r = 0; r < j; ++r) {
-      ndu[std::size_t(j)][std::size_t(r)] = right[std::size_t(r + 1)] + left[std::size_t(j - r)];
-      const Scalar temp = ndu[std::size_t(r)][std::size_t(j - 1)] / ndu[std::size_t(j)][std::size_t(r)];
-      ndu[std::size_t(r)][std::size_t(j)] = saved + right[std::size_t(r + 1)] * temp;
-      saved = left[std::size_t(j - r)] * temp;
+      ndu[ix(j)][ix(r)] = right[ix(r + 1)] + left[ix(j - r)];
+      const Scalar temp = ndu[ix(r)][ix(j - 1)] / ndu[ix(j)][ix(r)];
+      ndu[ix(r)][ix(j)] = saved + right[ix(r + 1)] * temp;
+      saved = left[ix(j - r)] * temp;
     }
-    ndu[std::size_t(j)][std::size_t(j)] = saved;
+    ndu[ix(j)][ix(j)] = saved;
   }
   auto& D = *ders;
-  for (int j = 0; j <= p; ++j) D[0][std::size_t(j)] = ndu[std::size_t(j)][std::size_t(p)];
+  for (int j = 0; j <= p; ++j) D[0][ix(j)] = ndu[ix(j)][ix(p)];
   std::array<std::array<Scalar, 6>, 2> a{};
   for (int r = 0; r <= p; ++r) {
     int s1 = 0, s2 = 1;
@@ -152,28 +155,28 @@ void bspline_basis_derivatives(const std::vector<Scalar>& U, std::size_t s, int 
       Scalar d = Scalar(0);
       const int rk = r - k, pk = p - k;
       if (r >= k) {
-        a[std::size_t(s2)][0] = a[std::size_t(s1)][0] / ndu[std::size_t(pk + 1)][std::size_t(rk)];
-        d = a[std::size_t(s2)][0] * ndu[std::size_t(rk)][std::size_t(pk)];
+        a[ix(s2)][0] = a[ix(s1)][0] / ndu[ix(pk + 1)][ix(rk)];
+        d = a[ix(s2)][0] * ndu[ix(rk)][ix(pk)];
       }
       const int j1 = rk >= -1 ? 1 : -rk;
       const int j2 = (r - 1 <= pk) ? k - 1 : p - r;
       for (int j = j1; j <= j2; ++j) {
-        a[std::size_t(s2)][std::size_t(j)] =
-            (a[std::size_t(s1)][std::size_t(j)] - a[std::size_t(s1)][std::size_t(j - 1)]) /
-            ndu[std::size_t(pk + 1)][std::size_t(rk + j)];
-        d += a[std::size_t(s2)][std::size_t(j)] * ndu[std::size_t(rk + j)][std::size_t(pk)];
+        a[ix(s2)][ix(j)] =
+            (a[ix(s1)][ix(j)] - a[ix(s1)][ix(j - 1)]) /
+            ndu[ix(pk + 1)][ix(rk + j)];
+        d += a[ix(s2)][ix(j)] * ndu[ix(rk + j)][ix(pk)];
       }
       if (r <= pk) {
-        a[std::size_t(s2)][std::size_t(k)] = -a[std::size_t(s1)][std::size_t(k - 1)] / ndu[std::size_t(pk + 1)][std::size_t(r)];
-        d += a[std::size_t(s2)][std::size_t(k)] * ndu[std::size_t(r)][std::size_t(pk)];
+        a[ix(s2)][ix(k)] = -a[ix(s1)][ix(k - 1)] / ndu[ix(pk + 1)][ix(r)];
+        d += a[ix(s2)][ix(k)] * ndu[ix(r)][ix(pk)];
       }
-      D[std::size_t(k)][std::size_t(r)] = d;
+      D[ix(k)][ix(r)] = d;
       std::swap(s1, s2);
     }
   }
   Scalar f = Scalar(p);
   for (int k = 1; k <= p; ++k) {
-    for (int j = 0; j <= p; ++j) D[std::size_t(k)][std::size_t(j)] *= f;
+    for (int j = 0; j <= p; ++j) D[ix(k)][ix(j)] *= f;
     f *= Scalar(p - k);
   }
 }
