@@ -179,15 +179,14 @@ def test_refit_covariance_within_one_percent_of_the_original(refit_50hz):
             np.testing.assert_allclose(sa, sb, rtol=0.01, err_msg=f"{term} sigma_{key}")
 
 
-def test_refit_monte_carlo_within_the_chi2_band_of_the_original_covariance(refit_50hz):
-    """1 000 runs per paper term on the refit; per-axis sample std against the ORIGINAL truth's
-    covariance σ at 100, 250, 500 s, with the bands of test_covariance.py (per-check 99 % and
-    Bonferroni family-wise 99 %)."""
-    refit, original = refit_50hz
+def refit_monte_carlo_check(refit, original, runs, seed):
+    """`runs` realizations per paper term on the refit; per-axis sample std against the ORIGINAL
+    truth's covariance σ at 100, 250, 500 s, with the bands of test_covariance.py (per-check 99 %
+    and Bonferroni family-wise 99 %; for 1 000 runs the per-check band is [0.943, 1.058])."""
     gyro, accel = paper_sensors()
     ratios, labels = [], []
     for i, term in enumerate(PAPER):
-        mc = sins.monte_carlo(refit, gyro=gyro, accel=accel, terms=(term,), runs=1000, seed=3100 + i,
+        mc = sins.monte_carlo(refit, gyro=gyro, accel=accel, terms=(term,), runs=runs, seed=seed + i,
                               output_every=50.0, progress=False)
         cov = sins.covariance(original, gyro=gyro, accel=accel, terms=(term,), output_every=50.0)
         for key in (("R_B", "V_B", "phi_B") if term.startswith("gyro") else ("R_B", "V_B")):
@@ -197,10 +196,20 @@ def test_refit_monte_carlo_within_the_chi2_band_of_the_original_covariance(refit
                     ratios.append(getattr(mc, f"std_{key}")[j, axis] / getattr(cov, f"sigma_{key}")[j, axis])
                     labels.append(f"{term} {key}[{axis}] t={t:g}")
     ratios = np.array(ratios)
-    per, bonf, allowed = bands(1000, ratios.size)
+    per, bonf, allowed = bands(runs, ratios.size)
     assert np.all((ratios >= bonf[0]) & (ratios <= bonf[1])), [
         (lab, r) for lab, r in zip(labels, ratios) if not bonf[0] <= r <= bonf[1]]
     assert np.sum((ratios < per[0]) | (ratios > per[1])) <= allowed
+
+
+def test_refit_monte_carlo_within_the_chi2_band_of_the_original_covariance(refit_50hz):
+    """300 runs per term in CI (per-check band ±11 %); 1 000 behind the slow marker."""
+    refit_monte_carlo_check(*refit_50hz, runs=300, seed=3100)
+
+
+@pytest.mark.slow
+def test_refit_monte_carlo_1000_runs(refit_50hz):
+    refit_monte_carlo_check(*refit_50hz, runs=1000, seed=3100)
 
 
 # ---- bad input: one message naming the row (and the file line), exit 2, nothing written -----------

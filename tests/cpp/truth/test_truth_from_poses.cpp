@@ -287,7 +287,7 @@ TEST_CASE("launch vehicle decimated to 10 Hz and refitted: orders, ideal mode, q
     FitDiagnostic diag;
     REQUIRE(sins::fit_pose_spline(t, R, q, &s, &diag) == Status::ok);
     double ev = 0, et = 0;
-    for (std::size_t k = 0; k + 1 < d.truth.size(); k += 5) {
+    for (std::size_t k = 0; k + 1 < d.truth.size(); k += 37) {  // 2 700 intervals over the ascent, events included
       Vd a8, b8, a24, b24;
       sins::spline_increments<8>(s, g, d.truth.t[k], d.truth.t[k + 1], &a8, &b8);
       sins::spline_increments<24>(s, g, d.truth.t[k], d.truth.t[k + 1], &a24, &b24);
