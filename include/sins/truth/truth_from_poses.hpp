@@ -12,8 +12,8 @@
 //   = 8 nodes on each part of the interval between pose sample times (the spline is a polynomial
 //   there). 8 nodes integrate degree 15 exactly; the integrands are a degree-9 (ω: p̄∘ṗ) or
 //   degree-13 (f: C(p)·A with frozen g) numerator over |p|² = 1 + O(interpolation error) and the
-//   gravity (time scale ~ r/v ≥ 800 s), so what is not polynomial is below 1e-15 relative (measured
-//   against 16 nodes in tests/cpp/truth/test_truth_from_poses.cpp, docs/own_trajectories.md §3).
+//   gravity (time scale ~ r/v ≥ 800 s): against 24 nodes the difference is the round-off of the
+//   integrand, < 1e-15 of dt·(|f| + |g|) (tests/cpp/truth/test_truth_from_poses.cpp; docs/own_trajectories.md §3).
 // The IMU rate needs no relation to the pose rate (the quadrature splits at the pose times).
 // Allocates the output arrays only; Status + FitDiagnostic on failure, output untouched.
 #pragma once
