@@ -27,7 +27,8 @@ else()
   set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_pkg})
   file(GLOB_RECURSE _py CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/python/sins
        ${PROJECT_SOURCE_DIR}/python/sins/*.py ${PROJECT_SOURCE_DIR}/python/sins/*.pyi
-       ${PROJECT_SOURCE_DIR}/python/sins/py.typed ${PROJECT_SOURCE_DIR}/python/sins/data/*.json)
+       ${PROJECT_SOURCE_DIR}/python/sins/py.typed ${PROJECT_SOURCE_DIR}/python/sins/data/*.json
+       ${PROJECT_SOURCE_DIR}/python/sins/data/studies/*.toml)
   foreach(f ${_py})
     configure_file(${PROJECT_SOURCE_DIR}/python/sins/${f} ${_pkg}/${f} COPYONLY)
   endforeach()

@@ -1,7 +1,7 @@
 """Command line: ``python -m sins <command> ...`` (also installed as the ``sins`` script).
 
-Commands: paper (the seed paper's reproduction, the main job), trajectory, montecarlo, budget,
-replay (a recorded IMU log on the rotating Earth).
+Commands: paper (the seed paper's reproduction, the main job), study (a trade study from one TOML
+file, docs/studies.md), trajectory, montecarlo, budget, replay (a recorded IMU log on the rotating Earth).
 Each command lives in its own module exposing ``add_arguments(parser)``, ``run(args)`` and
 optionally ``validate(args)``; every one goes through the same error handler, argument checks and
 atomic output writer (:mod:`sins.cli`, whose docstring says how to add a command in three steps).
@@ -20,6 +20,7 @@ COMMANDS = {
     "trajectory": ("sins.trajectory", "generate the launch-vehicle truth trajectory (.npz)"),
     "montecarlo": ("sins.montecarlo", "run a Monte Carlo error analysis (.npz)"),
     "budget": ("sins.budget", "linear covariance error budget (CSV, Markdown, plot)"),
+    "study": ("sins.study", "run a trade study from one TOML file (vehicle, site, orbit, sensor sets, experiments)"),
     "replay": ("sins.replay", "navigate a recorded IMU log on the rotating Earth (.npz in lat/lon/height, NED, rpy)"),
 }
 _COMMANDS = COMMANDS  # former name

@@ -27,7 +27,6 @@ import json
 import math
 import os
 import platform
-import sys
 import time
 from typing import Any
 
@@ -319,30 +318,6 @@ def _sensor_numbers(p: Any) -> dict[str, float]:
     return {"bias": first("bias_sigma"), "N": first("white_noise_density"), "K": first("rate_random_walk")}
 
 
-def _covariance_axis_sigmas(cov: Any) -> dict[str, np.ndarray]:
-    """Pooled per-axis RMS(t) = sqrt(mean over axes of (σ_i² + mean_i²)) of a covariance result.
-
-    (The RMS about zero is what the Monte Carlo per-axis RMS estimates; for the six paper terms
-    the mean is zero and this is the pooled σ.)
-    """
-    out = {}
-    for qty, key in (("R", "R_B"), ("V", "V_B"), ("theta", "phi_B")):
-        s = _as_array(_get(cov, f"rms_{key}") if _has(cov, f"rms_{key}") else _get(cov, f"sigma_{key}"))
-        out[qty] = np.sqrt(np.mean(s * s, axis=1))
-    return out
-
-
-def _gravity_kwargs(traj: Any) -> dict[str, Any]:
-    """The truth's gravity model, to configure the SINS (MC and covariance) identically."""
-    from .trajectory import truth_gravity
-
-    return truth_gravity(traj)
-
-
-def _mc_runs(res: Any) -> dict[str, np.ndarray]:
-    return {qty: _as_array(_get(res, attr)) for qty, (attr, *_rest) in QUANTITIES.items()}
-
-
 def _solution_dict(traj: Any) -> dict[str, Any]:
     sol = _get(traj, "solution") if _has(traj, "solution") else {}
     if not isinstance(sol, dict):
@@ -405,8 +380,6 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     -------
     PaperJob
     """
-    import sins  # the package (bindings + wrappers); imported here so that `sins.paper` is light
-
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 2:
         raise ValueError(f"runs: must be an integer >= 2, got {runs!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -426,82 +399,130 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
 
         cli.check_output_dir(out, "out")  # fail now, not after the computation; created at write time
 
-    from tqdm.auto import tqdm
-
-    from . import trajectory as _trajectory
+    from . import study as _study
 
     t_start = time.perf_counter()
-    timings: dict[str, float] = {}
-    steps = ["trajectory", *TERMS, "ideal mode", "eq. (12) check"]
-    bar = tqdm(total=len(steps), desc="sins paper", unit="exp", disable=not progress,
-               file=sys.stderr, dynamic_ncols=True)
+    res = paper_study(runs=runs, seed=seed, threads=threads, dt=dt, output_every=output_every, level=level, out=out)
+    # The paper job writes the paper's outputs only (the generic study tables come with
+    # `python -m sins study examples/studies/paper.toml`).
+    res["output"].update(tables=[], figures=[])
+    r = _study.run_plan(_study.plan(res), progress=progress)
+    command = "python -m sins paper " + " ".join(
+        [f"--out {out}" if out is not None else "", f"--runs {runs}", f"--seed {seed}",
+         f"--threads {threads}", f"--dt {dt:g}", f"--output-every {output_every:g}"]).strip()
+    job = job_from_study(r, command=command, out=out)
+    job.timings["compute"] = time.perf_counter() - t_start
+    if write:
+        from . import report as _report
 
-    def tick(name: str, t0: float) -> None:
-        timings[name] = time.perf_counter() - t0
-        bar.set_postfix_str(f"{name}: {timings[name]:.1f} s")
-        bar.update(1)
+        t0 = time.perf_counter()
+        _report.write_all(job, out, traj=r.plan.truth, t_start=t_start)
+        job.timings["write"] = time.perf_counter() - t0
+    job.timings["total"] = time.perf_counter() - t_start
+    if write:
+        _report.write_run_json(job, out)
+    return job
 
-    # 1. The truth: default launch-vehicle scenario, steering solved for the 360 km orbit.
-    t0 = time.perf_counter()
-    bar.set_postfix_str("trajectory")
-    traj = sins.launch_vehicle_trajectory(dt=dt)
-    tick("trajectory", t0)
 
-    # 2. The Table 1 sensors, at the paper's T0 (see PAPER_T0).
-    gyro = sins.gyro_oius1000mm(PAPER_T0)
-    accel = sins.accel_ce1940(PAPER_T0)
+#: The paper job's study file (shipped in the package; examples/studies/paper.toml links to it).
+STUDY_FILE = "paper.toml"
+#: The sensor set of Tables 2-3 and the experiments the paper's outputs are made of.
+PAPER_SET = "paper"
+IDEAL_EXPERIMENT = "ideal"
+EQ12_EXPERIMENT = "eq12"
 
-    grav = _gravity_kwargs(traj)
-    mc_kw = dict(runs=int(runs), seed=int(seed), threads=int(threads), output_every=float(output_every),
-                 keep_runs=True, progress=False, **grav)
 
-    # 3. Six one-term experiments, each beside the covariance prediction.
+def paper_study(runs: int = PAPER_RUNS, seed: int = 1, threads: int = 0, dt: float = PAPER_T0,
+                output_every: float = 1.0, level: float = LEVEL, out: str | os.PathLike | None = None) -> dict[str, Any]:
+    """The resolved paper study (examples/studies/paper.toml) with the paper command's options:
+    ``runs`` for every experiment with error terms (the ideal mode keeps its 2), one ``seed``."""
+    from . import study as _study
+
+    res = _study.resolve(_study.load(_study.bundled(STUDY_FILE)))
+    res["simulation"].update(dt=float(dt), output_every=float(output_every), threads=int(threads), level=float(level))
+    for e in res["experiment"]:
+        if e["terms"]:
+            e["runs"] = int(runs)
+        e["seed"] = int(seed)
+    if out is not None:
+        res["output"]["directory"] = os.fspath(out)
+    return _study.resolve(res)  # the same checks as a file (dt dividing the flight, ...)
+
+
+def check_study(res: dict[str, Any]) -> None:
+    """A resolved study with ``output.paper = true`` has what the paper's outputs are made of:
+    the sensor set ``paper`` alone in each of the six Table 2-3 terms (one runs/seed), the ideal
+    mode (``ideal``, no terms) and the eq. (12) check (``eq12``, gyro white noise only)."""
+    from .study import StudyError
+
+    if PAPER_SET not in res["sensors"]:
+        raise StudyError("output.paper", f"needs a sensor set [sensors.{PAPER_SET}] (the Table 1 sensors)")
+    singles = {}
+    for e in res["experiment"]:
+        if e["sensors"] != PAPER_SET:
+            continue
+        terms = e["terms"] if isinstance(e["terms"], list) else []
+        if e["mode"] != "together":
+            for t in terms:
+                singles.setdefault(t, e)
+        elif len(terms) == 1:
+            singles.setdefault(terms[0], e)
+    missing = [t for t in TERMS if t not in singles]
+    if missing:
+        raise StudyError("output.paper", f"needs an experiment of sensor set {PAPER_SET!r} with each of "
+                         f"{', '.join(missing)} alone")
+    if len({(singles[t]["runs"], singles[t]["seed"]) for t in TERMS}) != 1:
+        raise StudyError("output.paper", "the six Table 2-3 experiments must share one runs and one seed")
+    by_name = {e["name"]: e for e in res["experiment"]}
+    if IDEAL_EXPERIMENT not in by_name or by_name[IDEAL_EXPERIMENT]["terms"] != []:
+        raise StudyError("output.paper", f"needs an experiment named {IDEAL_EXPERIMENT!r} with terms = [] (ideal mode)")
+    if EQ12_EXPERIMENT not in by_name or by_name[EQ12_EXPERIMENT]["terms"] != ["gyro.white_noise"]:
+        raise StudyError("output.paper", f"needs an experiment named {EQ12_EXPERIMENT!r} with terms = "
+                         '["gyro.white_noise"] (the eq. (12) check)')
+
+
+def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | None = None) -> PaperJob:
+    """The paper job (Tables 2-3, the ideal mode, the eq. (12) check, injection accuracy) from a
+    study run (:func:`sins.study.run_plan`) of a study that passes :func:`check_study`."""
+    import sins
+
     from . import injection as _injection
+    from . import trajectory as _trajectory
 
+    res = r.plan.resolved
+    sim = res["simulation"]
+    traj = r.plan.truth
+    level = sim["level"]
+    single = {x.experiment.terms[0]: x for x in r.experiments.values()
+              if x.experiment.sensors == PAPER_SET and len(x.experiment.terms) == 1}
     experiments: dict[str, Experiment] = {}
     inj: dict[str, dict[str, Any]] = {}
+    timings: dict[str, float] = {"trajectory": r.timings.get("trajectory", math.nan)}
     k_eq, x0_eq = _injection.equator_frame(traj["spin_axis_B"])
-    t_out = None
     for term in TERMS:
-        t0 = time.perf_counter()
-        bar.set_postfix_str(term)
-        res = sins.monte_carlo(traj, gyro=gyro, accel=accel, terms=(term,), **mc_kw)
-        runs_x = _mc_runs(res)
-        t_out = _as_array(_get(res, "t"))
-        st = {qty: _stats.vector_error_statistics(x, level) for qty, x in runs_x.items()}
-        cov = sins.covariance(traj, gyro=gyro, accel=accel, terms=(term,), output_every=float(output_every),
-                              store_covariance=True, **grav)
-        cov_axis = _covariance_axis_sigmas(cov)
-        experiments[term] = Experiment(term, st, cov_axis, runs_x, time.perf_counter() - t0)
+        x = single[term]
+        experiments[term] = Experiment(term, x.stats, x.cov_axis, x.runs_x, x.seconds)
+        cov = x.cov
         # Injection accuracy at cutoff: covariance and Monte Carlo routes (sins.injection).
         inj[term] = {
             "cov": _injection.injection_accuracy(cov.covariance[-1], traj["R_B"][-1], traj["V_B"][-1], k_eq, x0_eq,
                                                  mean=np.concatenate([cov.mean_R_B[-1], cov.mean_V_B[-1]])),
-            "mc": _injection.monte_carlo_injection(res, traj),
+            "mc": _injection.monte_carlo_injection(x.mc, traj),
         }
-        tick(term, t0)
-    assert t_out is not None
-
-    # 4. Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every
-    #    realization is the same deterministic run; the engine needs >= 2, we show the first.
-    t0 = time.perf_counter()
-    bar.set_postfix_str("ideal mode")
-    res = sins.monte_carlo(traj, gyro=gyro, accel=accel, terms=(), **{**mc_kw, "runs": 2})
-    ideal = {qty: x[0] for qty, x in _mc_runs(res).items()}
-    tick("ideal mode", t0)
-
-    # 5. Eq. (12) check (paper Fig. 5): gyro white noise only, σ_WN = 0.0041 rad/s per sample of
-    #    T0 = 0.005 s, i.e. density N = σ_WN·√T0; expected σ_θ(t) = σ_WN·√(T0·t) on each axis
-    #    (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance).
-    t0 = time.perf_counter()
-    bar.set_postfix_str("eq. (12) check")
-    from . import sensors as _sensors
-
-    wn_gyro = _sensors.sensor_params("gyro", dt=PAPER_T0, sigma_wn=EQ12_SIGMA_WN)  # N = σ_WN·√T0
-    res = sins.monte_carlo(traj, gyro=wn_gyro, accel=accel, terms=("gyro.white_noise",), **mc_kw)
-    phi = _mc_runs(res)["theta"]
-    t12 = _as_array(_get(res, "t"))
-    st12 = _stats.vector_error_statistics(phi, level)
+        timings[term] = x.seconds
+    t_out = single[TERMS[0]].t
+    # Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every realization is
+    # the same deterministic run; the engine needs >= 2, we show the first.
+    ideal_x = r.experiments[IDEAL_EXPERIMENT]
+    ideal = {qty: x[0] for qty, x in ideal_x.runs_x.items()}
+    timings["ideal mode"] = ideal_x.seconds
+    # Eq. (12) check (paper Fig. 5): gyro white noise only, σ_WN = 0.0041 rad/s per sample of
+    # T0 = 0.005 s, i.e. density N = σ_WN·√T0; expected σ_θ(t) = σ_WN·√(T0·t) on each axis
+    # (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance).
+    x12 = r.experiments[EQ12_EXPERIMENT]
+    phi = x12.runs_x["theta"]
+    t12 = x12.t
+    st12 = x12.stats["theta"]
     k12 = int(np.argmin(np.abs(t12 - T_TABLE)))
     expected = EQ12_SIGMA_WN * np.sqrt(PAPER_T0 * (t12 - t12[0]))
     eq12 = {
@@ -510,19 +531,18 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
         "ratio": float(st12["rms_axis"][k12] / expected[k12]),
         "in_ci": bool(st12["rms_axis_lo"][k12] <= expected[k12] <= st12["rms_axis_hi"][k12]),
     }
-    tick("eq. (12) check", t0)
-    bar.close()
+    timings["eq. (12) check"] = x12.seconds
 
+    gyro, accel = r.plan.sensors[PAPER_SET]
     k_table = int(np.argmin(np.abs(t_out - T_TABLE)))
     refs = first_order_references(traj, _sensor_numbers(gyro), _sensor_numbers(accel), float(t_out[k_table]))
+    e0 = single[TERMS[0]].experiment
     params = {
-        "command": "python -m sins paper " + " ".join(
-            [f"--out {out}" if out is not None else "", f"--runs {runs}", f"--seed {seed}",
-             f"--threads {threads}", f"--dt {dt:g}", f"--output-every {output_every:g}"]).strip(),
-        "runs": int(runs), "seed": int(seed), "threads": int(threads), "dt": float(dt),
-        "output_every": float(output_every), "level": float(level), "t_table": float(t_out[k_table]),
+        "command": command or "python -m sins study " + os.fspath(res["output"]["directory"]) + "/resolved.toml",
+        "runs": int(e0.runs), "seed": int(e0.seed), "threads": int(sim["threads"]), "dt": float(sim["dt"]),
+        "output_every": float(sim["output_every"]), "level": float(level), "t_table": float(t_out[k_table]),
         "T0": PAPER_T0, "int_f": _integral_of_specific_force(traj),
-        "out": os.fspath(out) if out is not None else None,
+        "out": os.fspath(out) if out is not None else res["output"]["directory"],
         "sins_version": getattr(sins, "__version__", "?"), "numpy": np.__version__,
         "python": platform.python_version(), "platform": platform.platform(),
         "cpu_count": os.cpu_count(),
@@ -544,14 +564,6 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     from . import report as _report
 
     job.tables = {"table2": _report.table_rows(job, GYRO_TERMS), "table3": _report.table_rows(job, ACCEL_TERMS)}
-    timings["compute"] = time.perf_counter() - t_start
-    if write:
-        t0 = time.perf_counter()
-        _report.write_all(job, out, traj=traj, t_start=t_start)
-        timings["write"] = time.perf_counter() - t0
-    timings["total"] = time.perf_counter() - t_start
-    if write:
-        _report.write_run_json(job, out)
     return job
 
 

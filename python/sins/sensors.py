@@ -54,7 +54,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["sensor_params", "imu_params", "corrupt", "parse_quantity", "UNITS"]
+__all__ = ["sensor_params", "field_si", "field_dimension", "imu_params", "corrupt", "parse_quantity", "UNITS"]
 
 _DEG = math.pi / 180.0
 _G0 = 9.80665
@@ -77,6 +77,13 @@ UNITS: dict[str, dict[str, float]] = {
     "angle": {"rad": 1.0, "mrad": 1e-3, "urad": 1e-6, "deg": _DEG, "arcmin": _DEG / 60.0, "arcsec": _DEG / 3600.0},
     "time": {"s": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0},
     "length": {"m": 1.0, "km": 1e3, "mm": 1e-3, "ft": 0.3048, "nmi": 1852.0},
+    # The launch vehicle's quantities (sins.study's [vehicle] table): exact SI definitions.
+    "force": {"N": 1.0, "kN": 1e3, "MN": 1e6, "kgf": _G0, "tf": _G0 * 1e3, "lbf": 0.45359237 * _G0},
+    "mass": {"kg": 1.0, "t": 1e3, "g": 1e-3, "lb": 0.45359237},
+    "area": {"m^2": 1.0, "cm^2": 1e-4, "ft^2": 0.3048 ** 2},
+    "density": {"kg/m^3": 1.0, "g/cm^3": 1e3},
+    "frequency": {"hz": 1.0, "khz": 1e3},
+    "inverse_time": {"1/s": 1.0, "1/min": 1.0 / 60.0, "1/h": 1.0 / 3600.0},
 }
 
 # field -> (dimension for gyro, dimension for accel)
@@ -164,6 +171,45 @@ def _real_array(value: Any, name: str) -> np.ndarray:
     return arr.astype(float)
 
 
+def field_si(kind: str, name: str, value: Any, dt: float | None = None) -> tuple[str, np.ndarray]:
+    """One datasheet field of :func:`sensor_params` → (``SensorErrorParams`` field name, SI value).
+
+    ``name`` may be an alias (``bias``, ``arw``, ``sigma_wn`` …, module docstring); the value is
+    converted as :func:`sensor_params` does (``sigma_wn``/``sigma_star`` need ``dt``). Raises
+    TypeError for an unknown field, ValueError (naming ``name``) for a bad unit, shape or value.
+    """
+    if kind not in ("gyro", "accel"):
+        raise ValueError(f"kind: expected 'gyro' or 'accel', got {kind!r}")
+    col = 0 if kind == "gyro" else 1
+    raw_name = name
+    name = _ALIASES.get(raw_name, raw_name)
+    if name not in _FIELDS:
+        raise TypeError(f"sensor_params: unknown field {raw_name!r}; known: "
+                        f"{', '.join(sorted(set(_FIELDS) | set(_ALIASES)))}")
+    arr = parse_quantity(value, _FIELDS[name][col], raw_name)
+    if name in ("sigma_wn", "sigma_star"):
+        if dt is None:
+            raise ValueError(f"{raw_name}: the seed paper's per-sample form needs dt (the sample period T0 [s])")
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: must be finite and > 0, got {dt!r}")
+        arr = arr * math.sqrt(dt)
+        name = "white_noise_density" if name == "sigma_wn" else "rate_random_walk"
+    elif name == "bias_instability":
+        arr = arr * float(_core.gauss_markov_sigma_from_bias_instability(1.0))
+        name = "bias_instability_sigma"
+    elif name == "quantization_coefficient":
+        arr = arr * math.sqrt(12.0)
+        name = "quantization"
+    if name in _SCALAR_FIELDS and arr.ndim != 0:
+        raise ValueError(f"{raw_name}: expected a scalar, got shape {arr.shape}")
+    return name, arr
+
+
+def field_dimension(kind: str, name: str) -> str:
+    """The :data:`UNITS` dimension of a :func:`sensor_params` field (or alias) for ``kind``."""
+    return _FIELDS[_ALIASES.get(name, name)][0 if kind == "gyro" else 1]
+
+
 def sensor_params(kind: str = "gyro", dt: float | None = None, **fields: Any) -> "_core.SensorErrorParams":
     """Build ``SensorErrorParams`` (SI) from datasheet-unit fields.
 
@@ -197,31 +243,11 @@ def sensor_params(kind: str = "gyro", dt: float | None = None, **fields: Any) ->
     """
     if kind not in ("gyro", "accel"):
         raise ValueError(f"kind: expected 'gyro' or 'accel', got {kind!r}")
-    col = 0 if kind == "gyro" else 1
     si: dict[str, np.ndarray] = {}
     for raw_name, value in fields.items():
-        name = _ALIASES.get(raw_name, raw_name)
-        if name not in _FIELDS:
-            raise TypeError(f"sensor_params: unknown field {raw_name!r}; known: "
-                            f"{', '.join(sorted(set(_FIELDS) | set(_ALIASES)))}")
-        arr = parse_quantity(value, _FIELDS[name][col], raw_name)
-        if name in ("sigma_wn", "sigma_star"):
-            if dt is None:
-                raise ValueError(f"{raw_name}: the seed paper's per-sample form needs dt (the sample period T0 [s])")
-            if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-                raise ValueError(f"dt: must be finite and > 0, got {dt!r}")
-            arr = arr * math.sqrt(dt)
-            name = "white_noise_density" if name == "sigma_wn" else "rate_random_walk"
-        elif name == "bias_instability":
-            arr = arr * float(_core.gauss_markov_sigma_from_bias_instability(1.0))
-            name = "bias_instability_sigma"
-        elif name == "quantization_coefficient":
-            arr = arr * math.sqrt(12.0)
-            name = "quantization"
+        name, arr = field_si(kind, raw_name, value, dt)
         if name in si:
             raise TypeError(f"sensor_params: {raw_name!r} sets {name!r} twice")
-        if name in _SCALAR_FIELDS and arr.ndim != 0:
-            raise ValueError(f"{raw_name}: expected a scalar, got shape {arr.shape}")
         si[name] = arr
     p = _core.SensorErrorParams()
     for name, arr in si.items():
