@@ -836,14 +836,15 @@ def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:
     return Plan(res, truth, sensors, exps, budgets if wants_comparison else {}, active, steps, seconds)
 
 
-def calibrate(p: Plan, runs: int = 2) -> dict[str, float]:
-    """Time a short Monte Carlo (``runs`` realizations of every term over the first tenth of the
-    flight) and one covariance, and store the rates in ``p.calibration`` for :meth:`Plan.table`."""
+def calibrate(p: Plan, runs: int = 8) -> dict[str, float]:
+    """Time a short Monte Carlo (``runs`` realizations of every term over the first 1/40 of the
+    flight: two blocks of four, so two threads are busy as in the study) and one covariance, and
+    store the rates in ``p.calibration`` for :meth:`Plan.table`."""
     from . import _core, covariance, monte_carlo
 
     sim = p.resolved["simulation"]
     n = p.steps
-    k = max(2, n // 10)
+    k = max(2, n // 40)
     # The first k samples, as a truth of their own (the output step must divide it: one output).
     cut = {key: np.asarray(p.truth[key])[: k + 1] for key in ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S")}
     cut.update({key: np.asarray(p.truth[key])[:k] for key in ("dtheta_S", "dv_S")})
@@ -1038,22 +1039,36 @@ def _figure(rows: int, cols: int, size: tuple[float, float], **adjust: float):
 
 
 def figure_sigma(r: StudyResult):
-    """σ(t) of every experiment: Monte Carlo per-axis RMS (solid) and covariance (dashed)."""
-    fig, axes = _figure(1, 3, (14, 4.6), bottom=0.32)
-    cmap = __import__("matplotlib").colormaps["tab10"]
-    for i, (name, x) in enumerate(r.experiments.items()):
-        color = cmap(i % 10)
-        for ax, (q, (unit, scale, sym)) in zip(axes[0], QUANTITIES.items()):
-            ax.plot(x.t, x.stats[q]["rms_axis"] * scale, color=color, lw=1.2, label=name)
-            if x.cov_axis is not None:
-                ax.plot(x.t, x.cov_axis[q] * scale, color=color, lw=0.9, ls="--")
-    for ax, (q, (unit, _s, sym)) in zip(axes[0], QUANTITIES.items()):
-        ax.set_yscale("log")
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel(f"{sym} per-axis RMS [{unit}]")
-        ax.grid(True, which="both", alpha=0.3)
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(4, max(1, len(labels))), fontsize=7)
+    """σ(t) of every experiment, one row per sensor set: Monte Carlo per-axis RMS (solid) and
+    covariance (dashed, the terms it models)."""
+    import matplotlib
+
+    sets = list(dict.fromkeys(x.experiment.sensors for x in r.experiments.values()))
+    n = len(sets)
+    height = 3.3 * n + 0.9
+    fig, axes = _figure(n, 3, (15, height), left=0.06, right=0.8, bottom=0.45 / height, top=1.0 - 0.6 / height,
+                        hspace=0.35)
+    cmap = matplotlib.colormaps["tab20"]
+    for i, s in enumerate(sets):
+        xs = [x for x in r.experiments.values() if x.experiment.sensors == s]
+        for j, x in enumerate(xs):
+            color = cmap(j % 20)
+            label = "+".join(x.experiment.terms) if 0 < len(x.experiment.terms) <= 2 else (
+                f"{len(x.experiment.terms)} terms together" if x.experiment.terms else "ideal (no term)")
+            for ax, (q, (_unit, scale, _sym)) in zip(axes[i], QUANTITIES.items()):
+                y = x.stats[q]["rms_axis"] * scale
+                ax.plot(x.t[1:], y[1:], color=color, lw=1.2, label=f"{x.experiment.name.split(':')[-1]}: {label}"
+                        if ":" not in x.experiment.name else label)
+                if x.cov_axis is not None:
+                    ax.plot(x.t[1:], x.cov_axis[q][1:] * scale, color=color, lw=0.9, ls="--")
+        for ax, (q, (unit, _s, sym)) in zip(axes[i], QUANTITIES.items()):
+            ax.set_yscale("log")
+            ax.set_ylabel(f"{sym} per-axis RMS [{unit}]")
+            ax.set_title(f"sensor set {s!r}", fontsize=9)
+            ax.grid(True, which="both", alpha=0.3)
+            if i == n - 1:
+                ax.set_xlabel("t [s]")
+        axes[i, 2].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=7, frameon=False)
     fig.suptitle("σ(t) per experiment — Monte Carlo (solid), linear covariance (dashed)", fontsize=10)
     return fig
 
@@ -1061,7 +1076,7 @@ def figure_sigma(r: StudyResult):
 def figure_comparison(rows: list[dict[str, Any]]):
     """Per quantity, one bar per sensor set: covariance 3-D RMS at cutoff, Monte Carlo diamond, the
     dominant term written on the bar."""
-    fig, axes = _figure(1, 3, (13, 4.6), bottom=0.2, top=0.82)
+    fig, axes = _figure(1, 3, (13, 4.2), bottom=0.1, top=0.86)
     x = np.arange(len(rows))
     for ax, (q, (unit, _s, sym)) in zip(axes[0], QUANTITIES.items()):
         u = _UNIT_SUFFIX[q]
@@ -1070,9 +1085,10 @@ def figure_comparison(rows: list[dict[str, Any]]):
         ax.bar(x, vals, color="tab:blue", alpha=0.7, label="covariance")
         if np.any(np.isfinite(mcs)):
             ax.plot(x, mcs, "D", color="tab:red", ms=7, label="Monte Carlo")
-        for xi, r, v in zip(x, rows, vals):
+        for xi, r, v, m in zip(x, rows, vals, mcs):
             if r[f"{q}_dominant"] and v > 0:
-                ax.annotate(f"{r[f'{q}_dominant']}\n{r[f'{q}_dominant_share'] * 100:.0f} %", (xi, v),
+                top = max(v, m) if np.isfinite(m) else v
+                ax.annotate(f"{r[f'{q}_dominant']}\n{r[f'{q}_dominant_share'] * 100:.0f} %", (xi, top * 1.15),
                             textcoords="offset points", xytext=(0, 3), ha="center", fontsize=7)
         ax.set_yscale("log")
         ax.set_xticks(x)
