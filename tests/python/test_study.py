@@ -1,0 +1,368 @@
+"""Tests of ``python -m sins study`` (sins.study): the paper job as a study, the resolved round
+trip, keys that change what they should, every example study, and errors that name the key.
+
+The CI tests run at a coarse step (0.1 s: 5000 steps over the 500 s flight) with a few runs; the
+full-size examples run under ``pytest -m slow``.
+"""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sins
+from sins import paper, study
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples" / "studies"
+COARSE = ["--set", "simulation.dt=0.1", "--set", "simulation.output_every=5", "--runs", "2", "--no-progress"]
+
+#: A small study of the Table 1 sensors: two bias rows and a white-noise row, each term alone.
+MINI = """
+title = "mini"
+[simulation]
+dt = "0.1 s"
+output_every = "5 s"
+[sensors.s]
+preset = "paper_table1"
+[[experiment]]
+terms = ["gyro.bias", "gyro.white_noise", "accel.bias"]
+mode = "each"
+runs = 4
+seed = 3
+[output]
+tables = ["experiments", "comparison"]
+figures = []
+"""
+
+
+def _run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sins", *args], capture_output=True, text=True, cwd=ROOT)
+
+
+def _npz_equal(a: Path, b: Path, skip: tuple[str, ...] = ()) -> list[str]:
+    """Names of the arrays that differ (bit for bit; NaN equal to NaN) between two .npz files."""
+    with np.load(a) as za, np.load(b) as zb:
+        assert sorted(za.files) == sorted(zb.files)
+        bad = []
+        for k in za.files:
+            if k in skip:
+                continue
+            x, y = za[k], zb[k]
+            same = x.shape == y.shape and (np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f"
+                                           else np.array_equal(x, y))
+            if not same:
+                bad.append(k)
+        return bad
+
+
+# --------------------------------------------------------------------------------------------------
+# the paper job is the study examples/studies/paper.toml
+# --------------------------------------------------------------------------------------------------
+def test_paper_toml_holds_table1_and_the_default_scenario():
+    # The study file's datasheet values resolve to the C++ presets of Table 1 (bit for bit; the
+    # presets are checked against data/seed_paper.json in test_seed_paper_data.py), the eq. (12)
+    # gyro to the C++ seed-paper parametrisation of σ_WN = seed_paper.json's 0.0041 rad/s, and the
+    # scenario to the library's default LaunchVehicleParams.
+    res = study.resolve(study.load(EXAMPLES / "paper.toml"))
+    g, a = study._sensor_objects(res["sensors"]["paper"])
+    want = {"gyro": sins.gyro_oius1000mm(0.005), "accel": sins.accel_ce1940(0.005)}
+    eq12 = sins.paper_params(0.0, sins.data.seed_paper()["eq12_check"]["sigma_wn_rad_s"], 0.0, 0.005)
+    g12, _ = study._sensor_objects(res["sensors"]["eq12"])
+    for f in sins.montecarlo._PARAM_FIELDS:
+        assert np.array_equal(np.asarray(getattr(g, f)), np.asarray(getattr(want["gyro"], f))), f
+        assert np.array_equal(np.asarray(getattr(a, f)), np.asarray(getattr(want["accel"], f))), f
+    assert np.array_equal(g12.white_noise_density, eq12.white_noise_density)
+    default = sins.LaunchVehicleParams().to_dict()
+    got = study._launch_overrides(res)
+    assert [k for k in default if not np.array_equal(np.asarray(default[k]), np.asarray(got[k]))] == []
+
+
+def test_study_paper_toml_equals_paper_command_cell_by_cell(tmp_path, monkeypatch):
+    # sins.paper.reproduce (what `python -m sins paper` runs) and the study examples/studies/paper.toml
+    # with the same seed, runs and step: the same Table 2-3 and injection files byte for byte, and
+    # every array of paper_results.npz bit for bit (params_json differs only by the command line
+    # and folder). The figures are skipped here (test_paper.py and test_example_runs_coarse draw them).
+    from sins import plots
+
+    monkeypatch.setattr(plots, "make_figures", lambda job, out, traj: {})
+    a, b = tmp_path / "paper", tmp_path / "study"
+    paper.reproduce(a, runs=2, seed=4, dt=0.1, progress=False)
+    sets = ["simulation.dt=0.1", *[f"experiment[{i}].seed=4" for i in range(3)]]
+    _r, files = study.execute(study.prepare(EXAMPLES / "paper.toml", sets, runs=2, out=b), progress=False)
+    for name in ("table2.csv", "table3.csv", "table2.md", "table3.md", "injection.csv", "injection.md"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    assert _npz_equal(a / "paper_results.npz", b / "paper_results.npz", skip=("params_json",)) == []
+    # The paper job writes its files only; the study adds its own beside them.
+    study_only = {"experiments.csv", "experiments.md", "comparison.csv", "comparison.md", "fig_sigma.png",
+                  "fig_comparison.png", "study_results.npz", "resolved.toml", "study.md", "study.json"}
+    assert {f.name for f in b.iterdir()} == {f.name for f in a.iterdir()} | study_only
+    assert sorted(files) == sorted(f.name for f in b.iterdir())
+
+
+# --------------------------------------------------------------------------------------------------
+# resolved.toml: every default filled in, SI, and it reproduces the run bit for bit
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["paper.toml", "trade.toml", "sso.toml"])
+def test_resolve_is_idempotent_through_toml(name):
+    res = study.resolve(study.load(EXAMPLES / name))
+    text = study.to_toml(res)
+    again = study.resolve(study.loads(text))
+    assert again == res                      # every float read back bit for bit
+    assert study.to_toml(again) == text
+
+
+def test_resolved_round_trip_reproduces_outputs(tmp_path):
+    src = tmp_path / "mini.toml"
+    src.write_text(MINI)
+    a, b = tmp_path / "a", tmp_path / "b"
+    p1 = _run_cli("study", str(src), "--out", str(a), "--no-progress")
+    assert p1.returncode == 0, p1.stderr[-3000:]
+    p2 = _run_cli("study", str(a / "resolved.toml"), "--out", str(b), "--no-progress")
+    assert p2.returncode == 0, p2.stderr[-3000:]
+    for name in ("experiments.csv", "experiments.md", "comparison.csv", "comparison.md"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    assert _npz_equal(a / "study_results.npz", b / "study_results.npz") == []
+    # The second resolved.toml differs from the first only by the output folder it names.
+    ta, tb = ((d / "resolved.toml").read_text() for d in (a, b))
+    assert ta.replace(str(a), "X") == tb.replace(str(b), "X")
+
+
+# --------------------------------------------------------------------------------------------------
+# a changed key changes what it should
+# --------------------------------------------------------------------------------------------------
+def _mini_result(*sets: str):
+    raw = study.loads(MINI)
+    for s in sets:
+        study.apply_set(raw, s)
+    return study.run_plan(study.plan(study.resolve(raw)), progress=False)
+
+
+def test_doubling_the_biases_doubles_the_bias_rows():
+    r1 = _mini_result()
+    r2 = _mini_result('sensors.s.gyro.bias="5e-6 rad/s"', 'sensors.s.accel.bias="0.12 m/s^2"')
+    x1, x2 = r1.experiments, r2.experiments
+    for row, quantities in (("s:gyro.bias", ("R", "V", "theta")), ("s:accel.bias", ("R", "V"))):
+        for q in quantities:
+            # Covariance: linear in the bias σ, so exactly 2 up to the last bits (2^-50 ≈ 1e-15).
+            c1, c2 = x1[row].cov_axis[q][1:], x2[row].cov_axis[q][1:]
+            np.testing.assert_allclose(c2 / c1, 2.0, rtol=1e-13, atol=0, err_msg=f"{row} {q} covariance")
+            # Monte Carlo, same seed → same normal draws, so the same realizations scaled by 2 up to
+            # what is not linear in the bias: the second-order terms, relative size the attitude
+            # error |φ| ≤ 2·2.5e-6 rad/s·500 s = 2.5e-3 rad (gyro) or |δR|/r ≤ 3e4 m/6.7e6 m = 4.5e-3
+            # (accelerometer, gravity gradient), plus the ideal mode's truncation (0.1 m against
+            # σ_R ≥ 1 km at cutoff). Bound: 5e-3 relative at cutoff (measured ≈ 1e-4). A bias not
+            # doubled, or doubled in variance, is off by 30 % or more.
+            m1, m2 = x1[row].stats[q]["rms_axis"][-1], x2[row].stats[q]["rms_axis"][-1]
+            assert abs(m2 / m1 - 2.0) <= 2.0 * 5e-3, (row, q, m2 / m1)
+    # The row whose parameters did not change is the same bit for bit (same seed, same term).
+    for q in ("R", "V", "theta"):
+        assert np.array_equal(x1["s:gyro.white_noise"].stats[q]["rms_axis"], x2["s:gyro.white_noise"].stats[q]["rms_axis"])
+        assert np.array_equal(x1["s:gyro.white_noise"].cov_axis[q], x2["s:gyro.white_noise"].cov_axis[q])
+
+
+@pytest.mark.parametrize("lat_deg, az_deg", [(30.0, 90.0), (62.93, 341.1)])
+def test_site_latitude_sets_the_launch_frame(lat_deg, az_deg):
+    # include/sins/truth/launch_site.hpp (spherical site): the Earth's spin axis in the base frame
+    # is u_B = (cos φ·cos A, sin φ, −cos φ·sin A) and the pad is at (0, R_E + h, 0).
+    raw = study.loads(MINI)
+    study.apply_set(raw, f'site.latitude="{lat_deg} deg"')
+    study.apply_set(raw, f'site.azimuth="{az_deg} deg"')
+    study.apply_set(raw, 'site.height="250 m"')
+    study.apply_set(raw, 'orbit.altitude="300 km"')
+    p = study.plan(study.resolve(raw))
+    phi, az = math.radians(lat_deg), math.radians(az_deg)
+    want = [math.cos(phi) * math.cos(az), math.sin(phi), -math.cos(phi) * math.sin(az)]
+    np.testing.assert_allclose(p.truth["spin_axis_B"], want, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(p.truth["R_B"][0], [0.0, 6378137.0 + 250.0, 0.0], rtol=0, atol=1e-9)
+    # The orbit plane contains the pad's radius and the down-range axis before the Earth's rotation
+    # bends it: cos i = u_B · z_B ≈ −cos φ·sin A, off by the pad's eastward speed over the orbital
+    # speed (Ω_E·R_E·cos φ / 7.7 km/s ≤ 0.06 rad of plane rotation).
+    i_deg = p.truth["solution"]["orbit_inclination_deg"]
+    i_static = math.degrees(math.acos(-(-math.cos(phi) * math.sin(az))))
+    assert abs(i_deg - i_static) < math.degrees(0.06), (i_deg, i_static)
+
+
+def test_each_expands_over_the_active_terms():
+    # Table 1 has bias, white noise and random walk on both sensors and nothing else; the tactical
+    # MEMS preset has every term (quantization included: LSB 0.02 arcsec, 1e-5 m/s).
+    raw = study.loads(MINI)
+    raw["sensors"]["m"] = {"preset": "tactical_mems"}
+    raw["experiment"] = [{"sensors": "s", "terms": "all", "mode": "each_then_all", "runs": 2},
+                         {"sensors": "m", "terms": "all", "mode": "each", "runs": 2}]
+    p = study.plan(study.resolve(raw))
+    kinds = ("bias", "white_noise", "random_walk")
+    assert set(p.active["s"]) == {f"{s}.{k}" for s in ("gyro", "accel") for k in kinds}
+    assert set(p.active["m"]) == set(sins.term_names())
+    names = [e.name for e in p.experiments]
+    assert names[:7] == [f"s:{t}" for t in p.active["s"]] + ["s:all"]
+    assert names[7:] == [f"m:{t}" for t in p.active["m"]]
+
+
+def test_comparison_names_the_dominant_terms():
+    # Seed paper Tables 2-3 at 500 s: σ_R of the accelerometer bias (10.5 km) dwarfs the gyro
+    # bias's (1.3 km), and only gyro terms move the attitude; so in the Table 1 set the
+    # accelerometer bias dominates R and the gyro bias θ. The shares are variance fractions.
+    r = _mini_result()
+    (row,) = study.comparison_rows(r)
+    assert row["R_dominant"] == "accel.bias" and row["theta_dominant"] == "gyro.bias"
+    assert 0.5 < row["R_dominant_share"] <= 1.0
+    # The covariance total is the RSS of the one-term covariances of the experiments (independent terms).
+    rss = math.sqrt(sum(3.0 * x.cov_axis["R"][-1] ** 2 for x in r.experiments.values()))
+    b = r.plan.budgets["s"]
+    rest = sum(float(np.sum(b.contributions[t].rms_R_B[-1] ** 2)) for t in b.contributions
+               if t not in ("gyro.bias", "gyro.white_noise", "accel.bias"))
+    assert row["R_cov_3d_m"] == pytest.approx(math.sqrt(rss ** 2 + rest), rel=1e-12)
+
+
+# --------------------------------------------------------------------------------------------------
+# every example study runs (coarse in CI, full size under -m slow)
+# --------------------------------------------------------------------------------------------------
+def _check_outputs(out: Path, paper_mode: bool) -> None:
+    files = {f.name for f in out.iterdir()}
+    need = {"experiments.csv", "experiments.md", "comparison.csv", "comparison.md", "fig_sigma.png",
+            "fig_comparison.png", "study_results.npz", "resolved.toml", "study.json", "fig_trajectory.png"}
+    need |= {"study.md", "report.md", "table2.csv", "table3.csv", "paper_results.npz", "run.json"} if paper_mode \
+        else {"report.md"}
+    assert need <= files, need - files
+    for f in files:
+        assert (out / f).stat().st_size > 0, f
+    with np.load(out / "study_results.npz") as z:
+        for k in z.files:
+            assert np.all(np.isfinite(z[k])), k
+    import csv
+
+    with open(out / "comparison.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert rows and all(math.isfinite(float(r["R_cov_3d_m"])) and float(r["R_cov_3d_m"]) > 0 for r in rows)
+
+
+@pytest.mark.parametrize("name", ["paper.toml", "trade.toml", "sso.toml"])
+def test_example_runs_coarse(name, tmp_path):
+    out = tmp_path / "out"
+    proc = _run_cli("study", str(EXAMPLES / name), "--out", str(out), *COARSE)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    _check_outputs(out, name == "paper.toml")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper.toml", "trade.toml", "sso.toml"])
+def test_example_runs_full_size(name, tmp_path):
+    out = tmp_path / "out"
+    proc = _run_cli("study", str(EXAMPLES / name), "--out", str(out), "--no-progress")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    _check_outputs(out, name == "paper.toml")
+    if name == "paper.toml":  # full size: the study equals the paper command cell by cell
+        ref = tmp_path / "paper"
+        p = _run_cli("paper", "--out", str(ref), "--no-progress")
+        assert p.returncode == 0, p.stderr[-3000:]
+        for f in ("table2.csv", "table3.csv", "injection.csv"):
+            assert (out / f).read_bytes() == (ref / f).read_bytes(), f
+        assert _npz_equal(out / "paper_results.npz", ref / "paper_results.npz", skip=("params_json",)) == []
+    if name == "sso.toml":  # the orbit the file asks for: sun-synchronous at 500 km, i = 97.40°
+        import json
+
+        sol = json.loads((out / "study.json").read_text())["solution"]
+        assert abs(sol["orbit_inclination_deg"] - 97.40) < 0.05
+        assert abs(sol["orbit_altitude"] - 500e3) < 1e3
+
+
+def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path):
+    out = tmp_path / "never"
+    proc = _run_cli("study", str(EXAMPLES / "sso.toml"), "--out", str(out), "--dry-run", "--set", "simulation.dt=0.1")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    # 6 active Table 1 terms alone + all together = 7 experiments × 30 runs × 5200 steps (520 s / 0.1 s).
+    assert "7 experiments, 1092000 run-steps" in proc.stdout, proc.stdout
+    assert "estimated time" in proc.stdout
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------------------------------
+# errors that teach: one message naming the key path, nothing written
+# --------------------------------------------------------------------------------------------------
+ERRORS = [
+    # (override, key path the message starts with, words it must contain)
+    ('vehicle.stage2_thrus="120 kN"', "vehicle.stage2_thrus", "did you mean 'stage2_thrust'"),
+    ('simulaton.dt=0.1', "simulaton", "unknown key"),
+    ('sensors.s.gyro.bais="1 deg/h"', "sensors.s.gyro.bais", "unknown key"),
+    ('experiment[0].run=5', "experiment[0].run", "did you mean 'runs'"),
+    ('vehicle.stage2_thrust="120 kg"', "vehicle.stage2_thrust", 'expected a force like "120 kN", got "120 kg"'),
+    ('vehicle.stage1_dry_mass="5 kN"', "vehicle.stage1_dry_mass", 'expected a mass like "64.6 t"'),
+    ('sensors.s.gyro.bias="1 m/s"', "sensors.s.gyro.bias", 'expected an angular rate like "10 deg/h"'),
+    ('site.latitude="45 m"', "site.latitude", "expected an angle"),
+    ('site.latitude="95 deg"', "site.latitude", "[-90 deg, 90 deg]"),
+    ('simulation.coning_samples=7', "simulation.coning_samples", "in 1..4"),
+    ('experiment[0].runs=1', "experiment[0].runs", ">= 2"),
+    ('sensors.s.accel.bias="-1 mg"', "sensors.s.accel.bias", ">= 0"),
+    ('vehicle.stage1_isp="-300 s"', "vehicle.stage1_isp", "out of range"),
+    ('simulation.dt="0.07 s"', "simulation.dt", "must divide the flight time"),
+    ('experiment[0].terms=["gyro.bais"]', "experiment[0].terms[0]", "did you mean 'gyro.bias'"),
+    ('experiment[0].sensors="nope"', "experiment[0].sensors", "no sensor set 'nope'"),
+    ('orbit.perigee="300 km"', "orbit.apogee", "go together"),
+    ('vehicle.site_latitude=0.5', "vehicle.site_latitude", "site.latitude"),
+    ('simulation.gravity="j3"', "simulation.gravity", "'central', 'j2', 'wgs84'"),
+]
+
+
+@pytest.mark.parametrize("override, path, words", ERRORS, ids=[e[1] for e in ERRORS])
+def test_error_names_the_key(override, path, words):
+    raw = study.loads(MINI)
+    with pytest.raises(study.StudyError) as info:
+        study.resolve(study.apply_set(raw, override))
+    msg = str(info.value)
+    assert msg.startswith(path + ":"), msg
+    assert words in msg, msg
+
+
+def test_elliptic_target_is_refused_by_key():
+    raw = study.loads(MINI)
+    raw["orbit"] = {"perigee": "300 km", "apogee": "400 km"}
+    with pytest.raises(study.StudyError, match=r"^orbit\.apogee: .*circular orbits only"):
+        study.resolve(raw)
+    raw["orbit"] = {"perigee": "300 km", "apogee": "300 km", "altitude": "300 km"}
+    with pytest.raises(study.StudyError, match=r"^orbit\.perigee: give either .* not both"):
+        study.resolve(raw)
+    raw["orbit"] = {"perigee": "300 km", "apogee": "300000 m"}   # circular, said as perigee = apogee
+    assert study.resolve(raw)["orbit"]["altitude"] == 300e3
+
+
+def test_unreachable_orbit_names_the_key_and_writes_nothing(tmp_path):
+    src = tmp_path / "far.toml"
+    src.write_text(MINI + '\n[orbit]\naltitude = "2000 km"\n')
+    out = tmp_path / "out"
+    proc = _run_cli("study", str(src), "--out", str(out), "--no-progress")
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("sins study: error: orbit.altitude: the launch solver cannot fly"), proc.stderr
+    assert "unreachable" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_cli_errors_are_one_line_and_write_nothing(tmp_path):
+    src = tmp_path / "bad.toml"
+    src.write_text(MINI.replace('dt = "0.1 s"', 'dt = "0.1 s"\nstep = 3'))
+    out = tmp_path / "out"
+    proc = _run_cli("study", str(src), "--out", str(out))
+    assert proc.returncode == 2 and proc.stderr.startswith("sins study: error: simulation.step: unknown key"), proc.stderr
+    # --set goes through the same checks and messages.
+    src.write_text(MINI)
+    proc = _run_cli("study", str(src), "--out", str(out), "--set", "vehicle.stage2_thrust=120 kg")
+    assert proc.returncode == 2
+    assert 'vehicle.stage2_thrust: expected a force like "120 kN", got "120 kg"' in proc.stderr
+    src.write_text("[site\nlatitude = 3")
+    proc = _run_cli("study", str(src), "--out", str(out))
+    assert proc.returncode == 2 and "bad.toml: not valid TOML" in proc.stderr
+    assert not out.exists()
+
+
+def test_vehicle_units_are_the_exact_definitions():
+    # NIST SP 811: 1 lbf = 4.4482216152605 N, 1 kgf = 9.80665 N, 1 lb = 0.45359237 kg; 1 t = 1000 kg.
+    res = study.resolve(study.apply_set(study.apply_set(study.loads(MINI), 'vehicle.stage2_thrust="25000 lbf"'),
+                                        'vehicle.stage2_dry_mass="3000 lb"'))
+    assert res["vehicle"]["stage2_thrust"] == pytest.approx(25000 * 4.4482216152605, rel=1e-15)
+    assert res["vehicle"]["stage2_dry_mass"] == pytest.approx(3000 * 0.45359237, rel=1e-15)
+    res = study.resolve(study.apply_set(study.loads(MINI), 'vehicle.stage1_thrust="100 tf"'))
+    assert res["vehicle"]["stage1_thrust"] == pytest.approx(100 * 1000 * 9.80665, rel=1e-15)
