@@ -586,7 +586,12 @@ def resolve(raw: dict[str, Any]) -> dict[str, Any]:
 
     # The scenario as a whole: the C++ configuration-time validation, reported by key path.
     try:
-        _launch_params(res).validate()
+        params = _launch_params(res)
+    except (ValueError, TypeError) as exc:  # messages start with the flat field name
+        field, _, msg = str(exc).partition(": ")
+        raise StudyError(_ELSEWHERE.get(field, f"vehicle.{field}"), msg or str(exc)) from None
+    try:
+        params.validate()
     except (ValueError, TypeError) as exc:
         field = str(exc).split(":", 1)[0]
         raise StudyError(_ELSEWHERE.get(field, f"vehicle.{field}"), "value out of range "
@@ -719,13 +724,14 @@ class Plan:
             est = self._estimate(e)
             total_s += est
             lines.append(f"{e.name:<34} {e.sensors:<14} {len(e.terms):>5} {e.runs:>5} {rs:>12d} "
-                         + (f"{est:>8.1f}s" if per is not None else f"{'?':>9}"))
+                         + (f"{est:>8.2f}s" if per is not None else f"{'?':>9}"))
         n_b = len(self.budgets) if self.budgets else sum(1 for _ in self._budget_sets())
         lines.append(f"{len(self.experiments)} experiments, {total_rs} run-steps"
                      + (f", {n_b} covariance budget(s)" if n_b else ""))
         if per is not None:
             total_s += n_b * self.calibration.get("seconds_per_budget", 0.0)
-            lines.append(f"estimated time: {total_s:.1f} s (calibrated on {self.calibration['runs']} runs: "
+            lines.append(f"estimated computing time: {total_s:.1f} s, plus writing the files (the trajectory solved in "
+                         f"{self.seconds.get('trajectory', math.nan):.2f} s; calibrated on {self.calibration['runs']} runs: "
                          f"{per * 1e9:.1f} ns per run-step on {self.calibration['threads']} thread(s), "
                          f"covariance {self.calibration.get('seconds_per_covariance', 0.0):.2f} s)")
         return "\n".join(lines)
@@ -844,7 +850,7 @@ def calibrate(p: Plan, runs: int = 8) -> dict[str, float]:
 
     sim = p.resolved["simulation"]
     n = p.steps
-    k = max(2, n // 40)
+    k = max(12, (n // 40) // 12 * 12)  # a multiple of every coning_samples (1..4): one output at its end
     # The first k samples, as a truth of their own (the output step must divide it: one output).
     cut = {key: np.asarray(p.truth[key])[: k + 1] for key in ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S")}
     cut.update({key: np.asarray(p.truth[key])[:k] for key in ("dtheta_S", "dv_S")})

@@ -70,6 +70,10 @@ BAD_INPUTS = [
     ("replay --imu {tmp}/file.txt --out {tmp}/r.npz --lat 45 --lon 10 --max-gap 0", "--max-gap"),
     ("replay --imu {tmp}/file.txt --out {tmp}/r.npz --lat 45 --lon 10 --reference {tmp}/none.csv", "--reference"),
     ("replay --imu {tmp}/file.txt --out {tmp}/r.npz --lat 45", "--lon"),
+    ("study {tmp}/missing.toml", "missing.toml"),
+    ("study {tmp}/file.txt --out {tmp}/s", "file.txt: not valid TOML"),
+    ("study {tmp}/file.txt --runs 1", "--runs"),
+    ("study {tmp}/file.txt --out /proc/forbidden", "--out"),
 ]
 
 

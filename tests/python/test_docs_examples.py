@@ -31,6 +31,8 @@ EXPECTED_SKIPS = {
     ("README.md", "pip install .            # scikit-build-core + pybind11; Eigen from the system or PyPI cmeel-eigen"),
     ("README.md", "python -m sins paper --out out/paper --runs 30 --seed 1 --threads 0 --dt 0.005   # the defaults; or: sins paper"),
     ("paper_reproduction.md", "python -m sins paper --out out/paper          # or: sins paper --out out/paper; or bash scripts/paper.sh"),
+    ("README.md", "python -m sins study examples/studies/trade.toml --out out/trade"),
+    ("studies.md", "python -m sins study examples/studies/trade.toml            # paper sensors vs tactical MEMS -> out/trade"),
 }
 
 

@@ -7,8 +7,6 @@ full-size examples run under ``pytest -m slow``.
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -40,8 +38,15 @@ figures = []
 """
 
 
-def _run_cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "sins", *args], capture_output=True, text=True, cwd=ROOT)
+def _run_cli(capsys, *args: str) -> tuple[int, str, str]:
+    """``python -m sins ARGS`` in this process (the same entry point, without an interpreter start):
+    exit code, stdout, stderr."""
+    from sins.__main__ import main
+
+    capsys.readouterr()
+    rc = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return rc, out, err
 
 
 def _npz_equal(a: Path, b: Path, skip: tuple[str, ...] = ()) -> list[str]:
@@ -82,26 +87,36 @@ def test_paper_toml_holds_table1_and_the_default_scenario():
     assert [k for k in default if not np.array_equal(np.asarray(default[k]), np.asarray(got[k]))] == []
 
 
-def test_study_paper_toml_equals_paper_command_cell_by_cell(tmp_path, monkeypatch):
-    # sins.paper.reproduce (what `python -m sins paper` runs) and the study examples/studies/paper.toml
-    # with the same seed, runs and step: the same Table 2-3 and injection files byte for byte, and
-    # every array of paper_results.npz bit for bit (params_json differs only by the command line
-    # and folder). The figures are skipped here (test_paper.py and test_example_runs_coarse draw them).
+@pytest.fixture(scope="module")
+def paper_coarse(tmp_path_factory):
+    """`python -m sins study examples/studies/paper.toml` at the coarse CI settings (run once)."""
+    from sins.__main__ import main
+
+    out = tmp_path_factory.mktemp("paper_study") / "out"
+    assert main(["study", str(EXAMPLES / "paper.toml"), "--out", str(out), *COARSE]) == 0
+    return out
+
+
+def test_study_paper_toml_equals_paper_command_cell_by_cell(paper_coarse, tmp_path, monkeypatch):
+    # sins.paper.reproduce (what `python -m sins paper` runs) with the same seed (1), runs, step and
+    # output interval as the study examples/studies/paper.toml: the same Table 2-3 and injection
+    # files byte for byte, and every array of paper_results.npz bit for bit (params_json differs
+    # only by the command line and folder). The paper side's figures are skipped here
+    # (test_paper.py draws them; the study side drew them).
     from sins import plots
 
     monkeypatch.setattr(plots, "make_figures", lambda job, out, traj: {})
-    a, b = tmp_path / "paper", tmp_path / "study"
-    paper.reproduce(a, runs=2, seed=4, dt=0.1, progress=False)
-    sets = ["simulation.dt=0.1", *[f"experiment[{i}].seed=4" for i in range(3)]]
-    _r, files = study.execute(study.prepare(EXAMPLES / "paper.toml", sets, runs=2, out=b), progress=False)
+    a, b = tmp_path / "paper", paper_coarse
+    paper.reproduce(a, runs=2, seed=1, dt=0.1, output_every=5.0, progress=False)
     for name in ("table2.csv", "table3.csv", "table2.md", "table3.md", "injection.csv", "injection.md"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     assert _npz_equal(a / "paper_results.npz", b / "paper_results.npz", skip=("params_json",)) == []
     # The paper job writes its files only; the study adds its own beside them.
+    paper_figures = {"fig_trajectory.png", "fig4_ideal_mode.png", "fig5_eq12.png", "fig6_gyro_terms.png",
+                     "fig7_accel_terms.png", "fig_injection.png"}
     study_only = {"experiments.csv", "experiments.md", "comparison.csv", "comparison.md", "fig_sigma.png",
                   "fig_comparison.png", "study_results.npz", "resolved.toml", "study.md", "study.json"}
-    assert {f.name for f in b.iterdir()} == {f.name for f in a.iterdir()} | study_only
-    assert sorted(files) == sorted(f.name for f in b.iterdir())
+    assert {f.name for f in b.iterdir()} == {f.name for f in a.iterdir()} | paper_figures | study_only
 
 
 # --------------------------------------------------------------------------------------------------
@@ -116,14 +131,14 @@ def test_resolve_is_idempotent_through_toml(name):
     assert study.to_toml(again) == text
 
 
-def test_resolved_round_trip_reproduces_outputs(tmp_path):
+def test_resolved_round_trip_reproduces_outputs(tmp_path, capsys):
     src = tmp_path / "mini.toml"
     src.write_text(MINI)
     a, b = tmp_path / "a", tmp_path / "b"
-    p1 = _run_cli("study", str(src), "--out", str(a), "--no-progress")
-    assert p1.returncode == 0, p1.stderr[-3000:]
-    p2 = _run_cli("study", str(a / "resolved.toml"), "--out", str(b), "--no-progress")
-    assert p2.returncode == 0, p2.stderr[-3000:]
+    rc, _out, err = _run_cli(capsys, "study", src, "--out", a, "--no-progress")
+    assert rc == 0, err[-3000:]
+    rc, _out, err = _run_cli(capsys, "study", a / "resolved.toml", "--out", b, "--no-progress")
+    assert rc == 0, err[-3000:]
     for name in ("experiments.csv", "experiments.md", "comparison.csv", "comparison.md"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     assert _npz_equal(a / "study_results.npz", b / "study_results.npz") == []
@@ -241,43 +256,59 @@ def _check_outputs(out: Path, paper_mode: bool) -> None:
     assert rows and all(math.isfinite(float(r["R_cov_3d_m"])) and float(r["R_cov_3d_m"]) > 0 for r in rows)
 
 
-@pytest.mark.parametrize("name", ["paper.toml", "trade.toml", "sso.toml"])
-def test_example_runs_coarse(name, tmp_path):
+def test_paper_example_runs_coarse(paper_coarse):
+    _check_outputs(paper_coarse, paper_mode=True)
+
+
+@pytest.mark.parametrize("name", ["trade.toml", "sso.toml"])
+def test_example_runs_coarse(name, tmp_path, capsys):
     out = tmp_path / "out"
-    proc = _run_cli("study", str(EXAMPLES / name), "--out", str(out), *COARSE)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    _check_outputs(out, name == "paper.toml")
+    rc, _out, err = _run_cli(capsys, "study", EXAMPLES / name, "--out", out, *COARSE)
+    assert rc == 0, err[-3000:]
+    _check_outputs(out, paper_mode=False)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper.toml", "trade.toml", "sso.toml"])
-def test_example_runs_full_size(name, tmp_path):
+def test_example_runs_full_size(name, tmp_path, capsys):
     out = tmp_path / "out"
-    proc = _run_cli("study", str(EXAMPLES / name), "--out", str(out), "--no-progress")
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    rc, _out, err = _run_cli(capsys, "study", EXAMPLES / name, "--out", out, "--no-progress")
+    assert rc == 0, err[-3000:]
     _check_outputs(out, name == "paper.toml")
     if name == "paper.toml":  # full size: the study equals the paper command cell by cell
         ref = tmp_path / "paper"
-        p = _run_cli("paper", "--out", str(ref), "--no-progress")
-        assert p.returncode == 0, p.stderr[-3000:]
+        rc, _out, err = _run_cli(capsys, "paper", "--out", ref, "--no-progress")
+        assert rc == 0, err[-3000:]
         for f in ("table2.csv", "table3.csv", "injection.csv"):
             assert (out / f).read_bytes() == (ref / f).read_bytes(), f
         assert _npz_equal(out / "paper_results.npz", ref / "paper_results.npz", skip=("params_json",)) == []
+    if name == "trade.toml":  # the figures docs/studies.md quotes (3 digits; shares in whole per cent)
+        import csv
+
+        with open(out / "comparison.csv", newline="") as fh:
+            rows = {r["sensors"]: r for r in csv.DictReader(fh)}
+        for s, cov, mc, dom, share in (("paper", 12.2e3, 11.3e3, "accel.bias", 99), ("mems", 21.8e3, 19.4e3, "gyro.bias", 96),
+                                       ("mems_1dph", 5.4e3, 4.6e3, "gyro.bias", 40)):
+            r = rows[s]
+            assert float(r["R_cov_3d_m"]) == pytest.approx(cov, rel=5e-3 if cov > 1e4 else 1e-2), s
+            assert float(r["R_mc_3d_m"]) == pytest.approx(mc, rel=5e-3 if mc > 1e4 else 1e-2), s
+            assert r["R_dominant"] == dom and round(100 * float(r["R_dominant_share"])) == share, s
     if name == "sso.toml":  # the orbit the file asks for: sun-synchronous at 500 km, i = 97.40°
         import json
 
         sol = json.loads((out / "study.json").read_text())["solution"]
-        assert abs(sol["orbit_inclination_deg"] - 97.40) < 0.05
+        assert round(sol["orbit_inclination_deg"], 2) == 97.41   # docs/studies.md; SSO needs 97.40
         assert abs(sol["orbit_altitude"] - 500e3) < 1e3
 
 
-def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path):
+def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "never"
-    proc = _run_cli("study", str(EXAMPLES / "sso.toml"), "--out", str(out), "--dry-run", "--set", "simulation.dt=0.1")
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    rc, stdout, err = _run_cli(capsys, "study", EXAMPLES / "sso.toml", "--out", out, "--dry-run",
+                               "--set", "simulation.dt=0.1")
+    assert rc == 0, err[-3000:]
     # 6 active Table 1 terms alone + all together = 7 experiments × 30 runs × 5200 steps (520 s / 0.1 s).
-    assert "7 experiments, 1092000 run-steps" in proc.stdout, proc.stdout
-    assert "estimated time" in proc.stdout
+    assert "7 experiments, 1092000 run-steps" in stdout, stdout
+    assert "estimated computing time" in stdout
     assert not out.exists()
 
 
@@ -305,6 +336,10 @@ ERRORS = [
     ('orbit.perigee="300 km"', "orbit.apogee", "go together"),
     ('vehicle.site_latitude=0.5', "vehicle.site_latitude", "site.latitude"),
     ('simulation.gravity="j3"', "simulation.gravity", "'central', 'j2', 'wgs84'"),
+    ('vehicle.atmosphere_model="thick"', "vehicle.atmosphere_model", "expected 'none', 'exponential' or 'us_standard_1976'"),
+    ('vehicle.stage1_radius_of_gyration=[1, 2]', "vehicle.stage1_radius_of_gyration", "expected 3 values"),
+    ('sensors.s.preset="navigation"', "sensors.s.preset", "'paper_table1', 'tactical_mems'"),
+    ('experiment[0].mode="alone"', "experiment[0].mode", "'together', 'each', 'each_then_all'"),
 ]
 
 
@@ -330,31 +365,40 @@ def test_elliptic_target_is_refused_by_key():
     assert study.resolve(raw)["orbit"]["altitude"] == 300e3
 
 
-def test_unreachable_orbit_names_the_key_and_writes_nothing(tmp_path):
+def test_unreachable_orbit_names_the_key_and_writes_nothing(tmp_path, capsys):
     src = tmp_path / "far.toml"
-    src.write_text(MINI + '\n[orbit]\naltitude = "2000 km"\n')
+    src.write_text(MINI + '\n[orbit]\naltitude = "5000 km"\n')
     out = tmp_path / "out"
-    proc = _run_cli("study", str(src), "--out", str(out), "--no-progress")
-    assert proc.returncode == 2
-    assert proc.stderr.startswith("sins study: error: orbit.altitude: the launch solver cannot fly"), proc.stderr
-    assert "unreachable" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    rc, stdout, err = _run_cli(capsys, "study", src, "--out", out, "--no-progress")
+    assert rc == 2 and stdout == ""
+    assert err.startswith("sins study: error: orbit.altitude: the launch solver cannot fly"), err
+    assert "unreachable" in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
 
 
-def test_cli_errors_are_one_line_and_write_nothing(tmp_path):
+def test_geodetic_sites_are_refused_by_the_launch_solver_today():
+    # docs/studies.md, [site]: the solver's fall-back check |R| − R_E > −1 km
+    # (include/sins/truth/launch_vehicle.hpp) refuses a WGS 84 pad at 45° latitude, 6.7 km below
+    # the sphere R_E. When this test fails, the limitation is gone: update the docs and examples.
+    raw = study.apply_set(study.loads(MINI), "site.geodetic=true")
+    with pytest.raises(study.StudyError, match=r"^vehicle\.pitch_guess: the launch solver cannot fly .*falls back"):
+        study.plan(study.resolve(raw))
+
+
+def test_cli_errors_are_one_line_and_write_nothing(tmp_path, capsys):
     src = tmp_path / "bad.toml"
     src.write_text(MINI.replace('dt = "0.1 s"', 'dt = "0.1 s"\nstep = 3'))
     out = tmp_path / "out"
-    proc = _run_cli("study", str(src), "--out", str(out))
-    assert proc.returncode == 2 and proc.stderr.startswith("sins study: error: simulation.step: unknown key"), proc.stderr
+    rc, _o, err = _run_cli(capsys, "study", src, "--out", out)
+    assert rc == 2 and err.startswith("sins study: error: simulation.step: unknown key"), err
     # --set goes through the same checks and messages.
     src.write_text(MINI)
-    proc = _run_cli("study", str(src), "--out", str(out), "--set", "vehicle.stage2_thrust=120 kg")
-    assert proc.returncode == 2
-    assert 'vehicle.stage2_thrust: expected a force like "120 kN", got "120 kg"' in proc.stderr
+    rc, _o, err = _run_cli(capsys, "study", src, "--out", out, "--set", "vehicle.stage2_thrust=120 kg")
+    assert rc == 2
+    assert 'vehicle.stage2_thrust: expected a force like "120 kN", got "120 kg"' in err
     src.write_text("[site\nlatitude = 3")
-    proc = _run_cli("study", str(src), "--out", str(out))
-    assert proc.returncode == 2 and "bad.toml: not valid TOML" in proc.stderr
+    rc, _o, err = _run_cli(capsys, "study", src, "--out", out)
+    assert rc == 2 and "bad.toml: not valid TOML" in err
     assert not out.exists()
 
 
