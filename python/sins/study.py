@@ -964,9 +964,15 @@ def experiment_rows(r: StudyResult) -> list[dict[str, Any]]:
         for q, (_unit, scale, _sym) in QUANTITIES.items():
             u = _UNIT_SUFFIX[q]
             st = x.stats[q]
-            row[f"{q}_axis_{u}"] = float(st["rms_axis"][-1]) * scale
-            row[f"{q}_axis_lo_{u}"] = float(st["rms_axis_lo"][-1]) * scale
-            row[f"{q}_axis_hi_{u}"] = float(st["rms_axis_hi"][-1]) * scale
+            axis = float(st["rms_axis"][-1]) * scale
+            # An error identical in every run (round-off: an accelerometer term's attitude, the
+            # ideal mode) has no sampling distribution: its interval collapses to the value (as
+            # in the paper's tables, sins.report).
+            deterministic = float(st["std"][-1]) * scale <= 1e-6 * axis
+            row[f"{q}_axis_{u}"] = axis
+            row[f"{q}_axis_lo_{u}"] = axis if deterministic else float(st["rms_axis_lo"][-1]) * scale
+            row[f"{q}_axis_hi_{u}"] = axis if deterministic else float(st["rms_axis_hi"][-1]) * scale
+            row[f"{q}_deterministic"] = deterministic
             row[f"{q}_3d_{u}"] = float(st["rms3d"][-1]) * scale
             row[f"{q}_cov_axis_{u}"] = float(x.cov_axis[q][-1]) * scale if x.cov_axis is not None else math.nan
             row[f"{q}_cov_3d_{u}"] = math.sqrt(3.0) * row[f"{q}_cov_axis_{u}"]
@@ -1012,8 +1018,9 @@ def experiments_markdown(rows: list[dict[str, Any]]) -> str:
         cells = [f"`{r['experiment']}`", r["sensors"], str(r["runs"])]
         for q in QUANTITIES:
             u = _UNIT_SUFFIX[q]
-            cells += [f"{_g(r[f'{q}_axis_{u}'])} [{_g(r[f'{q}_axis_lo_{u}'], 3)}, {_g(r[f'{q}_axis_hi_{u}'], 3)}]",
-                      _g(r[f"{q}_cov_axis_{u}"])]
+            ci = ("(same in every run)" if r[f"{q}_deterministic"] else
+                  f"[{_g(r[f'{q}_axis_lo_{u}'], 3)}, {_g(r[f'{q}_axis_hi_{u}'], 3)}]")
+            cells += [f"{_g(r[f'{q}_axis_{u}'])} {ci}", _g(r[f"{q}_cov_axis_{u}"])]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
