@@ -105,7 +105,11 @@ def test_study_paper_toml_equals_paper_command_cell_by_cell(paper_coarse, tmp_pa
     # (test_paper.py draws them; the study side drew them).
     from sins import plots
 
-    monkeypatch.setattr(plots, "make_figures", lambda job, out, traj: {})
+    class _NoFigures:
+        def wait(self) -> dict[str, str]:
+            return {}
+
+    monkeypatch.setattr(plots, "start_figures", lambda job, out, traj: _NoFigures())
     a, b = tmp_path / "paper", paper_coarse
     paper.reproduce(a, runs=2, seed=1, dt=0.1, output_every=5.0, progress=False)
     for name in ("table2.csv", "table3.csv", "table2.md", "table3.md", "injection.csv", "injection.md"):
