@@ -14,6 +14,7 @@ from .stats import rms_interval  # noqa: F401  (chi-square interval of an RMS)
 from .budget import covariance, error_budget  # noqa: F401  (linear covariance analysis, budgets)
 from . import injection  # noqa: F401  (injection accuracy: orbit-element errors at cutoff)
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
+from . import study  # noqa: F401  (trade studies from one TOML file: python -m sins study)
 from .trajectory import launch_vehicle_params, launch_vehicle_trajectory, plot_trajectory, truth_gravity  # noqa: F401
 from .replay import (  # noqa: F401  (recorded IMU logs on the rotating Earth)
     circle_log, compare_reference, read_imu_log, replay, stationary_alignment, write_imu_csv, write_reference_csv,

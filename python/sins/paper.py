@@ -1,6 +1,9 @@
 """The seed paper's reproduction, the main job: ``python -m sins paper --out DIR``.
 
-Builds the default launch-vehicle scenario (docs/conventions.md §3), the Table 1 sensors
+The job is the study ``examples/studies/paper.toml`` (shipped as ``sins/data/studies/paper.toml``;
+docs/studies.md), run by :mod:`sins.study` with this command's options applied
+(:func:`paper_study`) and assembled here into the paper's outputs (:func:`job_from_study`). The
+study holds the default launch-vehicle scenario (docs/conventions.md §3) and the Table 1 sensors
 (docs/conventions.md §4), and runs
 
 - the six one-term-at-a-time Monte Carlo experiments (gyro / accelerometer systematic bias,
@@ -352,7 +355,8 @@ def _decimated_truth(traj: Any, t_out: np.ndarray) -> dict[str, np.ndarray]:
 def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, threads: int = 0,
               dt: float = 0.005, output_every: float = 1.0, progress: bool = True,
               level: float = LEVEL, write: bool = True) -> PaperJob:
-    """Run the paper reproduction and (``write=True``) write its outputs into ``out``.
+    """Run the paper reproduction (the study paper.toml with these options) and (``write=True``)
+    write its outputs into ``out``.
 
     Parameters
     ----------

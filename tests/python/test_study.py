@@ -167,9 +167,11 @@ def test_doubling_the_biases_doubles_the_bias_rows():
     x1, x2 = r1.experiments, r2.experiments
     for row, quantities in (("s:gyro.bias", ("R", "V", "theta")), ("s:accel.bias", ("R", "V"))):
         for q in quantities:
-            # Covariance: linear in the bias σ, so exactly 2 up to the last bits (2^-50 ≈ 1e-15).
-            c1, c2 = x1[row].cov_axis[q][1:], x2[row].cov_axis[q][1:]
-            np.testing.assert_allclose(c2 / c1, 2.0, rtol=1e-13, atol=0, err_msg=f"{row} {q} covariance")
+            # Covariance: linear in the bias σ, and a factor of 2 is exact in binary floating point
+            # (5e-6 and 0.12 are the doubles 2 × 2.5e-6 and 2 × 0.06; every product, sum of
+            # squares and square root scales exactly), so bit for bit twice the σ(t).
+            c1, c2 = x1[row].cov_axis[q], x2[row].cov_axis[q]
+            assert np.array_equal(c2, 2.0 * c1), (row, q, np.max(np.abs(c2 / np.where(c1 > 0, c1, 1) - 2)))
             # Monte Carlo, same seed → same normal draws, so the same realizations scaled by 2 up to
             # what is not linear in the bias: the second-order terms, relative size the attitude
             # error |φ| ≤ 2·2.5e-6 rad/s·500 s = 2.5e-3 rad (gyro) or |δR|/r ≤ 3e4 m/6.7e6 m = 4.5e-3
@@ -301,7 +303,13 @@ def test_example_runs_full_size(name, tmp_path, capsys):
         import json
 
         sol = json.loads((out / "study.json").read_text())["solution"]
-        assert round(sol["orbit_inclination_deg"], 2) == 97.41   # docs/studies.md; SSO needs 97.40
+        # Sun-synchronous: the J2 nodal drift −(3/2)·J2·(R_E/a)²·n·cos i equals the Sun's mean
+        # motion 2π/365.2422 d (J2 = 1.08263e-3, R_E = 6378.137 km, μ = 398600.4418 km³/s²).
+        a = 6378.137e3 + 500e3
+        n = math.sqrt(3.986004418e14 / a ** 3)
+        i_sso = math.degrees(math.acos(-(2 * math.pi / (365.2422 * 86400)) / (1.5 * 1.08263e-3 * (6378.137e3 / a) ** 2 * n)))
+        assert abs(i_sso - 97.40) < 0.005                                  # the value the file and docs quote
+        assert abs(sol["orbit_inclination_deg"] - i_sso) < 0.01, (sol["orbit_inclination_deg"], i_sso)
         assert abs(sol["orbit_altitude"] - 500e3) < 1e3
 
 
