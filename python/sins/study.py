@@ -1078,7 +1078,7 @@ def figure_sigma(r: StudyResult):
             ax.set_yscale("log")
             ax.set_ylabel(f"{sym} per-axis RMS [{unit}]")
             ax.set_title(f"sensor set {s!r}", fontsize=9)
-            ax.grid(True, which="both", alpha=0.3)
+            ax.grid(True, alpha=0.3)
             if i == n - 1:
                 ax.set_xlabel("t [s]")
         axes[i, 2].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=7, frameon=False)
@@ -1107,7 +1107,7 @@ def figure_comparison(rows: list[dict[str, Any]]):
         ax.set_xticks(x)
         ax.set_xticklabels([r["sensors"] for r in rows], fontsize=8)
         ax.set_ylabel(f"{sym} 3-D RMS at cutoff [{unit}]")
-        ax.grid(True, axis="y", which="both", alpha=0.3)
+        ax.grid(True, axis="y", alpha=0.3)
         lo, hi = np.nanmin(np.r_[vals, mcs][np.r_[vals, mcs] > 0]), np.nanmax(np.r_[vals, mcs])
         ax.set_ylim(lo / 3, hi * 8)
     axes[0, 0].legend(fontsize=8, loc="upper left")
