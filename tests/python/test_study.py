@@ -218,7 +218,8 @@ def test_each_expands_over_the_active_terms():
     p = study.plan(study.resolve(raw))
     kinds = ("bias", "white_noise", "random_walk")
     assert set(p.active["s"]) == {f"{s}.{k}" for s in ("gyro", "accel") for k in kinds}
-    assert set(p.active["m"]) == set(sins.term_names())
+    sensor_terms = {t for t in sins.term_names() if t.split(".")[0] in ("gyro", "accel")}
+    assert set(p.active["m"]) == sensor_terms and len(sensor_terms) == 14
     names = [e.name for e in p.experiments]
     assert names[:7] == [f"s:{t}" for t in p.active["s"]] + ["s:all"]
     assert names[7:] == [f"m:{t}" for t in p.active["m"]]
