@@ -732,7 +732,9 @@ class Plan:
             total_s += n_b * self.calibration.get("seconds_per_budget", 0.0)
             lines.append(f"estimated computing time: {total_s:.1f} s, plus writing the files (the trajectory solved in "
                          f"{self.seconds.get('trajectory', math.nan):.2f} s; calibrated on {self.calibration['runs']} runs: "
-                         f"{per * 1e9:.1f} ns per run-step on {self.calibration['threads']} thread(s), "
+                         f"{per * 1e9:.0f} ns per run-step with one term, "
+                         f"{self.calibration['seconds_per_run_step_all'] * 1e9:.0f} ns with all, on "
+                         f"{self.calibration['threads']} thread(s), "
                          f"covariance {self.calibration.get('seconds_per_covariance', 0.0):.2f} s)")
         return "\n".join(lines)
 
@@ -740,8 +742,11 @@ class Plan:
         per = self.calibration.get("seconds_per_run_step")
         if per is None:
             return math.nan
-        cov = self.calibration.get("seconds_per_covariance", 0.0) if _modelled(e.terms) else 0.0
-        return e.runs * self.steps * per + cov
+        c = self.calibration
+        m, n_all = len(e.terms), max(2, int(c.get("terms", 2)))
+        per_m = per + (c.get("seconds_per_run_step_all", per) - per) * max(0, m - 1) / (n_all - 1)
+        cov = c.get("seconds_per_covariance", 0.0) if _modelled(e.terms) else 0.0
+        return e.runs * self.steps * per_m + cov
 
     def _budget_sets(self) -> list[str]:
         if "comparison" not in self.resolved["output"]["tables"] and \
@@ -843,14 +848,15 @@ def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:
 
 
 def calibrate(p: Plan, runs: int = 8) -> dict[str, float]:
-    """Time a short Monte Carlo (``runs`` realizations of every term over the first 1/40 of the
-    flight: two blocks of four, so two threads are busy as in the study) and one covariance, and
-    store the rates in ``p.calibration`` for :meth:`Plan.table`."""
+    """Time two short Monte Carlo runs (``runs`` realizations over the first tenth of the flight:
+    two blocks of four, so two threads are busy as in the study), one with a single term and one
+    with every term, and one covariance; store the rates in ``p.calibration`` for
+    :meth:`Plan.table` (an experiment of m terms is estimated between the two, linearly in m)."""
     from . import _core, covariance, monte_carlo
 
     sim = p.resolved["simulation"]
     n = p.steps
-    k = max(12, (n // 40) // 12 * 12)  # a multiple of every coning_samples (1..4): one output at its end
+    k = max(12, (n // 10) // 12 * 12)  # a multiple of every coning_samples (1..4): one output at its end
     # The first k samples, as a truth of their own (the output step must divide it: one output).
     cut = {key: np.asarray(p.truth[key])[: k + 1] for key in ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S")}
     cut.update({key: np.asarray(p.truth[key])[:k] for key in ("dtheta_S", "dv_S")})
@@ -858,16 +864,22 @@ def calibrate(p: Plan, runs: int = 8) -> dict[str, float]:
     grav = _gravity(p.truth)
     g, a = next(iter(p.sensors.values()))
     t_span = float(cut["t"][-1] - cut["t"][0])
+    all_terms = tuple(_core.term_names())
+    per = {}
+    for label, terms in (("one", all_terms[:1]), ("all", all_terms)):
+        best = math.inf
+        for _ in range(2):  # the faster of two: the first call of a process pays for its warm-up
+            t0 = time.perf_counter()
+            monte_carlo(cut, gyro=g, accel=a, terms=terms, runs=runs, seed=0, threads=sim["threads"],
+                        output_every=t_span, coning_samples=sim["coning_samples"], progress=False, **grav)
+            best = min(best, time.perf_counter() - t0)
+        per[label] = best / (runs * k)
     t0 = time.perf_counter()
-    monte_carlo(cut, gyro=g, accel=a, terms=tuple(_core.term_names()), runs=runs, seed=0, threads=sim["threads"],
-                output_every=t_span, coning_samples=sim["coning_samples"], progress=False, **grav)
-    mc = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    covariance(p.truth, gyro=g, accel=a, terms=("gyro.bias",), output_every=sim["output_every"], **grav)
+    covariance(p.truth, gyro=g, accel=a, terms=all_terms[:1], output_every=sim["output_every"], **grav)
     cov = time.perf_counter() - t0
     p.calibration = {"runs": runs, "threads": sim["threads"] or (os.cpu_count() or 1),
-                     "seconds_per_run_step": mc / (runs * k), "seconds_per_covariance": cov,
-                     "seconds_per_budget": 4.0 * cov}
+                     "seconds_per_run_step": per["one"], "seconds_per_run_step_all": per["all"],
+                     "terms": len(all_terms), "seconds_per_covariance": cov, "seconds_per_budget": 4.0 * cov}
     return p.calibration
 
 
