@@ -79,6 +79,10 @@ BAD_INPUTS = [
     ("montecarlo --truth {tmp}/missing.npz --out {tmp}/x.npz", "--truth"),
     ("montecarlo --truth {tmp}/file.txt --out {tmp}/x.npz", "--truth"),
     ("budget --truth {tmp}/file.txt --out {tmp}/b", "--truth"),
+    ("study {tmp}/missing.toml", "missing.toml"),
+    ("study {tmp}/file.txt --out {tmp}/s", "file.txt: not valid TOML"),
+    ("study {tmp}/file.txt --runs 1", "--runs"),
+    ("study {tmp}/file.txt --out /proc/forbidden", "--out"),
 ]
 
 
