@@ -1,12 +1,8 @@
 """Command line: ``python -m sins <command> ...`` (also installed as the ``sins`` script).
 
-<<<<<<< HEAD
-Commands: paper (the seed paper's reproduction, the main job), trajectory, montecarlo, budget,
-truth (a truth from your own poses or waypoints), replay (a recorded IMU log on the rotating Earth).
-=======
 Commands: paper (the seed paper's reproduction, the main job), study (a trade study from one TOML
-file, docs/studies.md), trajectory, montecarlo, budget, replay (a recorded IMU log on the rotating Earth).
->>>>>>> main
+file, docs/studies.md), trajectory, montecarlo, budget, truth (a truth from your own poses or
+waypoints, docs/own_trajectories.md), replay (a recorded IMU log on the rotating Earth).
 Each command lives in its own module exposing ``add_arguments(parser)``, ``run(args)`` and
 optionally ``validate(args)``; every one goes through the same error handler, argument checks and
 atomic output writer (:mod:`sins.cli`, whose docstring says how to add a command in three steps).
@@ -25,11 +21,8 @@ COMMANDS = {
     "trajectory": ("sins.trajectory", "generate the launch-vehicle truth trajectory (.npz)"),
     "montecarlo": ("sins.montecarlo", "run a Monte Carlo error analysis (.npz)"),
     "budget": ("sins.budget", "linear covariance error budget (CSV, Markdown, plot)"),
-<<<<<<< HEAD
-    "truth": ("sins.poses", "truth from your own pose history or waypoints (CSV) -> truth .npz (+ validation report)"),
-=======
     "study": ("sins.study", "run a trade study from one TOML file (vehicle, site, orbit, sensor sets, experiments)"),
->>>>>>> main
+    "truth": ("sins.poses", "truth from your own pose history or waypoints (CSV) -> truth .npz (+ validation report)"),
     "replay": ("sins.replay", "navigate a recorded IMU log on the rotating Earth (.npz in lat/lon/height, NED, rpy)"),
 }
 _COMMANDS = COMMANDS  # former name
