@@ -262,7 +262,11 @@ def apply_set(raw: dict[str, Any], item: str) -> dict[str, Any]:
 
 
 # ---- resolve ----------------------------------------------------------------------------------------
-TOP_KEYS = ["title", "description", "vehicle", "site", "orbit", "simulation", "sensors", "experiment", "output"]
+TOP_KEYS = ["title", "description", "truth", "vehicle", "site", "orbit", "simulation", "sensors", "experiment",
+            "output"]
+TRUTH_KEYS = ["file"]
+#: What a truth file must hold (the layout of `python -m sins trajectory` and `python -m sins truth`).
+TRUTH_ARRAYS = ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S", "dtheta_S", "dv_S")
 #: LaunchVehicleParams fields that belong to another table of the study file.
 _ELSEWHERE = {"site_latitude": "site.latitude", "site_longitude": "site.longitude", "site_altitude": "site.height",
               "site_azimuth": "site.azimuth", "site_geodetic": "site.geodetic", "target_altitude": "orbit.altitude",
@@ -401,10 +405,42 @@ def _sensor_field_names() -> list[str]:
     return ["preset"] + sorted(set(_FIELDS) | set(_ALIASES))
 
 
-def resolve(raw: dict[str, Any]) -> dict[str, Any]:
+def _load_truth(raw: Any, base: Path) -> tuple[str, dict[str, Any]]:
+    """[truth] file = "…npz": the absolute path and the loaded truth (StudyError naming truth.file)."""
+    from .trajectory import load_npz
+
+    traw = _table(raw, "truth")
+    _check_keys(traw, "truth", TRUTH_KEYS)
+    if "file" not in traw:
+        raise StudyError("truth.file", "missing: the truth .npz (from `python -m sins truth` or `trajectory`)")
+    name = _str(traw["file"], "truth.file")
+    path = (base / name).resolve()
+    try:
+        truth = load_npz(path)
+    except (OSError, ValueError, KeyError) as exc:
+        raise StudyError("truth.file", f"cannot read the truth {os.fspath(path)!r}: {exc}") from None
+    missing = [k for k in TRUTH_ARRAYS if k not in truth]
+    if missing:
+        raise StudyError("truth.file", f"{os.fspath(path)!r} is not a truth file: no {', '.join(missing)}")
+    t = np.asarray(truth["t"], dtype=float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
+        raise StudyError("truth.file", f"{os.fspath(path)!r}: t must be at least 2 increasing finite times")
+    return os.fspath(path), truth
+
+
+def truth_duration(truth: dict[str, Any]) -> float:
+    """Flight time of a truth [s]: last minus first sample time."""
+    t = np.asarray(truth["t"], dtype=float)
+    return float(t[-1] - t[0])
+
+
+def resolve(raw: dict[str, Any], base: str | os.PathLike | None = None) -> dict[str, Any]:
     """Check every key of a parsed study and return it resolved: defaults filled in, SI units,
     experiments with explicit names, sensors, runs and seeds. Idempotent
-    (``resolve(loads(to_toml(r))) == r``). Raises :class:`StudyError` naming the key path."""
+    (``resolve(loads(to_toml(r))) == r``). Raises :class:`StudyError` naming the key path.
+
+    ``base``: the folder a relative ``truth.file`` is read from (the study file's folder; default
+    the working directory); the resolved study holds the absolute path."""
     from . import _core
 
     raw = _table(raw, "the study")
@@ -413,6 +449,42 @@ def resolve(raw: dict[str, Any]) -> dict[str, Any]:
     res: dict[str, Any] = {}
     for k in ("title", "description"):
         res[k] = _str(raw.get(k, ""), k)
+    if "truth" in raw:
+        return _resolve_on_truth(raw, res, Path(base) if base is not None else Path.cwd())
+    return _resolve_scenario(raw, res, defaults)
+
+
+def _resolve_on_truth(raw: dict[str, Any], res: dict[str, Any], base: Path) -> dict[str, Any]:
+    """A study on a given truth file: no [vehicle], [site], [orbit] (the file is the trajectory);
+    [simulation] dt and gravity are the file's."""
+    from .trajectory import truth_gravity
+
+    for k in ("vehicle", "site", "orbit"):
+        if k in raw:
+            raise StudyError(k, f"not with truth.file: the trajectory comes from the file (remove [{k}])")
+    path, truth = _load_truth(raw["truth"], base)
+    res["truth"] = {"file": path}
+    t = np.asarray(truth["t"], dtype=float)
+    dt = float(truth["dt"])
+    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+        raise StudyError("truth.file", f"{path!r}: the samples must be equally spaced (dt = {dt:g} s)")
+    try:
+        gravity = truth_gravity(truth)["gravity_model"]
+    except ValueError as exc:
+        raise StudyError("truth.file", str(exc)) from None
+    mraw = _table(raw.get("simulation", {}), "simulation")
+    for key, have in (("dt", dt), ("gravity", gravity)):
+        if key in mraw:
+            given = _quantity(mraw[key], "time", "simulation.dt") if key == "dt" else mraw[key]
+            if given != have:
+                raise StudyError(f"simulation.{key}", f"the truth file fixes it: {have!r}, got {_show(mraw[key])}")
+    raw = {**raw, "simulation": {**mraw, "dt": dt, "gravity": gravity}}
+    _resolve_rest(raw, res, truth_duration(truth), paper_allowed=False)
+    return res
+
+
+def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
+    """A study of the launch-vehicle scenario: [vehicle], [site], [orbit] solved by the launch solver."""
 
     # [vehicle]
     vraw = _table(raw.get("vehicle", {}), "vehicle")
@@ -469,7 +541,32 @@ def resolve(raw: dict[str, Any]) -> dict[str, Any]:
     if not cutoff > 0:
         raise StudyError("orbit.cutoff_time", f"expected a time > 0, got {_show(oraw.get('cutoff_time'))}")
     res["orbit"] = {"altitude": altitude, "cutoff_time": cutoff}
+    _resolve_rest(raw, res, cutoff, paper_allowed=True)
 
+    # The scenario as a whole: the C++ configuration-time validation, reported by key path.
+    try:
+        params = _launch_params(res)
+    except (ValueError, TypeError) as exc:  # messages start with the flat field name
+        field, _, msg = str(exc).partition(": ")
+        raise StudyError(_ELSEWHERE.get(field, f"vehicle.{field}"), msg or str(exc)) from None
+    try:
+        params.validate()
+    except (ValueError, TypeError) as exc:
+        field = str(exc).split(":", 1)[0]
+        raise StudyError(_ELSEWHERE.get(field, f"vehicle.{field}"), "value out of range "
+                         "(rejected by LaunchVehicleParams.validate; see docs/launch_vehicle.md)") from None
+    if res["output"]["paper"]:
+        from . import paper as _paper
+
+        _paper.check_study(res)
+    return res
+
+
+def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper_allowed: bool) -> None:
+    """[simulation], [sensors.*], [[experiment]], [output] into ``res`` (flight time ``cutoff`` [s])."""
+    from . import _core
+
+    defaults = _core.LaunchVehicleParams().to_dict()
     # [simulation]
     mraw = _table(raw.get("simulation", {}), "simulation")
     _check_keys(mraw, "simulation", SIM_KEYS)
@@ -584,23 +681,9 @@ def resolve(raw: dict[str, Any]) -> dict[str, Any]:
         raise StudyError("output.directory", "expected a folder name, got an empty string")
     res["output"] = out
 
-    # The scenario as a whole: the C++ configuration-time validation, reported by key path.
-    try:
-        params = _launch_params(res)
-    except (ValueError, TypeError) as exc:  # messages start with the flat field name
-        field, _, msg = str(exc).partition(": ")
-        raise StudyError(_ELSEWHERE.get(field, f"vehicle.{field}"), msg or str(exc)) from None
-    try:
-        params.validate()
-    except (ValueError, TypeError) as exc:
-        field = str(exc).split(":", 1)[0]
-        raise StudyError(_ELSEWHERE.get(field, f"vehicle.{field}"), "value out of range "
-                         "(rejected by LaunchVehicleParams.validate; see docs/launch_vehicle.md)") from None
-    if out["paper"]:
-        from . import paper as _paper
-
-        _paper.check_study(res)
-    return res
+    if out["paper"] and not paper_allowed:
+        raise StudyError("output.paper", "the paper's outputs are made of the launch-vehicle scenario, not of "
+                         "truth.file")
 
 
 def _choice_list(v: Any, path: str, choices: tuple[str, ...]) -> list[str]:
@@ -710,11 +793,15 @@ class Plan:
     def table(self) -> str:
         """The plan as text: experiments × runs × steps, and the time estimate when calibrated."""
         r = self.resolved
-        lines = [f"study: {r['title'] or '(untitled)'}",
-                 f"trajectory: {self.steps} steps of {r['simulation']['dt']:g} s to cutoff at "
-                 f"{r['orbit']['cutoff_time']:g} s, orbit {r['orbit']['altitude'] / 1e3:g} km "
-                 f"(solved: payload {self.truth['solution']['payload_mass']:.1f} kg, inclination "
-                 f"{self.truth['solution']['orbit_inclination_deg']:.2f} deg)",
+        if "truth" in r:
+            where = (f"trajectory: {self.steps} steps of {r['simulation']['dt']:g} s over "
+                     f"{truth_duration(self.truth):g} s from the truth file {r['truth']['file']}")
+        else:
+            where = (f"trajectory: {self.steps} steps of {r['simulation']['dt']:g} s to cutoff at "
+                     f"{r['orbit']['cutoff_time']:g} s, orbit {r['orbit']['altitude'] / 1e3:g} km "
+                     f"(solved: payload {self.truth['solution']['payload_mass']:.1f} kg, inclination "
+                     f"{self.truth['solution']['orbit_inclination_deg']:.2f} deg)")
+        lines = [f"study: {r['title'] or '(untitled)'}", where,
                  f"{'experiment':<34} {'sensors':<14} {'terms':>5} {'runs':>5} {'run-steps':>12} {'estimate':>9}"]
         total_rs, total_s = 0, 0.0
         per = self.calibration.get("seconds_per_run_step")
@@ -786,7 +873,9 @@ def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:
 
     seconds: dict[str, float] = {}
     t0 = time.perf_counter()
-    if truth is None:
+    if truth is None and "truth" in res:
+        truth = _load_truth(res["truth"], Path.cwd())[1]
+    elif truth is None:
         try:
             truth = launch_vehicle_trajectory(dt=res["simulation"]["dt"], **_launch_overrides(res))
         except (ValueError, TypeError) as exc:
@@ -1214,21 +1303,27 @@ def _write_text(path: Path, text: str) -> None:
 def report_markdown(r: StudyResult, rows: list[dict[str, Any]], comp: list[dict[str, Any]], figs: dict[str, str],
                     files: list[str]) -> str:
     res = r.plan.resolved
-    sol = r.plan.truth["solution"]
-    s, o, sim = res["site"], res["orbit"], res["simulation"]
+    sim = res["simulation"]
+    if "truth" in res:
+        scenario = [f"- truth: the file `{res['truth']['file']}`, {truth_duration(r.plan.truth):g} s "
+                    f"(its own trajectory: no launch solution);"]
+    else:
+        sol = r.plan.truth["solution"]
+        s, o = res["site"], res["orbit"]
+        scenario = [
+            f"- site: latitude {math.degrees(s['latitude']):.4g}°, longitude {math.degrees(s['longitude']):.4g}°, "
+            f"height {s['height']:g} m, azimuth {math.degrees(s['azimuth']):.4g}° "
+            f"({'WGS 84 geodetic' if s['geodetic'] else 'spherical, geocentric'} site);",
+            f"- target: circular orbit at {o['altitude'] / 1e3:g} km, cutoff at {o['cutoff_time']:g} s; reached "
+            f"h = {sol['orbit_altitude'] / 1e3:.3f} km, e = {sol['orbit_eccentricity']:.2e}, inclination "
+            f"{sol['orbit_inclination_deg']:.3f}°, payload {sol['payload_mass']:.1f} kg, lift-off mass "
+            f"{sol['liftoff_mass'] / 1e3:.2f} t, max axial load {sol['max_axial_load_g']:.2f} g;"]
     L = [f"# {res['title'] or 'Study'}", ""]
     if res["description"]:
         L += [res["description"], ""]
     L += ["Reproduce: `python -m sins study resolved.toml` (the resolved study beside this report: every default "
           "filled in, SI units; docs/studies.md).", "",
-          "## Scenario", "",
-          f"- site: latitude {math.degrees(s['latitude']):.4g}°, longitude {math.degrees(s['longitude']):.4g}°, "
-          f"height {s['height']:g} m, azimuth {math.degrees(s['azimuth']):.4g}° "
-          f"({'WGS 84 geodetic' if s['geodetic'] else 'spherical, geocentric'} site);",
-          f"- target: circular orbit at {o['altitude'] / 1e3:g} km, cutoff at {o['cutoff_time']:g} s; reached "
-          f"h = {sol['orbit_altitude'] / 1e3:.3f} km, e = {sol['orbit_eccentricity']:.2e}, inclination "
-          f"{sol['orbit_inclination_deg']:.3f}°, payload {sol['payload_mass']:.1f} kg, lift-off mass "
-          f"{sol['liftoff_mass'] / 1e3:.2f} t, max axial load {sol['max_axial_load_g']:.2f} g;",
+          "## Scenario", "", *scenario,
           f"- simulation: step {sim['dt']:g} s ({r.plan.steps} steps), outputs every {sim['output_every']:g} s, "
           f"{sim['coning_samples']} coning sample(s), gravity {sim['gravity']}, "
           f"{int(round(sim['level'] * 100))} % intervals.", "",
@@ -1272,7 +1367,7 @@ def prepare(file: str | os.PathLike, sets: list[str] = (), runs: int | None = No
     raw = load(file)
     for item in sets:
         apply_set(raw, item)
-    res = resolve(raw)
+    res = resolve(raw, base=Path(file).parent)
     if runs is not None:
         for e in res["experiment"]:
             if e["terms"]:

@@ -423,3 +423,65 @@ def test_vehicle_units_are_the_exact_definitions():
     assert res["vehicle"]["stage2_dry_mass"] == pytest.approx(3000 * 0.45359237, rel=1e-15)
     res = study.resolve(study.apply_set(study.loads(MINI), 'vehicle.stage1_thrust="100 tf"'))
     assert res["vehicle"]["stage1_thrust"] == pytest.approx(100 * 1000 * 9.80665, rel=1e-15)
+
+
+# --------------------------------------------------------------------------------------------------
+# a study on a given truth file ([truth] file = …, e.g. from `python -m sins truth`)
+# --------------------------------------------------------------------------------------------------
+def _mini_on_truth(truth_file: str) -> str:
+    # MINI without its scenario: the same sensors and experiments, the trajectory from the file.
+    block = '[simulation]\ndt = "0.1 s"\noutput_every = "5 s"\n'
+    assert block in MINI
+    return MINI.replace(block, f'[truth]\nfile = "{truth_file}"\n[simulation]\noutput_every = "5 s"\n')
+
+
+def test_study_on_a_truth_file_equals_the_scenario_study(tmp_path, capsys):
+    # The scenario MINI flies, written to an npz by `python -m sins trajectory` and read back as
+    # [truth] file: every table and array of the study must be the same bit for bit. A lost spin
+    # axis or gravity model, a wrong dt or an off-by-one in the samples would change them.
+    rc, _out, err = _run_cli(capsys, "trajectory", "--dt", "0.1", "--out", tmp_path / "t.npz")
+    assert rc == 0, err[-3000:]
+    (tmp_path / "scenario.toml").write_text(MINI)
+    (tmp_path / "on_truth.toml").write_text(_mini_on_truth("t.npz"))  # relative to the study file
+    a, b = tmp_path / "a", tmp_path / "b"
+    for src, out in (("scenario.toml", a), ("on_truth.toml", b)):
+        rc, _out, err = _run_cli(capsys, "study", tmp_path / src, "--out", out, "--no-progress")
+        assert rc == 0, err[-3000:]
+    for name in ("experiments.csv", "comparison.csv"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    assert _npz_equal(a / "study_results.npz", b / "study_results.npz") == []
+    # The resolved study names the file by its absolute path and reproduces the run from anywhere.
+    resolved = (b / "resolved.toml").read_text()
+    assert f'file = "{tmp_path / "t.npz"}"' in resolved and "[vehicle]" not in resolved
+    c = tmp_path / "c"
+    rc, _out, err = _run_cli(capsys, "study", b / "resolved.toml", "--out", c, "--no-progress")
+    assert rc == 0, err[-3000:]
+    assert (b / "experiments.csv").read_bytes() == (c / "experiments.csv").read_bytes()
+
+
+@pytest.mark.parametrize("extra, path, words", [
+    ('[vehicle]\nstage2_thrust = "120 kN"\n', "vehicle", "remove [vehicle]"),
+    ('[orbit]\naltitude = "400 km"\n', "orbit", "remove [orbit]"),
+    ("", "truth.file", "cannot read the truth"),
+])
+def test_truth_file_errors_name_the_key(tmp_path, extra, path, words):
+    src = _mini_on_truth("missing.npz" if path == "truth.file" else "t.npz") + extra
+    if path != "truth.file":
+        np.savez(tmp_path / "t.npz", t=np.arange(3.0))  # never read: the key check comes first
+    with pytest.raises(study.StudyError) as e:
+        study.resolve(study.loads(src), base=tmp_path)
+    assert str(e.value).startswith(f"{path}: ") and words in str(e.value), str(e.value)
+
+
+def test_truth_file_fixes_the_step_and_must_be_a_truth(tmp_path, capsys):
+    rc, _out, err = _run_cli(capsys, "trajectory", "--dt", "0.1", "--out", tmp_path / "t.npz")
+    assert rc == 0, err[-3000:]
+    src = _mini_on_truth("t.npz").replace('output_every = "5 s"', 'output_every = "5 s"\ndt = "0.05 s"')
+    with pytest.raises(study.StudyError, match=r"^simulation\.dt: the truth file fixes it: 0\.1"):
+        study.resolve(study.loads(src), base=tmp_path)
+    np.savez(tmp_path / "poses.npz", t=np.arange(3.0), R_B=np.zeros((3, 3)))
+    with pytest.raises(study.StudyError, match=r"^truth\.file: .* is not a truth file: no V_B"):
+        study.resolve(study.loads(_mini_on_truth("poses.npz")), base=tmp_path)
+    paper_on_truth = _mini_on_truth("t.npz").replace("figures = []", "figures = []\npaper = true")
+    with pytest.raises(study.StudyError, match=r"^output\.paper: "):
+        study.resolve(study.loads(paper_on_truth), base=tmp_path)
