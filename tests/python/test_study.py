@@ -389,13 +389,24 @@ def test_unreachable_orbit_names_the_key_and_writes_nothing(tmp_path, capsys):
     assert not out.exists()
 
 
-def test_geodetic_sites_are_refused_by_the_launch_solver_today():
-    # docs/studies.md, [site]: the solver's fall-back check |R| − R_E > −1 km
-    # (include/sins/truth/launch_vehicle.hpp) refuses a WGS 84 pad at 45° latitude, 6.7 km below
-    # the sphere R_E. When this test fails, the limitation is gone: update the docs and examples.
-    raw = study.apply_set(study.loads(MINI), "site.geodetic=true")
-    with pytest.raises(study.StudyError, match=r"^vehicle\.pitch_guess: the launch solver cannot fly .*falls back"):
-        study.plan(study.resolve(raw))
+@pytest.mark.parametrize("lat_deg", [45.0, 62.93])
+def test_geodetic_sites_fly_like_spherical_ones(lat_deg):
+    # The launch model measures the air's altitude (and its crash check) over the surface under the
+    # pad, LaunchSite::surface_radius (docs/earth_frames.md §1). Measured from R_E = a, as it once
+    # was, a WGS 84 pad sits 10.6 km below the sphere at 45° and 16.9 km at 62.93°: the crash
+    # check (altitude > −1 km) refused the launch at once, and the atmosphere would have been read
+    # 10–17 km too low. With the fix, geodetic and spherical sites at the same latitude differ only
+    # by the Earth's shape under the flight (the pad's radius in the gravity): max q within 5 %
+    # (measured 0.5 % and 0.8 %).
+    common = dict(dt=0.1, site_latitude=math.radians(lat_deg), site_azimuth=math.radians(90.0))
+    sph = sins.launch_vehicle_trajectory(**common)
+    geo = sins.launch_vehicle_trajectory(site_geodetic=True, **common)
+    q_s, q_g = sph["solution"]["max_dynamic_pressure"], geo["solution"]["max_dynamic_pressure"]
+    assert abs(q_g / q_s - 1.0) < 0.05, (q_g, q_s)
+    # and a study on a geodetic site plans (the solver reaches the orbit)
+    raw = study.apply_set(study.apply_set(study.loads(MINI), "site.geodetic=true"),
+                          f'site.latitude="{lat_deg} deg"')
+    assert study.plan(study.resolve(raw)).truth["solution"]["orbit_altitude"] == pytest.approx(360e3, abs=1e3)
 
 
 def test_cli_errors_are_one_line_and_write_nothing(tmp_path, capsys):

@@ -56,6 +56,18 @@ struct LaunchSite {
     const Scalar r_n = -N * e2 * s * c, r_u = N * (Scalar(1) - e2 * s * s) + altitude;
     return Vec3<Scalar>(r_n * std::cos(azimuth), r_u, -r_n * std::sin(azimuth));
   }
+  /// Geocentric radius of the surface under the pad [m]: R_E (spherical site) or the WGS 84
+  /// ellipsoid's, |pad_position_B()| at height 0 (geodetic site). The launch model measures the
+  /// altitude of the atmosphere and of its crash check as |R_B| − surface_radius(): the height over
+  /// the surface at the site (exact at the pad to h·(1 − cos δ) ≤ 6e-6·h, δ ≤ 0.19° the angle of the
+  /// vertical), over a sphere through the site's surface down-range (docs/earth_frames.md §1).
+  Scalar surface_radius() const noexcept {
+    if (!geodetic) return Constants<Scalar>::earth_radius();
+    const Scalar s = std::sin(latitude), c = std::cos(latitude);
+    const Scalar N = prime_vertical_radius(latitude);
+    const Scalar e2 = Wgs84<Scalar>::e2();
+    return std::hypot(N * e2 * s * c, N * (Scalar(1) - e2 * s * s));
+  }
   /// Earth angular velocity in the base frame Ω_E·u_B [rad/s].
   Vec3<Scalar> earth_rate_B() const noexcept { return Constants<Scalar>::earth_rate() * spin_axis_B(); }
   /// Inertial velocity of the pad V_B(0) = Ω_E × R_B(0) [m/s].

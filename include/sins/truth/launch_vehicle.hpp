@@ -279,7 +279,7 @@ class LaunchVehicleModel {
 
   LaunchVehicleModel(const LaunchVehicleParams<Scalar>& p, Scalar pitch1, Scalar steering_rate,
                      Scalar payload) noexcept
-      : p_(p), gravity_(p.gravity()), earth_rate_B_(p.site.earth_rate_B()) {
+      : p_(p), gravity_(p.gravity()), earth_rate_B_(p.site.earth_rate_B()), r_surface_(p.site.surface_radius()) {
     e_[0] = Scalar(0);
     e_[1] = p.vertical_rise_end;
     e_[2] = p.stage1_cutoff;
@@ -350,6 +350,10 @@ class LaunchVehicleModel {
     }
   }
 
+  /// Altitude [m] of a base-frame position over the surface at the site: |R_B| − r_s
+  /// (LaunchSite::surface_radius; R_E for the spherical site).
+  Scalar altitude(const Vec3<Scalar>& R_B) const noexcept { return R_B.norm() - r_surface_; }
+
   State initial_state() const noexcept {
     State x = State::Zero();
     const Quat<Scalar> q0 = liftoff_attitude<Scalar>();
@@ -383,7 +387,7 @@ class LaunchVehicleModel {
     if (drag_k_ > Scalar(0)) {
       const Vec3<Scalar> V_rel = V - earth_rate_B_.cross(R);
       const Scalar vr = V_rel.norm();
-      const Scalar rho = p_.atmosphere.density(R.norm() - Constants<Scalar>::earth_radius());
+      const Scalar rho = p_.atmosphere.density(altitude(R));
       qdyn = Scalar(0.5) * rho * vr * vr;
       a_drag_B = -(rho * drag_k_ * vr / m) * V_rel;
     }
@@ -463,6 +467,7 @@ class LaunchVehicleModel {
   LaunchVehicleParams<Scalar> p_;
   GravityModel<Scalar> gravity_;
   Vec3<Scalar> earth_rate_B_;
+  Scalar r_surface_;
   std::array<Scalar, 7> e_{};
   Scalar mdot1_{0}, mdot2_{0}, m0_{0}, m2_{0}, drag_k_{0};
   PitchProgram<Scalar> program_{};
@@ -513,7 +518,7 @@ struct RunFigures {
 /// Propagate from lift-off to t_f with output step dt and `substeps` RK4 steps per sample,
 /// calling obs(k, t_k, x_k, outputs_k) at every sample (x's increment slots hold the integrals
 /// over (t_{k−1}, t_k]). Returns false (and stops) if the state goes non-finite or the vehicle
-/// falls below −1 km altitude (a crash of a bad steering guess).
+/// falls below −1 km altitude over the site's surface (a crash of a bad steering guess).
 template <class Scalar, class Obs>
 bool propagate(const LaunchVehicleModel<Scalar>& model, Scalar cutoff_time, std::size_t n, int substeps,
                Obs&& obs, typename LaunchVehicleModel<Scalar>::State* final_state = nullptr) {
@@ -530,7 +535,7 @@ bool propagate(const LaunchVehicleModel<Scalar>& model, Scalar cutoff_time, std:
     x.template tail<6>().setZero();
     model.advance(ta, tb, h_max, x);
     model.derivative(tb, x, model.phase_at(tb), &o);
-    const Scalar h = x.template segment<3>(0).norm() - Constants<Scalar>::earth_radius();
+    const Scalar h = model.altitude(x.template segment<3>(0));
     if (!x.allFinite() || !o.f_S.allFinite() || !(h > Scalar(-1000))) return false;
     obs(k + 1, tb, x, o);
   }
