@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "alignment_arg.hpp"
 #include "bind_common.hpp"
 #include "sins/analysis/covariance.hpp"
 #include "sins/analysis/error_budget.hpp"
@@ -144,8 +145,11 @@ py::dict result_out(const sins::CovarianceResult<S>& r) {
 template <class S>
 py::dict run(const sins::TruthTrajectory<double>& truth_d, const sins::ImuErrorParams<double>& imu_d,
              sins::TermMask mask, std::size_t stride, bool budget, bool gravity_gradient,
-             const sins::GravityModel<double>& gm, bool store) {
+             const sins::GravityModel<double>& gm, bool store, const sins::InitialErrorParams<double>& init,
+             const sins::AlignmentModel<double>& alignment) {
   sins::CovarianceConfig<S> cfg;
+  cfg.init = init.cast<S>();
+  cfg.alignment = alignment.cast<S>();
   cfg.terms = mask;
   cfg.output_stride = stride;
   cfg.gravity_gradient = gravity_gradient;
@@ -189,12 +193,13 @@ void bind_covariance(py::module_& m) {
       [](const py::object& truth_obj, const py::object& gyro_obj, const py::object& accel_obj,
          const std::vector<std::string>& terms, std::size_t output_stride, bool budget, bool gravity_gradient,
          const std::string& gravity_model,
-         const py::object& spin_obj, bool store_covariance, const std::string& scalar) {
+         const py::object& spin_obj, bool store_covariance, const std::string& scalar, const py::object& init_obj,
+         const py::object& alignment_obj) {
         sins::TermMask mask;
         for (const auto& t : terms)
           if (!is_ok(mask.add(t.c_str())))
             throw py::value_error("terms: unknown error term '" + t + "' (see sins.term_names())");
-        if ((mask.bits & ~sins::covariance_terms().bits) != 0)
+        if ((mask.bits & ~(sins::covariance_terms().bits | sins::TermMask::init_bits())) != 0)
           throw py::value_error("terms: the quantization terms are not modelled by the covariance analysis");
         if (output_stride < 1) throw py::value_error("output_stride: must be >= 1");
         if (scalar != "double" && scalar != "float") throw py::value_error("scalar: must be 'double' or 'float'");
@@ -206,13 +211,19 @@ void bind_covariance(py::module_& m) {
         const sins::GravityModel<double> gm = gravity_model_arg(gravity_model, spin_obj);
         const sins::TruthTrajectory<double> truth = truth_arg(truth_obj);
         const sins::ImuErrorParams<double> imu{gyro, accel};
+        const sins::InitialErrorParams<double> init = init_arg(init_obj);
+        sins::TruthTrajectory<double> pad;
+        const sins::AlignmentConfig ac = alignment_arg(alignment_obj, truth, gm, &pad);
+        sins::AlignmentModel<double> model;
+        if (!is_ok(sins::alignment_model(ac, truth, &model, &what))) throw py::value_error(std::string(what));
         if (scalar == "float")
-          return run<float>(truth, imu, mask, output_stride, budget, gravity_gradient, gm, store_covariance);
-        return run<double>(truth, imu, mask, output_stride, budget, gravity_gradient, gm, store_covariance);
+          return run<float>(truth, imu, mask, output_stride, budget, gravity_gradient, gm, store_covariance, init, model);
+        return run<double>(truth, imu, mask, output_stride, budget, gravity_gradient, gm, store_covariance, init, model);
       },
       py::arg("truth"), py::arg("gyro"), py::arg("accel"), py::arg("terms"), py::arg("output_stride") = 200,
       py::arg("budget") = false, py::arg("gravity_gradient") = true, py::arg("gravity_model") = "central",
       py::arg("spin_axis_B") = py::none(), py::arg("store_covariance") = false, py::arg("scalar") = "double",
+      py::arg("init") = py::none(), py::arg("alignment") = py::none(),
       "Low-level linear covariance analysis (GIL released). budget=False: the joint propagation of\n"
       "all the terms (dict t, index, sigma_/mean_ R_B, V_B, phi_B of shape (n_out, 3), covariance\n"
       "(n_out, 9, 9) or None); budget=True: dict terms, contributions (one such dict per term),\n"

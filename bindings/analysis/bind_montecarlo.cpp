@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "alignment_arg.hpp"
 #include "bind_common.hpp"
 #include "sins/analysis/monte_carlo.hpp"
 #include "truth/truth_arg.hpp"
@@ -43,8 +44,11 @@ template <class S>
 py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorParams<double>& imu,
              sins::TermMask mask, std::uint64_t runs, std::uint64_t seed, unsigned threads, std::size_t stride,
              std::size_t block_size, std::size_t first_block, std::size_t end_block, sins::ImuForm form, int coning,
-             const sins::GravityModel<double>& gm, bool keep_runs, const py::object& progress) {
+             const sins::GravityModel<double>& gm, bool keep_runs, const py::object& progress,
+             const sins::InitialErrorParams<double>& init, const sins::AlignmentConfig& alignment) {
   sins::MonteCarloConfig<S> cfg;
+  cfg.init = init;
+  cfg.alignment = alignment;
   cfg.imu = {imu.gyro.cast<S>(), imu.accel.cast<S>()};
   cfg.terms = mask;
   cfg.runs = runs;
@@ -125,8 +129,10 @@ void bind_montecarlo(py::module_& m) {
     std::vector<std::string> names;
     for (const char* s : {"gyro", "accel"})
       for (const char* k : sins::term_kind_names) names.push_back(std::string(s) + "." + k);
+    for (const char* k : sins::init_kind_names) names.push_back(std::string("init.") + k);
     return names;
-  }, "All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization').");
+  }, "All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization',\n"
+     "'init.attitude', 'init.velocity', 'init.position', 'init.azimuth').");
 
   m.def(
       "_monte_carlo_moments",
@@ -134,7 +140,8 @@ void bind_montecarlo(py::module_& m) {
          const sins::SensorErrorParams<double>& accel, const std::vector<std::string>& terms, std::uint64_t runs,
          std::uint64_t seed, unsigned threads, std::size_t stride, std::size_t block_size, std::size_t first_block,
          std::size_t end_block, const std::string& form, int coning, const std::string& gravity_model, const py::object& spin_obj,
-         const std::string& scalar, bool keep_runs, const py::object& progress) {
+         const std::string& scalar, bool keep_runs, const py::object& progress, const py::object& init_obj,
+         const py::object& alignment_obj) {
         sins::TermMask mask;
         for (const auto& t : terms)
           if (!is_ok(mask.add(t.c_str())))
@@ -149,17 +156,20 @@ void bind_montecarlo(py::module_& m) {
         const sins::TruthTrajectory<double> truth = truth_arg(truth_obj);
         const sins::ImuErrorParams<double> imu{gyro, accel};
         const auto f = form == "rates" ? sins::ImuForm::rates : sins::ImuForm::increments;
+        const sins::InitialErrorParams<double> init = init_arg(init_obj);
+        sins::TruthTrajectory<double> pad;  // outlives the run
+        const sins::AlignmentConfig alignment = alignment_arg(alignment_obj, truth, gm, &pad);
         if (scalar == "float")
           return run<float>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                            coning, gm, keep_runs, progress);
+                            coning, gm, keep_runs, progress, init, alignment);
         return run<double>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                           coning, gm, keep_runs, progress);
+                           coning, gm, keep_runs, progress, init, alignment);
       },
       py::arg("truth"), py::arg("gyro"), py::arg("accel"), py::arg("terms"), py::arg("runs"), py::arg("seed"),
       py::arg("threads") = 0, py::arg("output_stride") = 200, py::arg("block_size") = 4, py::arg("first_block") = 0,
       py::arg("end_block") = 0, py::arg("form") = "increments", py::arg("coning_samples") = 2, py::arg("gravity_model") = "central",
       py::arg("spin_axis_B") = py::none(), py::arg("scalar") = "double", py::arg("keep_runs") = false,
-      py::arg("progress") = py::none(),
+      py::arg("progress") = py::none(), py::arg("init") = py::none(), py::arg("alignment") = py::none(),
       "Low-level: run the realizations of blocks [first_block, end_block) and return their moments\n"
       "(count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S) and t (n_out,). GIL released.\n"
       "Use sins.monte_carlo() instead.");

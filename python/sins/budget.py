@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .montecarlo import PAPER_T0, PAPER_TERMS, _default_sensor, _stride
+from .montecarlo import PAPER_T0, PAPER_TERMS, _default_sensor, _mapping, _stride
 
 __all__ = [
     "PAPER_TERMS",
@@ -50,6 +50,8 @@ MODELLED_TERMS = tuple(
     for s in ("gyro", "accel")
     for k in ("bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment")
 )
+#: The initial-condition terms (docs/alignment.md); init.azimuth needs the optical pad alignment.
+INIT_TERMS = ("init.attitude", "init.velocity", "init.position", "init.azimuth")
 _RAD2DEG = 180.0 / math.pi
 _QTY = (("R", "R_B", "m", 1.0), ("V", "V_B", "m/s", 1.0), ("theta", "phi_B", "deg", _RAD2DEG))
 
@@ -113,8 +115,8 @@ def _parse_terms(terms) -> tuple[str, ...]:
     for t in terms:
         if not isinstance(t, str):
             raise TypeError(f"terms: expected strings, got {type(t).__name__}")
-        if t not in MODELLED_TERMS:
-            known = ", ".join(MODELLED_TERMS)
+        if t not in MODELLED_TERMS and t not in INIT_TERMS:
+            known = ", ".join(MODELLED_TERMS + INIT_TERMS)
             if t.endswith(".quantization"):
                 raise ValueError(f"terms: {t!r} is not modelled by the linear covariance analysis "
                                  f"(non-linear); modelled: {known}")
@@ -124,7 +126,8 @@ def _parse_terms(terms) -> tuple[str, ...]:
     return terms
 
 
-def _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar):
+def _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar,
+            init=None, alignment=None):
     terms = _parse_terms(terms)
     if scalar not in ("double", "float"):
         raise ValueError(f"scalar: must be 'double' or 'float', got {scalar!r}")
@@ -132,7 +135,7 @@ def _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B,
     accel = _default_sensor("accel") if accel is None else accel
     return terms, dict(truth=truth, gyro=gyro, accel=accel, terms=list(terms), output_stride=_stride(truth, output_every),
                        gravity_gradient=bool(gravity_gradient), gravity_model=gravity_model, spin_axis_B=spin_axis_B,
-                       scalar=scalar)
+                       scalar=scalar, init=_mapping(init, "init"), alignment=_mapping(alignment, "alignment"))
 
 
 def covariance(
@@ -146,6 +149,8 @@ def covariance(
     gravity_gradient: bool = True,
     store_covariance: bool = False,
     scalar: str = "double",
+    init=None,
+    alignment=None,
 ) -> CovarianceResult:
     """Linear covariance of the SINS errors along a truth trajectory, all ``terms`` together.
 
@@ -158,7 +163,9 @@ def covariance(
         Table 1 sensors (built at T0 = 0.005 s).
     terms : error terms, e.g. ``"gyro.bias"``, ``("gyro.bias", "accel.bias")``, ``"paper"`` (the
         six of Tables 2-3, default) or ``"all"`` (the 12 modelled terms: bias, white_noise,
-        random_walk, bias_instability, scale_factor, misalignment of each triad).
+        random_walk, bias_instability, scale_factor, misalignment of each triad), and the
+        initial-condition terms ``init.attitude``, ``init.velocity``, ``init.position``,
+        ``init.azimuth`` (:data:`INIT_TERMS`, initial covariance blocks).
     output_every : output period [s], a multiple of T0; outputs at t[0], t[0] + output_every, …
         (the Monte Carlo's output times for the same value).
     gravity_model, spin_axis_B : gravity model of the SINS by name ('central', 'j2', 'wgs84'; each
@@ -166,6 +173,9 @@ def covariance(
     gravity_gradient : False sets G = 0 (a SINS without gravity, free space).
     store_covariance : also return the (n_out, 9, 9) covariance of [dR_B, dV_B, phi_B].
     scalar : ``"double"`` or ``"float"`` (the propagation's arithmetic; results float64).
+    init, alignment : as for :func:`sins.monte_carlo` (docs/alignment.md): the init.* σ, and the
+        pad alignment, modelled exactly to first order (φ_B(0) a linear function of the window
+        means of the sensor states, with its cross-covariance to them at lift-off).
 
     Returns
     -------
@@ -182,7 +192,8 @@ def covariance(
     mechanization by O(N·|Δθ|) relative, far below Monte Carlo resolution. Cost O(n·(9 + m)²)
     with m ≤ 36 sensor states; :func:`error_budget` is faster per term.
     """
-    terms, kw = _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar)
+    terms, kw = _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar,
+                        init, alignment)
     d = _core._covariance(budget=False, store_covariance=bool(store_covariance), **kw)
     return CovarianceResult._from_core(d, terms)
 
@@ -323,6 +334,8 @@ def error_budget(
     gravity_gradient: bool = True,
     store_covariance: bool = False,
     scalar: str = "double",
+    init=None,
+    alignment=None,
 ) -> ErrorBudget:
     """Error budget: each term's σ(t) on its own and their root-sum-square, in one pass.
 
@@ -337,7 +350,8 @@ def error_budget(
     ``table(t)``, ``write_csv``, ``markdown``, ``plot`` for reports.
     """
     t0 = time.perf_counter()
-    terms, kw = _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar)
+    terms, kw = _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar,
+                        init, alignment)
     d = _core._covariance(budget=True, store_covariance=bool(store_covariance), **kw)
     contributions = {n: CovarianceResult._from_core(r, (n,)) for n, r in zip(d["terms"], d["contributions"])}
     total = CovarianceResult._from_core(d["total"], terms)
@@ -360,13 +374,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="time of the budget table [s] (default 500)")
     parser.add_argument("--terms", default="paper", type=cli.terms_list(_parse_terms, {"paper": PAPER_TERMS,
                                                                                         "all": MODELLED_TERMS}),
-                        help="'paper' (the six of Tables 2-3, default), 'all' (12 modelled terms) or a comma list")
+                        help="'paper' (the six of Tables 2-3, default), 'all' (12 modelled sensor terms) or a comma "
+                             "list (init.attitude, init.velocity, init.position, init.azimuth accepted)")
     parser.add_argument("--scalar", choices=("double", "float"), default="double", help=SCALAR_HELP)
     parser.add_argument("--require", default=None,
                         help="injection requirements to allocate, e.g. 'h_perigee=5km,i=0.05deg' (RMS, or kσ with "
                              "--require-sigma k): prints and writes the largest σ of each term that meets them")
     parser.add_argument("--require-sigma", type=cli.positive_float, default=1.0,
                         help="the --require values are this many σ (default 1; e.g. 3 for 3σ figures)")
+    from . import alignment
+
+    alignment.add_arguments(parser)
 
 
 def validate(args: argparse.Namespace) -> None:
@@ -374,7 +392,10 @@ def validate(args: argparse.Namespace) -> None:
     from . import cli, injection
     from .montecarlo import check_default_scenario_output
 
+    from . import alignment
+
     check_default_scenario_output(args.dt, args.output_every)
+    alignment.validate(args, args.dt)
     if not args.terms:
         raise cli.ArgumentError("--terms", "a budget needs at least one term ('none' is the ideal mode: nothing to budget)")
     from .trajectory import launch_vehicle_params
@@ -412,8 +433,10 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     truth = _default_truth(args.dt)
     t_truth = time.perf_counter() - t0
+    from . import alignment
+
     b = error_budget(truth, terms=args.terms, output_every=args.output_every, scalar=args.scalar,
-                     store_covariance=True, **_truth_gravity(truth))
+                     store_covariance=True, **_truth_gravity(truth), **alignment.options(args))
     md = b.markdown(args.t_table)
     out = cli.make_output_dir(args.out, "--out")
     with cli.atomic_write(out / "budget.csv", "w") as fh:

@@ -104,7 +104,8 @@ class MonteCarloResult:
         }
         for k, v in self.config.items():
             if isinstance(v, dict):  # sensor parameters: gyro.bias_sigma, accel.range, ...
-                out.update({f"{k}.{f}": np.asarray(x, dtype=float) for f, x in v.items()})
+                out.update({f"{k}.{f}": np.asarray(x) if isinstance(x, str) else np.asarray(x, dtype=float)
+                            for f, x in v.items()})
             else:
                 out[k] = np.array(v)
         for key in _SLICES:
@@ -308,6 +309,15 @@ SCALAR_HELP = ("scalar type of the SINS: 'double' (default) or 'float' (a flight
                "are accumulated in double)")
 
 
+def _mapping(obj, name: str):
+    """None, or a plain dict copy of a mapping (picklable for executors); TypeError naming ``name``."""
+    if obj is None:
+        return None
+    if not hasattr(obj, "items"):
+        raise TypeError(f"{name}: expected a dict or None, got {type(obj).__name__}")
+    return dict(obj)
+
+
 def _default_sensor(kind: str):
     """Table 1 sensor. Its densities N = σ_WN·√T0 and K = σ*·√T0 are fixed at the paper's
     T0 = 5 ms, so a simulation at another step sees the same physical sensor."""
@@ -335,6 +345,8 @@ def monte_carlo(
     chunk_blocks: int | None = None,
     block_size: int = 4,
     callback=None,
+    init=None,
+    alignment=None,
 ) -> MonteCarloResult | None:
     """Monte Carlo of the SINS errors along a truth trajectory, one call for a whole study.
 
@@ -374,6 +386,15 @@ def monte_carlo(
         every realization has finished (e.g. the answer to the final call) cancels nothing: the
         complete result is returned (the contract of ``run_monte_carlo`` in monte_carlo.hpp).
         Ctrl-C cancels the same way and re-raises ``KeyboardInterrupt``.
+    init : σ of the initial-condition terms ``init.attitude`` / ``init.velocity`` /
+        ``init.position`` (only those in ``terms`` are drawn), a dict ``attitude_sigma_B`` [rad],
+        ``velocity_sigma_B`` [m/s], ``position_sigma_B`` [m] (a number or (3,) per base axis).
+    alignment : the pad alignment (docs/alignment.md), None (off: the flight starts from the true
+        attitude) or a dict ``time`` (T_align [s], a whole number of T0), ``azimuth``
+        (``"optical"`` (default) or ``"gyrocompass"``), ``azimuth_sigma`` (σ_az [rad] of the optical
+        reference, drawn when ``"init.azimuth"`` is in ``terms``), optionally ``earth_rate_B``
+        (default: the truth's first sample's rate). The pad is at rest at the truth's first sample;
+        the realization's own sensor errors corrupt it over T_align and continue into the flight.
 
     Returns
     -------
@@ -412,6 +433,8 @@ def monte_carlo(
         spin_axis_B=spin_axis_B,
         scalar=scalar,
         keep_runs=keep_runs,
+        init=_mapping(init, "init"),
+        alignment=_mapping(alignment, "alignment"),
     )
     if keep_runs:  # the whole study's curves, refused before any chunk runs (C++ sins::max_curves_bytes)
         need = _core.curves_bytes(int(runs), int(np.asarray(arrays["t"]).reshape(-1).shape[0]), stride)
@@ -472,7 +495,10 @@ def monte_carlo(
                 "coning_samples": int(coning_samples), "gravity_model": str(gravity_model),
                 **({} if spin_axis_B is None else {"spin_axis_B": np.asarray(spin_axis_B, dtype=float)}),
                 "gyro": {k: np.asarray(v, dtype=float) for k, v in _params_state(gyro).items()},
-                "accel": {k: np.asarray(v, dtype=float) for k, v in _params_state(accel).items()}},
+                "accel": {k: np.asarray(v, dtype=float) for k, v in _params_state(accel).items()},
+                **({} if init is None else {"init": {k: np.asarray(v, dtype=float) for k, v in init.items()}}),
+                **({} if alignment is None else {"alignment": {k: v if isinstance(v, str) else np.asarray(v, dtype=float)
+                                                               for k, v in alignment.items()}})},
     )
 
 
@@ -501,12 +527,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "(injection.* keys, see README)")
     p.add_argument("--out", required=True, type=cli.output_file(".npz"),
                    help="output .npz file (the suffix is added when missing)")
+    from . import alignment
+
+    alignment.add_arguments(p)
 
 
 def validate(args: argparse.Namespace) -> None:
     """Checks across arguments, before the trajectory is solved: the output period against the
-    default scenario's duration and step."""
+    default scenario's duration and step, and the alignment options."""
+    from . import alignment
+
     check_default_scenario_output(args.dt, args.output_every)
+    alignment.validate(args, args.dt)
 
 
 def check_default_scenario_output(dt: float, output_every: float) -> None:
@@ -529,10 +561,12 @@ def run(args: argparse.Namespace) -> int:
     from . import cli
     from .trajectory import launch_vehicle_trajectory
 
+    from . import alignment
+
     truth = launch_vehicle_trajectory(dt=args.dt)
     res = monte_carlo(truth, terms=args.terms, runs=args.runs, seed=args.seed, threads=args.threads,
                       output_every=args.output_every, form=args.form, scalar=args.scalar,
-                      keep_runs=args.keep_runs, progress=True)
+                      keep_runs=args.keep_runs, progress=True, **alignment.options(args))
     arrays = res.as_dict()
     inj_text = ""
     if args.keep_runs:  # every realization is there: the orbit-element errors at cutoff too

@@ -549,10 +549,30 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
         t0 = time.perf_counter()
         _report.write_all(job, out, traj=traj, t_start=t_start)
         timings["write"] = time.perf_counter() - t0
+        # Beyond the paper (issue 15): initial-condition and pad-alignment rows and figure, in their own
+        # files and a section appended to report.md; Tables 2-3 are not touched.
+        t0 = time.perf_counter()
+        _append_alignment_section(traj, out, runs=int(runs), seed=int(seed), threads=int(threads),
+                                  output_every=float(output_every), **grav)
+        timings["alignment"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
     if write:
         _report.write_run_json(job, out)
     return job
+
+
+def _append_alignment_section(traj: Any, out: str | os.PathLike, **kw: Any) -> None:
+    """sins.alignment.paper_section, appended to report.md (atomically)."""
+    from pathlib import Path
+
+    from . import alignment as _alignment
+    from . import cli
+
+    section = _alignment.paper_section(traj, out, **kw)
+    report = Path(out) / "report.md"
+    text = report.read_text(encoding="utf-8") if report.exists() else ""
+    with cli.atomic_write(report, "w", encoding="utf-8") as fh:
+        fh.write(text.rstrip("\n") + "\n\n" + section)
 
 
 # ---- command line ---------------------------------------------------------------------------------

@@ -46,6 +46,8 @@
 
 #include "sins/flight/constants.hpp"
 #include "sins/analysis/error_terms.hpp"
+#include "sins/analysis/initial_errors.hpp"
+#include "sins/analysis/pad_alignment.hpp"
 #include "sins/flight/gravity.hpp"
 #include "sins/flight/quaternion.hpp"
 #include "sins/imu/sensor_params.hpp"
@@ -55,29 +57,34 @@
 
 namespace sins {
 
-/// One error term of one sensor triad, named as everywhere else (error_terms.hpp):
-/// "gyro.bias", "gyro.white_noise", …, "accel.misalignment". The covariance analysis models the
-/// six linear kinds bias … misalignment of each triad (12 terms); quantization is not modelled.
+/// One error term, named as everywhere else (error_terms.hpp): "gyro.bias", "gyro.white_noise", …,
+/// "accel.misalignment", "init.attitude", …, "init.azimuth". The covariance analysis models the
+/// six linear kinds bias … misalignment of each triad (12 terms; quantization is not modelled)
+/// and the four init.* terms (group 2, `kind` holding the InitKind value).
 struct BudgetTerm {
-  int sensor{0};                  ///< 0 = gyro, 1 = accelerometer (TermMask's numbering)
-  TermKind kind{TermKind::bias};  ///< bias … misalignment
+  int sensor{0};                  ///< 0 = gyro, 1 = accelerometer, 2 = init (TermMask's numbering)
+  TermKind kind{TermKind::bias};  ///< bias … misalignment; for init, the InitKind value
 
   constexpr int index() const noexcept { return sensor * 6 + static_cast<int>(kind); }
   static constexpr BudgetTerm from_index(int i) noexcept { return {i / 6, static_cast<TermKind>(i % 6)}; }
   constexpr bool is_accel() const noexcept { return sensor == 1; }
-  /// "gyro.bias", …, "accel.misalignment".
+  constexpr bool is_init() const noexcept { return sensor == init_group; }
+  constexpr InitKind init_kind() const noexcept { return static_cast<InitKind>(kind); }
+  /// "gyro.bias", …, "accel.misalignment", "init.attitude", …, "init.azimuth".
   const char* name() const noexcept {
-    static constexpr const char* names[12] = {
+    static constexpr const char* names[16] = {
         "gyro.bias",        "gyro.white_noise",  "gyro.random_walk",  "gyro.bias_instability",
         "gyro.scale_factor", "gyro.misalignment", "accel.bias",        "accel.white_noise",
-        "accel.random_walk", "accel.bias_instability", "accel.scale_factor", "accel.misalignment"};
+        "accel.random_walk", "accel.bias_instability", "accel.scale_factor", "accel.misalignment",
+        "init.attitude",    "init.velocity",     "init.position",     "init.azimuth"};
     const int i = index();
-    return i >= 0 && i < 12 ? names[i] : "unknown";
+    return i >= 0 && i < 16 ? names[i] : "unknown";
   }
   friend constexpr bool operator==(BudgetTerm a, BudgetTerm b) noexcept { return a.index() == b.index(); }
 };
 
-constexpr int budget_term_count = 12;
+/// Terms indexed 0 … 15: the 12 sensor terms, then init.attitude, .velocity, .position, .azimuth.
+constexpr int budget_term_count = 16;
 
 /// The mask of every term the covariance analysis models (all but quantization).
 constexpr TermMask covariance_terms() noexcept {
@@ -105,6 +112,8 @@ struct CovarianceConfig {
   bool gravity_gradient{true};         ///< false: G ≡ 0 (free space, as MechanizationConfig::gravity_on)
   GravityModel<Scalar> gravity{};      ///< the mechanization's model; j2/wgs84 add their zonal gradient
   bool store_covariance{false};        ///< keep the full 9×9 nav covariance at each output
+  InitialErrorParams<Scalar> init{};   ///< σ of the init.* terms (initial P blocks)
+  AlignmentModel<Scalar> alignment{};  ///< pad alignment (alignment_model(), pad_alignment.hpp); off by default
 
   /// Configuration-time validation; `what` names the offending field.
   Status validate(const char** what = nullptr) const noexcept {
@@ -113,8 +122,17 @@ struct CovarianceConfig {
       return Status::bad_parameter;
     };
     if (output_stride < 1) return fail("output_stride");
-    if ((terms.bits & ~covariance_terms().bits) != 0)
+    if ((terms.bits & ~(covariance_terms().bits | TermMask::init_bits())) != 0)
       return fail("terms (quantization is not modelled by the covariance analysis)");
+    const char* w = "";
+    if (!is_ok(init.validate(&w))) return fail(w);
+    if (terms.has(InitKind::azimuth) && !(alignment.enabled && alignment.optical))
+      return fail("terms (init.azimuth needs alignment with the optical azimuth)");
+    if (alignment.enabled &&
+        !(alignment.samples >= 1 && alignment.J_f.allFinite() && alignment.J_omega.allFinite() &&
+          alignment.j_az.allFinite() && std::isfinite(alignment.azimuth_sigma) && alignment.azimuth_sigma >= Scalar(0) &&
+          alignment.f_S.allFinite() && alignment.omega_S.allFinite()))
+      return fail("alignment");
     if (!is_ok(gravity.validate())) return fail("gravity.spin_axis_B");
     if (what) *what = "";
     return Status::ok;
@@ -458,6 +476,67 @@ inline bool has_fixed_part(BudgetTerm t, const ImuErrorParams<Scalar>& imu) noex
   return false;
 }
 
+/// Coupling of a sensor term's states into the window-mean rate error of the pad alignment,
+/// δx̄ = E_pad·s (3 × dim): bias / random walk / Gauss–Markov I (their mean is handled by
+/// pad_markov_moments), scale factor diag(x), misalignment M_ij·x_j, x the true pad rate.
+template <class Scalar>
+inline Eigen::Matrix<Scalar, 3, 6> pad_coupling(BudgetTerm t, const AlignmentModel<Scalar>& al) noexcept {
+  const Vec3<Scalar>& x = t.is_accel() ? al.f_S : al.omega_S;
+  Eigen::Matrix<Scalar, 3, 6> E = Eigen::Matrix<Scalar, 3, 6>::Zero();
+  switch (static_cast<int>(t.kind)) {
+    case 4:
+      for (int i = 0; i < 3; ++i) E(i, i) = x[i];
+      break;
+    case 5:
+      for (int j = 0; j < 6; ++j) E(misalignment_row(j), j) = x[misalignment_col(j)];
+      break;
+    default:
+      E.template leftCols<3>().setIdentity();
+      break;
+  }
+  return E;
+}
+
+/// The fixed (deterministic) scale factor / misalignment's rate error on the pad: (diag(k) + M)·x.
+template <class Scalar>
+inline Vec3<Scalar> pad_fixed_error(BudgetTerm t, const ImuErrorParams<Scalar>& imu, const AlignmentModel<Scalar>& al) noexcept {
+  const SensorErrorParams<Scalar>& p = t.is_accel() ? imu.accel : imu.gyro;
+  const Vec3<Scalar>& x = t.is_accel() ? al.f_S : al.omega_S;
+  if (t.kind == TermKind::scale_factor) return p.scale_factor.cwiseProduct(x);
+  if (t.kind == TermKind::misalignment) {
+    Mat3<Scalar> M = p.misalignment;
+    M.diagonal().setZero();
+    return M * x;
+  }
+  return Vec3<Scalar>::Zero();
+}
+
+/// ∂φ_B(0)/∂(mean rate error) of the term's sensor: J_omega (gyro) or J_f (accelerometer).
+template <class Scalar>
+inline const Mat3<Scalar>& pad_jacobian(BudgetTerm t, const AlignmentModel<Scalar>& al) noexcept {
+  return t.is_accel() ? al.J_f : al.J_omega;
+}
+
+/// Moments of one axis of a diagonal AR(1) state over the n-sample pad window (docs/alignment.md
+/// §2): s_k = a·s_{k−1} + √q·w, s_{−1} ~ N(0, p0), Σ_k = Σ_{j≤k} s_j; returns Var(s_{n−1}),
+/// Cov(s_{n−1}, Σ_{n−1}) and Var(Σ_{n−1}) (the window mean is Σ/n).
+template <class Scalar>
+struct PadMoments {
+  Scalar p_ss{0}, p_sS{0}, p_SS{0};
+};
+template <class Scalar>
+inline PadMoments<Scalar> pad_markov_moments(Scalar a, Scalar q, Scalar p0, std::size_t n) noexcept {
+  // Accumulated in double: n is up to ~10⁵ and float would lose the sum's precision.
+  double pss = double(p0), psS = 0.0, pSS = 0.0;
+  const double ad = double(a), qd = double(q);
+  for (std::size_t k = 0; k < n; ++k) {
+    pss = ad * ad * pss + qd;           // Var(s_k)
+    pSS = pSS + 2.0 * ad * psS + pss;   // Var(Σ_{k−1} + s_k), Cov(Σ_{k−1}, s_k) = a·Cov(Σ_{k−1}, s_{k−1})
+    psS = ad * psS + pss;               // Cov(s_k, Σ_k)
+  }
+  return {Scalar(pss), Scalar(psS), Scalar(pSS)};
+}
+
 /// Configuration-time checks shared by propagate_covariance and error_budget.
 template <class Scalar>
 inline Status validate_inputs(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<Scalar>& imu,
@@ -561,7 +640,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
   int n_fixed = 0;
   for (int i = 0; i < budget_term_count; ++i) {
     const BudgetTerm t = BudgetTerm::from_index(i);
-    if (!cfg.terms.has(t.sensor, t.kind)) continue;
+    if (t.is_init() || !cfg.terms.has(t.sensor, t.kind)) continue;  // init.*: initial P blocks below
     const detail::TermDynamics<Scalar> d = detail::term_dynamics(t, imu, T0);
     (t.is_accel() ? white_accel : white_theta) += d.white;
     if (detail::has_fixed_part(t, imu)) fixed_terms[n_fixed++] = t;
@@ -591,6 +670,51 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
   StateCols H = StateCols::Zero(9, m), Y(9, m), HD(9, m);
   Vec9 mean = Vec9::Zero();
   Eigen::Matrix<Scalar, 9, 3> gw;
+
+  // Initial conditions (docs/alignment.md §2, §3). With the pad alignment, φ_B(0) = J·(window-mean
+  // rate error) for each sensor, which correlates it with the sensor states at lift-off; the
+  // states themselves have then run through the n pad samples.
+  const AlignmentModel<Scalar>& al = cfg.alignment;
+  if (al.enabled) {
+    const auto n = Scalar(al.samples);
+    for (int g = 0; g < n_groups; ++g) {
+      const BudgetTerm t = group_term[g];
+      const detail::TermDynamics<Scalar> d = detail::term_dynamics(t, imu, T0);
+      const int o = group_offset[g];
+      const Mat3<Scalar>& J = detail::pad_jacobian(t, al);
+      if (d.constant) {  // mean = E_pad·s exactly
+        const Eigen::Matrix<Scalar, 3, 6> JE = J * detail::pad_coupling(t, al);
+        for (int j = 0; j < d.dim; ++j) {
+          Pxs.col(o + j).template tail<3>() = JE.col(j) * d.p0[j];
+          Pxx.template bottomRightCorner<3, 3>() += (d.p0[j] * JE.col(j)) * JE.col(j).transpose();
+        }
+      } else {  // random walk / Gauss–Markov: the running-mean moments of each axis
+        for (int j = 0; j < 3; ++j) {
+          const detail::PadMoments<Scalar> mo = detail::pad_markov_moments(d.a, d.q[j], d.p0[j], al.samples);
+          p[o + j] = mo.p_ss;
+          Pxs.col(o + j).template tail<3>() = J.col(j) * (mo.p_sS / n);
+          Pxx.template bottomRightCorner<3, 3>() += (mo.p_SS / (n * n)) * (J.col(j) * J.col(j).transpose());
+        }
+      }
+    }
+    // White noise: the mean of n rate errors of variance N²/T0 has variance N²/(n·T0) = white/(n·T0²).
+    const Vec3<Scalar> vw = white_theta / (n * T0 * T0), va = white_accel / (n * T0 * T0);
+    Pxx.template bottomRightCorner<3, 3>() += al.J_omega * vw.asDiagonal() * al.J_omega.transpose() +
+                                              al.J_f * va.asDiagonal() * al.J_f.transpose();
+    if (cfg.terms.has(InitKind::azimuth))
+      Pxx.template bottomRightCorner<3, 3>() += (al.azimuth_sigma * al.azimuth_sigma) * (al.j_az * al.j_az.transpose());
+    for (int i = 0; i < n_fixed; ++i) {  // the fixed scale factor / misalignment during the window
+      const BudgetTerm t = fixed_terms[i];
+      mean.template tail<3>() += detail::pad_jacobian(t, al) * detail::pad_fixed_error(t, imu, al);
+    }
+  }
+  if (cfg.terms.has(InitKind::attitude)) Pxx.template block<3, 3>(6, 6) += cfg.init.attitude_sigma_B.cwiseAbs2().asDiagonal();
+  if (cfg.terms.has(InitKind::velocity)) Pxx.template block<3, 3>(3, 3) += cfg.init.velocity_sigma_B.cwiseAbs2().asDiagonal();
+  if (cfg.terms.has(InitKind::position)) Pxx.template block<3, 3>(0, 0) += cfg.init.position_sigma_B.cwiseAbs2().asDiagonal();
+  {
+    const NavCovariance<Scalar> Ps = Scalar(0.5) * (Pxx + Pxx.transpose());
+    Pxx = Ps;
+  }
 
   detail::ErrorStepper<Scalar> stepper(truth, cfg.gravity_gradient, cfg.gravity);
   std::size_t next_out = 0;

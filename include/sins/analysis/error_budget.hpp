@@ -39,21 +39,70 @@ class TermPropagator {
   using Vec9 = Eigen::Matrix<Scalar, 9, 1>;
 
   TermPropagator() noexcept = default;
-  TermPropagator(BudgetTerm t, const ImuErrorParams<Scalar>& imu, Scalar T0) noexcept
-      : term_(t), dyn_(term_dynamics(t, imu, T0)), fixed_(has_fixed_part(t, imu)), imu_(&imu) {
+  TermPropagator(BudgetTerm t, const ImuErrorParams<Scalar>& imu, Scalar T0,
+                 const CovarianceConfig<Scalar>& cfg = CovarianceConfig<Scalar>{}) noexcept
+      : term_(t), imu_(&imu) {
     sens_.setZero();
     P_.setZero();
     Pxs_.setZero();
     P6_.setZero();
     Pxs6_.setZero();
     mean_.setZero();
+    if (t.is_init()) {  // init.*: a constant random initial state, propagated without input
+      dyn_.constant = true;
+      const InitKind k = t.init_kind();
+      if (k == InitKind::azimuth) {
+        dyn_.dim = 1;
+        dyn_.p0[0] = cfg.alignment.azimuth_sigma * cfg.alignment.azimuth_sigma;
+        sens_.col(0).template tail<3>() = cfg.alignment.j_az;
+      } else {
+        dyn_.dim = 3;
+        const int row = k == InitKind::attitude ? 6 : (k == InitKind::velocity ? 3 : 0);
+        const Vec3<Scalar>& sg = k == InitKind::attitude   ? cfg.init.attitude_sigma_B
+                                 : k == InitKind::velocity ? cfg.init.velocity_sigma_B
+                                                           : cfg.init.position_sigma_B;
+        dyn_.p0.template head<3>() = sg.cwiseAbs2();
+        sens_.template block<3, 3>(row, 0).setIdentity();
+      }
+      return;
+    }
+    dyn_ = term_dynamics(t, imu, T0);
+    fixed_ = has_fixed_part(t, imu);
     p_ = dyn_.p0.template head<3>();
     sw_ = dyn_.white.cwiseSqrt();
+    const AlignmentModel<Scalar>& al = cfg.alignment;
+    // Accelerometer white / Markov terms reach the attitude only through the alignment.
+    full_ = !t.is_accel() || al.enabled;
+    if (!al.enabled) return;
+    // Initial conditions of the pad alignment (covariance.hpp propagate_covariance, docs/alignment.md §2).
+    const Mat3<Scalar>& J = pad_jacobian(t, al);
+    const auto n = Scalar(al.samples);
+    if (dyn_.constant) {
+      sens_.template bottomRows<3>() = J * pad_coupling(t, al);
+    } else if (dyn_.dim == 0) {
+      P_.template bottomRightCorner<3, 3>() = J * (dyn_.white / (n * T0 * T0)).asDiagonal() * J.transpose();
+    } else {
+      for (int j = 0; j < 3; ++j) {
+        const PadMoments<Scalar> mo = pad_markov_moments(dyn_.a, dyn_.q[j], dyn_.p0[j], al.samples);
+        p_[j] = mo.p_ss;
+        Pxs_.col(j).template tail<3>() = J.col(j) * (mo.p_sS / n);
+        P_.template bottomRightCorner<3, 3>() += (mo.p_SS / (n * n)) * (J.col(j) * J.col(j).transpose());
+      }
+    }
+    {
+      const NavCovariance<Scalar> Ps = Scalar(0.5) * (P_ + P_.transpose());
+      P_ = Ps;
+    }
+    if (fixed_) mean_.template tail<3>() = J * pad_fixed_error(t, imu, al);
   }
 
   void step(const ErrorStep<Scalar>& st) noexcept {
+    if (term_.is_init()) {  // no input: S ← F·S
+      st.apply_transition(sens_.template leftCols<3>());
+      return;
+    }
     if (dyn_.dim == 0 || !dyn_.constant) {
-      if (term_.is_accel()) step_covariance_rv(st);
+      if (!full_) step_covariance_rv(st);
       else step_covariance(st);
     } else if (dyn_.dim == 3) {
       st.apply_transition(sens_.template leftCols<3>());
@@ -74,7 +123,7 @@ class TermPropagator {
 
   Vec9 variance() const noexcept {
     if (dyn_.constant) return sens_.cwiseAbs2() * dyn_.p0;
-    if (term_.is_accel()) {
+    if (!full_) {
       Vec9 v = Vec9::Zero();
       v.template head<6>() = P6_.diagonal();
       return v;
@@ -86,7 +135,7 @@ class TermPropagator {
       const NavCovariance<Scalar> P = sens_ * dyn_.p0.asDiagonal() * sens_.transpose();
       return Scalar(0.5) * (P + P.transpose());  // exactly symmetric
     }
-    if (term_.is_accel()) {
+    if (!full_) {
       NavCovariance<Scalar> P = NavCovariance<Scalar>::Zero();
       P.template topLeftCorner<6, 6>() = P6_;
       return P;
@@ -100,12 +149,14 @@ class TermPropagator {
   BudgetTerm term_{};
   TermDynamics<Scalar> dyn_{};
   bool fixed_{false};
+  bool full_{true};  // full 9×9 path (gyro terms; accelerometer terms with the pad alignment)
   const ImuErrorParams<Scalar>* imu_{nullptr};
-  // Gyro white / Markov terms: full 9×9 blocks (the covariance of the augmented state).
+  // Gyro white / Markov terms (and accelerometer ones with the alignment): full 9×9 blocks (the
+  // covariance of the augmented state).
   void step_covariance(const ErrorStep<Scalar>& st) noexcept {
     st.transform_covariance(P_);
     if (dyn_.dim == 0) {  // white noise
-      const Eigen::Matrix<Scalar, 9, 3> g = st.gam_theta * sw_.asDiagonal();
+      const Eigen::Matrix<Scalar, 9, 3> g = (term_.is_accel() ? st.gam_accel : st.gam_theta) * sw_.asDiagonal();
       const NavCovariance<Scalar> half = Scalar(0.5) * (g * g.transpose());
       P_ += half + half.transpose();
       return;
@@ -124,8 +175,8 @@ class TermPropagator {
     Pxs_ = Y + HD;
   }
 
-  // Accelerometer white / Markov terms: φ ≡ 0 exactly (Γa has no attitude rows and φ feeds
-  // nothing back into φ), so the [δR, δV] 6×6 blocks are the whole covariance.
+  // Accelerometer white / Markov terms without the alignment: φ ≡ 0 exactly (Γa has no attitude
+  // rows and φ feeds nothing back into φ), so the [δR, δV] 6×6 blocks are the whole covariance.
   void step_covariance_rv(const ErrorStep<Scalar>& st) noexcept {
     st.transform_covariance_rv(P6_);
     const Eigen::Matrix<Scalar, 6, 3> gam = st.gam_accel.template topRows<6>();
@@ -177,7 +228,7 @@ Status error_budget(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<S
   for (int i = 0; i < budget_term_count; ++i) {
     const BudgetTerm t = BudgetTerm::from_index(i);
     if (!cfg.terms.has(t.sensor, t.kind)) continue;
-    props[b.terms.size()] = detail::TermPropagator<Scalar>(t, imu, truth.dt);
+    props[b.terms.size()] = detail::TermPropagator<Scalar>(t, imu, truth.dt, cfg);
     b.terms.push_back(t);
   }
   const std::size_t nt = b.terms.size();

@@ -9,6 +9,11 @@
 //   scale_factor     fixed + per-run scale-factor error (seed eq. 1, K)
 //   misalignment     fixed + per-run misalignment       (seed eq. 1, M×)
 //   quantization     increment quantum Q                (IEEE 952)
+// and the initial-condition group "init.<kind>" (analysis/initial_errors.hpp, docs/alignment.md):
+//   attitude         initial attitude error φ_B(0), σ per base axis
+//   velocity         initial velocity error δV_B(0), σ per base axis
+//   position         initial position error δR_B(0), σ per base axis
+//   azimuth          error of the optical azimuth reference of the pad alignment (pad_alignment.hpp)
 // `masked()` returns a copy of the parameters with every term not in the mask set to zero.
 #pragma once
 
@@ -33,7 +38,14 @@ inline constexpr int term_kind_count = 7;
 inline constexpr const char* term_kind_names[term_kind_count] = {
     "bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment", "quantization"};
 
-/// Bit set over (sensor ∈ {gyro = 0, accel = 1}) × TermKind.
+/// Kinds of the initial-condition group "init.<kind>" (group index 2 of TermMask).
+enum class InitKind : std::uint32_t { attitude = 0, velocity = 1, position = 2, azimuth = 3 };
+inline constexpr int init_kind_count = 4;
+inline constexpr const char* init_kind_names[init_kind_count] = {"attitude", "velocity", "position", "azimuth"};
+inline constexpr int init_group = 2;  ///< TermMask group of the init.* terms (after gyro = 0, accel = 1)
+
+/// Bit set over (sensor ∈ {gyro = 0, accel = 1}) × TermKind, and the init group (2) × InitKind:
+/// bit group·8 + kind.
 struct TermMask {
   std::uint32_t bits{0};
 
@@ -46,11 +58,26 @@ struct TermMask {
       for (int k = 0; k < term_kind_count; ++k) m.bits |= bit(s, TermKind(k));
     return m;
   }
+  static constexpr std::uint32_t bit(InitKind k) noexcept { return std::uint32_t(1) << (init_group * 8 + int(k)); }
+  /// Every init.* bit.
+  static constexpr std::uint32_t init_bits() noexcept { return std::uint32_t(0xF) << (init_group * 8); }
   constexpr bool has(int sensor, TermKind k) const noexcept { return (bits & bit(sensor, k)) != 0; }
+  constexpr bool has(InitKind k) const noexcept { return (bits & bit(k)) != 0; }
   constexpr bool empty() const noexcept { return bits == 0; }
+  /// The sensor terms only (init.* bits cleared).
+  constexpr TermMask sensor_terms() const noexcept { return TermMask{bits & ~init_bits()}; }
 
-  /// Adds the term named "gyro.<kind>" or "accel.<kind>"; bad_parameter for an unknown name.
+  /// Adds the term named "gyro.<kind>", "accel.<kind>" or "init.<kind>"; bad_parameter for an
+  /// unknown name.
   Status add(const char* name) noexcept {
+    if (std::strncmp(name, "init.", 5) == 0) {
+      for (int k = 0; k < init_kind_count; ++k)
+        if (std::strcmp(name + 5, init_kind_names[k]) == 0) {
+          bits |= bit(InitKind(k));
+          return Status::ok;
+        }
+      return Status::bad_parameter;
+    }
     int sensor = 0;
     const char* rest = nullptr;
     if (std::strncmp(name, "gyro.", 5) == 0) {

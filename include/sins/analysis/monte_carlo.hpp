@@ -1,8 +1,11 @@
 // sins/analysis/monte_carlo.hpp — parallel, reproducible Monte Carlo of the SINS errors (seed paper §4).
 //
 // One realization r: draw the sensor errors of run r (streams keyed by (seed, r, sensor, term),
-// random.hpp), corrupt the shared truth IMU output sample by sample (sensor_model.hpp) — the
-// truth is never copied —, run the SINS from the true initial state, and record at every
+// random.hpp); optionally align on the pad with them (pad_alignment.hpp: the same sensor models
+// corrupt the stationary pad segment over T_align, the flight starts from the aligned attitude and
+// the models continue into the flight) and add the init.* errors (initial_errors.hpp); corrupt
+// the shared truth IMU output sample by sample (sensor_model.hpp) — the truth is never copied —,
+// run the SINS from that initial state (the true one when neither is on), and record at every
 // `output_stride`-th sample the errors (docs/conventions.md §4; the covariance analysis uses the same ones):
 //   δR_B = R̂_B − R_B,  δV_B = V̂_B − V_B,  φ_B = log(q_true ∘ q̂*) (Ĉ = (I − [φ_B×])·C),
 //   φ_S = Cᵀ·φ_B.
@@ -28,6 +31,8 @@
 #include <vector>
 
 #include "sins/analysis/error_terms.hpp"
+#include "sins/analysis/initial_errors.hpp"
+#include "sins/analysis/pad_alignment.hpp"
 #include "sins/flight/mechanization.hpp"
 #include "sins/flight/quaternion.hpp"
 #include "sins/imu/sensor_model.hpp"
@@ -52,6 +57,8 @@ struct MonteCarloConfig {
   std::size_t end_block{0};
   ImuForm form{ImuForm::increments};
   MechanizationConfig<Scalar> mechanization{};
+  InitialErrorParams<double> init{};  ///< σ of the init.* terms (only those in `terms` are drawn)
+  AlignmentConfig alignment{};        ///< pad alignment (off: the flight starts from the true attitude)
 
   std::size_t n_blocks() const noexcept { return std::size_t((runs + block_size - 1) / block_size); }
   std::size_t chunk_end() const noexcept { return end_block == 0 ? n_blocks() : end_block; }
@@ -100,6 +107,10 @@ Status validate(const TruthTrajectory<double>& truth, const MonteCarloConfig<Sca
   const char* field = nullptr;
   if (!is_ok(cfg.imu.gyro.validate(&field))) return fail(Status::bad_parameter, "gyro");
   if (!is_ok(cfg.imu.accel.validate(&field))) return fail(Status::bad_parameter, "accel");
+  if (!is_ok(cfg.init.validate(&field))) return fail(Status::bad_parameter, field);
+  if (cfg.terms.has(InitKind::azimuth) && !(cfg.alignment.enabled && cfg.alignment.azimuth == AzimuthSource::optical))
+    return fail(Status::bad_parameter, "terms (init.azimuth needs alignment with the optical azimuth)");
+  if (!is_ok(validate_alignment(cfg.alignment, truth, nullptr, &field))) return fail(Status::bad_parameter, field);
   if (what) *what = "";
   return Status::ok;
 }
@@ -127,16 +138,28 @@ class RealizationKernel {
     accel_ok_ = is_ok(accel_.configure(p.accel, dt));
     gyro_on_ = !gyro_.is_zero();
     accel_on_ = !accel_.is_zero();
+    align_ok_ = is_ok(validate_alignment(cfg.alignment, truth, &aligner_, nullptr));
+    if (cfg.alignment.enabled && align_ok_) align_samples_ = cfg.alignment.samples(truth.dt);
   }
 
-  /// Phase (a) of realization `realization`: draws its sensor errors and writes the flight's
-  /// initial navigation state to *x0. bad_parameter if the kernel's parameters were invalid;
-  /// *x0 is untouched on failure.
+  /// Phase (a) of realization `realization`: draws its sensor errors, runs the pad alignment with
+  /// them (if on; the sensor models then stand at lift-off, T_align after their turn-on), adds the
+  /// init.* errors and writes the flight's initial navigation state to *x0. bad_parameter if the
+  /// kernel's configuration was invalid, the alignment's status if it failed; *x0 is untouched on
+  /// failure.
   Status start(std::uint64_t realization, NavState<NavScalar>* x0) noexcept {
-    if (!(gyro_ok_ && accel_ok_) || x0 == nullptr) return Status::bad_parameter;
+    if (!(gyro_ok_ && accel_ok_ && align_ok_) || x0 == nullptr) return Status::bad_parameter;
     gyro_.start_run(cfg_.seed, realization, SensorId::gyro);
     accel_.start_run(cfg_.seed, realization, SensorId::accel);
-    *x0 = truth_.state(0).template cast<NavScalar>();
+    NavState<NavScalar> x = truth_.state(0).template cast<NavScalar>();
+    if (cfg_.alignment.enabled) {
+      Quat<double> q;
+      const Status s = align(realization, &q);
+      if (!is_ok(s)) return s;
+      x.q_B_S = q.template cast<NavScalar>();
+    }
+    apply_initial_errors(cfg_.init, cfg_.terms, cfg_.seed, realization, &x);
+    *x0 = x;
     return Status::ok;
   }
 
@@ -194,6 +217,36 @@ class RealizationKernel {
   const SensorErrorModel<Scalar>& accel() const noexcept { return accel_; }
 
  private:
+  // The pad alignment of this realization (pad_alignment.hpp): the window is the last n samples
+  // of the pad segment before the flight's first one — increments n … 1 before it, or (rate
+  // form) the rate samples n … 1 before it, the flight's own first sample being the lift-off one.
+  Status align(std::uint64_t realization, Quat<double>* q) noexcept {
+    const TruthTrajectory<double>& pad = *cfg_.alignment.pad;
+    const std::size_t n = align_samples_, k0 = pad.size() - 1 - n;
+    Vec3<double> sw = Vec3<double>::Zero(), sf = Vec3<double>::Zero();
+    if (cfg_.form == ImuForm::increments) {
+      for (std::size_t k = k0; k < k0 + n; ++k) {
+        const Vec3<Scalar> dth = pad.dtheta_S[k].template cast<Scalar>(), dv = pad.dv_S[k].template cast<Scalar>();
+        sw += (gyro_on_ ? gyro_.corrupt_increment(dth) : dth).template cast<double>();
+        sf += (accel_on_ ? accel_.corrupt_increment(dv) : dv).template cast<double>();
+      }
+      sw /= double(n) * pad.dt;
+      sf /= double(n) * pad.dt;
+    } else {
+      for (std::size_t k = k0; k < k0 + n; ++k) {
+        const Vec3<Scalar> w = pad.omega_S[k].template cast<Scalar>(), f = pad.f_S[k].template cast<Scalar>();
+        sw += (gyro_on_ ? gyro_.corrupt_rate(w) : w).template cast<double>();
+        sf += (accel_on_ ? accel_.corrupt_rate(f) : f).template cast<double>();
+      }
+      sw /= double(n);
+      sf /= double(n);
+    }
+    double yaw_error = 0.0;
+    if (cfg_.terms.has(InitKind::azimuth))
+      yaw_error = cfg_.alignment.azimuth_sigma * initial_error_normals(cfg_.seed, realization, ErrorTerm::init_azimuth)[0];
+    return aligner_.align(sf, sw, yaw_error, q);
+  }
+
   Vec3<Scalar> sample_rate(std::size_t k, bool gyro) noexcept {
     if (gyro) {
       const Vec3<Scalar> w = truth_.omega_S[k].template cast<Scalar>();
@@ -223,7 +276,9 @@ class RealizationKernel {
   const MonteCarloConfig<Scalar>& cfg_;
   Mechanization<Scalar> mech_;
   SensorErrorModel<Scalar> gyro_, accel_;
-  bool gyro_ok_{false}, accel_ok_{false}, gyro_on_{false}, accel_on_{false};
+  bool gyro_ok_{false}, accel_ok_{false}, gyro_on_{false}, accel_on_{false}, align_ok_{false};
+  PadAligner aligner_{};
+  std::size_t align_samples_{0};
 };
 
 /// Result of a (chunk of a) study: the moments of its tree root and, optionally, every curve.

@@ -43,7 +43,8 @@
 namespace sins {
 
 /// Which sensor triad a random stream belongs to (part of the stream key).
-enum class SensorId : std::uint32_t { gyro = 0, accel = 1 };
+/// `initial` keys the initial-condition draws (analysis/initial_errors.hpp), not a sensor.
+enum class SensorId : std::uint32_t { gyro = 0, accel = 1, initial = 2 };
 
 /// Which error term a random stream drives (part of the stream key). Values < 256.
 enum class ErrorTerm : std::uint32_t {
@@ -53,6 +54,11 @@ enum class ErrorTerm : std::uint32_t {
   gauss_markov = 3,  ///< bias instability: 3 normals for the stationary start, then 3 per sample
   scale_factor = 4,  ///< per-run scale-factor errors, 3 normals per run
   misalignment = 5,  ///< per-run misalignment off-diagonals, 6 normals per run
+  // Initial-condition streams (sensor = SensorId::initial), 3 normals per run each (1 for azimuth):
+  init_attitude = 6,  ///< φ_B(0) per base axis
+  init_velocity = 7,  ///< δV_B(0) per base axis
+  init_position = 8,  ///< δR_B(0) per base axis
+  init_azimuth = 9,   ///< optical azimuth reference error of the pad alignment
 };
 
 /// Identity of one stream: every draw of the whole study is the k-th normal of exactly one key.
