@@ -9,6 +9,8 @@
 #include "sins/analysis/allan.hpp"
 #include "sins/analysis/error_terms.hpp"
 #include "sins/analysis/statistics.hpp"
+#include "sins/analysis/initial_errors.hpp"
+#include "sins/analysis/pad_alignment.hpp"
 #include "sins/analysis/monte_carlo.hpp"
 #include "sins/analysis/covariance.hpp"
 #include "sins/analysis/error_budget.hpp"

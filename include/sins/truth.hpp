@@ -11,3 +11,4 @@
 #include "sins/truth/pitch_program.hpp"
 #include "sins/truth/attitude_control.hpp"
 #include "sins/truth/launch_vehicle.hpp"
+#include "sins/truth/stationary.hpp"

@@ -126,8 +126,10 @@ def comparison(truth, terms=("gyro.bias", "accel.bias"), gyro=None, accel=None, 
 
 
 def plot_comparison(cmp: dict, path) -> None:
-    """σ_R, σ_V, σ_θ (pooled per axis) vs t, aligned vs perfect initial attitude (covariance lines,
-    Monte Carlo markers when present)."""
+    """Top: σ_R, σ_V, σ_θ (pooled per axis) vs t, aligned vs perfect initial attitude (covariance
+    lines, Monte Carlo markers when present). Bottom: the ratio aligned / perfect of σ_R and σ_V per
+    base axis (x down-range, y up at the pad, z cross-range) — the horizontal axes show the
+    cancellation of the accelerometer bias by the level error — and σ_θ per axis."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -135,13 +137,14 @@ def plot_comparison(cmp: dict, path) -> None:
 
     from . import cli
 
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.2))
+    fig, axes = plt.subplots(2, 3, figsize=(13.5, 8.0))
     az = cmp["alignment"]["azimuth"]
     labels = {"perfect": "perfect initial attitude",
               "aligned": f"pad alignment ({az} azimuth, {cmp['alignment']['time']:g} s)"}
     colors = {"perfect": "tab:blue", "aligned": "tab:red"}
-    for ax, (short, unit, scale, title) in zip(axes, (("R", "m", 1.0, "position σ_R"), ("V", "m/s", 1.0, "velocity σ_V"),
-                                                      ("phi", "deg", 180.0 / math.pi, "attitude σ_θ"))):
+    qty = (("R", "R_B", "m", 1.0, "position σ_R"), ("V", "V_B", "m/s", 1.0, "velocity σ_V"),
+           ("phi", "phi_B", "deg", 180.0 / math.pi, "attitude σ_θ"))
+    for ax, (short, _key, unit, scale, title) in zip(axes[0], qty):
         for key in ("perfect", "aligned"):
             c = cmp[key]
             ax.plot(c.t, getattr(c, f"sigma_{short}") * scale, color=colors[key], label=labels[key] + " (covariance)")
@@ -154,10 +157,36 @@ def plot_comparison(cmp: dict, path) -> None:
         ax.set_xlabel("t [s]")
         ax.set_ylabel(f"{title} [{unit}], pooled per axis")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=7, loc="lower right")
+    axes[0, 0].legend(fontsize=7, loc="lower right")
+    axis_names = ("x (down-range)", "y (up at the pad)", "z (cross-range)")
+    styles = ("-", "--", ":")
+    a, p = cmp["aligned"], cmp["perfect"]
+    for ax, (short, key, unit, scale, title) in zip(axes[1, :2], qty[:2]):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = getattr(a, f"sigma_{key}") / getattr(p, f"sigma_{key}")
+        for i in range(3):
+            ax.plot(a.t[1:], ratio[1:, i], styles[i], color="k", label=axis_names[i])
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(f"{title}: aligned / perfect, per base axis")
+        ax.set_ylim(0.0, max(2.0, float(np.nanmax(ratio[1:])) * 1.05))
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    ax = axes[1, 2]
+    for key in ("perfect", "aligned"):
+        s = getattr(cmp[key], "sigma_phi_B") * (180.0 / math.pi)
+        for i in range(3):
+            ax.plot(cmp[key].t, np.maximum(s[:, i], 1e-12), styles[i], color=colors[key],
+                    label=f"{key}: {axis_names[i]}")
+    ax.set_yscale("log")
+    ax.set_ylim(1e-5, None)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("attitude σ_θ per base axis [deg]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6, ncol=2)
     fig.suptitle(f"Sensor biases ({' + '.join(cmp['terms'])}): with pad alignment vs perfect initial attitude")
     fig.tight_layout()
-    cli.save_figure(fig, path, dpi=120)
+    cli.save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -182,21 +211,30 @@ def _rows_spec(init: dict, alignment: dict) -> list[tuple[str, tuple[str, ...], 
 def table_rows(truth, t: float = 500.0, gyro=None, accel=None, init=None, alignment=None, runs: int = 0,
                seed: int = 1, threads: int = 0, output_every: float = 1.0, **gravity) -> list[dict]:
     """Paper-style rows (σ_R [m], σ_V [m/s], σ_θ [deg] at ``t``, pooled per axis) of the init.*
-    terms and of the bias terms with and without the pad alignment: covariance, and the Monte
-    Carlo's per-axis RMS with ``runs`` ≥ 2 realizations (seed + row index)."""
+    terms and of the bias terms with and without the pad alignment, from the linear covariance
+    (three error budgets: perfect attitude, optical, gyrocompass; a sum of terms is the RSS of their
+    contributions, the terms being independent); with ``runs`` ≥ 2 also the Monte Carlo's per-axis
+    RMS of each row (seed + row index)."""
     import sins
 
     init = {"attitude_sigma_B": DEFAULT_INIT["attitude_arcsec"] * _ARCSEC,
             "velocity_sigma_B": DEFAULT_INIT["velocity_m_s"], "position_sigma_B": DEFAULT_INIT["position_m"]} \
         if init is None else dict(init)
     alignment = default_alignment() if alignment is None else dict(alignment)
+    spec = _rows_spec(init, alignment)
+    budgets = {}
+    for key, al, terms in (("perfect", None, ("init.attitude", "init.velocity", "init.position", "gyro.bias", "accel.bias")),
+                           ("optical", dict(alignment, azimuth="optical"), ("init.azimuth", "gyro.bias", "accel.bias")),
+                           ("gyrocompass", dict(alignment, azimuth="gyrocompass"), ("gyro.bias",))):
+        budgets[key] = sins.error_budget(truth, gyro=gyro, accel=accel, terms=terms, output_every=output_every,
+                                         init=init, alignment=al, **gravity)
     rows = []
-    for i, (label, terms, al) in enumerate(_rows_spec(init, alignment)):
-        cov = sins.covariance(truth, gyro=gyro, accel=accel, terms=terms, output_every=output_every, init=init,
-                              alignment=al, **gravity)
-        k = int(np.argmin(np.abs(cov.t - t)))
-        row = {"case": label, "t": float(cov.t[k]), "sigma_R_m": float(cov.sigma_R[k]), "sigma_V_m_s": float(cov.sigma_V[k]),
-               "sigma_theta_deg": float(np.degrees(cov.sigma_phi[k]))}
+    for i, (label, terms, al) in enumerate(spec):
+        b = budgets["perfect" if al is None else al["azimuth"]]
+        k = int(np.argmin(np.abs(b.total.t - t)))
+        var = {q: sum(getattr(b.contributions[n], f"sigma_{q}")[k] ** 2 for n in terms) for q in ("R", "V", "phi")}
+        row = {"case": label, "t": float(b.total.t[k]), "sigma_R_m": float(np.sqrt(var["R"])),
+               "sigma_V_m_s": float(np.sqrt(var["V"])), "sigma_theta_deg": float(np.degrees(np.sqrt(var["phi"])))}
         if runs >= 2:
             mc = sins.monte_carlo(truth, gyro=gyro, accel=accel, terms=terms, runs=runs, seed=seed + i, threads=threads,
                                   output_every=output_every, progress=False, init=init, alignment=al, **gravity)
@@ -231,8 +269,7 @@ def paper_section(truth, out, runs: int, seed: int, threads: int = 0, output_eve
     import sins
 
     gyro, accel = sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005)
-    rows = table_rows(truth, t=t, gyro=gyro, accel=accel, runs=runs, seed=seed + 1000, threads=threads,
-                      output_every=output_every, **gravity)
+    rows = table_rows(truth, t=t, gyro=gyro, accel=accel, output_every=output_every, **gravity)
     cmp = comparison(truth, gyro=gyro, accel=accel, runs=runs, seed=seed + 2000, threads=threads,
                      output_every=output_every, **gravity)
     out = Path(out)
@@ -243,8 +280,12 @@ def paper_section(truth, out, runs: int, seed: int, threads: int = 0, output_eve
             f"σ at t = {rows[0]['t']:g} s, pooled per axis, Table 1 sensors; init.* σ per base axis: attitude "
             f"{DEFAULT_INIT['attitude_arcsec']:g}″, velocity {DEFAULT_INIT['velocity_m_s']:g} m/s, position "
             f"{DEFAULT_INIT['position_m']:g} m; alignment window T_align = {al['time']:g} s, optical azimuth "
-            f"σ_az = {DEFAULT_AZIMUTH_SIGMA_ARCSEC:g}″ (docs/alignment.md). Covariance"
-            + (f" and Monte Carlo ({runs} runs, per-axis RMS)" if runs >= 2 else "") + ".\n\n"
+            f"σ_az = {DEFAULT_AZIMUTH_SIGMA_ARCSEC:g}″ (docs/alignment.md). Linear covariance (checked against the "
+            "Monte Carlo by tests/python/test_alignment.py). The figure: gyro.bias + accel.bias with the optical "
+            "alignment vs a perfect initial attitude, covariance lines"
+            + (f" and Monte Carlo markers ({runs} runs, per-axis RMS)" if runs >= 2 else "")
+            + "; bottom row, the ratio aligned / perfect per base axis: ≈ 0.5 on the horizontal axes early in "
+              "flight, the level error cancelling the accelerometer bias at the pad's specific force.\n\n"
             + markdown(rows) + "\n![alignment](fig_alignment.png)\n")
     with cli.atomic_write(out / "alignment.md", "w") as fh:
         fh.write("# Initial conditions and pad alignment\n\n" + text)

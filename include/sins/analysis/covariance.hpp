@@ -34,6 +34,11 @@
 // Each sensor state evolves on its own (diagonal dynamics, independent noise), so its covariance
 // stays diagonal; the augmented covariance is kept as the blocks P_xx (9×9), P_xs (9×m) and
 // diag(p_ss) (m), m ≤ 36 (error_budget.hpp exploits more structure, one term at a time).
+//
+// Initial conditions (docs/alignment.md §2): the init.* terms are diagonal initial blocks of P_xx;
+// with the pad alignment (AlignmentModel, pad_alignment.hpp) φ_B(0) = J·(window-mean rate error),
+// so P_φφ(0), P_φs(0) = J·Cov(s̄, s) and the sensor states' variances at lift-off come from the n
+// pad samples (pad_markov_moments), exactly as the Monte Carlo draws them.
 #pragma once
 
 #include <cmath>

@@ -11,8 +11,11 @@
 //   * white noise: P_{k+1} = F_k·P_k·F_kᵀ + Γ_k·W·Γ_kᵀ;
 //   * random walk, Gauss–Markov: the augmented blocks P_xx, P_xs (9×3), diag(p_ss), as in
 //     covariance.hpp but fixed-size.
+// The init.* terms are constant initial states propagated without input; with the pad alignment
+// every sensor term starts from its initial blocks (covariance.hpp, docs/alignment.md §2) and the
+// accelerometer terms use the full 9-state path (they then reach the attitude).
 // The joint propagation of covariance.hpp (one augmented state, different code) is the
-// cross-check: tests assert RSS(terms) = joint to 1e-6 relative.
+// cross-check: tests assert RSS(terms) = joint to 1e-6 relative (1e-9 with the alignment).
 #pragma once
 
 #include <array>
