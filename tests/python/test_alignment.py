@@ -174,3 +174,13 @@ def test_cli_montecarlo_and_budget_with_alignment(tmp_path):
                  "--alignment", "optical", "--out", str(b)]) == 0
     text = (b / "budget.md").read_text()
     assert "init.attitude" in text and "init.azimuth" in text
+
+
+def test_float_covariance_with_alignment_matches_double(lv_coarse):
+    """The float propagation (scalar="float") of the aligned, correlated case: its σ at every output
+    equal the double ones to the float accumulation bound n·u_f = 10⁴·6e-8 = 6e-4 (tolerance 2e-3)."""
+    kw = dict(terms=("gyro.bias", "accel.bias", "init.velocity"), output_every=50.0, init=INIT, alignment=OPTICAL)
+    d = sins.covariance(lv_coarse, **kw)
+    f = sins.covariance(lv_coarse, scalar="float", **kw)
+    for key in ("sigma_R_B", "sigma_V_B", "sigma_phi_B"):
+        np.testing.assert_allclose(getattr(f, key)[1:], getattr(d, key)[1:], rtol=2e-3)
