@@ -23,7 +23,31 @@ using M3 = sins::Mat3<double>;
 
 namespace {
 
-// The default scenario's pad: 60 s of stationary truth ending at the flight's first sample.
+// The default scenario's site without solving its ascent (cheap, also under the sanitizers): the
+// pad at rest for 60 s ending at lift-off (R0, q0 = liftoff_attitude), and a 1 s "flight" that
+// stays on the pad, starting at the pad's last sample (it is the stationary segment that ends
+// 1 s of Earth rotation later). For the closed forms at t = 0; the in-flight cases use the
+// solved ascent (default_launch).
+struct PadAndFlight {
+  sins::TruthTrajectory<double> pad, flight;
+};
+const PadAndFlight& pad_and_flight() {
+  static const PadAndFlight d = [] {
+    const sins::LaunchVehicleParams<double> p;
+    const V3 W = p.site.earth_rate_B(), R0 = p.site.pad_position_B();
+    const sins::Quat<double> q0 = sins::liftoff_attitude<double>();
+    PadAndFlight x;
+    REQUIRE(sins::stationary_truth(R0, q0, W, p.gravity(), 60.0, 0.005, &x.pad) == Status::ok);
+    const sins::Quat<double> rot = sins::quat_from_rotation_vector(V3(W * 1.0));
+    REQUIRE(sins::stationary_truth(V3(rot * R0), (rot * q0).normalized(), W, p.gravity(), 1.0, 0.005, &x.flight) ==
+            Status::ok);
+    return x;
+  }();
+  return d;
+}
+const sins::TruthTrajectory<double>& flight1() { return pad_and_flight().flight; }
+
+// The solved default scenario's pad: 60 s of stationary truth ending at its first sample.
 const sins::TruthTrajectory<double>& pad60() {
   static const sins::TruthTrajectory<double> pad = [] {
     const auto& lv = sins_test::default_launch();
@@ -53,7 +77,8 @@ sins::TruthTrajectory<double> head(const sins::TruthTrajectory<double>& tr, std:
 }
 
 template <class S>
-sins::MonteCarloConfig<S> aligned_config(const char* terms, double t_align, sins::AzimuthSource src) {
+sins::MonteCarloConfig<S> aligned_config(const char* terms, double t_align, sins::AzimuthSource src,
+                                         const sins::TruthTrajectory<double>* pad = &pad_and_flight().pad) {
   sins::MonteCarloConfig<S> cfg;
   cfg.runs = 2;
   cfg.seed = 777;
@@ -70,7 +95,7 @@ sins::MonteCarloConfig<S> aligned_config(const char* terms, double t_align, sins
   cfg.alignment.enabled = true;
   cfg.alignment.time = t_align;
   cfg.alignment.azimuth = src;
-  cfg.alignment.pad = &pad60();
+  cfg.alignment.pad = pad;
   return cfg;
 }
 
@@ -82,10 +107,9 @@ struct PadGeometry {
   double g, Omega, lat;
 };
 PadGeometry geometry() {
-  const auto& lv = sins_test::default_launch();
-  const auto& pad = pad60();
+  const auto& pad = pad_and_flight().pad;
   PadGeometry G;
-  G.C = lv.truth.q_B_S[0].toRotationMatrix();
+  G.C = flight1().q_B_S[0].toRotationMatrix();
   const V3 f_B = G.C * pad.f_S.back();
   G.w_B = G.C * pad.omega_S.back();
   G.g = f_B.norm();
@@ -101,17 +125,17 @@ PadGeometry geometry() {
 }  // namespace
 
 TEST_CASE("pad aligner: exact without errors; its Jacobians equal the closed forms", "[pad_alignment]") {
-  const auto& lv = sins_test::default_launch();
-  const auto& pad = pad60();
+  const auto& pad = pad_and_flight().pad;
+  const auto& q_lift = flight1().q_B_S[0];
   const PadGeometry G = geometry();
   for (auto src : {sins::AzimuthSource::optical, sins::AzimuthSource::gyrocompass}) {
     sins::PadAligner al;
-    REQUIRE(al.configure(pad.f_S.back(), pad.omega_S.back(), lv.truth.q_B_S[0], src) == Status::ok);
+    REQUIRE(al.configure(pad.f_S.back(), pad.omega_S.back(), q_lift, src) == Status::ok);
     CHECK(al.latitude() == Approx(G.lat).epsilon(1e-12));
     sins::Quat<double> q;
     REQUIRE(al.align(pad.f_S.back(), pad.omega_S.back(), 0.0, &q) == Status::ok);
     // A few dozen double operations on angles of order 1: ≤ 1e-14 rad.
-    CHECK(sins::attitude_error_B(lv.truth.q_B_S[0], q).norm() <= 1e-14);
+    CHECK(sins::attitude_error_B(q_lift, q).norm() <= 1e-14);
     M3 Jf, Jw;
     V3 ja;
     REQUIRE(al.linearize(&Jf, &Jw, &ja) == Status::ok);
@@ -141,22 +165,22 @@ TEST_CASE("levelling: accelerometer bias alone tilts the attitude by u x (C b)/g
   // First-order theory; the neglected terms are O(|b|/g) relative: |b| ~ 1e-6 m/s² makes them 1e-7,
   // below the 1e-6 asserted. With the optical azimuth (exact here) the up component is second
   // order, |φ_h|² ~ 1e-14 rad.
-  const auto& lv = sins_test::default_launch();
+  const auto& tr = flight1();
   const PadGeometry G = geometry();
   auto cfg = aligned_config<double>("accel.bias", 10.0, sins::AzimuthSource::optical);
   cfg.imu.accel.bias_sigma.setConstant(1e-6);
-  sins::RealizationKernel<double> kernel(lv.truth, cfg);
+  sins::RealizationKernel<double> kernel(tr, cfg);
   for (std::uint64_t r = 0; r < 4; ++r) {
     sins::NavState<double> x0;
     REQUIRE(kernel.start(r, &x0) == Status::ok);
     const V3 b = kernel.accel().turn_on_bias();
     const V3 expected = G.u.cross(G.C * b) / G.g;
-    const V3 phi = sins::attitude_error_B(lv.truth.q_B_S[0], x0.q_B_S);
+    const V3 phi = sins::attitude_error_B(tr.q_B_S[0], x0.q_B_S);
     const V3 phi_h = phi - G.u.dot(phi) * G.u;
     CHECK((phi_h - expected).norm() <= 1e-6 * expected.norm());
     CHECK(std::abs(G.u.dot(phi)) <= 1e-6 * expected.norm());
     // Position and velocity start true; the sensor model has run through the 2000 pad samples.
-    CHECK((x0.R_B - lv.truth.R_B[0]).norm() == 0.0);
+    CHECK((x0.R_B - tr.R_B[0]).norm() == 0.0);
     CHECK(kernel.accel().samples() == 2000);
   }
 }
@@ -165,19 +189,19 @@ TEST_CASE("levelling in the float flight build equals the double one to float ro
   // The paper's accelerometer bias σ_S = 0.06 m/s². The float sensor model rounds each increment
   // Δv ≈ 0.049 m/s to float (relative u_f = 6e-8, the same rounding every sample), so the mean
   // specific force differs by ≤ u_f·|f| and the tilt by ≤ u_f rad per component: bound 2·u_f.
-  const auto& lv = sins_test::default_launch();
+  const auto& tr = flight1();
   auto cd = aligned_config<double>("accel.bias", 10.0, sins::AzimuthSource::optical);
   cd.imu.accel.bias_sigma.setConstant(0.06);
   auto cf = aligned_config<float>("accel.bias", 10.0, sins::AzimuthSource::optical);
   cf.imu.accel.bias_sigma.setConstant(0.06f);
-  sins::RealizationKernel<double> kd(lv.truth, cd);
-  sins::RealizationKernel<float> kf(lv.truth, cf);
+  sins::RealizationKernel<double> kd(tr, cd);
+  sins::RealizationKernel<float> kf(tr, cf);
   for (std::uint64_t r = 0; r < 4; ++r) {
     sins::NavState<double> xd, xf;
     REQUIRE(kd.start(r, &xd) == Status::ok);
     REQUIRE(kf.start(r, &xf) == Status::ok);
-    const V3 pd = sins::attitude_error_B(lv.truth.q_B_S[0], xd.q_B_S);
-    const V3 pf = sins::attitude_error_B(lv.truth.q_B_S[0], xf.q_B_S);
+    const V3 pd = sins::attitude_error_B(tr.q_B_S[0], xd.q_B_S);
+    const V3 pf = sins::attitude_error_B(tr.q_B_S[0], xf.q_B_S);
     CHECK(pd.norm() > 1e-3);  // the paper's bias tilts by ~6 mrad
     CHECK((pd - pf).norm() <= 2.0 * 6e-8);
   }
@@ -186,17 +210,17 @@ TEST_CASE("levelling in the float flight build equals the double one to float ro
 TEST_CASE("gyrocompass: an east gyro bias turns the azimuth by eps_E/(Omega cos L)", "[pad_alignment]") {
   // φ = −(ê·C·ε)/(Ω cos L)·û; the north and up components of ε do not enter. First-order theory,
   // neglected terms O(ε/(Ω cos L)) relative: ε ~ 1e-11 rad/s makes them ~2e-7 < 1e-6.
-  const auto& lv = sins_test::default_launch();
+  const auto& tr = flight1();
   const PadGeometry G = geometry();
   auto cfg = aligned_config<double>("gyro.bias", 10.0, sins::AzimuthSource::gyrocompass);
   cfg.imu.gyro.bias_sigma.setConstant(1e-11);
-  sins::RealizationKernel<double> kernel(lv.truth, cfg);
+  sins::RealizationKernel<double> kernel(tr, cfg);
   for (std::uint64_t r = 0; r < 4; ++r) {
     sins::NavState<double> x0;
     REQUIRE(kernel.start(r, &x0) == Status::ok);
     const V3 eps_B = G.C * kernel.gyro().turn_on_bias();
     const V3 expected = -(G.e.dot(eps_B) / (G.Omega * std::cos(G.lat))) * G.u;
-    const V3 phi = sins::attitude_error_B(lv.truth.q_B_S[0], x0.q_B_S);
+    const V3 phi = sins::attitude_error_B(tr.q_B_S[0], x0.q_B_S);
     CHECK((phi - expected).norm() <= 1e-6 * expected.norm());
   }
 }
@@ -208,27 +232,27 @@ TEST_CASE("levelling noise: sigma = sigma_a/(g sqrt(T_align/T0)) (Monte Carlo ch
   // RMS over R = 1000 runs (mean 0, dof = R) lies in √(χ²_{p,R}/R) with p = 0.0025, 0.9975 for two
   // checks at family-wise 99 % (Bonferroni). The covariance's φ(0) block is the closed form to
   // the Jacobian's 1e-8.
-  const auto& lv = sins_test::default_launch();
+  const auto& tr = flight1();
   const PadGeometry G = geometry();
-  const double sa = 0.0283, T0 = lv.truth.dt;
+  const double sa = 0.0283, T0 = tr.dt;
   const std::size_t n = 2000;
   auto cfg = aligned_config<double>("accel.white_noise", 10.0, sins::AzimuthSource::optical);
   cfg.imu.accel.white_noise_density.setConstant(sa * std::sqrt(T0));
-  sins::RealizationKernel<double> kernel(lv.truth, cfg);
+  sins::RealizationKernel<double> kernel(tr, cfg);
   const int R = 1000;
   V3 ss = V3::Zero();
   for (int r = 0; r < R; ++r) {
     sins::NavState<double> x0;
     REQUIRE(kernel.start(std::uint64_t(r), &x0) == Status::ok);
-    ss += sins::attitude_error_B(lv.truth.q_B_S[0], x0.q_B_S).cwiseAbs2();
+    ss += sins::attitude_error_B(tr.q_B_S[0], x0.q_B_S).cwiseAbs2();
   }
   const double lo = std::sqrt(sins::chi2_quantile(0.0025, R) / R), hi = std::sqrt(sins::chi2_quantile(0.9975, R) / R);
   sins::CovarianceConfig<double> cc;
   cc.terms = cfg.terms;
   cc.output_stride = 100;
-  REQUIRE(sins::alignment_model(cfg.alignment, lv.truth, &cc.alignment) == Status::ok);
+  REQUIRE(sins::alignment_model(cfg.alignment, tr, &cc.alignment) == Status::ok);
   sins::CovarianceResult<double> cov;
-  REQUIRE(sins::propagate_covariance(head(lv.truth, 201), cfg.imu, cc, &cov) == Status::ok);
+  REQUIRE(sins::propagate_covariance(tr, cfg.imu, cc, &cov) == Status::ok);
   for (int i : {0, 2}) {  // the horizontal base axes (û ≈ y)
     const double sigma = sa / (G.g * std::sqrt(double(n))) * std::sqrt(1.0 - G.u[i] * G.u[i]);
     const double ratio = std::sqrt(ss[i] / R) / sigma;
@@ -249,9 +273,10 @@ TEST_CASE("cancellation: the level error cancels the horizontal accelerometer bi
   // |f_S| over [0, t], g its value on the pad): the bias is cancelled exactly at the pad's specific
   // force and only the thrust's excess over it leaves a residual. Tolerance 2e-3 on both.
   const auto& lv = sins_test::default_launch();
-  const PadGeometry G = geometry();
+  const PadGeometry G = geometry();  // the same site and lift-off attitude as the solved scenario
+  REQUIRE(sins::attitude_error_B(lv.truth.q_B_S[0], flight1().q_B_S[0]).norm() <= 1e-12);
   const auto tr = head(lv.truth, 4001);  // 20 s
-  auto on = aligned_config<double>("accel.bias", 10.0, sins::AzimuthSource::optical);
+  auto on = aligned_config<double>("accel.bias", 10.0, sins::AzimuthSource::optical, &pad60());
   on.imu.accel.bias_sigma.setConstant(1e-3);
   auto off = on;
   off.alignment = sins::AlignmentConfig{};
@@ -376,19 +401,19 @@ TEST_CASE("pad window moments of random walk and Gauss-Markov states: closed for
 TEST_CASE("with alignment and init terms, the RSS of single-term budgets equals the joint covariance",
           "[pad_alignment]") {
   // Two implementations of the initial blocks and their propagation (joint augmented state vs one
-  // propagator per term): they agree to round-off (1e-9 relative) if both are right.
-  const auto& lv = sins_test::default_launch();
-  const auto tr = head(lv.truth, 6001);  // 30 s
+  // propagator per term): they agree to round-off (1e-9 relative) if both are right. On the 1 s
+  // pad "flight" (f ≠ 0, gravity gradient on): the initial blocks are what differs between the two.
+  const auto& tr = flight1();
   for (auto src : {sins::AzimuthSource::optical, sins::AzimuthSource::gyrocompass}) {
     sins::AlignmentConfig ac;
     ac.enabled = true;
     ac.time = 20.0;
     ac.azimuth = src;
     ac.azimuth_sigma = 1e-4;
-    ac.pad = &pad60();
+    ac.pad = &pad_and_flight().pad;
     sins::CovarianceConfig<double> cc;
     cc.terms = sins::TermMask{};
-    cc.output_stride = 500;
+    cc.output_stride = 50;
     for (const char* t : {"gyro.bias", "gyro.white_noise", "gyro.random_walk", "gyro.bias_instability",
                           "gyro.scale_factor", "accel.bias", "accel.white_noise", "accel.random_walk",
                           "accel.bias_instability", "accel.misalignment", "init.attitude", "init.velocity",
@@ -422,27 +447,28 @@ TEST_CASE("with alignment and init terms, the RSS of single-term budgets equals 
 }
 
 TEST_CASE("bad alignment and init input: a status naming the field, nothing written", "[pad_alignment]") {
-  const auto& lv = sins_test::default_launch();
+  const auto& tr = flight1();
+  const auto& pad = pad_and_flight().pad;
   auto cfg = aligned_config<double>("accel.bias", 10.0, sins::AzimuthSource::optical);
   const char* what = nullptr;
   auto expect = [&](const sins::MonteCarloConfig<double>& c, const char* prefix) {
-    CHECK(sins::validate(lv.truth, c, &what) == Status::bad_parameter);
+    CHECK(sins::validate(tr, c, &what) == Status::bad_parameter);
     INFO("what = " << what);
     CHECK(std::string(what).rfind(prefix, 0) == 0);
     sins::MonteCarloOutput out;
     out.first_run = 4242;
-    CHECK(sins::run_monte_carlo(lv.truth, c, out) == Status::bad_parameter);
+    CHECK(sins::run_monte_carlo(tr, c, out) == Status::bad_parameter);
     CHECK(out.first_run == 4242);
     sins::CovarianceConfig<double> cc;
     sins::AlignmentModel<double> m;
     m.samples = 77;
     if (std::string(prefix).rfind("alignment", 0) == 0) {
-      CHECK(sins::alignment_model(c.alignment, lv.truth, &m, &what) == Status::bad_parameter);
+      CHECK(sins::alignment_model(c.alignment, tr, &m, &what) == Status::bad_parameter);
       CHECK(std::string(what).rfind(prefix, 0) == 0);
       CHECK(m.samples == 77);
     }
   };
-  CHECK(sins::validate(lv.truth, cfg, &what) == Status::ok);
+  CHECK(sins::validate(tr, cfg, &what) == Status::ok);
   auto c = cfg;
   c.alignment.time = 0.0;
   expect(c, "alignment.time (must be > 0)");
@@ -456,14 +482,16 @@ TEST_CASE("bad alignment and init input: a status naming the field, nothing writ
   c.alignment.azimuth_sigma = -1e-4;
   expect(c, "alignment.azimuth_sigma");
   c = cfg;
-  c.alignment.pad = &lv.truth;  // the ascent itself: not at rest
+  sins::TruthTrajectory<double> turning = pad;
+  for (std::size_t k = 0; k < turning.size() - 1000; ++k) turning.omega_S[k].z() += 1e-6;  // turning before the last 5 s
+  c.alignment.pad = &turning;
   expect(c, "alignment.pad (not stationary");
-  sins::TruthTrajectory<double> moved = pad60();
+  sins::TruthTrajectory<double> moved = pad;
   for (std::size_t k = 0; k < moved.size() - 1000; ++k) moved.f_S[k].x() += 0.5;  // moving before the last 5 s
   c = cfg;
   c.alignment.pad = &moved;
   expect(c, "alignment.pad (not stationary");
-  sins::TruthTrajectory<double> other = pad60();
+  sins::TruthTrajectory<double> other = pad;
   for (auto& R : other.R_B) R.x() += 10.0;
   c.alignment.pad = &other;
   expect(c, "alignment.pad (must end at the flight's first sample)");
