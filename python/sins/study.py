@@ -76,6 +76,8 @@ class StudyError(ValueError):
 def _sensor_term_names() -> tuple[str, ...]:
     """The sensor error terms of sins.term_names() (gyro.*, accel.*): a study's experiments switch
     sensor terms; the init.* terms need init= / alignment= settings a study file does not carry yet."""
+    from . import _core
+
     return tuple(t for t in _core.term_names() if not t.startswith("init."))
 
 
