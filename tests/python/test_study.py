@@ -120,7 +120,9 @@ def test_study_paper_toml_equals_paper_command_cell_by_cell(paper_coarse, tmp_pa
                      "fig7_accel_terms.png", "fig_injection.png"}
     study_only = {"experiments.csv", "experiments.md", "comparison.csv", "comparison.md", "fig_sigma.png",
                   "fig_comparison.png", "study_results.npz", "resolved.toml", "study.md", "study.json"}
-    assert {f.name for f in b.iterdir()} == {f.name for f in a.iterdir()} | paper_figures | study_only
+    # ... and the paper job its section beyond the paper (initial conditions and pad alignment, issue 15).
+    paper_only = {"alignment.csv", "alignment.md", "fig_alignment.png"}
+    assert {f.name for f in b.iterdir()} | paper_only == {f.name for f in a.iterdir()} | paper_figures | study_only
 
 
 # --------------------------------------------------------------------------------------------------
