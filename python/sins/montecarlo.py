@@ -527,6 +527,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "(injection.* keys, see README)")
     p.add_argument("--out", required=True, type=cli.output_file(".npz"),
                    help="output .npz file (the suffix is added when missing)")
+    cli.add_truth_argument(p)
     from . import alignment
 
     alignment.add_arguments(p)
@@ -534,11 +535,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def validate(args: argparse.Namespace) -> None:
     """Checks across arguments, before the trajectory is solved: the output period against the
-    default scenario's duration and step, and the alignment options."""
+    default scenario's duration and step (or against the --truth file's), and the alignment options."""
+    from . import cli
+
     from . import alignment
 
-    check_default_scenario_output(args.dt, args.output_every)
-    alignment.validate(args, args.dt)
+    args.truth_data = cli.load_truth_argument(args, args.output_every)
+    if args.truth_data is None:
+        check_default_scenario_output(args.dt, args.output_every)
+    alignment.validate(args, args.dt if args.truth_data is None else _dt_of(args.truth_data))
 
 
 def check_default_scenario_output(dt: float, output_every: float) -> None:
@@ -562,11 +567,15 @@ def run(args: argparse.Namespace) -> int:
     from .trajectory import launch_vehicle_trajectory
 
     from . import alignment
+    from .trajectory import truth_gravity
 
-    truth = launch_vehicle_trajectory(dt=args.dt)
+    truth = getattr(args, "truth_data", None)
+    if truth is None:
+        truth = launch_vehicle_trajectory(dt=args.dt)
     res = monte_carlo(truth, terms=args.terms, runs=args.runs, seed=args.seed, threads=args.threads,
                       output_every=args.output_every, form=args.form, scalar=args.scalar,
-                      keep_runs=args.keep_runs, progress=True, **alignment.options(args))
+                      keep_runs=args.keep_runs, progress=True, **truth_gravity(truth),
+                      **alignment.options(args))
     arrays = res.as_dict()
     inj_text = ""
     if args.keep_runs:  # every realization is there: the orbit-element errors at cutoff too
