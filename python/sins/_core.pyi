@@ -917,7 +917,7 @@ class PoseSpline:
         """
         the position curve's sample (knot) times [s]
         """
-def _covariance(truth: typing.Any, gyro: typing.Any, accel: typing.Any, terms: collections.abc.Sequence[str], output_stride: typing.SupportsInt | typing.SupportsIndex = 200, budget: bool = False, gravity_gradient: bool = True, gravity_model: str = 'central', spin_axis_B: typing.Any = None, store_covariance: bool = False, scalar: str = 'double') -> dict:
+def _covariance(truth: typing.Any, gyro: typing.Any, accel: typing.Any, terms: collections.abc.Sequence[str], output_stride: typing.SupportsInt | typing.SupportsIndex = 200, budget: bool = False, gravity_gradient: bool = True, gravity_model: str = 'central', spin_axis_B: typing.Any = None, store_covariance: bool = False, scalar: str = 'double', init: typing.Any = None, alignment: typing.Any = None) -> dict:
     """
     Low-level linear covariance analysis (GIL released). budget=False: the joint propagation of
     all the terms (dict t, index, sigma_/mean_ R_B, V_B, phi_B of shape (n_out, 3), covariance
@@ -929,7 +929,7 @@ def _merge_moments_tree(chunks: list) -> dict:
     Merge the moments of consecutive aligned chunks (each 2^L blocks, in order) exactly as the
     single-process tree does, so a cluster reproduces a laptop bit for bit.
     """
-def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None) -> dict:
+def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None) -> dict:
     """
     Low-level: run the realizations of blocks [first_block, end_block) and return their moments
     (count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S) and t (n_out,). GIL released.
@@ -1368,7 +1368,8 @@ def stationary_specific_force_ned(lat: typing.SupportsFloat | typing.SupportsInd
     """
 def term_names() -> list[str]:
     """
-    All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization').
+    All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization',
+    'init.attitude', 'init.velocity', 'init.position', 'init.azimuth').
     """
 def to_arcsec(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """

@@ -390,18 +390,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def validate(args: argparse.Namespace) -> None:
     """Checks across arguments, before the trajectory is solved."""
-    from . import cli, injection
-    from .montecarlo import check_default_scenario_output
-
-    from . import alignment
-    from .montecarlo import _dt_of
+    from . import alignment, cli, injection
+    from .montecarlo import _dt_of, check_default_scenario_output
 
     args.truth_data = cli.load_truth_argument(args, args.output_every)
     if args.truth_data is None:
         check_default_scenario_output(args.dt, args.output_every)
-    alignment.validate(args, args.dt if args.truth_data is None else _dt_of(args.truth_data))
     elif args.require is not None:
         raise cli.ArgumentError("--require", "injection requirements need the built-in launch vehicle (not --truth)")
+    alignment.validate(args, args.dt if args.truth_data is None else _dt_of(args.truth_data))
     if not args.terms:
         raise cli.ArgumentError("--terms", "a budget needs at least one term ('none' is the ideal mode: nothing to budget)")
     from .trajectory import launch_vehicle_params

@@ -536,9 +536,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def validate(args: argparse.Namespace) -> None:
     """Checks across arguments, before the trajectory is solved: the output period against the
     default scenario's duration and step (or against the --truth file's), and the alignment options."""
-    from . import cli
-
-    from . import alignment
+    from . import alignment, cli
 
     args.truth_data = cli.load_truth_argument(args, args.output_every)
     if args.truth_data is None:
