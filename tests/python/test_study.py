@@ -391,13 +391,24 @@ def test_unreachable_orbit_names_the_key_and_writes_nothing(tmp_path, capsys):
     assert not out.exists()
 
 
-def test_geodetic_sites_are_refused_by_the_launch_solver_today():
-    # docs/studies.md, [site]: the solver's fall-back check |R| − R_E > −1 km
-    # (include/sins/truth/launch_vehicle.hpp) refuses a WGS 84 pad at 45° latitude, 6.7 km below
-    # the sphere R_E. When this test fails, the limitation is gone: update the docs and examples.
-    raw = study.apply_set(study.loads(MINI), "site.geodetic=true")
-    with pytest.raises(study.StudyError, match=r"^vehicle\.pitch_guess: the launch solver cannot fly .*falls back"):
-        study.plan(study.resolve(raw))
+@pytest.mark.parametrize("lat_deg", [45.0, 62.93])
+def test_geodetic_sites_fly_like_spherical_ones(lat_deg):
+    # The launch model measures the air's altitude (and its crash check) over the surface under the
+    # pad, LaunchSite::surface_radius (docs/earth_frames.md §1). Measured from R_E = a, as it once
+    # was, a WGS 84 pad sits 10.6 km below the sphere at 45° and 16.9 km at 62.93°: the crash
+    # check (altitude > −1 km) refused the launch at once, and the atmosphere would have been read
+    # 10–17 km too low. With the fix, geodetic and spherical sites at the same latitude differ only
+    # by the Earth's shape under the flight (the pad's radius in the gravity): max q within 5 %
+    # (measured 0.5 % and 0.8 %).
+    common = dict(dt=0.1, site_latitude=math.radians(lat_deg), site_azimuth=math.radians(90.0))
+    sph = sins.launch_vehicle_trajectory(**common)
+    geo = sins.launch_vehicle_trajectory(site_geodetic=True, **common)
+    q_s, q_g = sph["solution"]["max_dynamic_pressure"], geo["solution"]["max_dynamic_pressure"]
+    assert abs(q_g / q_s - 1.0) < 0.05, (q_g, q_s)
+    # and a study on a geodetic site plans (the solver reaches the orbit)
+    raw = study.apply_set(study.apply_set(study.loads(MINI), "site.geodetic=true"),
+                          f'site.latitude="{lat_deg} deg"')
+    assert study.plan(study.resolve(raw)).truth["solution"]["orbit_altitude"] == pytest.approx(360e3, abs=1e3)
 
 
 def test_cli_errors_are_one_line_and_write_nothing(tmp_path, capsys):
@@ -425,3 +436,65 @@ def test_vehicle_units_are_the_exact_definitions():
     assert res["vehicle"]["stage2_dry_mass"] == pytest.approx(3000 * 0.45359237, rel=1e-15)
     res = study.resolve(study.apply_set(study.loads(MINI), 'vehicle.stage1_thrust="100 tf"'))
     assert res["vehicle"]["stage1_thrust"] == pytest.approx(100 * 1000 * 9.80665, rel=1e-15)
+
+
+# --------------------------------------------------------------------------------------------------
+# a study on a given truth file ([truth] file = …, e.g. from `python -m sins truth`)
+# --------------------------------------------------------------------------------------------------
+def _mini_on_truth(truth_file: str) -> str:
+    # MINI without its scenario: the same sensors and experiments, the trajectory from the file.
+    block = '[simulation]\ndt = "0.1 s"\noutput_every = "5 s"\n'
+    assert block in MINI
+    return MINI.replace(block, f'[truth]\nfile = "{truth_file}"\n[simulation]\noutput_every = "5 s"\n')
+
+
+def test_study_on_a_truth_file_equals_the_scenario_study(tmp_path, capsys):
+    # The scenario MINI flies, written to an npz by `python -m sins trajectory` and read back as
+    # [truth] file: every table and array of the study must be the same bit for bit. A lost spin
+    # axis or gravity model, a wrong dt or an off-by-one in the samples would change them.
+    rc, _out, err = _run_cli(capsys, "trajectory", "--dt", "0.1", "--out", tmp_path / "t.npz")
+    assert rc == 0, err[-3000:]
+    (tmp_path / "scenario.toml").write_text(MINI)
+    (tmp_path / "on_truth.toml").write_text(_mini_on_truth("t.npz"))  # relative to the study file
+    a, b = tmp_path / "a", tmp_path / "b"
+    for src, out in (("scenario.toml", a), ("on_truth.toml", b)):
+        rc, _out, err = _run_cli(capsys, "study", tmp_path / src, "--out", out, "--no-progress")
+        assert rc == 0, err[-3000:]
+    for name in ("experiments.csv", "comparison.csv"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    assert _npz_equal(a / "study_results.npz", b / "study_results.npz") == []
+    # The resolved study names the file by its absolute path and reproduces the run from anywhere.
+    resolved = (b / "resolved.toml").read_text()
+    assert f'file = "{tmp_path / "t.npz"}"' in resolved and "[vehicle]" not in resolved
+    c = tmp_path / "c"
+    rc, _out, err = _run_cli(capsys, "study", b / "resolved.toml", "--out", c, "--no-progress")
+    assert rc == 0, err[-3000:]
+    assert (b / "experiments.csv").read_bytes() == (c / "experiments.csv").read_bytes()
+
+
+@pytest.mark.parametrize("extra, path, words", [
+    ('[vehicle]\nstage2_thrust = "120 kN"\n', "vehicle", "remove [vehicle]"),
+    ('[orbit]\naltitude = "400 km"\n', "orbit", "remove [orbit]"),
+    ("", "truth.file", "cannot read the truth"),
+])
+def test_truth_file_errors_name_the_key(tmp_path, extra, path, words):
+    src = _mini_on_truth("missing.npz" if path == "truth.file" else "t.npz") + extra
+    if path != "truth.file":
+        np.savez(tmp_path / "t.npz", t=np.arange(3.0))  # never read: the key check comes first
+    with pytest.raises(study.StudyError) as e:
+        study.resolve(study.loads(src), base=tmp_path)
+    assert str(e.value).startswith(f"{path}: ") and words in str(e.value), str(e.value)
+
+
+def test_truth_file_fixes_the_step_and_must_be_a_truth(tmp_path, capsys):
+    rc, _out, err = _run_cli(capsys, "trajectory", "--dt", "0.1", "--out", tmp_path / "t.npz")
+    assert rc == 0, err[-3000:]
+    src = _mini_on_truth("t.npz").replace('output_every = "5 s"', 'output_every = "5 s"\ndt = "0.05 s"')
+    with pytest.raises(study.StudyError, match=r"^simulation\.dt: the truth file fixes it: 0\.1"):
+        study.resolve(study.loads(src), base=tmp_path)
+    np.savez(tmp_path / "poses.npz", t=np.arange(3.0), R_B=np.zeros((3, 3)))
+    with pytest.raises(study.StudyError, match=r"^truth\.file: .* is not a truth file: no V_B"):
+        study.resolve(study.loads(_mini_on_truth("poses.npz")), base=tmp_path)
+    paper_on_truth = _mini_on_truth("t.npz").replace("figures = []", "figures = []\npaper = true")
+    with pytest.raises(study.StudyError, match=r"^output\.paper: "):
+        study.resolve(study.loads(paper_on_truth), base=tmp_path)
