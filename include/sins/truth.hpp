@@ -15,3 +15,4 @@
 #include "sins/truth/pose_spline.hpp"
 #include "sins/truth/truth_from_poses.hpp"
 #include "sins/truth/waypoints.hpp"
+#include "sins/truth/stationary.hpp"

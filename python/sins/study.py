@@ -72,6 +72,15 @@ class StudyError(ValueError):
 
 
 # ---- small helpers ----------------------------------------------------------------------------------
+
+def _sensor_term_names() -> tuple[str, ...]:
+    """The sensor error terms of sins.term_names() (gyro.*, accel.*): a study's experiments switch
+    sensor terms; the init.* terms need init= / alignment= settings a study file does not carry yet."""
+    from . import _core
+
+    return tuple(t for t in _core.term_names() if not t.startswith("init."))
+
+
 def _show(v: Any) -> str:
     """A value as the user wrote it (TOML-ish)."""
     if isinstance(v, str):
@@ -620,7 +629,7 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
     exps_raw = raw.get("experiment", [{"terms": "all", "mode": "each_then_all"}])
     if not isinstance(exps_raw, list) or not exps_raw:
         raise StudyError("experiment", "expected one or more [[experiment]] tables")
-    known_terms = list(_core.term_names())
+    known_terms = list(_sensor_term_names())
     exps = []
     names: set[str] = set()
     for i, e in enumerate(exps_raw):
@@ -884,7 +893,7 @@ def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:
             raise StudyError(path, f"the launch solver cannot fly this scenario: {msg or exc}") from None
     seconds["trajectory"] = time.perf_counter() - t0
     sensors = {name: _sensor_objects(d) for name, d in res["sensors"].items()}
-    all_terms = tuple(_core.term_names())
+    all_terms = _sensor_term_names()
     sim = res["simulation"]
     grav = _gravity(truth)
     # Which terms of each set have an effect: the covariance budget over the modelled terms
@@ -953,7 +962,7 @@ def calibrate(p: Plan, runs: int = 8) -> dict[str, float]:
     grav = _gravity(p.truth)
     g, a = next(iter(p.sensors.values()))
     t_span = float(cut["t"][-1] - cut["t"][0])
-    all_terms = tuple(_core.term_names())
+    all_terms = _sensor_term_names()
     per = {}
     for label, terms in (("one", all_terms[:1]), ("all", all_terms)):
         best = math.inf
