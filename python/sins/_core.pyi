@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AllanResult', 'BaseFrame', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'PoseSpline', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_cdf', 'chi2_quantile', 'chi2_sf', 'constants', 'corrupt', 'curves_bytes', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'ecef_from_geodetic', 'ecef_from_ned_matrix', 'error_components', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'geodetic_from_ecef', 'gravity_B', 'gravity_gradient_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'injection_element_names', 'injection_elements', 'injection_jacobian', 'integrate_increments', 'integrate_rates', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'max_curves_bytes', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'quat_from_rpy', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'rpy_from_quat', 'rsw_from_B', 'solve_launch', 'static_alignment', 'stationary_specific_force_ned', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'truth_from_poses', 'truth_from_spline', 'waypoint_spline', 'wgs84', 'white_noise_density_from_sigma', 'white_noise_sigma']
+__all__: list[str] = ['AllanResult', 'BaseFrame', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'PoseSpline', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_cdf', 'chi2_quantile', 'chi2_sf', 'constants', 'corrupt', 'curves_bytes', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'ecef_from_geodetic', 'ecef_from_ned_matrix', 'error_components', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'geodetic_from_ecef', 'gravity_B', 'gravity_gradient_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'injection_element_names', 'injection_elements', 'injection_jacobian', 'integrate_increments', 'integrate_rates', 'isa_paths', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'max_curves_bytes', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'quat_from_rpy', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'rpy_from_quat', 'rsw_from_B', 'solve_launch', 'static_alignment', 'stationary_specific_force_ned', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'truth_from_poses', 'truth_from_spline', 'waypoint_spline', 'wgs84', 'white_noise_density_from_sigma', 'white_noise_sigma']
 class Status:
     """
     Status returned by every per-step call (ok = success).
@@ -929,11 +929,11 @@ def _merge_moments_tree(chunks: list) -> dict:
     Merge the moments of consecutive aligned chunks (each 2^L blocks, in order) exactly as the
     single-process tree does, so a cluster reproduces a laptop bit for bit.
     """
-def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None) -> dict:
+def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None, isa: str = 'auto') -> dict:
     """
     Low-level: run the realizations of blocks [first_block, end_block) and return their moments
-    (count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S) and t (n_out,). GIL released.
-    Use sins.monte_carlo() instead.
+    (count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S), t (n_out,) and the
+    instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.
     """
 def _replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool, lat: typing.SupportsFloat | typing.SupportsIndex, lon: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, v_ned: typing.Any, rpy: typing.Any, mount: typing.Any = None, gravity: str = 'wgs84', coning_samples: typing.SupportsInt | typing.SupportsIndex = 1, max_dt: typing.SupportsFloat | typing.SupportsIndex = 1.0, scalar: str = 'double', convert: bool = True) -> dict:
     """
@@ -941,6 +941,10 @@ def _replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool, lat: 
     (gyro [rad/s], accel [m/s^2]) in IMU axes; initial geodetic lat, lon [rad], height [m], v_ned (3,) [m/s],
     rpy (3,) [rad] at t[0]; mount q_S_I (4,) IMU -> body. Returns t, R_B, V_B, q_B_S and (convert) lat, lon,
     height, v_ned, rpy on the output rows (analysis/replay.hpp). Use sins.replay() instead.
+    """
+def _set_isa_feature_mask_for_testing(mask: typing.SupportsInt | typing.SupportsIndex) -> None:
+    """
+    Tests only: treat the lane features outside `mask` (1 = avx2, 2 = avx512) as absent; ~0 restores.
     """
 def accel_ce1940(dt: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> SensorErrorParams:
     """
@@ -1211,6 +1215,11 @@ def integrate_rates(omega_S: typing.Any, f_S: typing.Any, dt: typing.SupportsFlo
         ------
         TypeError for non-float64 arrays; ValueError naming the argument for wrong shapes, non-finite
         values, dt <= 0, a non-unit quaternion, or a failing step (no partial output).
+    """
+def isa_paths() -> list[str]:
+    """
+    The Monte Carlo instruction-set paths this CPU supports ('scalar', then 'avx2', 'avx512'); every
+    path gives the same bits. monte_carlo(isa='auto') takes SINS_ISA if set, else the widest.
     """
 def launch_vehicle_truth(params: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> dict:
     """

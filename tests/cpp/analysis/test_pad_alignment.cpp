@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -520,4 +521,56 @@ TEST_CASE("bad alignment and init input: a status naming the field, nothing writ
   CHECK(m.add("init.velocity") == Status::ok);
   CHECK(m.has(sins::InitKind::velocity));
   CHECK(m.sensor_terms().empty());
+}
+
+// The lane kernel (monte_carlo_lanes.hpp) starts each lane with RealizationKernel::start(), which
+// runs the pad alignment and the init.* draws, and then continues the sensor models' streams in
+// lanes: with alignment and initial errors on, every lane path must still give the scalar
+// kernel's bits (a lane that restarted a stream, skipped the alignment's draws or lost the initial
+// errors would differ).
+TEMPLATE_TEST_CASE("pad alignment and init terms: every lane path gives the scalar kernel's bits",
+                   "[pad_alignment][lanes]", float, double) {
+  using S = TestType;
+  for (auto src : {sins::AzimuthSource::optical, sins::AzimuthSource::gyrocompass}) {
+    auto cfg = aligned_config<S>("gyro.bias,gyro.white_noise,gyro.random_walk,accel.bias,accel.white_noise,"
+                                 "init.attitude,init.velocity,init.position",
+                                 10.0, src);
+    if (src == sins::AzimuthSource::optical) {
+      REQUIRE(cfg.terms.add("init.azimuth") == Status::ok);
+      cfg.alignment.azimuth_sigma = 1e-4;
+    }
+    cfg.runs = 13;  // not a multiple of the lane width
+    cfg.output_stride = 20;
+    cfg.imu.gyro.bias_sigma.setConstant(S(1e-9));
+    cfg.imu.gyro.white_noise_density.setConstant(S(1e-7));
+    cfg.imu.gyro.rate_random_walk.setConstant(S(1e-8));
+    cfg.imu.accel.bias_sigma.setConstant(S(1e-3));
+    cfg.imu.accel.white_noise_density.setConstant(S(1e-4));
+    cfg.init.attitude_sigma_B = V3(1e-4, 2e-4, 3e-4);
+    cfg.init.velocity_sigma_B = V3(0.1, 0.2, 0.3);
+    cfg.init.position_sigma_B = V3(1.0, 2.0, 3.0);
+    const std::size_t n_out = sins::output_count(flight1().size(), cfg.output_stride);
+    auto run = [&](sins::IsaPath isa, sins::IsaPath* ran) {
+      auto c = cfg;
+      c.isa = isa;
+      std::vector<double> curves(c.runs * n_out * sins::error_components, 0.0);
+      sins::MonteCarloOutput out;
+      const char* what = "";
+      REQUIRE(sins::run_monte_carlo(flight1(), c, out, curves.data(), {}, &what) == Status::ok);
+      *ran = out.isa;
+      curves.insert(curves.end(), out.moments.mean.begin(), out.moments.mean.end());
+      curves.insert(curves.end(), out.moments.m2.begin(), out.moments.m2.end());
+      return curves;
+    };
+    sins::IsaPath ran = sins::IsaPath::automatic;
+    const std::vector<double> ref = run(sins::IsaPath::scalar, &ran);
+    for (sins::IsaPath p : {sins::IsaPath::avx2, sins::IsaPath::avx512}) {
+      if (!sins::isa_supported(p)) continue;
+      const std::vector<double> c = run(p, &ran);
+      INFO(sins::to_string(p) << (src == sins::AzimuthSource::optical ? ", optical" : ", gyrocompass"));
+      CHECK(ran == p);
+      REQUIRE(c.size() == ref.size());
+      CHECK(std::memcmp(c.data(), ref.data(), c.size() * sizeof(double)) == 0);
+    }
+  }
 }
