@@ -20,9 +20,18 @@ sins::Vec3<S> corrupt_both(sins::SensorErrorModel<S>& g, const sins::Vec3<S>& x)
   return g.corrupt_increment(x) + g.corrupt_rate(x);
 }
 
+// The flight loop of a realization (RealizationKernel::flight) and the initial-condition errors
+// of its start. Not the pad alignment of start(): it runs once per realization through euler.hpp /
+// geodetic.hpp, which use the C library's sin/cos (docs/portable_trig.md, "Not portable").
 template <class S>
-sins::Status kernel_run(sins::RealizationKernel<S>& k, std::uint64_t r, double* out) {
-  return k.run(r, out);
+sins::Status kernel_flight(sins::RealizationKernel<S>& k, const sins::NavState<sins::nav_scalar_t<S>>& x0,
+                           double* out) {
+  return k.flight(x0, out);
+}
+
+template <class S>
+void initial_errors(const sins::InitialErrorParams<double>& p, sins::TermMask m, sins::NavState<S>* x) {
+  sins::apply_initial_errors(p, m, 1, 2, x);
 }
 
 template <class S>
@@ -34,7 +43,8 @@ template sins::Status step_both<float>(sins::Mechanization<float>&, const sins::
 template sins::Status step_both<double>(sins::Mechanization<double>&, const sins::Vec3<double>&, const sins::Vec3<double>&, double);
 template sins::Vec3<float> corrupt_both<float>(sins::SensorErrorModel<float>&, const sins::Vec3<float>&);
 template sins::Vec3<double> corrupt_both<double>(sins::SensorErrorModel<double>&, const sins::Vec3<double>&);
-template sins::Status kernel_run<float>(sins::RealizationKernel<float>&, std::uint64_t, double*);
-template sins::Status kernel_run<double>(sins::RealizationKernel<double>&, std::uint64_t, double*);
+template sins::Status kernel_flight<float>(sins::RealizationKernel<float>&, const sins::NavState<double>&, double*);
+template sins::Status kernel_flight<double>(sins::RealizationKernel<double>&, const sins::NavState<double>&, double*);
+template void initial_errors<double>(const sins::InitialErrorParams<double>&, sins::TermMask, sins::NavState<double>*);
 template sins::Vec3<float> log_map<float>(const sins::Quat<float>&, const sins::Quat<float>&);
 template sins::Vec3<double> log_map<double>(const sins::Quat<double>&, const sins::Quat<double>&);

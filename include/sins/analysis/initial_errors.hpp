@@ -46,7 +46,7 @@ struct InitialErrorParams {
 /// The first three normals of the initial-condition stream `term` of a realization.
 inline Vec3<double> initial_error_normals(std::uint64_t seed, std::uint64_t realization, ErrorTerm term) noexcept {
   NormalStream s(StreamKey{seed, realization, SensorId::initial, term});
-  double a, b, c;
+  double a = 0.0, b = 0.0, c = 0.0;
   s.next3<double>(a, b, c);
   return Vec3<double>(a, b, c);
 }

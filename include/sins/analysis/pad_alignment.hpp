@@ -76,7 +76,7 @@ class PadAligner {
     C_S_P.col(2) = d;
     const Quat<double> q_P_S = Quat<double>(C_S_P).conjugate().normalized();
     StaticAlignment<double> a;
-    if (!is_ok(static_alignment(Vec3<double>(q_P_S * f_S), Vec3<double>(q_P_S * omega_S), geo,
+    if (!is_ok(static_alignment(q_P_S * f_S, q_P_S * omega_S, geo,
                                 static_cast<const double*>(nullptr), &a)))
       return Status::bad_parameter;
     if (source == AzimuthSource::gyrocompass && !(std::abs(geo.lat) <= deg2rad(89.0))) return Status::bad_parameter;
@@ -100,7 +100,7 @@ class PadAligner {
     if (!configured_ || q_B_S_hat == nullptr) return Status::bad_parameter;
     const double yaw = yaw_true_ + yaw_error;
     StaticAlignment<double> a;
-    const Status s = static_alignment(Vec3<double>(q_P_S_ * f_mean_S), Vec3<double>(q_P_S_ * omega_mean_S), geo_,
+    const Status s = static_alignment(q_P_S_ * f_mean_S, q_P_S_ * omega_mean_S, geo_,
                                       source_ == AzimuthSource::optical ? &yaw : nullptr, &a);
     if (!is_ok(s)) return s;
     *q_B_S_hat = (q_B_N_ * quat_from_rpy(a.rpy) * q_P_S_).normalized();

@@ -21,6 +21,7 @@
 #include "sins/flight/earth_frames.hpp"
 #include "sins/flight/geodetic.hpp"
 #include "sins/flight/gravity.hpp"
+#include "sins/flight/portable_trig.hpp"
 #include "sins/flight/status.hpp"
 #include "sins/flight/types.hpp"
 
@@ -59,18 +60,22 @@ inline Status static_alignment(const Vec3<Scalar>& f_S, const Vec3<Scalar>& omeg
   if (yaw && !std::isfinite(*yaw)) return Status::non_finite_input;
   if (!yaw && !(std::abs(p.lat) <= deg2rad(Scalar(89)))) return Status::bad_parameter;
   StaticAlignment<Scalar> a;
-  a.rpy.roll = std::atan2(-f_S.y(), -f_S.z());
-  a.rpy.pitch = std::atan2(f_S.x(), std::hypot(f_S.y(), f_S.z()));
+  // Portable atan2 / sin / cos (portable_trig.hpp): the Monte Carlo's pad alignment runs this per
+  // realization, and its bits must not depend on the C library.
+  a.rpy.roll = atan2_portable(-f_S.y(), -f_S.z());
+  a.rpy.pitch = atan2_portable(f_S.x(), std::sqrt(f_S.y() * f_S.y() + f_S.z() * f_S.z()));
   const Quat<Scalar> q_lev = quat_from_rpy(RollPitchYaw<Scalar>{a.rpy.roll, a.rpy.pitch, Scalar(0)});
   if (yaw) {
     a.rpy.yaw = *yaw;
   } else {
     const Vec3<Scalar> w_L = q_lev * omega_S;
-    a.rpy.yaw = std::atan2(-w_L.y(), w_L.x());
+    a.rpy.yaw = atan2_portable(-w_L.y(), w_L.x());
     a.yaw_from_gyrocompass = true;
   }
   const Scalar W = Constants<Scalar>::earth_rate();
-  const Vec3<Scalar> w_N(W * std::cos(p.lat), Scalar(0), -W * std::sin(p.lat));
+  Scalar sin_lat = Scalar(0), cos_lat = Scalar(1);
+  sin_cos_portable(p.lat, sin_lat, cos_lat);
+  const Vec3<Scalar> w_N(W * cos_lat, Scalar(0), -W * sin_lat);
   const Quat<Scalar> q_N_S = quat_from_rpy(a.rpy);
   a.gyro_bias_S = omega_S - q_N_S.conjugate() * w_N;
   a.accel_bias_vertical = f_S.norm() - stationary_specific_force_ned(p).norm();
