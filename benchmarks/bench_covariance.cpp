@@ -1,7 +1,9 @@
 // benchmarks/bench_covariance.cpp — speed of the linear covariance analysis on the paper's
 // scenario: the default launch-vehicle truth (T0 = 0.005 s, 100 001 samples, 500 s) with the
-// Table 1 sensors. Reports the six-term error budget (issue 7: "well under a second"), the
-// joint propagation of the same six terms, and all 12 modelled terms, in double and float.
+// Table 1 sensors. Reports the six-term error budget (issue 7: "well under a second"; issue 18:
+// < 50 ms on one core) beside the joint propagation of the same terms measured in the same run
+// (a different algorithm: one augmented covariance, F·P·Fᵀ per step), and all 12 modelled terms,
+// in double and float.
 //
 //   ./build/benchmarks/bench_covariance [repeats]
 #include <algorithm>
@@ -88,8 +90,8 @@ void run(const sins::TruthTrajectory<double>& truth_d, int repeats, const char* 
     }
     const int nt = all ? 12 : 6;
     std::printf("%-6s %2d terms: error_budget %.3f s CPU / %.3f s wall (%.0f ns/step), "
-                "joint propagate_covariance %.3f s CPU / %.3f s wall (%.0f ns/step)\n",
-                label, nt, tb.cpu, tb.wall, 1e9 * tb.cpu / n, tj.cpu, tj.wall, 1e9 * tj.cpu / n);
+                "joint propagate_covariance %.3f s CPU / %.3f s wall (%.0f ns/step); joint/budget CPU %.1fx\n",
+                label, nt, tb.cpu, tb.wall, 1e9 * tb.cpu / n, tj.cpu, tj.wall, 1e9 * tj.cpu / n, tj.cpu / tb.cpu);
   }
 }
 

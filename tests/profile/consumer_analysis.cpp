@@ -12,6 +12,7 @@
   template struct sins::detail::TermDynamics<S>;                                               \
   template struct sins::ErrorBudget<S>;                                                        \
   template class sins::detail::TermPropagator<S>;                                              \
+  template struct sins::detail::BudgetFrame<S>;                                                \
   template struct sins::MonteCarloConfig<S>;                                                   \
   template class sins::RealizationKernel<S>;
 

@@ -336,12 +336,21 @@ struct ErrorStep {
     P.template bottomLeftCorner<3, 6>() = P.template topRightCorner<6, 3>().transpose();
   }
 
-  /// P ← F_xx·P·F_xxᵀ for a symmetric 6×6 [δR, δV] covariance (exactly symmetric).
-  void transform_covariance_rv(Eigen::Matrix<Scalar, 6, 6>& P) const noexcept {
-    apply_transition_rv(P);
-    Eigen::Matrix<Scalar, 6, 6> Z = P.transpose();
-    apply_transition_rv(Z);
-    P = Scalar(0.5) * (Z + Z.transpose());
+  /// X ← F_k⁻ᵀ·X for a 9×m block X, i.e. the rows ψ = Xᵀ of a matrix Ψ become ψ·F_k⁻¹ (the
+  /// budget's inverse transition, error_budget.hpp). F_k⁻¹ undoes apply_transition's stages in
+  /// reverse (docs/covariance.md §3.2): W = V' − A·φ − ½T0·G_{k+1}·R', R = R' − T0·W − [b×]·φ,
+  /// V = W − ½T0·G_k·R; the transpose applies the transposed stages in the opposite order.
+  template <class Derived>
+  void apply_inverse_transpose(const Eigen::MatrixBase<Derived>& X_) const noexcept {
+    Eigen::MatrixBase<Derived>& X = const_cast<Eigen::MatrixBase<Derived>&>(X_);  // NOLINT(cppcoreguidelines-pro-type-const-cast): Eigen's idiom, see above
+    auto R = X.template topRows<3>();
+    auto V = X.template middleRows<3>(3);
+    auto P = X.template bottomRows<3>();
+    if (gravity) R.noalias() -= G0h.transpose() * V;
+    V -= T0 * R;
+    P.noalias() += Bm * R;  // −[b×]ᵀ = [b×] (skew() writes exact negatives)
+    if (gravity) R.noalias() -= G1h.transpose() * V;
+    P.noalias() += A * V;   // −[a×]ᵀ = [a×]
   }
 };
 
@@ -426,18 +435,17 @@ inline TermDynamics<Scalar> term_dynamics(BudgetTerm t, const ImuErrorParams<Sca
   return d;
 }
 
-/// Adds the columns Γ·E of the term's states to H (9 × dim, written at column `offset`).
+/// Writes the columns Γ·E of the term's states into H (9 × dim, at column `offset`), given the
+/// term's sensor response `gam` (Γθ or Γa, or a transformed one: error_budget.hpp), the truth
+/// increment dx (Δθ or Δv) and T0.
 template <class Scalar, class Derived>
-inline void term_input_columns(BudgetTerm t, const ErrorStep<Scalar>& st, Eigen::MatrixBase<Derived>& H,
-                               int offset) noexcept {
-  const bool acc = t.is_accel();
-  const Eigen::Matrix<Scalar, 9, 3>& gam = acc ? st.gam_accel : st.gam_theta;
-  const Vec3<Scalar>& dx = acc ? st.dv_S : st.dtheta_S;
+inline void term_input_columns(BudgetTerm t, const Eigen::Matrix<Scalar, 9, 3>& gam, const Vec3<Scalar>& dx, Scalar T0,
+                               Eigen::MatrixBase<Derived>& H, int offset) noexcept {
   switch (static_cast<int>(t.kind)) {
     case 0:
     case 2:
     case 3:
-      H.template middleCols<3>(offset) = st.T0 * gam;
+      H.template middleCols<3>(offset) = T0 * gam;
       break;
     case 4:
       for (int i = 0; i < 3; ++i) H.col(offset + i) = gam.col(i) * dx[i];
@@ -450,14 +458,18 @@ inline void term_input_columns(BudgetTerm t, const ErrorStep<Scalar>& st, Eigen:
   }
 }
 
-/// Deterministic input of the fixed scale factor / misalignment: Γ·(diag(k) + M)·Δx.
-template <class Scalar>
-inline Eigen::Matrix<Scalar, 9, 1> fixed_input(BudgetTerm t, const ImuErrorParams<Scalar>& imu,
-                                              const ErrorStep<Scalar>& st) noexcept {
+/// The same with the step's own Γθ / Γa.
+template <class Scalar, class Derived>
+inline void term_input_columns(BudgetTerm t, const ErrorStep<Scalar>& st, Eigen::MatrixBase<Derived>& H,
+                               int offset) noexcept {
   const bool acc = t.is_accel();
-  const SensorErrorParams<Scalar>& p = acc ? imu.accel : imu.gyro;
-  const Vec3<Scalar>& dx = acc ? st.dv_S : st.dtheta_S;
-  const Eigen::Matrix<Scalar, 9, 3>& gam = acc ? st.gam_accel : st.gam_theta;
+  term_input_columns(t, acc ? st.gam_accel : st.gam_theta, acc ? st.dv_S : st.dtheta_S, st.T0, H, offset);
+}
+
+/// Increment error (diag(k) + M)·Δx of the fixed scale factor / misalignment of a term.
+template <class Scalar>
+inline Vec3<Scalar> fixed_error(BudgetTerm t, const ImuErrorParams<Scalar>& imu, const Vec3<Scalar>& dx) noexcept {
+  const SensorErrorParams<Scalar>& p = t.is_accel() ? imu.accel : imu.gyro;
   Vec3<Scalar> e = Vec3<Scalar>::Zero();
   if (t.kind == TermKind::scale_factor) e = p.scale_factor.cwiseProduct(dx);
   if (t.kind == TermKind::misalignment) {
@@ -465,7 +477,15 @@ inline Eigen::Matrix<Scalar, 9, 1> fixed_input(BudgetTerm t, const ImuErrorParam
     M.diagonal().setZero();  // the convention's M has a zero diagonal (scale factor is separate)
     e = M * dx;
   }
-  return gam * e;
+  return e;
+}
+
+/// Deterministic input of the fixed scale factor / misalignment: Γ·(diag(k) + M)·Δx.
+template <class Scalar>
+inline Eigen::Matrix<Scalar, 9, 1> fixed_input(BudgetTerm t, const ImuErrorParams<Scalar>& imu,
+                                              const ErrorStep<Scalar>& st) noexcept {
+  const bool acc = t.is_accel();
+  return (acc ? st.gam_accel : st.gam_theta) * fixed_error(t, imu, acc ? st.dv_S : st.dtheta_S);
 }
 
 /// True if the fixed (deterministic) part of a term is non-zero.

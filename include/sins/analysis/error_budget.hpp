@@ -36,6 +36,47 @@ struct ErrorBudget {
 
 namespace detail {
 
+/// Samples per window of the budget's transformed coordinates (at most; a window also ends at
+/// every output). Φ(k, k0) over a window stays well conditioned (docs/covariance.md §3.2); the
+/// window-end maps, ~2·9³ flops per covariance term, cost < 1 % of the steps at this length.
+constexpr int budget_window = 128;
+
+/// The transformation shared by all the terms of a budget in one window k0 … k (docs/covariance.md
+/// §3.2): Φ = Φ(k, k0) = F_{k−1}⋯F_{k0} and Ψ = Φ⁻¹, advanced together one step at a time, and
+/// the transformed input responses B = Ψ_{k+1}·Γ_k of the last step. Φ and Ψ keep the attitude
+/// rows [0 0 I] of every F (F leaves φ alone), so Φ's first six columns have zero φ rows and
+/// only the first six rows of Ψ are stored. One pass over the truth serves every term.
+template <class Scalar>
+struct BudgetFrame {
+  NavCovariance<Scalar> Phi{NavCovariance<Scalar>::Identity()};  ///< Φ(k, k0)
+  Eigen::Matrix<Scalar, 9, 6> PsiT{Eigen::Matrix<Scalar, 9, 6>::Identity()};  ///< (rows 0…5 of Ψ)ᵀ
+  Eigen::Matrix<Scalar, 9, 3> B_theta{Eigen::Matrix<Scalar, 9, 3>::Zero()};  ///< Ψ_{k+1}·Γθ_k
+  Eigen::Matrix<Scalar, 9, 3> B_accel{Eigen::Matrix<Scalar, 9, 3>::Zero()};  ///< Ψ_{k+1}·Γa_k (φ rows 0)
+  Vec3<Scalar> dtheta_S{Vec3<Scalar>::Zero()}, dv_S{Vec3<Scalar>::Zero()};   ///< the step's truth increments
+  Scalar T0{Scalar(0)};
+  int steps{0};  ///< steps in the window so far
+
+  void reset() noexcept {
+    Phi.setIdentity();
+    PsiT.setIdentity();
+    steps = 0;
+  }
+  /// Φ ← F_k·Φ, Ψ ← Ψ·F_k⁻¹, then B = Ψ·Γ of step k.
+  void advance(const ErrorStep<Scalar>& st) noexcept {
+    st.apply_transition_rv(Phi.template topLeftCorner<6, 6>());  // columns with zero φ rows
+    st.apply_transition(Phi.template rightCols<3>());
+    st.apply_inverse_transpose(PsiT);
+    B_theta.template topRows<6>().noalias() = PsiT.transpose() * st.gam_theta;
+    B_theta.template bottomRows<3>() = st.gam_theta.template bottomRows<3>();
+    B_accel.template topRows<6>().noalias() =
+        PsiT.template topRows<6>().transpose() * st.gam_accel.template topRows<6>();  // Γa has no φ rows
+    dtheta_S = st.dtheta_S;
+    dv_S = st.dv_S;
+    T0 = st.T0;
+    ++steps;
+  }
+};
+
 template <class Scalar>
 class TermPropagator {
  public:
@@ -99,31 +140,89 @@ class TermPropagator {
     if (fixed_) mean_.template tail<3>() = J * pad_fixed_error(t, imu, al);
   }
 
-  void step(const ErrorStep<Scalar>& st) noexcept {
-    if (term_.is_init()) {  // no input: S ← F·S
-      st.apply_transition(sens_.template leftCols<3>());
-      return;
+  /// Accumulates sample k's input in the window's coordinates z = Ψ·x (docs/covariance.md §3.2):
+  /// z_{k+1} = z_k + B_k·(E_k·s_k + w_k), B_k = Ψ_{k+1}·Γ_k (fr.B_theta / fr.B_accel), so the
+  /// constant terms add B·E to their sensitivity, the white noise B·W·Bᵀ to its covariance and
+  /// the random walk / Gauss–Markov terms update their blocks without any product by F.
+  void step(const BudgetFrame<Scalar>& fr) noexcept {
+    if (term_.is_init()) return;  // no input: z constant in the window
+    const bool acc = term_.is_accel();
+    const Eigen::Matrix<Scalar, 9, 3>& B = acc ? fr.B_accel : fr.B_theta;
+    const Vec3<Scalar>& dx = acc ? fr.dv_S : fr.dtheta_S;
+    if (dyn_.constant) {
+      if (dyn_.dim == 3) {
+        Eigen::Matrix<Scalar, 9, 3> H = Eigen::Matrix<Scalar, 9, 3>::Zero();
+        term_input_columns(term_, B, dx, fr.T0, H, 0);
+        sens_.template leftCols<3>() += H;
+      } else {
+        Eigen::Matrix<Scalar, 9, 6> H = Eigen::Matrix<Scalar, 9, 6>::Zero();
+        term_input_columns(term_, B, dx, fr.T0, H, 0);
+        sens_ += H;
+      }
+    } else if (dyn_.dim == 0) {  // white noise: M += B·W·Bᵀ
+      const Eigen::Matrix<Scalar, 9, 3> g = B * sw_.asDiagonal();
+      if (full_) {
+        P_.noalias() += g.lazyProduct(g.transpose());  // coefficient-based: no GEMM for 9×3·3×9
+      } else {
+        P6_.noalias() += g.template topRows<6>().lazyProduct(g.template topRows<6>().transpose());
+      }
+    } else {  // random walk / Gauss–Markov, update then use: p ← a²p + q, N ← a·N, then the input
+      p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
+      // M += H·Nᵀ + N·Hᵀ + H·D·Hᵀ = H·Uᵀ + U·Hᵀ with U = N + ½H·D;  N += H·D  (H = T0·B, D = diag(p))
+      if (full_) {
+        Pxs_ *= dyn_.a;
+        const Eigen::Matrix<Scalar, 9, 3> H = fr.T0 * B;
+        const Eigen::Matrix<Scalar, 9, 3> HD = H * p_.asDiagonal();
+        const Eigen::Matrix<Scalar, 9, 3> U = Pxs_ + Scalar(0.5) * HD;
+        P_.noalias() += H.lazyProduct(U.transpose());
+        P_.noalias() += U.lazyProduct(H.transpose());
+        Pxs_ += HD;
+      } else {
+        Pxs6_ *= dyn_.a;
+        const Eigen::Matrix<Scalar, 6, 3> H = fr.T0 * B.template topRows<6>();
+        const Eigen::Matrix<Scalar, 6, 3> HD = H * p_.asDiagonal();
+        const Eigen::Matrix<Scalar, 6, 3> U = Pxs6_ + Scalar(0.5) * HD;
+        P6_.noalias() += H.lazyProduct(U.transpose());
+        P6_.noalias() += U.lazyProduct(H.transpose());
+        Pxs6_ += HD;
+      }
     }
-    if (dyn_.dim == 0 || !dyn_.constant) {
-      if (!full_) step_covariance_rv(st);
-      else step_covariance(st);
-    } else if (dyn_.dim == 3) {
-      st.apply_transition(sens_.template leftCols<3>());
-      Eigen::Matrix<Scalar, 9, 3> H = Eigen::Matrix<Scalar, 9, 3>::Zero();
-      term_input_columns(term_, st, H, 0);
-      sens_.template leftCols<3>() += H;
-    } else {
-      st.apply_transition(sens_);
-      Eigen::Matrix<Scalar, 9, 6> H = Eigen::Matrix<Scalar, 9, 6>::Zero();
-      term_input_columns(term_, st, H, 0);
-      sens_ += H;
+    if (fixed_) mean_.noalias() += B * fixed_error(term_, *imu_, dx);
+  }
+
+  /// Ends the window: back to the navigation errors, x = Φ·z (P = Φ·M·Φᵀ, made exactly
+  /// symmetric; P_xs = Φ·N; S = Φ·T; mean = Φ·m). The next window starts from these with Φ = I.
+  void close(const BudgetFrame<Scalar>& fr) noexcept {
+    if (fr.steps == 0) return;
+    const NavCovariance<Scalar>& Phi = fr.Phi;
+    if (dyn_.constant) {
+      const Eigen::Matrix<Scalar, 9, 6> S = Phi * sens_;
+      sens_ = S;
+    } else if (full_) {
+      const NavCovariance<Scalar> Y = Phi * P_;
+      const NavCovariance<Scalar> P = Y * Phi.transpose();
+      P_ = Scalar(0.5) * (P + P.transpose());
+      if (dyn_.dim > 0) {
+        const Eigen::Matrix<Scalar, 9, 3> N = Phi * Pxs_;
+        Pxs_ = N;
+      }
+    } else {  // φ ≡ 0: the [δR, δV] block Φ_xx of Φ is the whole map
+      const Eigen::Matrix<Scalar, 6, 6> Phi6 = Phi.template topLeftCorner<6, 6>();
+      const Eigen::Matrix<Scalar, 6, 6> Y = Phi6 * P6_;
+      const Eigen::Matrix<Scalar, 6, 6> P = Y * Phi6.transpose();
+      P6_ = Scalar(0.5) * (P + P.transpose());
+      if (dyn_.dim > 0) {
+        const Eigen::Matrix<Scalar, 6, 3> N = Phi6 * Pxs6_;
+        Pxs6_ = N;
+      }
     }
     if (fixed_) {
-      st.apply_transition(mean_);
-      mean_ += fixed_input(term_, *imu_, st);
+      const Vec9 m = Phi * mean_;
+      mean_ = m;
     }
   }
 
+  /// The navigation-error moments below are valid at the start and after close().
   Vec9 variance() const noexcept {
     if (dyn_.constant) return sens_.cwiseAbs2() * dyn_.p0;
     if (!full_) {
@@ -154,53 +253,6 @@ class TermPropagator {
   bool fixed_{false};
   bool full_{true};  // full 9×9 path (gyro terms; accelerometer terms with the pad alignment)
   const ImuErrorParams<Scalar>* imu_{nullptr};
-  // Gyro white / Markov terms (and accelerometer ones with the alignment): full 9×9 blocks (the
-  // covariance of the augmented state).
-  void step_covariance(const ErrorStep<Scalar>& st) noexcept {
-    st.transform_covariance(P_);
-    if (dyn_.dim == 0) {  // white noise
-      const Eigen::Matrix<Scalar, 9, 3> g = (term_.is_accel() ? st.gam_accel : st.gam_theta) * sw_.asDiagonal();
-      const NavCovariance<Scalar> half = Scalar(0.5) * (g * g.transpose());
-      P_ += half + half.transpose();
-      return;
-    }
-    // Random walk / Gauss–Markov: update, then use.
-    p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
-    Pxs_ *= dyn_.a;
-    Eigen::Matrix<Scalar, 9, 3> H = Eigen::Matrix<Scalar, 9, 3>::Zero();
-    term_input_columns(term_, st, H, 0);
-    Eigen::Matrix<Scalar, 9, 3> Y = Pxs_;
-    st.apply_transition(Y);
-    const Eigen::Matrix<Scalar, 9, 3> HD = H * p_.asDiagonal();
-    NavCovariance<Scalar> add = Scalar(0.5) * (HD * H.transpose());
-    add.noalias() += Y * H.transpose();
-    P_ += add + add.transpose();
-    Pxs_ = Y + HD;
-  }
-
-  // Accelerometer white / Markov terms without the alignment: φ ≡ 0 exactly (Γa has no attitude
-  // rows and φ feeds nothing back into φ), so the [δR, δV] 6×6 blocks are the whole covariance.
-  void step_covariance_rv(const ErrorStep<Scalar>& st) noexcept {
-    st.transform_covariance_rv(P6_);
-    const Eigen::Matrix<Scalar, 6, 3> gam = st.gam_accel.template topRows<6>();
-    if (dyn_.dim == 0) {
-      const Eigen::Matrix<Scalar, 6, 3> g = gam * sw_.asDiagonal();
-      const Eigen::Matrix<Scalar, 6, 6> half = Scalar(0.5) * (g * g.transpose());
-      P6_ += half + half.transpose();
-      return;
-    }
-    p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
-    Pxs6_ *= dyn_.a;
-    const Eigen::Matrix<Scalar, 6, 3> H = st.T0 * gam;  // E = T0·I for random walk / Gauss–Markov
-    Eigen::Matrix<Scalar, 6, 3> Y = Pxs6_;
-    st.apply_transition_rv(Y);
-    const Eigen::Matrix<Scalar, 6, 3> HD = H * p_.asDiagonal();
-    Eigen::Matrix<Scalar, 6, 6> add = Scalar(0.5) * (HD * H.transpose());
-    add.noalias() += Y * H.transpose();
-    P6_ += add + add.transpose();
-    Pxs6_ = Y + HD;
-  }
-
   Eigen::Matrix<Scalar, 9, 6> sens_;      // constant terms (3 or 6 columns used)
   Eigen::Matrix<Scalar, 6, 6> P6_;        // accelerometer white / Markov terms
   Eigen::Matrix<Scalar, 6, 3> Pxs6_;
@@ -241,6 +293,7 @@ Status error_budget(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<S
   detail::prepare_result(b.total, truth, idx, cfg.store_covariance);
 
   detail::ErrorStepper<Scalar> stepper(truth, cfg.gravity_gradient, cfg.gravity);
+  detail::BudgetFrame<Scalar> frame;
   std::size_t next_out = 0;
   const std::size_t n = truth.size();
   for (std::size_t k = 0;; ++k) {
@@ -263,8 +316,12 @@ Status error_budget(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<S
       ++next_out;
     }
     if (k + 1 >= n) break;
-    const detail::ErrorStep<Scalar>& st = stepper.step(k);
-    for (std::size_t i = 0; i < nt; ++i) props[i].step(st);
+    frame.advance(stepper.step(k));
+    for (std::size_t i = 0; i < nt; ++i) props[i].step(frame);
+    if ((next_out < idx.size() && idx[next_out] == k + 1) || frame.steps == detail::budget_window) {
+      for (std::size_t i = 0; i < nt; ++i) props[i].close(frame);
+      frame.reset();
+    }
   }
   *out = std::move(b);
   if (what) *what = "";

@@ -36,6 +36,8 @@ template struct sins::detail::ErrorStep<float>;
 template struct sins::detail::ErrorStep<double>;
 template class sins::detail::TermPropagator<float>;
 template class sins::detail::TermPropagator<double>;
+template struct sins::detail::BudgetFrame<float>;
+template struct sins::detail::BudgetFrame<double>;
 
 namespace {
 
@@ -598,6 +600,37 @@ TEST_CASE("J2 gravity gradient equals central differences of the J2 acceleration
     CHECK((G - num).norm() <= 1e-15);              // … and right to the differences' accuracy
     CHECK((G - G.transpose()).norm() <= 1e-15 * G.norm()); // a Hessian: symmetric
   }
+}
+
+TEMPLATE_TEST_CASE("the inverse transition undoes the transition: (F^-T)^T * F = I", "[covariance]", float, double) {
+  using S = TestType;
+  // error_budget's frame advances Ψ = Φ⁻¹ with apply_inverse_transpose (F⁻ᵀ in factored form)
+  // beside Φ with apply_transition; here both are made dense on the identity at a step of a 1 s
+  // ascent with central + J2 gravity (|Δθ| ~ 0.02 rad, |a| ~ 15 m/s, ½T0·|G| ~ 1e-6 1/s) and
+  // their product must be I. Each dense entry comes from ≤ 5 stages of ≤ 3-term dot products
+  // (≤ ~12u of the magnitudes involved) and the check's own 9-term products add ≤ 9u, so
+  // |Nᵀ·F − I|_ij ≤ 64u·(|N|ᵀ·|F|)_ij. A wrong sign, stage order or missing ½T0·G term leaves an
+  // error ≥ 1e-6 of (|N|ᵀ|F|)_ij, ~5e9 times the tolerance in double.
+  const auto tr = cast_truth<S>(ascent_truth(150, 1.0, true, true));
+  sins::GravityModel<S> g;
+  g.kind = sins::GravityKind::j2;
+  g.spin_axis_B = mech_config(true, true, 1.0).gravity.spin_axis_B.cast<S>();
+  sins::detail::ErrorStepper<S> stepper(tr, true, g);
+  for (std::size_t k = 0; k < 100; ++k) (void)stepper.step(k);
+  const sins::detail::ErrorStep<S>& st = stepper.step(100);
+  REQUIRE(st.G1h.norm() > S(1e-7));
+  using M9 = Eigen::Matrix<S, 9, 9>;
+  M9 F = M9::Identity(), N = M9::Identity();
+  st.apply_transition(F);
+  st.apply_inverse_transpose(N);
+  const M9 E = N.transpose() * F - M9::Identity();
+  const M9 scale = N.cwiseAbs().transpose() * F.cwiseAbs();
+  const S u = sins_test::ulps(S(1));
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j) CHECK(std::abs(E(i, j)) <= S(64) * u * scale(i, j));
+  // F⁻¹ keeps the attitude rows [0 0 I] of F (the frame stores only Ψ's first six rows).
+  CHECK(N.template topRightCorner<6, 3>().isZero(S(0)));
+  CHECK(N.template bottomRightCorner<3, 3>().isIdentity(S(0)));
 }
 
 // ---- the linearisation against the real mechanization --------------------------------------
