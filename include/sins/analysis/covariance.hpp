@@ -33,7 +33,8 @@
 //
 // Each sensor state evolves on its own (diagonal dynamics, independent noise), so its covariance
 // stays diagonal; the augmented covariance is kept as the blocks P_xx (9×9), P_xs (9×m) and
-// diag(p_ss) (m), m ≤ 36 (error_budget.hpp exploits more structure, one term at a time).
+// diag(p_ss) (m), m ≤ 36 (error_budget.hpp propagates the terms separately, sharing the
+// products by F between them).
 //
 // Initial conditions (docs/alignment.md §2): the init.* terms are diagonal initial blocks of P_xx;
 // with the pad alignment (AlignmentModel, pad_alignment.hpp) φ_B(0) = J·(window-mean rate error),

@@ -4,18 +4,21 @@
 // The terms are statistically independent (separate random streams, sensor_params.hpp), and the
 // error dynamics are linear, so the covariance of all of them together is the sum of the
 // single-term covariances and the per-axis total σ is the RSS of the per-axis term σ's. This
-// header computes the terms separately, each with the cheapest exact propagation for its
-// structure (docs/covariance.md §3):
-//   * constant random parameters (bias, scale factor, misalignment): the 9×dim sensitivity
-//     S = ∂x/∂s, S_{k+1} = F_k·S_k + Γ_k·E_k, and P = S·diag(p0)·Sᵀ (no covariance propagation);
-//   * white noise: P_{k+1} = F_k·P_k·F_kᵀ + Γ_k·W·Γ_kᵀ;
-//   * random walk, Gauss–Markov: the augmented blocks P_xx, P_xs (9×3), diag(p_ss), as in
-//     covariance.hpp but fixed-size.
+// header computes the terms separately in one pass over the truth, sharing every product by the
+// transition F_k between them (docs/covariance.md §3.2): in a window k0 … k1 the errors are
+// written z = Ψ·x with Ψ = Φ⁻¹, Φ = F_{k−1}⋯F_{k0}, in which they only accumulate the inputs
+// B_k·δΔx_k, B_k = Ψ_{k+1}·Γ_k. Φ, Ψ and B are advanced once per sample for all the terms
+// (BudgetFrame); each term then adds, with no product by F,
+//   * constant random parameters (bias, scale factor, misalignment): B·E to its sensitivity T
+//     (S = ∂x/∂s = Φ·T, P = S·diag(p0)·Sᵀ);
+//   * white noise: B·W·Bᵀ to its covariance M (P = Φ·M·Φᵀ);
+//   * random walk, Gauss–Markov: the rank-3 updates of M and N = Cov(z, s) (P_xs = Φ·N);
+// and at the end of each window (every output, at most budget_window samples) maps back to x.
 // The init.* terms are constant initial states propagated without input; with the pad alignment
 // every sensor term starts from its initial blocks (covariance.hpp, docs/alignment.md §2) and the
 // accelerometer terms use the full 9-state path (they then reach the attitude).
-// The joint propagation of covariance.hpp (one augmented state, different code) is the
-// cross-check: tests assert RSS(terms) = joint to 1e-6 relative (1e-9 with the alignment).
+// The joint propagation of covariance.hpp (one augmented state, direct F·P·Fᵀ, different code)
+// is the cross-check: tests assert RSS(terms) = joint to 1e-6 relative (1e-9 with the alignment).
 #pragma once
 
 #include <array>
@@ -267,7 +270,8 @@ class TermPropagator {
 
 /// The error budget of the terms in cfg.terms: each one alone, and their RSS (see header).
 /// Returns Status::ok and fills *out, or an error status (`what` naming the input) and leaves
-/// *out unchanged. One pass over the truth; cost per sample ≈ the sum of the terms' costs.
+/// *out unchanged. One pass over the truth; per sample the shared BudgetFrame (Φ, Ψ, B) plus one rank-3 update
+/// (or a 9×dim addition) per term.
 template <class Scalar>
 Status error_budget(const TruthTrajectory<Scalar>& truth, const ImuErrorParams<Scalar>& imu,
                     const CovarianceConfig<Scalar>& cfg, ErrorBudget<Scalar>* out, const char** what = nullptr) {
