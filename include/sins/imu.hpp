@@ -6,6 +6,7 @@
 #include "sins/flight.hpp"
 #include "sins/imu/units.hpp"
 #include "sins/imu/random.hpp"
+#include "sins/imu/random_lanes.hpp"
 #include "sins/imu/sensor_params.hpp"
 #include "sins/imu/sensor_model.hpp"
 #include "sins/imu/sensor_presets.hpp"

@@ -8,8 +8,8 @@
 // increment-form update (increment_update_lanes, mechanization.hpp) — the same functions the
 // scalar kernel runs, instantiated for Pack instead of a scalar — and every output time the
 // errors of each lane by the scalar RealizationKernel::record_errors. Each lane draws from its
-// own realization's streams (random.hpp; their refill is vectorised over Philox blocks and its
-// rare ziggurat slow path is redone in scalar code), so lane l's numbers depend only on its
+// own realization's streams, drawn for all lanes at once (imu/random_lanes.hpp: Philox over the
+// lanes, the ziggurat's fast path in lanes, its rare slow path by the lane's scalar stream), so lane l's numbers depend only on its
 // realization, never on the lane, block or thread (docs/monte_carlo_lanes.md).
 //
 // Covered: the increment form with central or j2 gravity (or none); anything else (the rate
@@ -30,6 +30,7 @@
 
 #include "sins/analysis/monte_carlo.hpp"
 #include "sins/flight/lanes.hpp"
+#include "sins/imu/random_lanes.hpp"
 
 #if SINS_HAVE_LANES
 
@@ -37,47 +38,6 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace sins {
-
-/// The normals of W streams (one per lane) in structure-of-arrays form: `depth` normals per lane
-/// taken from each stream in its order (NormalStream::fill), so that three draws are three
-/// vector loads. depth is a multiple of 3, so a draw never straddles a refill.
-template <int W>
-class LaneStream {
- public:
-  static constexpr std::size_t depth = 255;
-
-  void attach(NormalStream* const* s) noexcept {
-    for (std::size_t l = 0; l < std::size_t(W); ++l) s_[l] = s[l];
-    pos_ = depth;
-  }
-
-  /// The next three normals of every lane, rounded to the scalar of T (as next3<S>).
-  template <class T>
-  SINS_ALWAYS_INLINE V3<T> next3() noexcept {
-    if (pos_ == depth) refill();
-    const double* p = buf_ + pos_ * std::size_t(W);
-    pos_ += 3;
-    Pack<double, W> a{}, b{}, c{};
-    std::memcpy(&a.v, p, sizeof(a.v));
-    std::memcpy(&b.v, p + W, sizeof(b.v));
-    std::memcpy(&c.v, p + 2 * std::size_t(W), sizeof(c.v));
-    return V3<T>{to_lane<T>(a), to_lane<T>(b), to_lane<T>(c)};
-  }
-
- private:
-  void refill() noexcept {
-    double tmp[depth];
-    for (std::size_t l = 0; l < std::size_t(W); ++l) {
-      s_[l]->template fill<double>(tmp, depth);
-      for (std::size_t i = 0; i < depth; ++i) buf_[i * std::size_t(W) + std::size_t(l)] = tmp[i];
-    }
-    pos_ = 0;
-  }
-
-  alignas(64) double buf_[depth * std::size_t(W)]{};
-  NormalStream* s_[std::size_t(W)]{};
-  std::size_t pos_{depth};
-};
 
 /// The per-sample state of one sensor triad in W lanes, loaded from W started SensorErrorModels.
 template <class S, int W>
@@ -110,8 +70,10 @@ class LaneSensors {
   template <bool increment>
   SINS_ALWAYS_INLINE V3<T> corrupt(const V3<T>& x) noexcept {
     auto draw = [this](ErrorTerm t) {
-      LaneStream<W>& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
-      return s.template next3<T>();
+      NormalLanes<W>& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
+      Pack<double, W> a{}, b{}, c{};
+      s.next3(a, b, c);
+      return V3<T>{to_lane<T>(a), to_lane<T>(b), to_lane<T>(c)};
     };
     return corrupt_sample_lanes<increment>(k_, st_, x, draw);
   }
@@ -125,7 +87,7 @@ class LaneSensors {
 
   SensorSampleConstants<S> k_{};
   SensorSampleState<T> st_{};
-  LaneStream<W> white_, walk_, markov_;
+  NormalLanes<W> white_, walk_, markov_;
 };
 
 /// W realizations of the increment-form flight loop in lanes (header comment).

@@ -42,6 +42,8 @@
 
 namespace sins {
 
+template <int W> class NormalLanes;  // random_lanes.hpp: W streams drawn in SIMD lanes
+
 /// Which sensor triad a random stream belongs to (part of the stream key).
 /// `initial` keys the initial-condition draws (analysis/initial_errors.hpp), not a sensor.
 enum class SensorId : std::uint32_t { gyro = 0, accel = 1, initial = 2 };
@@ -483,6 +485,8 @@ class NormalStream {
       if (u < z.k[i]) return static_cast<double>(static_cast<std::int64_t>(u)) * z.w[i];
     }
   }
+
+  template <int W> friend class NormalLanes;
 
   StreamKey key_;
   std::uint32_t k0_, k1_;      // Philox key = seed

@@ -241,6 +241,85 @@ TEST_CASE("random streams: 2 million normals with the same bits when refilled by
 }
 #endif
 
+#if SINS_HAVE_LANES
+namespace {
+// n_triples three-normal draws of W streams through NormalLanes<W> in the lane target's code (as
+// inside the lane kernel): out[(3i + c)·W + l] = draw c of triple i in lane l.
+template <int W>
+void draw_lanes(sins::NormalLanes<W>& g, std::size_t n_triples, double* out) noexcept {
+  for (std::size_t i = 0; i < n_triples; ++i) {
+    sins::Pack<double, W> a{}, b{}, c{};
+    g.next3(a, b, c);
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
+      out[(3 * i) * W + l] = a[l];
+      out[(3 * i + 1) * W + l] = b[l];
+      out[(3 * i + 2) * W + l] = c[l];
+    }
+  }
+}
+SINS_TARGET_AVX2 void draw_avx2(sins::NormalLanes<4>& g, std::size_t n, double* out) noexcept { draw_lanes(g, n, out); }
+SINS_TARGET_AVX512 void draw_avx512(sins::NormalLanes<8>& g, std::size_t n, double* out) noexcept { draw_lanes(g, n, out); }
+
+// Lanes l = 0 … W−1 hold realizations r0 + l·stride (stride 2^32 + 1 moves both counter words)
+// after `skip[l]` normals were taken from each stream; every normal must be the stream's own
+// (a scalar NormalStream of the same key, filled on its own), and each stream must continue with
+// its next normal afterwards (the lanes advanced it as if it had drawn them itself).
+template <int W, class Draw>
+void check_lanes(Draw draw, std::uint64_t r0, std::uint64_t stride, const std::size_t* skip, std::size_t n_triples) {
+  const std::size_t n = 3 * n_triples;
+  std::vector<sins::NormalStream> streams;
+  std::vector<sins::NormalStream*> ptr(W);
+  std::vector<double> sink(600);
+  streams.reserve(W);
+  for (std::size_t l = 0; l < std::size_t(W); ++l) {
+    streams.emplace_back(sins::StreamKey{2026, r0 + l * stride, sins::SensorId::gyro, sins::ErrorTerm::random_walk});
+    streams[l].fill(sink.data(), skip[l]);
+    ptr[l] = &streams[l];
+  }
+  sins::NormalLanes<W> g;
+  g.attach(ptr.data());
+  std::vector<double> got(n * W);
+  draw(g, n_triples, got.data());
+  std::vector<double> ref(n + 1), lane(n);
+  std::size_t mismatches = 0, continued = 0;
+  for (std::size_t l = 0; l < std::size_t(W); ++l) {
+    sins::NormalStream s(streams[l].key());
+    s.fill(sink.data(), skip[l]);
+    s.fill(ref.data(), n + 1);
+    for (std::size_t i = 0; i < n; ++i) lane[i] = got[i * W + l];
+    if (std::memcmp(lane.data(), ref.data(), n * sizeof(double)) != 0) ++mismatches;
+    // The lanes made whole refills (256 normals) past the last draw: the stream goes on from there.
+    const std::uint64_t made = streams[l].position();
+    std::vector<double> all(made + 1);
+    sins::NormalStream t(streams[l].key());
+    t.fill(all.data(), made + 1);
+    const double next = streams[l].next<double>();
+    if (made >= skip[l] + n && std::memcmp(&next, &all[made], sizeof(double)) == 0) ++continued;
+  }
+  CHECK(mismatches == 0);
+  CHECK(continued == std::size_t(W));
+}
+}  // namespace
+
+TEST_CASE("NormalLanes: W streams drawn in lanes give every stream's own normals, in step or not", "[random][lanes]") {
+  // 100 002 normals per lane: ≈ 1 200 slow-path draws (wedge and tail) per lane, in every lane.
+  constexpr std::size_t triples = 33334;
+  const std::size_t fresh[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  const std::size_t in_step[8] = {259, 259, 259, 259, 259, 259, 259, 259};  // mid-buffer, 2nd refill
+  const std::size_t out_of_step[8] = {3, 4, 3, 3, 3, 3, 3, 3};             // scalar fills per lane
+  for (const std::size_t* skip : {fresh, in_step, out_of_step}) {
+    if (sins::isa_supported(IsaPath::avx2)) {
+      check_lanes<4>(draw_avx2, 0, 1, skip, triples);
+      check_lanes<4>(draw_avx2, (std::uint64_t(1) << 32) - 2, (std::uint64_t(1) << 32) + 1, skip, triples);
+    }
+    if (sins::isa_supported(IsaPath::avx512)) {
+      check_lanes<8>(draw_avx512, 0, 1, skip, triples);
+      check_lanes<8>(draw_avx512, (std::uint64_t(1) << 32) - 2, (std::uint64_t(1) << 32) + 1, skip, triples);
+    }
+  }
+}
+#endif
+
 TEST_CASE("ISA dispatch: forced paths the CPU lacks are refused, automatic picks a supported one", "[monte_carlo][lanes][status]") {
   const auto truth = sins_test::orbit_truth(1.0, 0.005, 1e-3);
   auto cfg = base_config<double>(1);

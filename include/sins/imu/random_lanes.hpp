@@ -1,0 +1,297 @@
+// sins/imu/random_lanes.hpp — the normal streams of W realizations at once, one per SIMD lane, with
+// the bits of W scalar NormalStreams (random.hpp).
+//
+// The W streams of a lane group share the seed (the Philox key), the sensor and the term, and
+// stand at the same position; they differ only in the realization, i.e. in counter words 2–3
+// (random.hpp's key layout). So Philox block b of all W streams is ONE vectorised Philox4x32-10
+// evaluation: counter words 0–1 broadcast (block b), words 2–3 per lane (the realizations), one
+// 32×32→64 multiply instruction per lane pair and round (vpmuludq). Each block's two 64-bit words
+// then go through the ziggurat's fast path in lanes (layer and sign by a table gather, one
+// multiply: exact IEEE arithmetic), and the rare lanes outside their layer's rectangle (≈1.2 %
+// of draws) are redone by that lane's scalar NormalStream::slow_path, in the order of the lane's
+// draws, so that it consumes its auxiliary sequence exactly as the scalar stream does. Normal j
+// of lane l is therefore normal j of stream l, bit for bit (tested over millions of draws,
+// tests/cpp/imu/test_random_lanes.cpp).
+//
+// Normals are produced 256 per lane at a time (128 Philox blocks, the scalar stream's refill) into
+// a lane-interleaved buffer, so that three draws per lane are three vector loads. The streams are
+// advanced as if they had made those blocks themselves: after the lane group they continue the
+// same sequence. Streams that are not in step (a different key, term or position: never the
+// case within one Monte Carlo configuration) are served by their own scalar fill instead.
+//
+// ISA: W = 4 needs AVX2, W = 8 AVX-512 (F, DQ, VL, BW); the refill is compiled for that target
+// by function attributes (flight/lanes.hpp), whatever the translation unit's target. The caller
+// must have checked the CPU's support (analysis/isa.hpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "sins/flight/lanes.hpp"
+#include "sins/imu/random.hpp"
+
+#if SINS_HAVE_LANES
+
+#include <immintrin.h>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace sins {
+
+template <int W> class NormalLanes;
+template <int W> void lane_normals_generate(NormalLanes<W>& g, double* out) noexcept;
+
+namespace detail {
+
+/// The lane operations GCC's vector extensions do not express in one instruction: the
+/// 32×32→64 unsigned multiply of the low halves (the extensions' 64-bit multiply would be
+/// vpmullq or a 3-multiply emulation), the swap of the 32-bit halves of each lane (a shuffle,
+/// instead of a shift that competes with the multiply for the same execution port), the
+/// ziggurat's table gathers, and the lane mask of an unsigned comparison. (Broadcasts and gather sources are written without the intrinsics'
+/// "undefined" registers, which GCC 12 reports as maybe-uninitialised.) Each is compiled for its target (AVX2 for W = 4, AVX-512 for W = 8) and
+/// inlined into that target's refill; values are passed in structs (not as bare vectors), which
+/// keeps every compiler's vector-ABI checks out of the generic code around them.
+template <int W> struct PhiloxLaneOps;
+
+template <>
+struct PhiloxLaneOps<4> {
+  typedef std::uint64_t UV __attribute__((vector_size(32)));
+  typedef double DV __attribute__((vector_size(32)));
+  struct U { UV v; };
+  struct D { DV v; };
+  __attribute__((target("avx2"))) static inline U mul_lo(U a, std::uint32_t m) noexcept {
+    return {reinterpret_cast<UV>(_mm256_mul_epu32(reinterpret_cast<__m256i>(a.v), reinterpret_cast<__m256i>(UV{} + m)))};
+  }
+  __attribute__((target("avx2"))) static inline U splat(std::uint64_t x) noexcept {
+    return {reinterpret_cast<UV>(_mm256_set1_epi64x(static_cast<long long>(x)))};
+  }
+  /// The high half of each 64-bit lane moved to its low half (the high half: the low one).
+  __attribute__((target("avx2"))) static inline U swap_halves(U a) noexcept {
+    return {reinterpret_cast<UV>(_mm256_shuffle_epi32(reinterpret_cast<__m256i>(a.v), 0xB1))};
+  }
+  __attribute__((target("avx2"))) static inline D gather(const double* t, U i) noexcept {
+    return {reinterpret_cast<DV>(_mm256_i64gather_pd(t, reinterpret_cast<__m256i>(i.v), 8))};
+  }
+  /// Bit l set where u_l ≥ k[i_l] (unsigned): outside the layer's rectangle.
+  __attribute__((target("avx2"))) static inline unsigned outside(U u, const std::uint64_t* k, U i) noexcept {
+    const __m256i kk = _mm256_i64gather_epi64(reinterpret_cast<const long long*>(k), reinterpret_cast<__m256i>(i.v), 8);
+    // u, k < 2^53: the signed comparison is the unsigned one.
+    const __m256i below = _mm256_cmpgt_epi64(kk, reinterpret_cast<__m256i>(u.v));
+    return static_cast<unsigned>(~_mm256_movemask_pd(_mm256_castsi256_pd(below))) & 0xFu;
+  }
+};
+
+template <>
+struct PhiloxLaneOps<8> {
+  typedef std::uint64_t UV __attribute__((vector_size(64)));
+  typedef double DV __attribute__((vector_size(64)));
+  struct U { UV v; };
+  struct D { DV v; };
+#define SINS_AVX512_OP __attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw")))
+  SINS_AVX512_OP static inline U mul_lo(U a, std::uint32_t m) noexcept {
+    return {reinterpret_cast<UV>(_mm512_maskz_mul_epu32(0xFF, reinterpret_cast<__m512i>(a.v), reinterpret_cast<__m512i>(UV{} + m)))};
+  }
+  SINS_AVX512_OP static inline U splat(std::uint64_t x) noexcept {
+    return {reinterpret_cast<UV>(_mm512_maskz_set1_epi64(0xFF, static_cast<long long>(x)))};
+  }
+  SINS_AVX512_OP static inline U swap_halves(U a) noexcept {
+    return {reinterpret_cast<UV>(_mm512_maskz_shuffle_epi32(0xFFFF, reinterpret_cast<__m512i>(a.v), _MM_PERM_CDAB))};
+  }
+  SINS_AVX512_OP static inline D gather(const double* t, U i) noexcept {
+    return {reinterpret_cast<DV>(_mm512_mask_i64gather_pd(reinterpret_cast<__m512d>(DV{}), 0xFF, reinterpret_cast<__m512i>(i.v), t, 8))};
+  }
+  SINS_AVX512_OP static inline unsigned outside(U u, const std::uint64_t* k, U i) noexcept {
+    const __m512i kk = _mm512_mask_i64gather_epi64(reinterpret_cast<__m512i>(UV{}), 0xFF, reinterpret_cast<__m512i>(i.v), k, 8);
+    return _mm512_cmpge_epu64_mask(reinterpret_cast<__m512i>(u.v), kk);
+  }
+#undef SINS_AVX512_OP
+};
+
+}  // namespace detail
+
+/// W NormalStreams drawn in lanes (header comment). Fixed size, no heap, noexcept.
+template <int W>
+class NormalLanes {
+ public:
+  static constexpr std::size_t block_normals = NormalStream::block_size;  ///< per lane and refill
+
+  /// Takes over streams s[0 … W−1] at their current positions (their buffered normals first).
+  void attach(NormalStream* const* s) noexcept {
+    bool in_step = true;
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
+      s_[l] = s[l];
+      const NormalStream& a = *s[0];
+      const NormalStream& b = *s[l];
+      in_step = in_step && a.k0_ == b.k0_ && a.k1_ == b.k1_ && a.tag_ == b.tag_ && a.block_ == b.block_ &&
+                a.pos_ == b.pos_;
+    }
+    in_step_ = in_step;
+    pos_ = end_ = 0;
+    if (!in_step) return;
+    // The normals the streams have made already (same count in every lane), then lane refills.
+    const std::size_t from = s[0]->pos_;
+    for (std::size_t j = from; j < NormalStream::block_size; ++j, ++end_)
+      for (std::size_t l = 0; l < std::size_t(W); ++l) buf_[end_ * std::size_t(W) + l] = s[l]->buf_[j];
+    for (std::size_t l = 0; l < std::size_t(W); ++l) {
+      s[l]->pos_ = NormalStream::block_size;
+      c2_[l] = s[l]->c2_;
+      c3_[l] = s[l]->c3_;
+    }
+  }
+
+  /// The next three normals of every lane (three next<double>() of each stream).
+  SINS_ALWAYS_INLINE void next3(Pack<double, W>& a, Pack<double, W>& b, Pack<double, W>& c) noexcept {
+    if (pos_ + 3 > end_) refill();
+    const double* p = buf_ + pos_ * std::size_t(W);
+    pos_ += 3;
+    std::memcpy(&a.v, p, sizeof(a.v));
+    std::memcpy(&b.v, p + W, sizeof(b.v));
+    std::memcpy(&c.v, p + 2 * std::size_t(W), sizeof(c.v));
+  }
+
+ private:
+  using Ops = detail::PhiloxLaneOps<W>;
+  using U = typename Ops::U;
+  using D = typename Ops::D;
+
+  // Keeps the (< 3) normals not yet taken, then appends one refill's worth per lane.
+  void refill() noexcept {
+    const std::size_t keep = end_ - pos_;
+    std::memmove(buf_, buf_ + pos_ * std::size_t(W), keep * std::size_t(W) * sizeof(double));
+    pos_ = 0;
+    end_ = keep;
+    double* const out = buf_ + keep * std::size_t(W);
+    if (in_step_) {
+      lane_normals_generate<W>(*this, out);
+    } else {
+      double tmp[block_normals];
+      for (std::size_t l = 0; l < std::size_t(W); ++l) {
+        s_[l]->template fill<double>(tmp, block_normals);
+        for (std::size_t i = 0; i < block_normals; ++i) out[i * std::size_t(W) + l] = tmp[i];
+      }
+    }
+    end_ += block_normals;
+  }
+
+  // Normals j of a refill that some lane must redo on the slow path: the word vector, which
+  // normal, and the lanes (bit l). At most one entry per normal of the refill.
+  struct Outside {
+    U w[block_normals];
+    std::uint16_t j[block_normals];
+    std::uint8_t lanes[block_normals];
+    std::size_t n{0};
+  };
+
+  // One 64-bit word per lane → normal j (NormalStream::refill: layer = bits 0–7, sign = bit 8,
+  // magnitude u = bits 11–63) on the fast path; a word vector with lanes outside their layer's
+  // rectangle is appended to *o (branch-free: always written, kept if any lane is outside).
+  SINS_ALWAYS_INLINE static void ziggurat(const U& w, std::size_t j, double* out, Outside* o) noexcept {
+    const detail::ZigguratTables& z = detail::kZiggurat;
+    const U u{w.v >> 11};
+    // double(u), u < 2^53, exactly from its 32-bit halves (as NormalStream::refill does).
+    const typename Ops::DV lo = reinterpret_cast<typename Ops::DV>((u.v & 0xFFFFFFFFu) | 0x4330000000000000u) - 0x1p52;
+    const typename Ops::DV hi = reinterpret_cast<typename Ops::DV>((u.v >> 32) | 0x4530000000000000u) - 0x1p84;
+    const D x{(hi + lo) * Ops::gather(z.ws, U{w.v & 0x1FFu}).v};
+    std::memcpy(out + j * std::size_t(W), &x.v, sizeof(x.v));
+    const unsigned slow = Ops::outside(u, z.k, U{w.v & 0xFFu});
+    o->w[o->n] = w;
+    o->j[o->n] = static_cast<std::uint16_t>(j);
+    o->lanes[o->n] = static_cast<std::uint8_t>(slow);
+    o->n += slow != 0 ? 1 : 0;
+  }
+
+  // The slow path of every lane outside its rectangle, by that lane's stream, in the order of
+  // the normals: each stream consumes its auxiliary sequence in its scalar order. Done after the
+  // fast pass, so that these (≈ 1.2 % of lanes) calls do not interrupt the vector code.
+  SINS_ALWAYS_INLINE void redo_outside(const Outside& o, double* out) noexcept {
+    for (std::size_t e = 0; e < o.n; ++e) {
+      unsigned m = o.lanes[e];
+      while (m != 0) {
+        const unsigned l = static_cast<unsigned>(__builtin_ctz(m));
+        m &= m - 1;
+        const std::uint64_t wl = o.w[e].v[l];
+        out[std::size_t(o.j[e]) * std::size_t(W) + l] =
+            s_[l]->slow_path(static_cast<unsigned>(wl & 0xFFu), wl >> 11) * ((wl & 0x100u) ? -1.0 : 1.0);
+      }
+    }
+  }
+
+  // Philox blocks [block, block + 128) of every lane (detail::philox4x32_10 with the counter words
+  // in the low halves of 64-bit lanes: the high halves collect garbage that never reaches a low
+  // half — xor is bitwise and mul_lo reads low halves only — and is cleared at the end), each
+  // block's two words through the ziggurat's fast path, then the lanes outside their rectangles
+  // by their streams; the streams advance past those blocks.
+  SINS_ALWAYS_INLINE void generate(double* out) noexcept {
+    U c2{}, c3{};
+    for (int l = 0; l < W; ++l) {
+      c2.v[l] = c2_[l];
+      c3.v[l] = c3_[l];
+    }
+    NormalStream& s0 = *s_[0];
+    const std::uint64_t block = s0.block_;
+    Outside outside;
+    constexpr std::size_t nb = NormalStream::block_size / 2;
+    // Blocks in flight at once (independent 10-round chains), as many as the registers hold:
+    // 4 × 4 state vectors of the 32 AVX-512 registers, 2 × 4 of AVX2's 16.
+    constexpr std::size_t group = W == 8 ? 4 : 2;
+    for (std::size_t j = 0; j < nb; j += group) {
+      U x0[group], x1[group], x2[group], x3[group];
+      for (std::size_t g = 0; g < group; ++g) {
+        const std::uint64_t b = block + j + g;
+        x0[g] = Ops::splat(static_cast<std::uint32_t>(b));
+        x1[g] = Ops::splat(s0.tag_ | static_cast<std::uint32_t>((b >> 32) & 0xFFFFu));
+        x2[g] = c2;
+        x3[g] = c3;
+      }
+      std::uint32_t k0 = s0.k0_, k1 = s0.k1_;
+      for (int round = 0; round < 10; ++round) {
+        if (round > 0) {
+          k0 += detail::kPhiloxW0;
+          k1 += detail::kPhiloxW1;
+        }
+        for (std::size_t g = 0; g < group; ++g) {
+          const U p0 = Ops::mul_lo(x0[g], detail::kPhiloxM0);
+          const U p1 = Ops::mul_lo(x2[g], detail::kPhiloxM1);
+          x0[g].v = Ops::swap_halves(p1).v ^ x1[g].v ^ k0;  // low half: hi(p1) ^ x1 ^ k0
+          x2[g].v = Ops::swap_halves(p0).v ^ x3[g].v ^ k1;
+          x1[g] = p1;
+          x3[g] = p0;
+        }
+      }
+      for (std::size_t g = 0; g < group; ++g) {  // the blocks' words in the order of the draws
+        ziggurat(U{(x0[g].v & 0xFFFFFFFFu) | (x1[g].v << 32)}, 2 * (j + g), out, &outside);
+        ziggurat(U{(x2[g].v & 0xFFFFFFFFu) | (x3[g].v << 32)}, 2 * (j + g) + 1, out, &outside);
+      }
+    }
+    redo_outside(outside, out);
+    for (NormalStream* s : s_) s->block_ += nb;
+  }
+
+  NormalStream* s_[std::size_t(W)]{};
+  std::uint64_t c2_[std::size_t(W)]{}, c3_[std::size_t(W)]{};
+  bool in_step_{false};
+  std::size_t pos_{0}, end_{0};
+  alignas(64) double buf_[(block_normals + 2) * std::size_t(W)]{};
+
+  template <int V> friend void lane_normals_generate(NormalLanes<V>&, double*) noexcept;
+};
+
+// The refill compiled for the lane target of W (AVX2 for 4, AVX-512 for 8), called only after
+// the CPU's support was checked (analysis/isa.hpp).
+template <>
+SINS_TARGET_AVX2 inline void lane_normals_generate<4>(NormalLanes<4>& g, double* out) noexcept {
+  g.generate(out);
+}
+
+template <>
+SINS_TARGET_AVX512 inline void lane_normals_generate<8>(NormalLanes<8>& g, double* out) noexcept {
+  g.generate(out);
+}
+
+}  // namespace sins
+
+#pragma GCC diagnostic pop
+
+#endif  // SINS_HAVE_LANES
