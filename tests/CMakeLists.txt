@@ -21,12 +21,24 @@ endif()
 add_library(sins_catch_main OBJECT cpp/catch_main.cpp)
 target_link_libraries(sins_catch_main PRIVATE Catch2::Catch2 sins_test_flags)
 
-# One executable holds every tests/cpp/<group>/test_<header>.cpp (groups mirror include/sins/).
+# Two executables hold every tests/cpp/<group>/test_<header>.cpp (groups mirror include/sins/):
+# sins_lane_tests the files that test the Monte Carlo's SIMD-lane paths against its scalar kernel
+# (each compiles the lane kernel for its AVX2 and AVX-512 targets, the costliest code to build),
+# sins_tests all others, built with SINS_NO_LANES (their Monte Carlo runs the scalar kernel, which
+# the lane paths equal bit for bit). Two executables, so that no inline function is compiled both
+# with and without the lanes in one program.
 file(GLOB SINS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*/test_*.cpp)
+set(SINS_LANE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_monte_carlo_lanes.cpp
+                           ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_pad_alignment.cpp)
+list(REMOVE_ITEM SINS_TEST_SOURCES ${SINS_LANE_TEST_SOURCES})
 add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
-target_link_libraries(sins_tests PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
-target_include_directories(sins_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
-catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+target_compile_definitions(sins_tests PRIVATE SINS_NO_LANES)
+add_executable(sins_lane_tests $<TARGET_OBJECTS:sins_catch_main> ${SINS_LANE_TEST_SOURCES})
+foreach(exe sins_tests sins_lane_tests)
+  target_link_libraries(${exe} PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+  catch_discover_tests(${exe} TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+endforeach()
 
 # Consumer test: install the package into a scratch prefix and build examples/cpp against it
 # through find_package(sins).

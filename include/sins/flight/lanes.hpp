@@ -27,7 +27,10 @@
 
 #include "sins/flight/config.hpp"
 
-#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(_M_X64))
+// Defining SINS_NO_LANES before including any sins header builds only the scalar kernel (no
+// target attributes, no intrinsics: e.g. for flight software); it must then be defined in every
+// translation unit of the program, as for any macro that changes inline functions.
+#if !defined(SINS_NO_LANES) && (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(_M_X64))
 #define SINS_HAVE_LANES 1
 #else
 #define SINS_HAVE_LANES 0
