@@ -130,14 +130,12 @@ def plot_comparison(cmp: dict, path) -> None:
     lines, Monte Carlo markers when present). Bottom: the ratio aligned / perfect of σ_R and σ_V per
     base axis (x down-range, y up at the pad, z cross-range) — the horizontal axes show the
     cancellation of the accelerometer bias by the level error — and σ_θ per axis."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from . import cli
 
-    fig, axes = plt.subplots(2, 3, figsize=(13.5, 8.0))
+    fig = Figure(figsize=(13.5, 8.0))  # matplotlib's object API: no pyplot state, no display needed
+    axes = fig.subplots(2, 3)
     az = cmp["alignment"]["azimuth"]
     labels = {"perfect": "perfect initial attitude",
               "aligned": f"pad alignment ({az} azimuth, {cmp['alignment']['time']:g} s)"}
@@ -185,9 +183,9 @@ def plot_comparison(cmp: dict, path) -> None:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=6, ncol=2)
     fig.suptitle(f"Sensor biases ({' + '.join(cmp['terms'])}): with pad alignment vs perfect initial attitude")
-    fig.tight_layout()
+    # Fixed margins, those tight_layout finds for this figure (tight_layout would draw it once more).
+    fig.subplots_adjust(left=0.0575, right=0.989, bottom=0.073, top=0.941, wspace=0.211, hspace=0.202)
     cli.save_figure(fig, path, dpi=110)
-    plt.close(fig)
 
 
 def _rows_spec(init: dict, alignment: dict) -> list[tuple[str, tuple[str, ...], dict | None]]:
@@ -259,9 +257,11 @@ def markdown(rows: list[dict]) -> str:
 
 
 def paper_section(truth, out, runs: int, seed: int, threads: int = 0, output_every: float = 1.0,
-                  t: float = 500.0, **gravity) -> str:
+                  t: float = 500.0, figures=None, **gravity) -> str:
     """The paper job's extra section (beside, never inside, Tables 2–3): writes ``alignment.csv``,
-    ``alignment.md`` and ``fig_alignment.png`` into ``out`` and returns the Markdown section."""
+    ``alignment.md`` and ``fig_alignment.png`` into ``out`` and returns the Markdown section.
+    ``figures``: a sins.plots.FigurePool to render the figure in (written by its ``wait``), else
+    it is drawn here."""
     from pathlib import Path
 
     from . import cli
@@ -274,7 +274,10 @@ def paper_section(truth, out, runs: int, seed: int, threads: int = 0, output_eve
                      output_every=output_every, **gravity)
     out = Path(out)
     cli.write_csv(out / "alignment.csv", rows)
-    plot_comparison(cmp, out / "fig_alignment.png")
+    if figures is None:
+        plot_comparison(cmp, out / "fig_alignment.png")
+    else:
+        figures.submit("alignment", "fig_alignment.png", cmp)
     al = default_alignment()
     text = ("## Initial conditions and pad alignment (beyond the paper)\n\n"
             f"σ at t = {rows[0]['t']:g} s, pooled per axis, Table 1 sensors; init.* σ per base axis: attitude "

@@ -535,7 +535,9 @@ def plot_injection(acc: Mapping[str, InjectionAccuracy], path, title: str = "",
             mc = [monte_carlo[t].rms[n] * f if t in monte_carlo else np.nan for t in terms]
             ax.plot(range(len(terms)), mc, "kD", ms=4, label=f"Monte Carlo ({next(iter(monte_carlo.values())).runs} runs)")
         ax.set_yscale("log")
-        ax.set_title(f"σ_{sym}" + (f" [{unit}]" if unit != "-" else ""))
+        # y=1.0: where the automatic placement puts it (log ticks have no offset text), without
+        # measuring every tick label.
+        ax.set_title(f"σ_{sym}" + (f" [{unit}]" if unit != "-" else ""), y=1.0)
         ax.set_xticks(range(len(terms)))
         ax.set_xticklabels(terms, rotation=70, ha="right", fontsize=7)
         ax.grid(True, which="both", axis="y", alpha=0.3)

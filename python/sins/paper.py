@@ -410,28 +410,58 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     # The paper job writes the paper's outputs only (the generic study tables come with
     # `python -m sins study examples/studies/paper.toml`).
     res["output"].update(tables=[], figures=[])
-    r = _study.run_plan(_study.plan(res), progress=progress)
-    command = "python -m sins paper " + " ".join(
-        [f"--out {out}" if out is not None else "", f"--runs {runs}", f"--seed {seed}",
-         f"--threads {threads}", f"--dt {dt:g}", f"--output-every {output_every:g}"]).strip()
-    job = job_from_study(r, command=command, out=out)
-    job.timings["compute"] = time.perf_counter() - t_start
+    pool = None
     if write:
-        from . import report as _report
+        from . import plots as _plots
 
-        t0 = time.perf_counter()
-        _report.write_all(job, out, traj=r.plan.truth, t_start=t_start)
-        job.timings["write"] = time.perf_counter() - t0
-        # Beyond the paper (issue 15): initial-condition and pad-alignment rows and figure, in their own
-        # files and a section appended to report.md; Tables 2-3 are not touched.
-        t0 = time.perf_counter()
-        _append_alignment_section(r.plan.truth, out, runs=int(runs), seed=int(seed), threads=int(threads),
-                                  output_every=float(output_every), **_trajectory_gravity(r.plan.truth))
-        job.timings["alignment"] = time.perf_counter() - t0
+        _plots.decimation_enabled()  # a bad SINS_FIGURE_DECIMATION raises before any work
+        # The figure workers fork now (no threads yet) and import matplotlib while we compute; each
+        # figure is handed to them as soon as its data exist, and written to disk at the end.
+        pool = _plots.start_pool()
+    try:
+        plan = _study.plan(res)
+        if pool is not None:
+            pool.submit("trajectory", "fig_trajectory.png", traj=_plot_truth(plan.truth))
+        r = _study.run_plan(plan, progress=progress)
+        command = "python -m sins paper " + " ".join(
+            [f"--out {out}" if out is not None else "", f"--runs {runs}", f"--seed {seed}",
+             f"--threads {threads}", f"--dt {dt:g}", f"--output-every {output_every:g}"]).strip()
+        job = job_from_study(r, command=command, out=out)
+        job.timings["compute"] = time.perf_counter() - t_start
+        if write:
+            from . import alignment as _alignment
+            from . import report as _report
+
+            def alignment_section() -> str:
+                # Beyond the paper (issue 15): initial-condition and pad-alignment rows and figure, in
+                # their own files and a section appended to report.md; Tables 2-3 are not touched.
+                t0 = time.perf_counter()
+                text = _alignment.paper_section(r.plan.truth, out, runs=int(runs), seed=int(seed),
+                                                threads=int(threads), output_every=float(output_every),
+                                                figures=pool, **_trajectory_gravity(r.plan.truth))
+                job.timings["alignment"] = time.perf_counter() - t0
+                return text
+
+            t0 = time.perf_counter()
+            _report.write_all(job, out, traj=r.plan.truth, t_start=t_start, pool=pool, appendix=alignment_section)
+            job.timings["write"] = time.perf_counter() - t0 - job.timings["alignment"]
+    finally:
+        if pool is not None:
+            pool.close()
     job.timings["total"] = time.perf_counter() - t_start
     if write:
         _report.write_run_json(job, out)
     return job
+
+
+#: The truth's fields that the trajectory overview draws (sins.trajectory.plot_trajectory).
+_PLOT_TRUTH_KEYS = ("t", "R_B", "V_B", "f_S", "omega_S", "euler", "q_B_S", "solution", "params")
+
+
+def _plot_truth(traj: Any) -> dict[str, Any]:
+    """The truth restricted to what the overview draws (less to send to a figure worker)."""
+    keys = [k for k in _PLOT_TRUTH_KEYS if k in traj and not (k == "q_B_S" and "euler" in traj)]
+    return {k: traj[k] for k in keys}
 
 
 #: The paper job's study file (shipped in the package; examples/studies/paper.toml links to it).
@@ -582,20 +612,6 @@ def _trajectory_gravity(traj: Any) -> dict[str, Any]:
     from .trajectory import truth_gravity
 
     return truth_gravity(traj)
-
-
-def _append_alignment_section(traj: Any, out: str | os.PathLike, **kw: Any) -> None:
-    """sins.alignment.paper_section, appended to report.md (atomically)."""
-    from pathlib import Path
-
-    from . import alignment as _alignment
-    from . import cli
-
-    section = _alignment.paper_section(traj, out, **kw)
-    report = Path(out) / "report.md"
-    text = report.read_text(encoding="utf-8") if report.exists() else ""
-    with cli.atomic_write(report, "w", encoding="utf-8") as fh:
-        fh.write(text.rstrip("\n") + "\n\n" + section)
 
 
 # ---- command line ---------------------------------------------------------------------------------

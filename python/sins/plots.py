@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["make_figures", "start_figures", "figure_workers", "figure_ideal", "figure_eq12", "figure_terms"]
+__all__ = ["make_figures", "start_figures", "start_pool", "FigurePool", "figure_workers", "minmax_indices",
+           "figure_ideal", "figure_eq12", "figure_terms"]
 
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 _RAD2DEG = 180.0 / math.pi
@@ -25,6 +26,64 @@ _RAD2DEG = 180.0 / math.pi
 def _paper():
     from . import paper
     return paper
+
+
+#: Most points a curve is drawn with. A panel is at most ~1500 px wide, so 2 000 (min, max) pairs
+#: draw every pixel column's range; longer curves are min/max-decimated (:func:`minmax_indices`).
+MAX_CURVE_POINTS = 4000
+#: "0" draws every sample (no decimation): the reference path of the tests.
+_DECIMATION_ENV = "SINS_FIGURE_DECIMATION"
+
+
+def decimation_enabled() -> bool:
+    """False when ``SINS_FIGURE_DECIMATION=0`` (ValueError for a value other than 0 or 1)."""
+    env = os.environ.get(_DECIMATION_ENV, "").strip()
+    if env not in ("", "0", "1"):
+        raise ValueError(f"{_DECIMATION_ENV}: expected 0 or 1, got {env!r}")
+    return env != "0"
+
+
+def minmax_indices(*series: np.ndarray, max_points: int = MAX_CURVE_POINTS) -> np.ndarray:
+    """Indices (increasing) of the samples to draw of one or more curves of the same length n:
+    every index when n ≤ ``max_points`` (or decimation is off), else the first, the last, and in
+    each of max_points // 2 − 1 consecutive buckets the index of each series' minimum and maximum,
+    so that no peak is lost: max and min (hence max |y|) of the drawn samples are exactly those of
+    the full series. At most ``max_points`` indices per series."""
+    n = len(series[0])
+    if n <= max_points or not decimation_enabled():
+        return np.arange(n)
+    size = -(-n // max(1, max_points // 2 - 1))   # bucket length: ceil(n / the most buckets)
+    buckets = -(-n // size)                        # so that only the last bucket is padded
+    base = np.arange(buckets) * size
+    keep = [np.array([0, n - 1])]
+    for y in series:
+        y = np.asarray(y, dtype=float)
+        if len(y) != n:
+            raise ValueError(f"series: lengths differ ({len(y)} vs {n})")
+        padded = np.concatenate([y, np.full(buckets * size - n, y[-1])]).reshape(buckets, size)  # pad: the last value
+        keep += [np.minimum(base + np.argmin(padded, axis=1), n - 1),
+                 np.minimum(base + np.argmax(padded, axis=1), n - 1)]
+    return np.unique(np.concatenate(keep))
+
+
+def _line(ax: Any, t: np.ndarray, y: np.ndarray, *args: Any, **kw: Any) -> Any:
+    """``ax.plot(t, y)`` of a long curve min/max-decimated (:func:`minmax_indices`)."""
+    i = minmax_indices(y)
+    return ax.plot(t[i], y[i], *args, **kw)
+
+
+def _band(ax: Any, t: np.ndarray, lo: np.ndarray, hi: np.ndarray, **kw: Any) -> Any:
+    """``ax.fill_between(t, lo, hi)`` decimated at the minima and maxima of both edges."""
+    i = minmax_indices(lo, hi)
+    return ax.fill_between(t[i], lo[i], hi[i], **kw)
+
+
+def _title_y(q: str) -> float | None:
+    """Title height for a panel of quantity ``q``: 1.0 (the top of the axes) for R and V, whose
+    plain tick labels have no offset text, which is where matplotlib's automatic placement puts it
+    too, without measuring every tick label per title; None (automatic: above the "1e-11" offset
+    text) for the attitude panels."""
+    return None if q == "theta" else 1.0
 
 
 def _figure(rows: int, cols: int, size: tuple[float, float], **adjust: float):
@@ -51,9 +110,9 @@ def figure_ideal(job: Any):
         unit, scale = units[q]
         x = job.ideal[q] * scale
         for i, name in enumerate("xyz"):
-            ax.plot(t, x[:, i], color=_AXIS_COLORS[i], lw=1.0, label=f"{name}_B")
+            _line(ax, t, x[:, i], color=_AXIS_COLORS[i], lw=1.0, label=f"{name}_B")
         word = {"R": "position error δR", "V": "velocity error δV", "theta": "attitude error φ"}[q]
-        ax.set_title(f"{word}", pad=12)
+        ax.set_title(f"{word}", pad=12, y=_title_y(q))
         ax.set_xlabel("t [s]")
         ax.set_ylabel(f"{word.split()[-1]} [{unit}]")
         ax.grid(True, alpha=0.3)
@@ -79,18 +138,18 @@ def figure_eq12(job: Any, axis: int = 2):
     ax = axes[0, 0]
     runs = e["runs_phi_B"][:, :, axis] * _RAD2DEG
     for r in runs:
-        ax.plot(t, r, lw=0.6, alpha=0.7)
+        _line(ax, t, r, lw=0.6, alpha=0.7)
     ax.set_title(f"{runs.shape[0]} realizations of φ_{'xyz'[axis]} (σ_WN = {e['sigma_wn']} rad/s, T0 = {e['T0']:g} s)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel(f"attitude error φ_{'xyz'[axis]} (base frame) [deg]")
     ax.grid(True, alpha=0.3)
     ax = axes[0, 1]
-    ax.fill_between(t, st["rms_axis_lo"] * _RAD2DEG, st["rms_axis_hi"] * _RAD2DEG, color="tab:blue", alpha=0.2,
-                    label="95 % interval (chi-square)")
-    ax.plot(t, st["rms_axis"] * _RAD2DEG, color="tab:blue", lw=1.4, label="Monte Carlo σ_θ (per-axis RMS)")
+    _band(ax, t, st["rms_axis_lo"] * _RAD2DEG, st["rms_axis_hi"] * _RAD2DEG, color="tab:blue", alpha=0.2,
+          label="95 % interval (chi-square)")
+    _line(ax, t, st["rms_axis"] * _RAD2DEG, color="tab:blue", lw=1.4, label="Monte Carlo σ_θ (per-axis RMS)")
     single = np.sqrt(np.mean(e["runs_phi_B"][:, :, axis] ** 2, axis=0)) * _RAD2DEG
-    ax.plot(t, single, color="tab:cyan", lw=0.8, alpha=0.8, label=f"Monte Carlo RMS of φ_{'xyz'[axis]} only")
-    ax.plot(t, e["expected"] * _RAD2DEG, color="tab:red", lw=1.6, ls="--", label="eq. (12): σ_WN·√(T0·t)")
+    _line(ax, t, single, color="tab:cyan", lw=0.8, alpha=0.8, label=f"Monte Carlo RMS of φ_{'xyz'[axis]} only")
+    _line(ax, t, e["expected"] * _RAD2DEG, color="tab:red", lw=1.6, ls="--", label="eq. (12): σ_WN·√(T0·t)")
     ax.set_title("σ of the attitude error vs eq. (12)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("σ_θ [deg]")
@@ -123,15 +182,15 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
             # sampling interval; draw it without a band.
             deterministic = bool(np.all(st["std"][1:] <= 1e-6 * st["rms_axis"][1:]))
             if not deterministic:
-                ax.fill_between(t, st[key + "_lo"] * scale, st[key + "_hi"] * scale, color="tab:blue",
-                                alpha=0.2, label=f"95 % interval of the {words[stat]}")
-            ax.plot(t, st[key] * scale, color="tab:blue", lw=1.4,
-                    label=f"Monte Carlo, {words[stat]} (compared)" + (" — same in every run" if deterministic else ""))
-            ax.plot(t, st[other] * scale, color="tab:purple", lw=0.9, ls=":",
-                    label=f"Monte Carlo, {words['3d' if stat == 'axis' else 'axis']}")
+                _band(ax, t, st[key + "_lo"] * scale, st[key + "_hi"] * scale, color="tab:blue",
+                      alpha=0.2, label=f"95 % interval of the {words[stat]}")
+            _line(ax, t, st[key] * scale, color="tab:blue", lw=1.4,
+                  label=f"Monte Carlo, {words[stat]} (compared)" + (" — same in every run" if deterministic else ""))
+            _line(ax, t, st[other] * scale, color="tab:purple", lw=0.9, ls=":",
+                  label=f"Monte Carlo, {words['3d' if stat == 'axis' else 'axis']}")
             if e.cov_axis is not None and not deterministic:
-                ax.plot(t, factor * e.cov_axis[q] * scale, color="black", lw=1.0, ls="--",
-                        label=f"covariance, {words[stat]}")
+                _line(ax, t, factor * e.cov_axis[q] * scale, color="black", lw=1.0, ls="--",
+                      label=f"covariance, {words[stat]}")
             paper_v = p.PAPER_SIGMAS[term][j]
             ax.plot([t[job.k_table]], [paper_v], marker="*", ms=11, color="tab:red", ls="none", clip_on=False,
                     zorder=5, label="paper, t = 500 s")
@@ -151,9 +210,11 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
                 ax.ticklabel_format(axis="y", style="plain", useOffset=False)
             letter = "abcdefgh"[i]
             if j == 0:
-                ax.set_title(f"{letter}) {p.TERM_LABELS[term]}: position", loc="left", fontsize=10, pad=12)
+                ax.set_title(f"{letter}) {p.TERM_LABELS[term]}: position", loc="left", fontsize=10, pad=12,
+                             y=_title_y(q))
             else:
-                ax.set_title({"V": "velocity", "theta": "attitude"}[q], loc="left", fontsize=10, pad=12)
+                ax.set_title({"V": "velocity", "theta": "attitude"}[q], loc="left", fontsize=10, pad=12,
+                             y=_title_y(q))
     axes[0, 0].legend(loc="upper left", fontsize=7, framealpha=0.9)
     inf = job.inference
     fig.suptitle(f"{title}\n(the paper's values match our {words[inf['vector']]} for R, V and our "
@@ -165,7 +226,8 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
 # Figures are rendered in this many worker processes (fork; Linux): matplotlib is single-threaded
 # and the figures are independent, so two cores halve the figure phase. 1 = in this process.
 _FIGURE_WORKERS_ENV = "SINS_FIGURE_WORKERS"
-_PENDING: Any = None  # (job, out, traj) for the forked workers (inherited, not pickled)
+#: The report's figures, in the report's order (a pool may render others, e.g. fig_alignment.png).
+REPORT_FIGURES = ("trajectory", "fig4", "fig5", "fig6", "fig7", "injection")
 
 
 def _figure_tasks(job: Any) -> list[tuple[str, str]]:
@@ -175,43 +237,72 @@ def _figure_tasks(job: Any) -> list[tuple[str, str]]:
                     ("fig7", "fig7_accel_terms.png"), ("fig5", "fig5_eq12.png"), ("fig4", "fig4_ideal_mode.png")]
 
 
-def _render(key: str, name: str, job: Any, out: Path, traj: Any) -> str:
-    """Build and write one figure; returns its file name."""
-    from . import cli
+def _png(fig: Any, **kw: Any) -> bytes:
+    """The figure as PNG bytes (written to disk by the parent, atomically: sins.cli.atomic_write)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", **kw)
+    return buf.getvalue()
+
+
+def _render(key: str, job: Any, traj: Any) -> bytes:
+    """Build one figure and return its PNG bytes. ``job``: the PaperJob (or, for ``alignment``, the
+    sins.alignment.comparison dict); ``traj``: the truth (``trajectory`` only)."""
+    import io
 
     p = _paper()
     if key == "trajectory":
         from . import trajectory as _trajectory
 
-        _trajectory.plot_trajectory(traj, out / name)
-    elif key == "injection":
+        return _trajectory.plot_trajectory_png(traj)
+    if key == "injection":
         from . import injection as _injection
 
-        _injection.plot_injection({t: d["cov"] for t, d in job.injection.items()}, out / name,
+        buf = io.BytesIO()
+        _injection.plot_injection({t: d["cov"] for t, d in job.injection.items()}, buf,
                                   title="Injection accuracy per paper term: RMS of true minus target elements at "
                                         "cutoff (bars: covariance)",
                                   monte_carlo={t: d["mc"] for t, d in job.injection.items()})
-    else:
-        fig = {"fig4": lambda: figure_ideal(job),
-               "fig5": lambda: figure_eq12(job),
-               "fig6": lambda: figure_terms(job, p.GYRO_TERMS,
-                                            "Fig. 6 — gyro error terms: σ(t) of position, velocity, attitude"),
-               "fig7": lambda: figure_terms(job, p.ACCEL_TERMS,
-                                            "Accelerometer error terms: σ(t) of position, velocity, attitude "
-                                            "(attitude: round-off, the SINS attitude does not use the "
-                                            "accelerometers)")}[key]()
-        cli.save_figure(fig, out / name)
-    return name
+        return buf.getvalue()
+    if key == "alignment":
+        from . import alignment as _alignment
+
+        buf = io.BytesIO()
+        _alignment.plot_comparison(job, buf)
+        return buf.getvalue()
+    fig = {"fig4": lambda: figure_ideal(job),
+           "fig5": lambda: figure_eq12(job),
+           "fig6": lambda: figure_terms(job, p.GYRO_TERMS,
+                                        "Fig. 6 — gyro error terms: σ(t) of position, velocity, attitude"),
+           "fig7": lambda: figure_terms(job, p.ACCEL_TERMS,
+                                        "Accelerometer error terms: σ(t) of position, velocity, attitude "
+                                        "(attitude: round-off, the SINS attitude does not use the "
+                                        "accelerometers)")}[key]()
+    return _png(fig)
 
 
-def _render_pending(task: tuple[str, str]) -> str:
-    job, out, traj = _PENDING
-    return _render(task[0], task[1], job, out, traj)
+def _slim(job: Any) -> Any:
+    """The job without what no figure draws (every realization of the six terms, the decimated
+    truth), so that a task sent to a worker pickles ~0.3 MB instead of ~8 MB."""
+    import dataclasses
+
+    if not dataclasses.is_dataclass(job):
+        return job
+    return dataclasses.replace(job, trajectory={}, experiments={
+        t: dataclasses.replace(e, runs={}) for t, e in job.experiments.items()})
+
+
+def _warm_up() -> None:
+    """Pool initializer: matplotlib's import (~0.35 s) happens in each worker while the parent
+    computes, off the job's critical path."""
+    import matplotlib.backends.backend_agg  # noqa: F401
+    import matplotlib.figure  # noqa: F401
 
 
 def figure_workers() -> int:
     """Worker processes for the figures: ``SINS_FIGURE_WORKERS`` if set (≥ 1), else min(2, cores);
-    1 where fork is not available (the workers inherit the job instead of pickling it)."""
+    1 where fork is not available."""
     import multiprocessing
 
     env = os.environ.get(_FIGURE_WORKERS_ENV, "").strip()
@@ -224,51 +315,97 @@ def figure_workers() -> int:
     return n if "fork" in multiprocessing.get_all_start_methods() else 1
 
 
+class FigurePool:
+    """Figures rendered while the caller goes on: :meth:`submit` hands one figure to a worker
+    process (or renders it at once when there is one worker); :meth:`wait` writes every finished
+    figure into ``out`` (atomically, from this process: nothing is written before the caller asks)
+    and returns {key: file name}. Start it *before* the computation (:func:`start_pool`): the
+    workers fork while this process has no threads yet and import matplotlib meanwhile."""
+
+    def __init__(self, workers: int | None = None) -> None:
+        n = figure_workers() if workers is None else int(workers)
+        self._pool: Any = None
+        self._tasks: list[tuple[str, str, Any]] = []  # (key, file name, bytes or AsyncResult)
+        if n > 1:
+            import multiprocessing
+
+            self._pool = multiprocessing.get_context("fork").Pool(n, initializer=_warm_up)
+
+    def submit(self, key: str, name: str, job: Any = None, traj: Any = None) -> None:
+        """Render figure ``key`` (see :func:`_render`) as file ``name``."""
+        if self._pool is None:
+            self._tasks.append((key, name, _render(key, job, traj)))
+        else:
+            self._tasks.append((key, name, self._pool.apply_async(_render, (key, job, traj))))
+
+    def submitted(self) -> set[str]:
+        return {k for k, _n, _r in self._tasks}
+
+    def wait(self, out: str | os.PathLike) -> dict[str, str]:
+        """Block until every submitted figure is rendered, write them into ``out`` and return
+        {key: file name}; re-raises a worker's error (then nothing is written)."""
+        from . import cli
+
+        pngs = [(k, n, r if isinstance(r, bytes) else r.get()) for k, n, r in self._tasks]
+        out = Path(out)
+        for _k, n, png in pngs:
+            with cli.atomic_write(out / n) as fh:
+                fh.write(png)
+        self._tasks = []
+        return {k: n for k, n, _png in pngs}
+
+    def close(self) -> None:
+        """Stop the workers (idempotent)."""
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+
+    def __enter__(self) -> "FigurePool":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def start_pool(workers: int | None = None) -> FigurePool:
+    """A :class:`FigurePool` of :func:`figure_workers` processes (started now)."""
+    return FigurePool(workers)
+
+
 class FigureJob:
-    """Figures being rendered (see :func:`start_figures`); :meth:`wait` returns {key: file name}."""
+    """The job's figures being rendered (see :func:`start_figures`); :meth:`wait` writes them and
+    returns {key: file name} of the report's figures, in the report's order."""
 
-    def __init__(self, job: Any, out: str | os.PathLike, traj: Any) -> None:
-        global _PENDING
-
+    def __init__(self, job: Any, out: str | os.PathLike, traj: Any, pool: FigurePool | None = None) -> None:
         self._out = Path(out)
-        self._tasks = _figure_tasks(job)
-        self._pool = self._async = None
-        workers = min(figure_workers(), len(self._tasks))
-        if workers <= 1:
-            self._names = [_render(k, n, job, self._out, traj) for k, n in self._tasks]
-            return
-        import multiprocessing
-
-        _PENDING = (job, self._out, traj)
-        try:  # the workers fork here and inherit _PENDING
-            self._pool = multiprocessing.get_context("fork").Pool(workers)
-        finally:
-            _PENDING = None
-        self._async = self._pool.map_async(_render_pending, self._tasks, chunksize=1)
+        self._own = pool is None
+        self._pool = start_pool(min(figure_workers(), len(_figure_tasks(job)))) if pool is None else pool
+        done = self._pool.submitted()
+        slim = _slim(job)
+        for key, name in _figure_tasks(job):
+            if key not in done:
+                self._pool.submit(key, name, traj=traj) if key == "trajectory" else self._pool.submit(key, name, slim)
 
     def wait(self) -> dict[str, str]:
         """Blocks until every figure is written; re-raises a worker's error."""
-        if self._pool is not None:
-            try:
-                self._names = self._async.get()
-            finally:
-                self._pool.terminate()
-                self._pool.join()
-                self._pool = None
-        written = dict(zip((k for k, _ in self._tasks), self._names))
-        order = ("trajectory", "fig4", "fig5", "fig6", "fig7", "injection")  # the order of the report
-        return {k: written[k] for k in order if k in written}
+        try:
+            written = self._pool.wait(self._out)
+        finally:
+            if self._own:
+                self._pool.close()
+        return {k: written[k] for k in REPORT_FIGURES if k in written}
 
 
-def start_figures(job: Any, out: str | os.PathLike, traj: Any) -> FigureJob:
-    """Start writing every figure into ``out`` in :func:`figure_workers` processes and return at
-    once (in this process when there is one worker); the caller writes its other files meanwhile and
-    then calls :meth:`FigureJob.wait`."""
-    return FigureJob(job, out, traj)
+def start_figures(job: Any, out: str | os.PathLike, traj: Any, pool: FigurePool | None = None) -> FigureJob:
+    """Start rendering every figure of ``job`` (in ``pool``, or in a pool of :func:`figure_workers`
+    processes of its own) and return at once; the caller writes its other files meanwhile and then
+    calls :meth:`FigureJob.wait`, which writes the figures into ``out``."""
+    return FigureJob(job, out, traj, pool)
 
 
 def make_figures(job: Any, out: str | os.PathLike, traj: Any) -> dict[str, str]:
     """Write every figure into ``out``; ``traj`` is the full truth (for the overview). Returns
     {key: file name}. The files are the same whatever the number of worker processes (each is
-    written by one process, atomically)."""
+    rendered by one process and written by this one, atomically)."""
     return start_figures(job, out, traj).wait()

@@ -9,7 +9,7 @@ import csv
 import math
 import os
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 import numpy as np
 
@@ -260,10 +260,11 @@ def _explain(job: Any, term: str, q: str, stat: str) -> str:
 
 
 def _f_ppf(p: float, dfn: float, dfd: float) -> float:
-    """Quantile of the F distribution (SciPy)."""
-    from scipy.stats import f
+    """Quantile of the F distribution: SciPy's ``fdtri`` (what ``scipy.stats.f.ppf`` calls; importing
+    scipy.special takes 0.3 s less than scipy.stats)."""
+    from scipy.special import fdtri
 
-    return float(f.ppf(p, dfn, dfd))
+    return float(fdtri(dfn, dfd, p))
 
 
 def _tail_off_text(job: Any) -> str:
@@ -608,11 +609,15 @@ def _npz_payload(job: Any) -> dict[str, np.ndarray]:
     return d
 
 
-def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None = None) -> list[str]:
+def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None = None,
+              pool: Any = None, appendix: Callable[[], str] | None = None) -> list[str]:
     """Write tables, figures, report.md and paper_results.npz into ``out``; returns file names.
 
     ``t_start`` (time.perf_counter() at the job's start) sets job.timings["total"] just before
-    report.md is written, so that the report states the job's wall time.
+    report.md is written, so that the report states the job's wall time. ``pool``: a
+    sins.plots.FigurePool already started (the job's figures are submitted to it; else a pool of
+    its own). ``appendix``: called while the figures render; returns a Markdown section appended to
+    report.md.
     """
     import time
 
@@ -621,13 +626,15 @@ def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None
     from . import cli
 
     _plots.figure_workers()  # a bad SINS_FIGURE_WORKERS raises before anything is written
+    _plots.decimation_enabled()  # (and a bad SINS_FIGURE_DECIMATION)
     out = cli.make_output_dir(out, "out")  # checked before the computation (sins.paper.reproduce)
+    rendering = _plots.start_figures(job, out, traj=traj, pool=pool)  # in workers while we write the rest
+    extra = appendix() if appendix is not None else ""
     files = []
     for tname, rows in job.tables.items():
         _write_csv(out / f"{tname}.csv", rows)
         _write_text(out / f"{tname}.md", markdown_table(rows))
         files += [f"{tname}.csv", f"{tname}.md"]
-    rendering = _plots.start_figures(job, out, traj=traj)  # in worker processes while we write the rest
     cli.save_npz(out / "paper_results.npz", **_npz_payload(job))
     if job.injection:
         cli.write_csv(out / "injection.csv", _injection_rows(job))
@@ -638,7 +645,8 @@ def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None
         files += ["injection.csv", "injection.md"]
     if t_start is not None:
         job.timings["total"] = time.perf_counter() - t_start
-    _write_text(out / "report.md", report_markdown(job, figures))
+    text = report_markdown(job, figures)
+    _write_text(out / "report.md", text.rstrip("\n") + "\n\n" + extra if extra else text)
     files.append("report.md")
     job.files = files
     return files

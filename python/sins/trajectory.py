@@ -217,9 +217,9 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
         eul = np.asarray(traj["euler"])
     else:
         eul = np.array([_core.euler_from_quat(q) for q in np.asarray(traj["q_B_S"])])
-    # Decimate to ≤ 5000 points for plotting (the arrays are kept intact).
-    step = max(1, t.size // 5000)
-    sl = slice(None, None, step)
+    # Each curve min/max-decimated to ≤ 4000 points (sins.plots.minmax_indices: every peak kept;
+    # the arrays are kept intact).
+    from .plots import _line
     r = np.linalg.norm(R, axis=1)
     sol = traj.get("solution", {}) or {}
     par = traj.get("params", {}) or {}
@@ -237,30 +237,30 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
     axes += [fig.add_subplot(grid[i], sharex=axes[0]) for i in range(1, 5)]
     axes.append(fig.add_subplot(grid[5]))
     ax = axes[0]
-    ax.plot(t[sl], (r[sl] - _EARTH_RADIUS) / 1e3)
+    _line(ax, t, (r - _EARTH_RADIUS) / 1e3)
     ax.set_ylabel("altitude |R_B| − R_E [km]")
     ax = axes[1]
-    ax.plot(t[sl], np.linalg.norm(V, axis=1)[sl] / 1e3, label="|V_B| inertial")
+    _line(ax, t, np.linalg.norm(V, axis=1) / 1e3, label="|V_B| inertial")
     if v_rel is not None:
-        ax.plot(t[sl], np.linalg.norm(v_rel, axis=1)[sl] / 1e3, label="air-relative")
-    ax.plot(t[sl], np.sqrt(3.986004418e14 / r[sl]) / 1e3, ls="--", lw=0.8, label="circular √(μ/r)")
+        _line(ax, t, np.linalg.norm(v_rel, axis=1) / 1e3, label="air-relative")
+    _line(ax, t, np.sqrt(3.986004418e14 / r) / 1e3, ls="--", lw=0.8, label="circular √(μ/r)")
     ax.set_ylabel("speed [km/s]")
     ax.legend(fontsize=8, loc="upper left")
     ax = axes[2]
     for i, name in enumerate(("pitch ϑ", "yaw ψ", "roll γ")):
-        ax.plot(t[sl], np.degrees(eul[sl, i]), label=name)
+        _line(ax, t, np.degrees(eul[:, i]), label=name)
     ax.set_ylabel("attitude in B [deg]")
     ax.set_title("Euler angles base → body in the launch frame B (inertial, axes frozen at lift-off): "
                  "ϑ is not the pitch above the local horizon", fontsize=8)
     ax.legend(fontsize=8)
     ax = axes[3]
-    ax.plot(t[sl], f[sl, 0] / _G0, label="axial f_S,x")
-    ax.plot(t[sl], np.linalg.norm(f[:, 1:], axis=1)[sl] / _G0, label="lateral |f_S,yz|")
+    _line(ax, t, f[:, 0] / _G0, label="axial f_S,x")
+    _line(ax, t, np.linalg.norm(f[:, 1:], axis=1) / _G0, label="lateral |f_S,yz|")
     ax.set_ylabel("specific force [g]")
     ax.legend(fontsize=8)
     ax = axes[4]
     for i, name in enumerate("xyz"):
-        ax.plot(t[sl], np.degrees(w[sl, i]), lw=0.8, label=f"ω_S,{name}")
+        _line(ax, t, np.degrees(w[:, i]), lw=0.8, label=f"ω_S,{name}")
     ax.set_ylabel("body rate [deg/s]")
     ax.set_xlabel("t [s]")
     ax.legend(fontsize=8)
@@ -268,7 +268,7 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
     # y up the site radius) as a surface arc, against altitude; cross-range z_B beside it.
     ax = axes[5]
     arc_km = _EARTH_RADIUS * np.arctan2(R[:, 0], R[:, 1]) / 1e3
-    ax.plot(arc_km[sl], (r[sl] - _EARTH_RADIUS) / 1e3, label="track in the launch plane")
+    _line(ax, arc_km, (r - _EARTH_RADIUS) / 1e3, label="track in the launch plane")
     ax.set_xlabel("down-range surface arc R_E·atan2(x_B, y_B) [km]")
     ax.set_ylabel("altitude [km]")
     ax.set_title(f"launch-plane track (max cross-range |z_B| = {np.max(np.abs(R[:, 2])) / 1e3:.3g} km)", fontsize=8)
@@ -289,9 +289,23 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
         path = Path(path)
         from . import cli
 
-        cli.save_figure(fig, cli.check_output_file(path, "path", suffix=".png", suffixes=PLOT_SUFFIXES), dpi=120)
+        cli.save_figure(fig, cli.check_output_file(path, "path", suffix=".png", suffixes=PLOT_SUFFIXES), dpi=PLOT_DPI)
         plt.close(fig)
     return fig
+
+
+
+def plot_trajectory_png(traj: dict[str, Any], title: str | None = None) -> bytes:
+    """:func:`plot_trajectory` as PNG bytes: the bytes ``plot_trajectory(traj, "x.png")`` writes."""
+    import matplotlib.pyplot as plt
+
+    from .plots import _png
+
+    fig = plot_trajectory(traj, title=title)
+    try:
+        return _png(fig, dpi=PLOT_DPI)
+    finally:
+        plt.close(fig)
 
 
 def summary(traj: dict[str, Any]) -> str:
@@ -319,6 +333,8 @@ def summary(traj: dict[str, Any]) -> str:
 
 #: Formats of --plot / plot_trajectory(path) (from the suffix).
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+#: Resolution of the trajectory overview [dots per inch].
+PLOT_DPI = 120
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

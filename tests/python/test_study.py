@@ -101,15 +101,12 @@ def test_study_paper_toml_equals_paper_command_cell_by_cell(paper_coarse, tmp_pa
     # sins.paper.reproduce (what `python -m sins paper` runs) with the same seed (1), runs, step and
     # output interval as the study examples/studies/paper.toml: the same Table 2-3 and injection
     # files byte for byte, and every array of paper_results.npz bit for bit (params_json differs
-    # only by the command line and folder). The paper side's figures are skipped here
-    # (test_paper.py draws them; the study side drew them).
+    # only by the command line and folder). The paper side's figures are not drawn here, only
+    # written empty (test_paper.py draws them; the study side drew them).
     from sins import plots
 
-    class _NoFigures:
-        def wait(self) -> dict[str, str]:
-            return {}
-
-    monkeypatch.setattr(plots, "start_figures", lambda job, out, traj: _NoFigures())
+    monkeypatch.setenv("SINS_FIGURE_WORKERS", "1")  # in this process, where _render is replaced
+    monkeypatch.setattr(plots, "_render", lambda key, job, traj: b"")
     a, b = tmp_path / "paper", paper_coarse
     paper.reproduce(a, runs=2, seed=1, dt=0.1, output_every=5.0, progress=False)
     for name in ("table2.csv", "table3.csv", "table2.md", "table3.md", "injection.csv", "injection.md"):
