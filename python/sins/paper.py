@@ -422,7 +422,7 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
         plan = _study.plan(res)
         if pool is not None:
             pool.submit("trajectory", "fig_trajectory.png", traj=_plot_truth(plan.truth))
-        r = _study.run_plan(plan, progress=progress)
+        r = _study.run_plan(plan, progress=progress, on_result=_EarlyFigures(pool, plan) if pool is not None else None)
         command = "python -m sins paper " + " ".join(
             [f"--out {out}" if out is not None else "", f"--runs {runs}", f"--seed {seed}",
              f"--threads {threads}", f"--dt {dt:g}", f"--output-every {output_every:g}"]).strip()
@@ -541,7 +541,7 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
     k_eq, x0_eq = _injection.equator_frame(traj["spin_axis_B"])
     for term in TERMS:
         x = single[term]
-        experiments[term] = Experiment(term, x.stats, x.cov_axis, x.runs_x, x.seconds)
+        experiments[term] = _experiment(term, x)
         cov = x.cov
         # Injection accuracy at cutoff: covariance and Monte Carlo routes (sins.injection).
         inj[term] = {
@@ -554,27 +554,14 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
     # Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every realization is
     # the same deterministic run; the engine needs >= 2, we show the first.
     ideal_x = r.experiments[IDEAL_EXPERIMENT]
-    ideal = {qty: x[0] for qty, x in ideal_x.runs_x.items()}
+    ideal = _ideal(ideal_x)
     timings["ideal mode"] = ideal_x.seconds
-    # Eq. (12) check (paper Fig. 5): gyro white noise only, σ_WN = 0.0041 rad/s per sample of
-    # T0 = 0.005 s, i.e. density N = σ_WN·√T0; expected σ_θ(t) = σ_WN·√(T0·t) on each axis
-    # (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance).
     x12 = r.experiments[EQ12_EXPERIMENT]
-    phi = x12.runs_x["theta"]
-    t12 = x12.t
-    st12 = x12.stats["theta"]
-    k12 = int(np.argmin(np.abs(t12 - T_TABLE)))
-    expected = EQ12_SIGMA_WN * np.sqrt(PAPER_T0 * (t12 - t12[0]))
-    eq12 = {
-        "t": t12, "runs_phi_B": phi, "stats": st12, "expected": expected, "sigma_wn": EQ12_SIGMA_WN,
-        "T0": PAPER_T0, "k": k12,
-        "ratio": float(st12["rms_axis"][k12] / expected[k12]),
-        "in_ci": bool(st12["rms_axis_lo"][k12] <= expected[k12] <= st12["rms_axis_hi"][k12]),
-    }
+    eq12 = _eq12(x12)
     timings["eq. (12) check"] = x12.seconds
 
     gyro, accel = r.plan.sensors[PAPER_SET]
-    k_table = int(np.argmin(np.abs(t_out - T_TABLE)))
+    k_table = _k_table(t_out)
     refs = first_order_references(traj, _sensor_numbers(gyro), _sensor_numbers(accel), float(t_out[k_table]))
     e0 = single[TERMS[0]].experiment
     params = {
@@ -589,21 +576,106 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
         "gyro": _sensor_numbers(gyro), "accel": _sensor_numbers(accel),
     }
     tp = _get(traj, "params") if _has(traj, "params") else {}
-    if isinstance(tp, dict) and "stage1_cutoff" in tp and "stage1_tail_off" in tp:
-        params["stage1_cutoff_s"] = float(tp["stage1_cutoff"])    # start of the stage-1 thrust tail-off
-        params["stage1_tail_off_s"] = float(tp["stage1_tail_off"])  # its duration
+    params.update(_tail_off_params(traj))
     if isinstance(tp, dict) and "site_latitude" in tp and "site_azimuth" in tp:
         params["site_latitude_deg"] = math.degrees(float(tp["site_latitude"]))
         params["site_azimuth_deg"] = math.degrees(float(tp["site_azimuth"]))
     job = PaperJob(params=params, t=t_out, k_table=k_table, solution=_solution_dict(traj),
                    trajectory=_decimated_truth(traj, t_out), experiments=experiments, ideal=ideal,
                    eq12=eq12, references=refs, scenario_text=_trajectory.summary(traj), timings=timings,
-                   inference=infer_paper_statistics(mu=_const("mu", 3.986004418e14),
-                                                    earth_radius=_const("earth_radius", 6378137.0)),
-                   injection=inj)
+                   inference=_inference(), injection=inj)
     from . import report as _report
 
     job.tables = {"table2": _report.table_rows(job, GYRO_TERMS), "table3": _report.table_rows(job, ACCEL_TERMS)}
+    return job
+
+
+def _experiment(term: str, x: Any) -> Experiment:
+    """One Table 2-3 term's Experiment from its sins.study ExperimentResult."""
+    return Experiment(term, x.stats, x.cov_axis, x.runs_x, x.seconds)
+
+
+def _ideal(x: Any) -> dict[str, np.ndarray]:
+    """Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every realization is
+    the same deterministic run; the engine needs >= 2, we show the first."""
+    return {qty: v[0] for qty, v in x.runs_x.items()}
+
+
+def _eq12(x: Any) -> dict[str, Any]:
+    """Eq. (12) check (paper Fig. 5): gyro white noise only, σ_WN = 0.0041 rad/s per sample of
+    T0 = 0.005 s, i.e. density N = σ_WN·√T0; expected σ_θ(t) = σ_WN·√(T0·t) on each axis
+    (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance)."""
+    phi = x.runs_x["theta"]
+    t12 = x.t
+    st12 = x.stats["theta"]
+    k12 = int(np.argmin(np.abs(t12 - T_TABLE)))
+    expected = EQ12_SIGMA_WN * np.sqrt(PAPER_T0 * (t12 - t12[0]))
+    return {
+        "t": t12, "runs_phi_B": phi, "stats": st12, "expected": expected, "sigma_wn": EQ12_SIGMA_WN,
+        "T0": PAPER_T0, "k": k12,
+        "ratio": float(st12["rms_axis"][k12] / expected[k12]),
+        "in_ci": bool(st12["rms_axis_lo"][k12] <= expected[k12] <= st12["rms_axis_hi"][k12]),
+    }
+
+
+def _k_table(t_out: np.ndarray) -> int:
+    """Index of the table epoch (t = 500 s) in the output times."""
+    return int(np.argmin(np.abs(t_out - T_TABLE)))
+
+
+def _inference() -> dict[str, Any]:
+    return infer_paper_statistics(mu=_const("mu", 3.986004418e14), earth_radius=_const("earth_radius", 6378137.0))
+
+
+def _tail_off_params(traj: Any) -> dict[str, float]:
+    """The stage-1 thrust tail-off's start and duration [s] (Fig. 4 and the report explain its step)."""
+    tp = _get(traj, "params") if _has(traj, "params") else {}
+    if isinstance(tp, dict) and "stage1_cutoff" in tp and "stage1_tail_off" in tp:
+        return {"stage1_cutoff_s": float(tp["stage1_cutoff"]),     # start of the stage-1 thrust tail-off
+                "stage1_tail_off_s": float(tp["stage1_tail_off"])}  # its duration
+    return {}
+
+
+class _EarlyFigures:
+    """sins.study.run_plan's ``on_result``: hands Fig. 6 (the gyro terms), Fig. 7 (the accelerometer
+    terms), Fig. 4 (ideal mode) and Fig. 5 (eq. 12) to the figure pool as soon as their experiments
+    are done, from the same pieces :func:`job_from_study` assembles (so the same figures)."""
+
+    _FIGURES = (("fig6", "fig6_gyro_terms.png", GYRO_TERMS), ("fig7", "fig7_accel_terms.png", ACCEL_TERMS))
+
+    def __init__(self, pool: Any, plan: Any) -> None:
+        self._pool = pool
+        self._plan = plan
+        self._single: dict[str, Any] = {}
+        self._sent: set[str] = set()
+
+    def __call__(self, name: str, x: Any) -> None:
+        from types import SimpleNamespace
+
+        e = x.experiment
+        if e.sensors == PAPER_SET and len(e.terms) == 1:
+            self._single.setdefault(e.terms[0], x)
+        for key, file, terms in self._FIGURES:
+            if key not in self._sent and all(t in self._single for t in terms):
+                t_out = self._single[terms[0]].t
+                job = SimpleNamespace(t=t_out, k_table=_k_table(t_out), inference=_inference(),
+                                      experiments={t: _experiment(t, self._single[t]) for t in terms})
+                self._pool.submit(key, file, _plots_slim(job))
+                self._sent.add(key)
+        if name == IDEAL_EXPERIMENT and "fig4" not in self._sent:
+            self._pool.submit("fig4", "fig4_ideal_mode.png", SimpleNamespace(
+                t=x.t, ideal=_ideal(x), params=_tail_off_params(self._plan.truth)))
+            self._sent.add("fig4")
+        if name == EQ12_EXPERIMENT and "fig5" not in self._sent:
+            self._pool.submit("fig5", "fig5_eq12.png", SimpleNamespace(eq12=_eq12(x)))
+            self._sent.add("fig5")
+
+
+def _plots_slim(job: Any) -> Any:
+    """The experiments without their realizations (no figure of the terms draws them)."""
+    import dataclasses
+
+    job.experiments = {t: dataclasses.replace(e, runs={}) for t, e in job.experiments.items()}
     return job
 
 

@@ -42,7 +42,7 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -1012,9 +1012,11 @@ def _cov_axis(cov: Any) -> dict[str, np.ndarray]:
     return out
 
 
-def run_plan(p: Plan, progress: bool = True) -> StudyResult:
+def run_plan(p: Plan, progress: bool = True,
+             on_result: Callable[[str, ExperimentResult], None] | None = None) -> StudyResult:
     """Run every experiment of the plan: Monte Carlo (same seed → bit-identical, any thread count)
-    beside the linear covariance of the terms it models. A tqdm bar over experiments, one over runs."""
+    beside the linear covariance of the terms it models. A tqdm bar over experiments, one over runs.
+    ``on_result(name, result)`` is called as each experiment is done (e.g. to start its figures)."""
     from tqdm.auto import tqdm
 
     from . import covariance, monte_carlo
@@ -1056,6 +1058,8 @@ def run_plan(p: Plan, progress: bool = True) -> StudyResult:
                                            time.perf_counter() - t0)
             timings[e.name] = out[e.name].seconds
             bar_e.update(1)
+            if on_result is not None:
+                on_result(e.name, out[e.name])
     finally:
         bar_r.close()
         bar_e.close()

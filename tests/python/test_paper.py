@@ -9,6 +9,7 @@ import csv
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -309,25 +310,47 @@ def test_e2e_figures_not_blank(quick_job, name):
     assert np.mean(gray < 0.5) > 0.01
 
 
-def test_e2e_figures_same_whatever_the_worker_count(quick_job, tmp_path):
-    # The figures are rendered in worker processes (plots.figure_workers); one worker (in process)
-    # must write byte-identical PNGs and the same tables. A bug such as a figure drawn from another
-    # figure's data, or a worker writing before its data is complete, would differ here.
+def _masked_report(path, out) -> str:
+    # report.md states the output folder (in the command line) and the wall time: mask both.
+    text = path.read_text(encoding="utf-8").replace(str(out), "OUT")
+    return re.sub(r"Wall time [0-9.]+ s", "Wall time ? s", text)
+
+
+def test_e2e_outputs_same_as_the_serial_undecimated_path(quick_job, tmp_path):
+    # The reference: figures rendered one after the other in this process after the computation
+    # (SINS_FIGURE_WORKERS=1) with every sample drawn (SINS_FIGURE_DECIMATION=0). The job (workers
+    # started before the computation, figures handed over as their data exist, long curves min/max
+    # decimated) must write the same set of files, byte-identical CSV and Markdown tables, the same
+    # report (up to the folder and the wall time), and byte-identical PNGs for every figure whose
+    # curves are short enough not to be decimated (all but the trajectory overview at this step:
+    # 500 s / 0.02 s > plots.MAX_CURVE_POINTS samples; its extremes: tests/python/test_plots.py).
+    # A figure drawn from another figure's data, or from data not complete yet, would differ here.
+    from sins import plots
+
     out, _proc, _wall = quick_job
     one = tmp_path / "one"
-    env = {**os.environ, "SINS_FIGURE_WORKERS": "1"}
+    env = {**os.environ, "SINS_FIGURE_WORKERS": "1", "SINS_FIGURE_DECIMATION": "0"}
     proc = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(one), "--runs", str(E2E_RUNS),
                            "--dt", str(E2E_DT), "--seed", "5", "--threads", "2"],
                           capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr[-4000:]
-    for name in EXPECTED_FILES:
-        if name.endswith((".png", ".csv")):
+    names = sorted(f.name for f in out.iterdir())
+    assert sorted(f.name for f in one.iterdir()) == names
+    assert 500.0 / E2E_DT + 1 > plots.MAX_CURVE_POINTS  # the overview is decimated in the job
+    for name in names:
+        if name.endswith((".csv", ".md")) and name != "report.md" or name.endswith(".png") and name != "fig_trajectory.png":
             assert (one / name).read_bytes() == (out / name).read_bytes(), name
+    assert _masked_report(one / "report.md", one) == _masked_report(out / "report.md", out)
     bad = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(tmp_path / "bad"), "--runs", "2",
                           "--dt", "0.05"], capture_output=True, text=True,
                          env={**os.environ, "SINS_FIGURE_WORKERS": "two"})
     assert bad.returncode == 2 and "SINS_FIGURE_WORKERS" in bad.stderr, bad.stderr
     assert not (tmp_path / "bad").exists()  # nothing written
+    bad = subprocess.run([sys.executable, "-m", "sins", "paper", "--out", str(tmp_path / "bad"), "--runs", "2",
+                          "--dt", "0.05"], capture_output=True, text=True,
+                         env={**os.environ, "SINS_FIGURE_DECIMATION": "yes"})
+    assert bad.returncode == 2 and "SINS_FIGURE_DECIMATION" in bad.stderr, bad.stderr
+    assert not (tmp_path / "bad").exists()
 
 
 def test_e2e_console_summary(quick_job):

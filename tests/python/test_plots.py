@@ -1,0 +1,125 @@
+"""Min/max decimation of long curves in the figures (sins.plots.minmax_indices): every peak is kept.
+
+The reference is always the full series (every sample, or the figure drawn with
+SINS_FIGURE_DECIMATION=0), never the decimated one.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sins import plots, trajectory
+
+
+def _spiky(n: int, seed: int) -> np.ndarray:
+    """A smooth curve with isolated one-sample spikes of both signs (what stride decimation loses)."""
+    rng = np.random.default_rng(seed)
+    y = np.sin(np.linspace(0.0, 7.0, n)) + 1e-3 * rng.standard_normal(n)
+    for k, v in zip(rng.integers(1, n - 1, 5), (9.0, -11.0, 7.5, -3.0, 12.5)):
+        y[k] = v
+    return y
+
+
+def test_minmax_indices_keep_every_extreme():
+    n = 100_003  # not a multiple of the bucket count: the last bucket is padded
+    y, z = _spiky(n, 1), _spiky(n, 2)
+    i = plots.minmax_indices(y)
+    assert i[0] == 0 and i[-1] == n - 1
+    assert np.all(np.diff(i) > 0)                      # increasing, no repeats: a curve in order
+    assert len(i) <= plots.MAX_CURVE_POINTS
+    # Exact (copies of samples): the drawn series has the full series' max, min and max |y|.
+    assert y[i].max() == y.max() and y[i].min() == y.min()
+    assert np.max(np.abs(y[i])) == np.max(np.abs(y))
+    # Several series (a band's two edges): each one's extremes, at most max_points per series.
+    j = plots.minmax_indices(y, z, max_points=1000)
+    assert len(j) <= 2 * 1000
+    for s in (y, z):
+        assert s[j].max() == s.max() and s[j].min() == s.min()
+    # No stretch of the curve is skipped: each of the ≥ max_points/2 − 1 buckets of equal length
+    # contributes its own samples, so two drawn samples are never more than two bucket lengths apart.
+    width = -(-n // (plots.MAX_CURVE_POINTS // 2 - 1))
+    assert np.max(np.diff(i)) <= 2 * width
+
+
+def test_minmax_indices_short_or_disabled(monkeypatch):
+    y = _spiky(plots.MAX_CURVE_POINTS, 3)
+    assert np.array_equal(plots.minmax_indices(y), np.arange(y.size))  # short: every sample
+    long = _spiky(50_000, 4)
+    monkeypatch.setenv("SINS_FIGURE_DECIMATION", "0")
+    assert np.array_equal(plots.minmax_indices(long), np.arange(long.size))
+    monkeypatch.setenv("SINS_FIGURE_DECIMATION", "2")
+    with pytest.raises(ValueError, match="SINS_FIGURE_DECIMATION"):
+        plots.minmax_indices(long)
+    with pytest.raises(ValueError, match="series"):
+        monkeypatch.setenv("SINS_FIGURE_DECIMATION", "1")
+        plots.minmax_indices(long, long[:-1])
+
+
+def _truth(n: int) -> dict:
+    """A synthetic truth of n samples with one-sample spikes in the body rates and specific force."""
+    t = np.linspace(0.0, 500.0, n)
+    r = 6378137.0 + 360e3 * (t / 500.0) ** 2
+    ang = t / 5000.0
+    R = np.stack([r * np.sin(ang), r * np.cos(ang), 10.0 * np.sin(t)], axis=1)
+    V = np.gradient(R, t, axis=0)
+    f = np.stack([_spiky(n, 5) + 20.0, 0.1 * _spiky(n, 6), 0.1 * _spiky(n, 7)], axis=1)
+    w = np.stack([0.01 * _spiky(n, 8), 0.01 * _spiky(n, 9), 0.01 * _spiky(n, 10)], axis=1)
+    euler = np.stack([1.5 - t / 400.0, 0.01 * _spiky(n, 11), np.zeros(n)], axis=1)
+    return {"t": t, "R_B": R, "V_B": V, "f_S": f, "omega_S": w, "euler": euler}
+
+
+def _lines(fig) -> list[np.ndarray]:
+    return [np.asarray(ln.get_ydata(), dtype=float) for ax in fig.axes for ln in ax.get_lines()]
+
+
+def test_trajectory_overview_keeps_every_curve_extreme(monkeypatch):
+    import matplotlib.pyplot as plt
+
+    traj = _truth(60_001)
+    monkeypatch.setenv("SINS_FIGURE_DECIMATION", "0")
+    full = _lines(trajectory.plot_trajectory(traj))
+    monkeypatch.setenv("SINS_FIGURE_DECIMATION", "1")
+    fig = trajectory.plot_trajectory(traj)
+    drawn = _lines(fig)
+    plt.close("all")
+    assert len(drawn) == len(full) >= 10
+    for d, f in zip(drawn, full):
+        assert f.size == 60_001 and d.size <= plots.MAX_CURVE_POINTS
+        assert np.max(np.abs(d)) == np.max(np.abs(f))      # exact: the peaks are drawn
+        assert d.max() == f.max() and d.min() == f.min()
+
+
+def test_paper_figures_keep_every_curve_and_band_extreme(monkeypatch):
+    from types import SimpleNamespace
+
+    from matplotlib.collections import PolyCollection
+
+    n = 20_001  # e.g. --output-every 0.025
+    t = np.linspace(0.0, 500.0, n)
+    ideal = {q: np.stack([_spiky(n, 20 + 3 * k + i) for i in range(3)], axis=1)
+             for k, q in enumerate(("R", "V", "theta"))}
+    runs = np.stack([np.stack([_spiky(n, 40 + 3 * r + i) for i in range(3)], axis=1) for r in range(4)])
+    rms = np.abs(_spiky(n, 60)) + 0.1
+    st = {"rms_axis": rms, "rms_axis_lo": 0.8 * rms - 0.05 * np.abs(_spiky(n, 61)),
+          "rms_axis_hi": 1.3 * rms + 0.05 * np.abs(_spiky(n, 62))}
+    eq12 = {"t": t, "runs_phi_B": runs, "stats": st, "expected": 0.5 * rms, "sigma_wn": 0.0041, "T0": 0.005}
+    job = SimpleNamespace(t=t, ideal=ideal, params={}, eq12=eq12)
+
+    def draw():
+        figs = (plots.figure_ideal(job), plots.figure_eq12(job))
+        lines = [y for fig in figs for y in _lines(fig)]
+        bands = [np.concatenate([p.vertices[:, 1] for p in c.get_paths()])
+                 for fig in figs for ax in fig.axes for c in ax.collections if isinstance(c, PolyCollection)]
+        return lines, bands
+
+    monkeypatch.setenv("SINS_FIGURE_DECIMATION", "0")
+    full_lines, full_bands = draw()
+    monkeypatch.setenv("SINS_FIGURE_DECIMATION", "1")
+    lines, bands = draw()
+    assert len(lines) == len(full_lines) >= 9 and len(bands) == len(full_bands) == 1
+    for d, f in zip(lines, full_lines):
+        assert f.size == n and d.size <= plots.MAX_CURVE_POINTS
+        assert d.max() == f.max() and d.min() == f.min()
+    # The band's outline: both edges' extremes (the polygon's vertices are the edges' samples).
+    assert bands[0].size < full_bands[0].size
+    assert bands[0].max() == full_bands[0].max() and bands[0].min() == full_bands[0].min()
