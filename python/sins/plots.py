@@ -294,10 +294,45 @@ def _slim(job: Any) -> Any:
 
 
 def _warm_up() -> None:
-    """Pool initializer: matplotlib's import (~0.35 s) happens in each worker while the parent
-    computes, off the job's critical path."""
+    """matplotlib's import (~0.4 s of CPU), in the first figure worker while the parent computes."""
     import matplotlib.backends.backend_agg  # noqa: F401
     import matplotlib.figure  # noqa: F401
+
+
+def _work(tasks: Any, results: Any) -> None:
+    """A figure worker's loop: (task id, key, job, traj) -> (task id, PNG bytes, None) or
+    (task id, None, the exception); None ends it."""
+    while True:
+        item = tasks.get()
+        if item is None:
+            return
+        tid, key, job, traj = item
+        try:
+            results.put((tid, _render(key, job, traj), None))
+        except Exception as exc:  # re-raised by FigurePool.wait in the parent
+            import pickle
+
+            try:
+                pickle.dumps(exc)
+            except Exception:
+                exc = RuntimeError(f"figure {key!r}: {type(exc).__name__}: {exc}")
+            results.put((tid, None, exc))
+
+
+def _serve(tasks: Any, results: Any, workers: int) -> None:
+    """The first figure worker: imports matplotlib once, then forks the other workers from itself
+    (they inherit the import instead of repeating it) and works beside them."""
+    import multiprocessing
+
+    _warm_up()
+    ctx = multiprocessing.get_context("fork")
+    others = [ctx.Process(target=_work, args=(tasks, results), daemon=True) for _ in range(workers - 1)]
+    for w in others:
+        w.start()
+    results.put(("pids", [w.pid for w in others], None))  # for FigurePool.close (after the forks)
+    _work(tasks, results)
+    for w in others:
+        w.join()
 
 
 def figure_workers() -> int:
@@ -320,33 +355,62 @@ class FigurePool:
     process (or renders it at once when there is one worker); :meth:`wait` writes every finished
     figure into ``out`` (atomically, from this process: nothing is written before the caller asks)
     and returns {key: file name}. Start it *before* the computation (:func:`start_pool`): the
-    workers fork while this process has no threads yet and import matplotlib meanwhile."""
+    first worker forks while this process has no threads yet, imports matplotlib meanwhile, and
+    forks the others from itself (:func:`_serve`)."""
 
     def __init__(self, workers: int | None = None) -> None:
         n = figure_workers() if workers is None else int(workers)
-        self._pool: Any = None
-        self._tasks: list[tuple[str, str, Any]] = []  # (key, file name, bytes or AsyncResult)
+        self._server: Any = None
+        self._pids: list[int] = []
+        self._tasks: list[tuple[str, str, Any]] = []  # (key, file name, PNG bytes or task id)
+        self._n = n
         if n > 1:
             import multiprocessing
 
-            self._pool = multiprocessing.get_context("fork").Pool(n, initializer=_warm_up)
+            ctx = multiprocessing.get_context("fork")
+            self._queue, self._results = ctx.Queue(), ctx.Queue()
+            self._server = ctx.Process(target=_serve, args=(self._queue, self._results, n), daemon=False)
+            self._server.start()
 
     def submit(self, key: str, name: str, job: Any = None, traj: Any = None) -> None:
         """Render figure ``key`` (see :func:`_render`) as file ``name``."""
-        if self._pool is None:
+        if self._server is None:
             self._tasks.append((key, name, _render(key, job, traj)))
         else:
-            self._tasks.append((key, name, self._pool.apply_async(_render, (key, job, traj))))
+            tid = len(self._tasks)
+            self._queue.put((tid, key, job, traj))
+            self._tasks.append((key, name, tid))
 
     def submitted(self) -> set[str]:
         return {k for k, _n, _r in self._tasks}
+
+    def _collect(self) -> dict[int, bytes]:
+        import queue
+
+        want = {r for _k, _n, r in self._tasks if not isinstance(r, bytes)}
+        got: dict[int, bytes] = {}
+        while want - got.keys():
+            try:
+                tid, png, exc = self._results.get(timeout=1.0)
+            except queue.Empty:
+                if not self._server.is_alive():
+                    raise RuntimeError("a figure worker process ended before its figures were done") from None
+                continue
+            if tid == "pids":
+                self._pids = list(png)
+            elif exc is not None:
+                raise exc
+            else:
+                got[tid] = png
+        return got
 
     def wait(self, out: str | os.PathLike) -> dict[str, str]:
         """Block until every submitted figure is rendered, write them into ``out`` and return
         {key: file name}; re-raises a worker's error (then nothing is written)."""
         from . import cli
 
-        pngs = [(k, n, r if isinstance(r, bytes) else r.get()) for k, n, r in self._tasks]
+        got = self._collect() if self._server is not None else {}
+        pngs = [(k, n, r if isinstance(r, bytes) else got[r]) for k, n, r in self._tasks]
         out = Path(out)
         for _k, n, png in pngs:
             with cli.atomic_write(out / n) as fh:
@@ -355,11 +419,35 @@ class FigurePool:
         return {k: n for k, n, _png in pngs}
 
     def close(self) -> None:
-        """Stop the workers (idempotent)."""
-        if self._pool is not None:
-            self._pool.terminate()
-            self._pool.join()
-            self._pool = None
+        """Stop the workers (idempotent): each idle one ends at once, a busy one is terminated."""
+        if self._server is None:
+            return
+        import signal
+
+        for _ in range(self._n):
+            self._queue.put(None)
+        self._server.join(timeout=0.5)
+        if self._server.is_alive():  # busy (an error elsewhere): stop the worker and its siblings
+            self._server.terminate()
+            self._server.join()
+            while True:  # the siblings' pids, if not read yet
+                try:
+                    tid, pids, _exc = self._results.get(timeout=0.2)
+                except Exception:
+                    break
+                if tid == "pids":
+                    self._pids = list(pids)
+                    break
+            for pid in self._pids:
+                try:
+                    os.kill(pid, signal.SIGTERM)
+                except OSError:
+                    pass
+        self._queue.cancel_join_thread()
+        self._results.cancel_join_thread()
+        self._queue.close()
+        self._results.close()
+        self._server = None
 
     def __enter__(self) -> "FigurePool":
         return self

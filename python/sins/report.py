@@ -639,6 +639,8 @@ def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None
     if job.injection:
         cli.write_csv(out / "injection.csv", _injection_rows(job))
         _write_text(out / "injection.md", "\n".join(_injection_lines(job, {})))
+    from scipy.special import fdtri  # noqa: F401  (report.md's F quantiles: 0.3 s to import, while the figures render)
+
     figures = rendering.wait()
     files += list(figures.values()) + ["paper_results.npz"]
     if job.injection:

@@ -123,3 +123,43 @@ def test_paper_figures_keep_every_curve_and_band_extreme(monkeypatch):
     # The band's outline: both edges' extremes (the polygon's vertices are the edges' samples).
     assert bands[0].size < full_bands[0].size
     assert bands[0].max() == full_bands[0].max() and bands[0].min() == full_bands[0].min()
+
+
+def _alive(pid: int) -> bool:
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except OSError:
+        return False
+    try:  # a zombie (ended, not yet reaped by its parent) counts as ended
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
+def test_figure_pool_error_and_shutdown(tmp_path):
+    import time
+
+    # A worker's error reaches the caller's wait(), with nothing written; close() ends every worker.
+    pool = plots.FigurePool(2)
+    pool.submit("no such figure", "x.png", None)
+    with pytest.raises(KeyError):
+        pool.wait(tmp_path)
+    assert list(tmp_path.iterdir()) == []
+    server, pids = pool._server, pool._pids
+    pool.close()
+    assert not server.is_alive() and pids and not any(_alive(p) for p in pids)
+    # Closed while busy (an error elsewhere in the job): the workers are stopped, not left running.
+    pool = plots.FigurePool(2)
+    traj = _truth(60_001)
+    for k in range(4):
+        pool.submit("trajectory", f"t{k}.png", traj=traj)
+    time.sleep(0.5)
+    server = pool._server
+    pool.close()
+    time.sleep(0.2)
+    assert not server.is_alive() and pool._pids and not any(_alive(p) for p in pool._pids)
+    assert list(tmp_path.iterdir()) == []
