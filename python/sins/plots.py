@@ -424,9 +424,11 @@ class FigurePool:
             return
         import signal
 
+        busy = any(not isinstance(r, bytes) for _k, _n, r in self._tasks)  # figures not waited for
         for _ in range(self._n):
             self._queue.put(None)
-        self._server.join(timeout=0.5)
+        if not busy:
+            self._server.join(timeout=5.0)  # idle workers end at once
         if self._server.is_alive():  # busy (an error elsewhere): stop the worker and its siblings
             self._server.terminate()
             self._server.join()
