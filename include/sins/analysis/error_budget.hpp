@@ -40,8 +40,9 @@ struct ErrorBudget {
 namespace detail {
 
 /// Samples per window of the budget's transformed coordinates (at most; a window also ends at
-/// every output). Φ(k, k0) over a window stays well conditioned (docs/covariance.md §3.2); the
-/// window-end maps, ~2·9³ flops per covariance term, cost < 1 % of the steps at this length.
+/// every output). Φ(k, k0) over a window stays moderate (docs/covariance.md §3.2); the window-end
+/// map P = Φ·M·Φᵀ, two 9×9 products (~3·10³ flops) per covariance term, then adds ≤ ~30 flops
+/// per sample and term.
 constexpr int budget_window = 128;
 
 /// The transformation shared by all the terms of a budget in one window k0 … k (docs/covariance.md
