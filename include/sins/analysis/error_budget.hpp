@@ -41,9 +41,9 @@ namespace detail {
 
 /// Samples per window of the budget's transformed coordinates (at most; a window also ends at
 /// every output). Φ(k, k0) over a window stays moderate (docs/covariance.md §3.2); the window-end
-/// map P = Φ·M·Φᵀ, two 9×9 products (~3·10³ flops) per covariance term, then adds ≤ ~30 flops
-/// per sample and term.
-constexpr int budget_window = 128;
+/// map P = Φ·M·Φᵀ, two 9×9 products (~3·10³ flops) per covariance term, adds ~15 flops per
+/// sample and term over a full window (more when the outputs are closer than that).
+constexpr int budget_window = 256;
 
 /// The transformation shared by all the terms of a budget in one window k0 … k (docs/covariance.md
 /// §3.2): Φ = Φ(k, k0) = F_{k−1}⋯F_{k0} and Ψ = Φ⁻¹, advanced together one step at a time, and
