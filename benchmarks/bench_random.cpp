@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "sins/analysis/allan.hpp"
+#include "sins/analysis/isa.hpp"
 #include "sins/imu/random.hpp"
+#include "sins/imu/random_lanes.hpp"
 #include "sins/imu/sensor_model.hpp"
 #include "sins/imu/sensor_presets.hpp"
 
@@ -74,6 +76,50 @@ void bench_imu(const char* name) {
               static_cast<double>(runs * n) / t * 1e-6, static_cast<double>(acc.sum()));
 }
 
+#if SINS_HAVE_LANES
+// W streams (realizations 0 … W−1 of one term) drawn in lanes (random_lanes.hpp), three normals
+// per lane at a time as the lane kernel draws them, beside the same W streams filled one by one
+// (the scalar baseline, same run). Prints ns per normal.
+template <int W>
+double draw_lanes(sins::NormalLanes<W>& g, std::size_t triples) noexcept {
+  sins::Pack<double, W> acc(0.0);
+  for (std::size_t i = 0; i < triples; ++i) {
+    sins::Pack<double, W> a{}, b{}, c{};
+    g.next3(a, b, c);
+    acc = acc + a + b + c;
+  }
+  return acc[0];
+}
+SINS_TARGET_AVX2 double draw_avx2(sins::NormalLanes<4>& g, std::size_t n) noexcept { return draw_lanes(g, n); }
+SINS_TARGET_AVX512 double draw_avx512(sins::NormalLanes<8>& g, std::size_t n) noexcept { return draw_lanes(g, n); }
+
+template <int W, class Draw>
+void bench_lanes(const char* name, Draw draw) {
+  const std::size_t triples = 2000000;
+  std::vector<sins::NormalStream> s;
+  std::vector<sins::NormalStream*> p;
+  for (int l = 0; l < W; ++l) s.emplace_back(sins::StreamKey{42, std::uint64_t(l), sins::SensorId::gyro, sins::ErrorTerm::white_noise});
+  for (auto& x : s) p.push_back(&x);
+  std::vector<double> buf(3 * triples);
+  double checksum = 0;
+  auto t0 = Clock::now();
+  for (auto& x : s) {
+    x.fill(buf.data(), buf.size());
+    checksum += buf.back();
+  }
+  const double t_scalar = seconds_since(t0);
+  for (auto& x : s) x = sins::NormalStream(x.key());
+  sins::NormalLanes<W> g;
+  g.attach(p.data());
+  t0 = Clock::now();
+  checksum += draw(g, triples);
+  const double t_lanes = seconds_since(t0);
+  const double n = double(3 * triples * std::size_t(W));
+  std::printf("NormalLanes<%d> (%s): %.2f ns/normal, %d NormalStream::fill: %.2f ns/normal (x%.2f) (%.3f)\n", W, name,
+              t_lanes / n * 1e9, W, t_scalar / n * 1e9, t_scalar / t_lanes, checksum);
+}
+#endif
+
 void bench_allan() {
   const std::size_t n = 10000000;
   std::vector<double> x(n);
@@ -93,6 +139,10 @@ int main() {
   bench_next<float>("float");
   bench_imu<double>("double");
   bench_imu<float>("float");
+#if SINS_HAVE_LANES
+  if (sins::isa_supported(sins::IsaPath::avx2)) bench_lanes<4>("avx2", draw_avx2);
+  if (sins::isa_supported(sins::IsaPath::avx512)) bench_lanes<8>("avx512", draw_avx512);
+#endif
   bench_allan();
   return 0;
 }
