@@ -176,8 +176,9 @@ class NormalLanes {
   }
 
   // Normals j of a refill that some lane must redo on the slow path: the word vector, which
-  // normal, and the lanes (bit l). At most one entry per normal of the refill.
-  struct Outside {
+  // normal, and the lanes (bit l). At most one entry per normal of the refill. Entries e < n are
+  // written before they are read; the arrays (17 kB) are not cleared on every refill.
+  struct Outside {  // NOLINT(cppcoreguidelines-pro-type-member-init): see above
     U w[block_normals];
     std::uint16_t j[block_normals];
     std::uint8_t lanes[block_normals];
