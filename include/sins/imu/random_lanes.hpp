@@ -55,6 +55,16 @@ namespace detail {
 /// keeps every compiler's vector-ABI checks out of the generic code around them.
 template <int W> struct PhiloxLaneOps;
 
+// Unoptimised GCC defines some of these intrinsics as macros, whose casts would raise our strict
+// warnings at the call (flight-profile builds): they are the compiler's code, not ours.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wconversion"
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wuseless-cast"
+#endif
+
 template <>
 struct PhiloxLaneOps<4> {
   typedef std::uint64_t UV __attribute__((vector_size(32)));
@@ -72,7 +82,7 @@ struct PhiloxLaneOps<4> {
     return {reinterpret_cast<UV>(_mm256_shuffle_epi32(reinterpret_cast<__m256i>(a.v), 0xB1))};
   }
   __attribute__((target("avx2"))) static inline D gather(const double* t, U i) noexcept {
-    return {reinterpret_cast<DV>(_mm256_i64gather_pd(t, reinterpret_cast<__m256i>(i.v), 8))};
+    return {_mm256_i64gather_pd(t, reinterpret_cast<__m256i>(i.v), 8)};
   }
   /// Bit l set where u_l ≥ k[i_l] (unsigned): outside the layer's rectangle.
   __attribute__((target("avx2"))) static inline unsigned outside(U u, const std::uint64_t* k, U i) noexcept {
@@ -100,14 +110,16 @@ struct PhiloxLaneOps<8> {
     return {reinterpret_cast<UV>(_mm512_maskz_shuffle_epi32(0xFFFF, reinterpret_cast<__m512i>(a.v), _MM_PERM_CDAB))};
   }
   SINS_AVX512_OP static inline D gather(const double* t, U i) noexcept {
-    return {reinterpret_cast<DV>(_mm512_mask_i64gather_pd(reinterpret_cast<__m512d>(DV{}), 0xFF, reinterpret_cast<__m512i>(i.v), t, 8))};
+    return {_mm512_mask_i64gather_pd(_mm512_setzero_pd(), 0xFF, reinterpret_cast<__m512i>(i.v), t, 8)};
   }
   SINS_AVX512_OP static inline unsigned outside(U u, const std::uint64_t* k, U i) noexcept {
-    const __m512i kk = _mm512_mask_i64gather_epi64(reinterpret_cast<__m512i>(UV{}), 0xFF, reinterpret_cast<__m512i>(i.v), k, 8);
+    const __m512i kk = _mm512_mask_i64gather_epi64(_mm512_setzero_si512(), 0xFF, reinterpret_cast<__m512i>(i.v), k, 8);
     return _mm512_cmpge_epu64_mask(reinterpret_cast<__m512i>(u.v), kk);
   }
 #undef SINS_AVX512_OP
 };
+
+#pragma GCC diagnostic pop
 
 }  // namespace detail
 
