@@ -95,17 +95,19 @@ SINS_TARGET_AVX512 double draw_avx512(sins::NormalLanes<8>& g, std::size_t n) no
 
 template <int W, class Draw>
 void bench_lanes(const char* name, Draw draw) {
-  const std::size_t triples = 2000000;
+  const std::size_t triples = 1024 * 1953;  // ≈ 2·10⁶, whole baseline chunks
   std::vector<sins::NormalStream> s;
   std::vector<sins::NormalStream*> p;
   for (int l = 0; l < W; ++l) s.emplace_back(sins::StreamKey{42, std::uint64_t(l), sins::SensorId::gyro, sins::ErrorTerm::white_noise});
   for (auto& x : s) p.push_back(&x);
-  std::vector<double> buf(3 * triples);
+  std::vector<double> buf(3 * 1024);  // the baseline fills a cache-resident buffer, chunk by chunk
   double checksum = 0;
   auto t0 = Clock::now();
   for (auto& x : s) {
-    x.fill(buf.data(), buf.size());
-    checksum += buf.back();
+    for (std::size_t done = 0; done < 3 * triples; done += buf.size()) {
+      x.fill(buf.data(), buf.size());
+      checksum += buf.back();
+    }
   }
   const double t_scalar = seconds_since(t0);
   for (auto& x : s) x = sins::NormalStream(x.key());
