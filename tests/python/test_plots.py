@@ -139,6 +139,18 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _ended(pids: list[int], timeout: float = 3.0) -> bool:
+    """True once no pid is alive (a SIGTERMed process takes a moment to exit); False at timeout."""
+    import time
+
+    t_end = time.monotonic() + timeout
+    while any(_alive(p) for p in pids):
+        if time.monotonic() > t_end:
+            return False
+        time.sleep(0.02)
+    return True
+
+
 @pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
 def test_figure_pool_error_and_shutdown(tmp_path):
     import time
@@ -149,9 +161,10 @@ def test_figure_pool_error_and_shutdown(tmp_path):
     with pytest.raises(KeyError):
         pool.wait(tmp_path)
     assert list(tmp_path.iterdir()) == []
-    server, pids = pool._server, pool._pids
+    server = pool._server
     pool.close()
-    assert not server.is_alive() and pids and not any(_alive(p) for p in pids)
+    pids = pool._pids  # the siblings' pids: read by wait() or, if the error came first, by close()
+    assert not server.is_alive() and pids and _ended(pids)
     # Closed while busy (an error elsewhere in the job): the workers are stopped, not left running.
     pool = plots.FigurePool(2)
     traj = _truth(60_001)
@@ -160,6 +173,5 @@ def test_figure_pool_error_and_shutdown(tmp_path):
     time.sleep(0.5)
     server = pool._server
     pool.close()
-    time.sleep(0.2)
-    assert not server.is_alive() and pool._pids and not any(_alive(p) for p in pool._pids)
+    assert not server.is_alive() and pool._pids and _ended(pool._pids)
     assert list(tmp_path.iterdir()) == []
