@@ -4,14 +4,14 @@
 // The W streams of a lane group share the seed (the Philox key), the sensor and the term, and
 // stand at the same position; they differ only in the realization, i.e. in counter words 2–3
 // (random.hpp's key layout). So Philox block b of all W streams is ONE vectorised Philox4x32-10
-// evaluation: counter words 0–1 broadcast (block b), words 2–3 per lane (the realizations), one
-// 32×32→64 multiply instruction per lane pair and round (vpmuludq). Each block's two 64-bit words
-// then go through the ziggurat's fast path in lanes (layer and sign by a table gather, one
-// multiply: exact IEEE arithmetic), and the rare lanes outside their layer's rectangle (≈1.2 %
-// of draws) are redone by that lane's scalar NormalStream::slow_path, in the order of the lane's
+// evaluation: counter words 0–1 broadcast (block b), words 2–3 per lane (the realizations), each
+// of a round's two 32×32→64 multiplies one instruction for all lanes (vpmuludq). Each block's two
+// 64-bit words then go through the ziggurat's fast path in lanes (layer and sign by a table
+// gather, one multiply: exact IEEE arithmetic), and the rare lanes outside their layer's
+// rectangle (≈1.2 % of draws) are redone by that lane's scalar NormalStream::slow_path, in the order of the lane's
 // draws, so that it consumes its auxiliary sequence exactly as the scalar stream does. Normal j
-// of lane l is therefore normal j of stream l, bit for bit (tested over millions of draws,
-// tests/cpp/imu/test_random_lanes.cpp).
+// of lane l is therefore normal j of stream l, bit for bit (tested over millions of draws in
+// tests/cpp/analysis/test_monte_carlo_lanes.cpp).
 //
 // Normals are produced 256 per lane at a time (128 Philox blocks, the scalar stream's refill) into
 // a lane-interleaved buffer, so that three draws per lane are three vector loads. The streams are
@@ -49,8 +49,9 @@ namespace detail {
 /// 32×32→64 unsigned multiply of the low halves (the extensions' 64-bit multiply would be
 /// vpmullq or a 3-multiply emulation), the swap of the 32-bit halves of each lane (a shuffle,
 /// instead of a shift that competes with the multiply for the same execution port), the
-/// ziggurat's table gathers, and the lane mask of an unsigned comparison. (Broadcasts and gather sources are written without the intrinsics'
-/// "undefined" registers, which GCC 12 reports as maybe-uninitialised.) Each is compiled for its target (AVX2 for W = 4, AVX-512 for W = 8) and
+/// ziggurat's table gathers, and the lane mask of an unsigned comparison. (Broadcasts and gather
+/// sources are written without the intrinsics' "undefined" registers, which GCC 12 reports as
+/// maybe-uninitialised.) Each is compiled for its target (AVX2 for W = 4, AVX-512 for W = 8) and
 /// inlined into that target's refill; values are passed in structs (not as bare vectors), which
 /// keeps every compiler's vector-ABI checks out of the generic code around them.
 template <int W> struct PhiloxLaneOps;
