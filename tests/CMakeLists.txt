@@ -93,10 +93,14 @@ if(SINS_BUILD_PYTHON AND NOT SINS_SANITIZE)
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")
 endif()
 
-# The no-heap proof (EIGEN_RUNTIME_NO_MALLOC + counting operator new) in its own executable.
-add_executable(sins_no_malloc nomalloc/test_no_malloc.cpp)
-target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings sins_test_flags Threads::Threads)
-add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)
+# The no-heap proof (EIGEN_RUNTIME_NO_MALLOC + counting operator new) in its own executable; a
+# property of the optimised build, so not repeated in the sanitizer build (whose step code the
+# unit tests run under ASan + UBSan anyway).
+if(NOT SINS_SANITIZE)
+  add_executable(sins_no_malloc nomalloc/test_no_malloc.cpp)
+  target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings sins_test_flags Threads::Threads)
+  add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)
+endif()
 
 # -ffast-math must be refused at compile time (include/sins/flight/config.hpp).
 get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
