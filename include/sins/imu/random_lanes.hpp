@@ -82,6 +82,14 @@ struct PhiloxLaneOps<4> {
   __attribute__((target("avx2"))) static inline U swap_halves(U a) noexcept {
     return {reinterpret_cast<UV>(_mm256_shuffle_epi32(reinterpret_cast<__m256i>(a.v), 0xB1))};
   }
+  /// double(u) for u < 2^53, exactly: from its 32-bit halves (2^52 + lo and 2^84 + hi·2^32 by
+  /// their bit patterns; both differences and the sum are exact), as NormalStream::refill does
+  /// (AVX2 has no 64-bit integer → double conversion).
+  static inline D to_double(U u) noexcept {
+    const DV lo = reinterpret_cast<DV>((u.v & 0xFFFFFFFFu) | 0x4330000000000000u) - 0x1p52;
+    const DV hi = reinterpret_cast<DV>((u.v >> 32) | 0x4530000000000000u) - 0x1p84;
+    return {hi + lo};
+  }
   __attribute__((target("avx2"))) static inline D gather(const double* t, U i) noexcept {
     return {_mm256_i64gather_pd(t, reinterpret_cast<__m256i>(i.v), 8)};
   }
@@ -109,6 +117,10 @@ struct PhiloxLaneOps<8> {
   }
   SINS_AVX512_OP static inline U swap_halves(U a) noexcept {
     return {reinterpret_cast<UV>(_mm512_maskz_shuffle_epi32(0xFFFF, reinterpret_cast<__m512i>(a.v), _MM_PERM_CDAB))};
+  }
+  /// double(u) for u < 2^53: exact (vcvtuqq2pd), the value of the AVX2 form.
+  SINS_AVX512_OP static inline D to_double(U u) noexcept {
+    return {_mm512_maskz_cvtepu64_pd(0xFF, reinterpret_cast<__m512i>(u.v))};
   }
   SINS_AVX512_OP static inline D gather(const double* t, U i) noexcept {
     return {_mm512_mask_i64gather_pd(_mm512_setzero_pd(), 0xFF, reinterpret_cast<__m512i>(i.v), t, 8)};
@@ -204,10 +216,7 @@ class NormalLanes {
   SINS_ALWAYS_INLINE static void ziggurat(const U& w, std::size_t j, double* out, Outside* o) noexcept {
     const detail::ZigguratTables& z = detail::kZiggurat;
     const U u{w.v >> 11};
-    // double(u), u < 2^53, exactly from its 32-bit halves (as NormalStream::refill does).
-    const typename Ops::DV lo = reinterpret_cast<typename Ops::DV>((u.v & 0xFFFFFFFFu) | 0x4330000000000000u) - 0x1p52;
-    const typename Ops::DV hi = reinterpret_cast<typename Ops::DV>((u.v >> 32) | 0x4530000000000000u) - 0x1p84;
-    const D x{(hi + lo) * Ops::gather(z.ws, U{w.v & 0x1FFu}).v};
+    const D x{Ops::to_double(u).v * Ops::gather(z.ws, U{w.v & 0x1FFu}).v};
     std::memcpy(out + j * std::size_t(W), &x.v, sizeof(x.v));
     const unsigned slow = Ops::outside(u, z.k, U{w.v & 0xFFu});
     o->w[o->n] = w;
@@ -250,6 +259,16 @@ class NormalLanes {
     // Blocks in flight at once (independent 10-round chains), as many as the registers hold:
     // 4 × 4 state vectors of the 32 AVX-512 registers, 2 × 4 of AVX2's 16.
     constexpr std::size_t group = W == 8 ? 4 : 2;
+    std::uint64_t rk0[10], rk1[10];  // the round keys
+    {
+      std::uint32_t k0 = s0.k0_, k1 = s0.k1_;
+      for (int round = 0; round < 10; ++round) {
+        rk0[round] = k0;
+        rk1[round] = k1;
+        k0 += detail::kPhiloxW0;
+        k1 += detail::kPhiloxW1;
+      }
+    }
     for (std::size_t j = 0; j < nb; j += group) {
       U x0[group], x1[group], x2[group], x3[group];
       for (std::size_t g = 0; g < group; ++g) {
@@ -259,17 +278,18 @@ class NormalLanes {
         x2[g] = c2;
         x3[g] = c3;
       }
-      std::uint32_t k0 = s0.k0_, k1 = s0.k1_;
+      // Unrolled: no register rotation between rounds, the round keys as broadcast operands.
+#if defined(__clang__)
+#pragma unroll
+#else
+#pragma GCC unroll 10
+#endif
       for (int round = 0; round < 10; ++round) {
-        if (round > 0) {
-          k0 += detail::kPhiloxW0;
-          k1 += detail::kPhiloxW1;
-        }
         for (std::size_t g = 0; g < group; ++g) {
           const U p0 = Ops::mul_lo(x0[g], detail::kPhiloxM0);
           const U p1 = Ops::mul_lo(x2[g], detail::kPhiloxM1);
-          x0[g].v = Ops::swap_halves(p1).v ^ x1[g].v ^ k0;  // low half: hi(p1) ^ x1 ^ k0
-          x2[g].v = Ops::swap_halves(p0).v ^ x3[g].v ^ k1;
+          x0[g].v = Ops::swap_halves(p1).v ^ x1[g].v ^ rk0[round];  // low half: hi(p1) ^ x1 ^ k0
+          x2[g].v = Ops::swap_halves(p0).v ^ x3[g].v ^ rk1[round];
           x1[g] = p1;
           x3[g] = p0;
         }
@@ -293,14 +313,17 @@ class NormalLanes {
 };
 
 // The refill compiled for the lane target of W (AVX2 for 4, AVX-512 for 8), called only after
-// the CPU's support was checked (analysis/isa.hpp).
+// the CPU's support was checked (analysis/isa.hpp). Out of line (it runs once per 256 draws of
+// a stream): the lane kernels are flattened, and inlined into each error term's draws there the
+// unrolled rounds made the six-term Monte Carlo a third slower; out of line they are a few per
+// cent faster than the rolled rounds inline (bench_monte_carlo, AVX-512, 2026-12-15).
 template <>
-SINS_TARGET_AVX2 inline void lane_normals_generate<4>(NormalLanes<4>& g, double* out) noexcept {
+__attribute__((noinline)) SINS_TARGET_AVX2 inline void lane_normals_generate<4>(NormalLanes<4>& g, double* out) noexcept {
   g.generate(out);
 }
 
 template <>
-SINS_TARGET_AVX512 inline void lane_normals_generate<8>(NormalLanes<8>& g, double* out) noexcept {
+__attribute__((noinline)) SINS_TARGET_AVX512 inline void lane_normals_generate<8>(NormalLanes<8>& g, double* out) noexcept {
   g.generate(out);
 }
 
