@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/test.sh — set up and run every test: the README's test command, also run by CI.
 #   1. Release build with -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror; ctest
-#      (Catch2 unit tests, the no-heap proof, the find_package consumer, pytest in-tree).
+#      (Catch2 unit tests, the no-heap proof, the find_package consumer; not the in-tree pytest,
+#      which stage 3 runs against the installed package).
 #   2. The C++ tests again under AddressSanitizer + UBSan.
 #   3. pip install . into .venv (the user's packaging path) and pytest against the installed module.
 #   4. Short libFuzzer run of every harness (scripts/fuzz.sh: 10⁴ executions each, clang).
@@ -19,7 +20,7 @@ echo "== 1/4 Release build + ctest"
 cmake -S . -B build/ci-release -G Ninja -DCMAKE_BUILD_TYPE=Release -DSINS_BUILD_PYTHON=ON \
   -DPython_EXECUTABLE="$PY" -DSINS_WERROR=ON >/dev/null
 cmake --build build/ci-release -j"$JOBS"
-ctest --test-dir build/ci-release --output-on-failure -j"$JOBS"
+ctest --test-dir build/ci-release --output-on-failure -j"$JOBS" -E '^python:pytest$'
 if [ "$SLOW" = 1 ]; then
   build/ci-release/tests/sins_tests "[.slow]"
 fi
