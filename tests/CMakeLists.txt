@@ -6,11 +6,13 @@ if(NOT Catch2_FOUND)
 endif()
 include(Catch)
 
-# Build flags of our test binaries: the sanitizers when SINS_SANITIZE, else -O2.
+# Build flags of our test binaries: the sanitizers when SINS_SANITIZE, else -O2. The sanitizer
+# build carries line tables only (-g1, after the build type's -g: the last level wins), enough for
+# the reports' file:line stacks; full debug info made its compile ≈ 1.5× as long.
 add_library(sins_test_flags INTERFACE)
 if(SINS_SANITIZE)
   target_compile_options(sins_test_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
-                         -fno-omit-frame-pointer -O1 -g)
+                         -fno-omit-frame-pointer -O1 -g1)
   target_link_options(sins_test_flags INTERFACE -fsanitize=address,undefined)
 else()
   target_compile_options(sins_test_flags INTERFACE -O2 -fno-math-errno)
