@@ -360,17 +360,22 @@ class NormalStream {
   }
 
   // Auxiliary words in order, generated 8 blocks (16 words) at a time.
-  std::uint64_t next_aux_word() noexcept {
-    if (aux_pos_ == aux_words) {
-      for (std::size_t j = 0; j < aux_words / 2; ++j) {
-        const std::array<std::uint64_t, 2> w = word(aux_block_ + j, true);
-        aux_buf_[2 * j] = w[0];
-        aux_buf_[2 * j + 1] = w[1];
-      }
-      aux_block_ += aux_words / 2;
-      aux_pos_ = 0;
-    }
+  SINS_ALWAYS_INLINE std::uint64_t next_aux_word() noexcept {
+    if (aux_pos_ == aux_words) refill_aux();
     return aux_buf_[aux_pos_++];
+  }
+
+#if defined(__GNUC__) || defined(__clang__)
+  __attribute__((noinline))
+#endif
+  void refill_aux() noexcept {
+    for (std::size_t j = 0; j < aux_words / 2; ++j) {
+      const std::array<std::uint64_t, 2> w = word(aux_block_ + j, true);
+      aux_buf_[2 * j] = w[0];
+      aux_buf_[2 * j + 1] = w[1];
+    }
+    aux_block_ += aux_words / 2;
+    aux_pos_ = 0;
   }
 
   // Generates main words for blocks [block_, block_ + block_size/2) in a loop the compiler can
@@ -459,7 +464,11 @@ class NormalStream {
 #if defined(__GNUC__) || defined(__clang__)
   __attribute__((noinline))
 #endif
-  double slow_path(unsigned i, std::uint64_t u) noexcept {
+  double slow_path(unsigned i, std::uint64_t u) noexcept { return slow_path_inline(i, u); }
+
+  // The same, inlined into its caller (the lane refill, random_lanes.hpp: compiled for the lane
+  // target there, with no call in its loop).
+  SINS_ALWAYS_INLINE double slow_path_inline(unsigned i, std::uint64_t u) noexcept {
     const detail::ZigguratTables& z = detail::kZiggurat;
     for (;;) {
       const double x = static_cast<double>(static_cast<std::int64_t>(u)) * z.w[i];
