@@ -3,7 +3,8 @@
 // Table 1 sensors. Reports the six-term error budget (issue 7: "well under a second"; issue 18:
 // < 50 ms on one core) beside the joint propagation of the same terms measured in the same run
 // (a different algorithm: one augmented covariance, F·P·Fᵀ per step), and all 12 modelled terms,
-// in double and float.
+// in double and float; then the joint propagation of each paper term alone, with the covariance
+// stored (the paper job's per-experiment case before it took those from one budget).
 //
 //   ./build/benchmarks/bench_covariance [repeats]
 #include <algorithm>
@@ -92,6 +93,26 @@ void run(const sins::TruthTrajectory<double>& truth_d, int repeats, const char* 
     std::printf("%-6s %2d terms: error_budget %.3f s CPU / %.3f s wall (%.0f ns/step), "
                 "joint propagate_covariance %.3f s CPU / %.3f s wall (%.0f ns/step); joint/budget CPU %.1fx\n",
                 label, nt, tb.cpu, tb.wall, 1e9 * tb.cpu / n, tj.cpu, tj.wall, 1e9 * tj.cpu / n, tj.cpu / tb.cpu);
+  }
+  // The paper job's per-experiment case: the joint propagation of one term alone, for each of the six.
+  {
+    sins::CovarianceConfig<S> cfg;
+    sins::CovarianceResult<S> r;
+    cfg.store_covariance = true;
+    double cpu = 0, wall = 0;
+    std::printf("%-6s one term each (joint, store_covariance):", label);
+    for (const sins::TermKind k : {sins::TermKind::bias, sins::TermKind::white_noise, sins::TermKind::random_walk})
+      for (int sensor = 0; sensor < 2; ++sensor) {
+        cfg.terms = sins::TermMask{};
+        cfg.terms.bits = sins::TermMask::bit(sensor, k);
+        sins::Status s = sins::Status::ok;
+        const Timing t = best_of(repeats, [&] { s = sins::propagate_covariance(truth, imu, cfg, &r); });
+        if (!is_ok(s)) std::exit(1);
+        cpu += t.cpu;
+        wall += t.wall;
+        std::printf(" %.0f", 1e9 * t.cpu / n);
+      }
+    std::printf(" ns/step; the six %.3f s CPU / %.3f s wall\n", cpu, wall);
   }
 }
 

@@ -1019,11 +1019,35 @@ def run_plan(p: Plan, progress: bool = True,
     ``on_result(name, result)`` is called as each experiment is done (e.g. to start its figures)."""
     from tqdm.auto import tqdm
 
-    from . import covariance, monte_carlo
+    from . import covariance, error_budget, monte_carlo
     from . import stats as _stats
 
     sim = p.resolved["simulation"]
     grav = _gravity(p.truth)
+    # The covariance of an experiment of one modelled term is that term's contribution to an error
+    # budget (the terms are independent): one budget per sensor set serves all its one-term
+    # experiments in one pass (sins.error_budget, the windowed route of docs/covariance.md §3.2),
+    # at the cost of about one joint propagation. Experiments of several terms use the joint
+    # sins.covariance (the independent route; tests hold the two to round-off).
+    single: dict[str, list[str]] = {}
+    for e in p.experiments:
+        mod = _modelled(e.terms)
+        if len(mod) == 1 and mod[0] not in single.setdefault(e.sensors, []):
+            single[e.sensors].append(mod[0])
+    single_cov: dict[str, dict[str, Any]] = {}
+
+    def experiment_covariance(e: Experiment, mod: tuple[str, ...]) -> Any:
+        g, a = p.sensors[e.sensors]
+        if len(mod) != 1:
+            return covariance(p.truth, gyro=g, accel=a, terms=mod, output_every=sim["output_every"],
+                              store_covariance=True, **grav)
+        if e.sensors not in single_cov:
+            terms = [t for t in _sensor_term_names() if t in single[e.sensors]]  # budget order
+            single_cov[e.sensors] = error_budget(p.truth, gyro=g, accel=a, terms=terms,
+                                                 output_every=sim["output_every"], store_covariance=True,
+                                                 **grav).contributions
+        return single_cov[e.sensors][mod[0]]
+
     out: dict[str, ExperimentResult] = {}
     timings = dict(p.seconds)
     t_all = time.perf_counter()
@@ -1051,8 +1075,7 @@ def run_plan(p: Plan, progress: bool = True,
             mod = _modelled(e.terms)
             cov = cov_axis = None
             if mod:
-                cov = covariance(p.truth, gyro=g, accel=a, terms=mod, output_every=sim["output_every"],
-                                 store_covariance=True, **grav)
+                cov = experiment_covariance(e, mod)
                 cov_axis = _cov_axis(cov)
             out[e.name] = ExperimentResult(e, np.asarray(res.t, dtype=float), st, runs_x, res, cov, cov_axis,
                                            time.perf_counter() - t0)

@@ -185,6 +185,44 @@ def test_doubling_the_biases_doubles_the_bias_rows():
         assert np.array_equal(x1["s:gyro.white_noise"].cov_axis[q], x2["s:gyro.white_noise"].cov_axis[q])
 
 
+def test_each_experiments_covariance_is_the_joint_covariance_of_its_terms():
+    # run_plan takes a one-term experiment's covariance from one error budget per sensor set (the
+    # windowed route) and a several-term experiment's from the joint propagation; each must equal
+    # the joint sins.covariance of that experiment's own terms and sensors (the independent route).
+    # Two sets with different σ, so that a budget of the wrong set or a wrong term's contribution
+    # is off by O(1). The routes agree to round-off, ~n·u ≈ 5000 steps × 1e-16 = 5e-13 relative
+    # (tests/cpp/analysis/test_covariance.cpp holds them to 1e-6 in general): held to 1e-9.
+    raw = study.loads(MINI)
+    raw["sensors"]["d"] = {"preset": "paper_table1", "gyro": {"bias": "7e-6 rad/s"},
+                           "accel": {"bias": "0.02 m/s^2", "sigma_star": "4e-4 m/s^2"}}
+    raw["experiment"][0]["sensors"] = "s"
+    raw["experiment"].append({"sensors": "d", "terms": ["accel.random_walk", "gyro.bias"], "mode": "each",
+                              "runs": 2})
+    raw["experiment"].append({"name": "both", "sensors": "d", "terms": ["gyro.bias", "accel.bias"],
+                              "mode": "together", "runs": 2})
+    raw["output"]["tables"] = ["experiments"]
+    p = study.plan(study.resolve(raw))
+    r = study.run_plan(p, progress=False)
+    assert set(r.experiments) == {"s:gyro.bias", "s:gyro.white_noise", "s:accel.bias", "d:accel.random_walk",
+                                  "d:gyro.bias", "both"}
+    grav = study._gravity(p.truth)
+    for name, x in r.experiments.items():
+        g, a = p.sensors[x.experiment.sensors]
+        ref = sins.covariance(p.truth, gyro=g, accel=a, terms=x.experiment.terms, store_covariance=True,
+                              output_every=p.resolved["simulation"]["output_every"], **grav)
+        assert x.cov.terms == ref.terms, name
+        for key in ("sigma_R_B", "sigma_V_B", "sigma_phi_B"):
+            np.testing.assert_allclose(getattr(x.cov, key), getattr(ref, key), rtol=1e-9, atol=0, err_msg=name)
+        # Full covariance in correlation units |ΔP_ij| / √(P_ii·P_jj) (φ rows of accelerometer-only
+        # terms are exactly 0 in both).
+        d = np.sqrt(np.einsum("kii->ki", ref.covariance))
+        scale = d[:, :, None] * d[:, None, :]
+        diff = np.abs(x.cov.covariance - ref.covariance)
+        assert np.all(diff <= 1e-9 * scale), (name, float(np.max(diff / np.where(scale > 0, scale, 1))))
+    # The two sets' rows really differ (the check above can tell them apart).
+    assert r.experiments["d:gyro.bias"].cov_axis["theta"][-1] > 2 * r.experiments["s:gyro.bias"].cov_axis["theta"][-1]
+
+
 @pytest.mark.parametrize("lat_deg, az_deg", [(30.0, 90.0), (62.93, 341.1)])
 def test_site_latitude_sets_the_launch_frame(lat_deg, az_deg):
     # include/sins/truth/launch_site.hpp (spherical site): the Earth's spin axis in the base frame

@@ -693,7 +693,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
 
   NavCovariance<Scalar> Pxx = NavCovariance<Scalar>::Zero();
   StateCols Pxs = StateCols::Zero(9, m);
-  StateCols H = StateCols::Zero(9, m), Y(9, m), HD(9, m);
+  StateCols H = StateCols::Zero(9, m);
   Vec9 mean = Vec9::Zero();
   Eigen::Matrix<Scalar, 9, 3> gw;
 
@@ -742,6 +742,15 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
     Pxx = Ps;
   }
 
+  // Every sensor term has 3 or 6 states, so the sensor columns come in m/3 blocks of three, and
+  // each block's states share one transition a (a group's). The products below are taken block by
+  // block on fixed-size 9×3 matrices (coefficient-based, unrolled) rather than on the dynamic 9×m
+  // ones, which Eigen would hand to its blocked GEMM (set-up costlier than the product at m ≤ 36).
+  const int n_blocks = m / 3;
+  Scalar block_a[kMax / 3];
+  for (int b = 0; b < n_blocks; ++b) block_a[b] = a[3 * b];
+  Eigen::Matrix<Scalar, 9, 3> Yb, HDb;
+
   detail::ErrorStepper<Scalar> stepper(truth, cfg.gravity_gradient, cfg.gravity);
   std::size_t next_out = 0;
   const std::size_t n = truth.size();
@@ -755,29 +764,33 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
     const detail::ErrorStep<Scalar>& st = stepper.step(k);
     // 1. Advance the sensor states (update, then use): s_k = a·s_{k−1} + w.
     p = a2.cwiseProduct(p) + q;
-    Pxs = Pxs * a.asDiagonal();
     // 2. Their inputs H = Γ·E, and the nav update with them.
     for (int g = 0; g < n_groups; ++g) detail::term_input_columns(group_term[g], st, H, group_offset[g]);
-    Y = Pxs;
-    st.apply_transition(Y);  // F·P_xs
     st.transform_covariance(Pxx);
-    HD = H * p.asDiagonal();
-    // Pxx += Y·Hᵀ + H·Yᵀ + H·D·Hᵀ + Γθ·Wθ·Γθᵀ + Γa·Wa·Γaᵀ, written as add + addᵀ with
-    // add = Y·Hᵀ + ½(H·D·Hᵀ + white) so that the sum is exactly symmetric.
-    NavCovariance<Scalar> half = NavCovariance<Scalar>::Zero();
-    if (m > 0) half.noalias() += HD * H.transpose();
+    // Pxx ← F·Pxx·Fᵀ + Y·Hᵀ + H·Yᵀ + H·D·Hᵀ + Γθ·Wθ·Γθᵀ + Γa·Wa·Γaᵀ with Y = F·P_xs·diag(a),
+    // D = diag(p), written as add + addᵀ with add = (Y + ½H·D)·Hᵀ + ½·white so that the sum is
+    // exactly symmetric; then P_xs ← Y + H·D.
+    NavCovariance<Scalar> add = NavCovariance<Scalar>::Zero();
+    for (int b = 0; b < n_blocks; ++b) {
+      auto Pb = Pxs.template middleCols<3>(3 * b);
+      const auto Hb = H.template middleCols<3>(3 * b);
+      Yb = Pb;
+      if (block_a[b] != Scalar(1)) Yb *= block_a[b];  // Gauss–Markov (a = 1 otherwise: exact either way)
+      st.apply_transition(Yb);  // F·P_xs
+      HDb = Hb * p.template segment<3>(3 * b).asDiagonal();
+      Pb = Yb + HDb;
+      Yb += Scalar(0.5) * HDb;  // U = Y + ½H·D
+      add.noalias() += Yb.lazyProduct(Hb.transpose());
+    }
     if (any_white_theta) {
       gw = st.gam_theta * sw_theta.asDiagonal();
-      half.noalias() += gw * gw.transpose();
+      add.noalias() += Scalar(0.5) * gw.lazyProduct(gw.transpose());
     }
     if (any_white_accel) {
       gw = st.gam_accel * sw_accel.asDiagonal();
-      half.noalias() += gw * gw.transpose();
+      add.noalias() += Scalar(0.5) * gw.lazyProduct(gw.transpose());
     }
-    NavCovariance<Scalar> add = Scalar(0.5) * half;
-    if (m > 0) add.noalias() += Y * H.transpose();
     Pxx += add + add.transpose();
-    Pxs = Y + HD;
     // 3. Deterministic mean of the fixed scale factors / misalignments.
     if (n_fixed > 0) {
       st.apply_transition(mean);
