@@ -45,7 +45,7 @@ from typing import IO, Any, Callable, Iterator
 __all__ = [
     "ArgumentError", "Parser", "int_at_least", "nonneg_int", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "check_output_file", "check_output_dir",
-    "make_output_dir", "atomic_write", "save_npz", "save_figure", "write_csv", "handle_errors",
+    "make_output_dir", "atomic_write", "save_npz", "save_figure", "png_kwargs", "PNG_COMPRESS_LEVEL", "write_csv", "handle_errors",
     "add_truth_argument", "load_truth_argument",
 ]
 
@@ -316,15 +316,30 @@ def write_csv(path: str | os.PathLike, rows: list[dict[str, Any]]) -> Path:
     return p
 
 
+#: PNGs are deflated at zlib level 1 (Pillow's default: 6): the same pixels (PNG is lossless), the
+#: encoding 1.5-3x faster, the files ~8 % larger (paper job: 1.58 MB of figures instead of 1.47 MB).
+PNG_COMPRESS_LEVEL = 1
+
+
+def png_kwargs(kw: dict[str, Any]) -> dict[str, Any]:
+    """``savefig`` keywords for a PNG: ``kw`` with Pillow's ``compress_level`` set to
+    :data:`PNG_COMPRESS_LEVEL` unless the caller gave one."""
+    pil = dict(kw.get("pil_kwargs") or {})
+    pil.setdefault("compress_level", PNG_COMPRESS_LEVEL)
+    return {**kw, "pil_kwargs": pil}
+
+
 def save_figure(fig: Any, path: str | os.PathLike | IO[bytes], **kw: Any) -> Path | IO[bytes]:
     """``fig.savefig`` through :func:`atomic_write` (format from the suffix); ``path`` may also be a
-    binary file object (PNG written into it, e.g. a figure worker's ``io.BytesIO``)."""
+    binary file object (PNG written into it, e.g. a figure worker's ``io.BytesIO``). PNGs are
+    deflated at :data:`PNG_COMPRESS_LEVEL`."""
     if hasattr(path, "write"):
-        fig.savefig(path, format="png", **kw)
+        fig.savefig(path, format="png", **png_kwargs(kw))
         return path  # type: ignore[return-value]
     p = Path(path)  # type: ignore[arg-type]
+    fmt = p.suffix.lstrip(".") or "png"
     with atomic_write(p) as fh:
-        fig.savefig(fh, format=p.suffix.lstrip(".") or "png", **kw)
+        fig.savefig(fh, format=fmt, **(png_kwargs(kw) if fmt == "png" else kw))
     return p
 
 

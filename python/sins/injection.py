@@ -138,6 +138,13 @@ def _gaussian_nodes_2d(m: np.ndarray, S: np.ndarray):
     return u, w / w.sum()
 
 
+def _expect(w: np.ndarray, f: np.ndarray) -> float:
+    """The quadrature sum Σ w_i·f_i. With np.einsum, not ``w @ f``: numpy hands a dot product of
+    this length (~4·10⁴ nodes) to OpenBLAS, which wakes its threads for it — 1–4 ms per call
+    instead of ~15 µs, longer while the other core is busy (the paper job's figure workers)."""
+    return float(np.einsum("i,i->", w, f))
+
+
 def _norm_moments(a0: float, kh0: np.ndarray, mu_z: np.ndarray, S_z: np.ndarray) -> dict[str, tuple[float, float]]:
     """(mean, mean square) of δe, δh_perigee, δh_apogee for z = (δa, δk, δh) ~ N(mu_z, S_z)."""
     e0 = float(np.linalg.norm(kh0))
@@ -149,12 +156,12 @@ def _norm_moments(a0: float, kh0: np.ndarray, mu_z: np.ndarray, S_z: np.ndarray)
     s2 = max(float(S_z[0, 0] - S_z[0, 1:] @ c), 0.0)
     da = mu_z[0] + (u - m_u) @ c
     e = np.linalg.norm(u, axis=1)
-    out = {"e": (float(w @ (e - e0)), float(w @ (e - e0) ** 2))}
+    out = {"e": (_expect(w, e - e0), _expect(w, (e - e0) ** 2))}
     for name, sgn in (("h_perigee", -1.0), ("h_apogee", 1.0)):
         # h = (a0 + δa)(1 ± e) − R_E; δh = h − (a0(1 ± e0) − R_E); E[δh | w] and E[δh² | w].
         g = 1.0 + sgn * e
         mean_w = (a0 + da) * g - a0 * (1.0 + sgn * e0)
-        out[name] = (float(w @ mean_w), float(w @ (mean_w ** 2 + s2 * g * g)))
+        out[name] = (_expect(w, mean_w), _expect(w, mean_w ** 2 + s2 * g * g))
     return out
 
 

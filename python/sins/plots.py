@@ -238,11 +238,14 @@ def _figure_tasks(job: Any) -> list[tuple[str, str]]:
 
 
 def _png(fig: Any, **kw: Any) -> bytes:
-    """The figure as PNG bytes (written to disk by the parent, atomically: sins.cli.atomic_write)."""
+    """The figure as PNG bytes (written to disk by the parent, atomically: sins.cli.atomic_write),
+    deflated at sins.cli.PNG_COMPRESS_LEVEL."""
     import io
 
+    from .cli import png_kwargs
+
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", **kw)
+    fig.savefig(buf, format="png", **png_kwargs(kw))
     return buf.getvalue()
 
 
