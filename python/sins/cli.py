@@ -316,8 +316,9 @@ def write_csv(path: str | os.PathLike, rows: list[dict[str, Any]]) -> Path:
     return p
 
 
-#: PNGs are deflated at zlib level 1 (Pillow's default: 6): the same pixels (PNG is lossless), the
-#: encoding 1.5-3x faster, the files ~8 % larger (paper job: 1.58 MB of figures instead of 1.47 MB).
+#: PNGs are deflated at zlib level 1 (Pillow's default: 6): the same pixels (PNG is lossless;
+#: tests/python/test_plots.py), files ~8 % larger. Measured on the paper job's seven figures (best
+#: of 5 re-encodings each): 0.43 s of encoding instead of 0.68 s, 1.58 MB instead of 1.47 MB.
 PNG_COMPRESS_LEVEL = 1
 
 

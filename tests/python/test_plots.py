@@ -175,3 +175,51 @@ def test_figure_pool_error_and_shutdown(tmp_path):
     pool.close()
     assert not server.is_alive() and pool._pids and _ended(pool._pids)
     assert list(tmp_path.iterdir()) == []
+
+
+def _png_idat_flevel(png: bytes) -> int:
+    """FLEVEL of the zlib stream in a PNG's first IDAT chunk (RFC 1950: bits 6-7 of its second byte;
+    0 = the fastest levels 0-1, 2 = the default level 6)."""
+    import struct
+
+    pos = 8  # after the PNG signature: chunks of length, type, data, CRC
+    while pos < len(png):
+        (length,) = struct.unpack(">I", png[pos:pos + 4])
+        if png[pos + 4:pos + 8] == b"IDAT":
+            return png[pos + 9] >> 6
+        pos += 12 + length
+    raise AssertionError("no IDAT chunk")
+
+
+def test_pngs_are_deflated_fast_with_the_same_pixels(tmp_path):
+    # Every PNG the package writes goes through cli.save_figure or plots._png, which ask Pillow for
+    # zlib level cli.PNG_COMPRESS_LEVEL (1) instead of its default 6: the zlib header of the image
+    # data says so (FLEVEL 0, where level 6 writes 2), and the decoded pixels equal those of a
+    # default-level save of the same figure (PNG is lossless).
+    import io
+
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from sins import cli
+
+    fig = Figure(figsize=(3, 2), dpi=80)
+    ax = fig.subplots()
+    ax.plot(np.arange(50.0), np.sin(np.arange(50.0) / 7.0), label="x_B")
+    ax.set_title("σ(t)")
+    ax.legend()
+    ref = io.BytesIO()
+    fig.savefig(ref, format="png")
+    fast = plots._png(fig)
+    cli.save_figure(fig, tmp_path / "f.png")
+    via_file = (tmp_path / "f.png").read_bytes()
+    buf = io.BytesIO()
+    cli.save_figure(fig, buf)
+    assert _png_idat_flevel(ref.getvalue()) == 2
+    want = np.asarray(Image.open(io.BytesIO(ref.getvalue())))
+    for png in (fast, via_file, buf.getvalue()):
+        assert _png_idat_flevel(png) == 0
+        assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), want)
+    # A caller's own level wins.
+    slow = plots._png(fig, pil_kwargs={"compress_level": 9})
+    assert _png_idat_flevel(slow) == 3
