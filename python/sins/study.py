@@ -841,7 +841,12 @@ class Plan:
         c = self.calibration
         m, n_all = len(e.terms), max(2, int(c.get("terms", 2)))
         per_m = per + (c.get("seconds_per_run_step_all", per) - per) * max(0, m - 1) / (n_all - 1)
-        cov = c.get("seconds_per_covariance", 0.0) if _modelled(e.terms) else 0.0
+        # One covariance per experiment of several modelled terms; the one-term experiments of a
+        # sensor set share one error budget (run_plan), counted with the first of them.
+        mod = _modelled(e.terms)
+        first_single = next((x for x in self.experiments
+                             if x.sensors == e.sensors and len(_modelled(x.terms)) == 1), None)
+        cov = c.get("seconds_per_covariance", 0.0) if mod and (len(mod) > 1 or first_single is e) else 0.0
         return e.runs * self.steps * per_m + cov
 
     def _budget_sets(self) -> list[str]:
