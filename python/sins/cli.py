@@ -45,8 +45,8 @@ from typing import IO, Any, Callable, Iterator
 __all__ = [
     "ArgumentError", "Parser", "int_at_least", "nonneg_int", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "check_output_file", "check_output_dir",
-    "make_output_dir", "atomic_write", "save_npz", "save_figure", "png_kwargs", "PNG_COMPRESS_LEVEL", "write_csv", "handle_errors",
-    "add_truth_argument", "load_truth_argument",
+    "make_output_dir", "atomic_write", "save_npz", "save_figure", "png_kwargs", "PNG_COMPRESS_LEVEL",
+    "write_csv", "handle_errors", "add_truth_argument", "load_truth_argument",
 ]
 
 
