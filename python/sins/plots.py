@@ -425,7 +425,9 @@ class FigurePool:
         """Stop the workers (idempotent): each idle one ends at once, a busy one is terminated."""
         if self._server is None:
             return
+        import queue
         import signal
+        import time
 
         busy = any(not isinstance(r, bytes) for _k, _n, r in self._tasks)  # figures not waited for
         for _ in range(self._n):
@@ -433,16 +435,19 @@ class FigurePool:
         if not busy:
             self._server.join(timeout=5.0)  # idle workers end at once
         if self._server.is_alive():  # busy (an error elsewhere): stop the worker and its siblings
-            self._server.terminate()
-            self._server.join()
-            while True:  # the siblings' pids, if not read yet
+            # First the siblings' pids (sent right after the forks; the first worker may still be
+            # importing matplotlib): terminated before it forks, or between its forks and that
+            # message, a sibling would outlive the pool.
+            deadline = time.monotonic() + 30.0
+            while not self._pids and self._server.is_alive() and time.monotonic() < deadline:
                 try:
                     tid, pids, _exc = self._results.get(timeout=0.2)
-                except Exception:
-                    break
+                except queue.Empty:
+                    continue
                 if tid == "pids":
                     self._pids = list(pids)
-                    break
+            self._server.terminate()
+            self._server.join()
             for pid in self._pids:
                 try:
                     os.kill(pid, signal.SIGTERM)
