@@ -93,8 +93,10 @@ class TermPropagator {
     sens_.setZero();
     P_.setZero();
     Pxs_.setZero();
+    A_.setZero();
     P6_.setZero();
     Pxs6_.setZero();
+    A6_.setZero();
     mean_.setZero();
     if (t.is_init()) {  // init.*: a constant random initial state, propagated without input
       dyn_.constant = true;
@@ -172,22 +174,22 @@ class TermPropagator {
       }
     } else {  // random walk / Gauss–Markov, update then use: p ← a²p + q, N ← a·N, then the input
       p_ = (dyn_.a * dyn_.a) * p_ + dyn_.q.template head<3>();
-      // M += H·Nᵀ + N·Hᵀ + H·D·Hᵀ = H·Uᵀ + U·Hᵀ with U = N + ½H·D;  N += H·D  (H = T0·B, D = diag(p))
+      // M += H·Nᵀ + N·Hᵀ + H·D·Hᵀ = H·Uᵀ + U·Hᵀ with U = N + ½H·D;  N += H·D  (H = T0·B, D = diag(p)).
+      // Only A = Σ H·Uᵀ is summed per sample; M += A + Aᵀ once per window (close), which halves
+      // the products and keeps M exactly symmetric.
       if (full_) {
         Pxs_ *= dyn_.a;
         const Eigen::Matrix<Scalar, 9, 3> H = fr.T0 * B;
         const Eigen::Matrix<Scalar, 9, 3> HD = H * p_.asDiagonal();
         const Eigen::Matrix<Scalar, 9, 3> U = Pxs_ + Scalar(0.5) * HD;
-        P_.noalias() += H.lazyProduct(U.transpose());
-        P_.noalias() += U.lazyProduct(H.transpose());
+        A_.noalias() += H.lazyProduct(U.transpose());
         Pxs_ += HD;
       } else {
         Pxs6_ *= dyn_.a;
         const Eigen::Matrix<Scalar, 6, 3> H = fr.T0 * B.template topRows<6>();
         const Eigen::Matrix<Scalar, 6, 3> HD = H * p_.asDiagonal();
         const Eigen::Matrix<Scalar, 6, 3> U = Pxs6_ + Scalar(0.5) * HD;
-        P6_.noalias() += H.lazyProduct(U.transpose());
-        P6_.noalias() += U.lazyProduct(H.transpose());
+        A6_.noalias() += H.lazyProduct(U.transpose());
         Pxs6_ += HD;
       }
     }
@@ -199,6 +201,15 @@ class TermPropagator {
   void close(const BudgetFrame<Scalar>& fr) noexcept {
     if (fr.steps == 0) return;
     const NavCovariance<Scalar>& Phi = fr.Phi;
+    if (!dyn_.constant && dyn_.dim > 0) {  // the window's A + Aᵀ into M (step)
+      if (full_) {
+        P_ += A_ + A_.transpose();
+        A_.setZero();
+      } else {
+        P6_ += A6_ + A6_.transpose();
+        A6_.setZero();
+      }
+    }
     if (dyn_.constant) {
       const Eigen::Matrix<Scalar, 9, 6> S = Phi * sens_;
       sens_ = S;
@@ -260,8 +271,10 @@ class TermPropagator {
   Eigen::Matrix<Scalar, 9, 6> sens_;      // constant terms (3 or 6 columns used)
   Eigen::Matrix<Scalar, 6, 6> P6_;        // accelerometer white / Markov terms
   Eigen::Matrix<Scalar, 6, 3> Pxs6_;
+  Eigen::Matrix<Scalar, 6, 6> A6_;        // Markov terms: the window's Σ H·Uᵀ (step)
   NavCovariance<Scalar> P_;               // white / Markov terms
   Eigen::Matrix<Scalar, 9, 3> Pxs_;       // Markov terms
+  NavCovariance<Scalar> A_;               // Markov terms: the window's Σ H·Uᵀ (step)
   Vec3<Scalar> p_{Vec3<Scalar>::Zero()};  // Markov state variances
   Vec3<Scalar> sw_{Vec3<Scalar>::Zero()}; // √(white variance)
   Vec9 mean_;
