@@ -1034,11 +1034,11 @@ def run_plan(p: Plan, progress: bool = True,
     # experiments in one pass (sins.error_budget, the windowed route of docs/covariance.md §3.2),
     # at the cost of about one joint propagation. Experiments of several terms use the joint
     # sins.covariance (the independent route; tests hold the two to round-off).
-    single: dict[str, list[str]] = {}
+    single: dict[str, set[str]] = {}
     for e in p.experiments:
         mod = _modelled(e.terms)
-        if len(mod) == 1 and mod[0] not in single.setdefault(e.sensors, []):
-            single[e.sensors].append(mod[0])
+        if len(mod) == 1:
+            single.setdefault(e.sensors, set()).add(mod[0])
     single_cov: dict[str, dict[str, Any]] = {}
 
     def experiment_covariance(e: Experiment, mod: tuple[str, ...]) -> Any:
@@ -1046,9 +1046,8 @@ def run_plan(p: Plan, progress: bool = True,
         if len(mod) != 1:
             return covariance(p.truth, gyro=g, accel=a, terms=mod, output_every=sim["output_every"],
                               store_covariance=True, **grav)
-        if e.sensors not in single_cov:
-            terms = [t for t in _sensor_term_names() if t in single[e.sensors]]  # budget order
-            single_cov[e.sensors] = error_budget(p.truth, gyro=g, accel=a, terms=terms,
+        if e.sensors not in single_cov:  # contributions by term name, whatever the order given
+            single_cov[e.sensors] = error_budget(p.truth, gyro=g, accel=a, terms=sorted(single[e.sensors]),
                                                  output_every=sim["output_every"], store_covariance=True,
                                                  **grav).contributions
         return single_cov[e.sensors][mod[0]]

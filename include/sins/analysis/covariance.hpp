@@ -747,8 +747,6 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
   // block on fixed-size 9×3 matrices (coefficient-based, unrolled) rather than on the dynamic 9×m
   // ones, which Eigen would hand to its blocked GEMM (set-up costlier than the product at m ≤ 36).
   const int n_blocks = m / 3;
-  Scalar block_a[kMax / 3];
-  for (int b = 0; b < n_blocks; ++b) block_a[b] = a[3 * b];
   Eigen::Matrix<Scalar, 9, 3> Yb, HDb;
 
   detail::ErrorStepper<Scalar> stepper(truth, cfg.gravity_gradient, cfg.gravity);
@@ -775,7 +773,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
       auto Pb = Pxs.template middleCols<3>(3 * b);
       const auto Hb = H.template middleCols<3>(3 * b);
       Yb = Pb;
-      if (block_a[b] != Scalar(1)) Yb *= block_a[b];  // Gauss–Markov (a = 1 otherwise: exact either way)
+      if (a[3 * b] != Scalar(1)) Yb *= a[3 * b];  // Gauss–Markov (a = 1 otherwise: exact either way)
       st.apply_transition(Yb);  // F·P_xs
       HDb = Hb * p.template segment<3>(3 * b).asDiagonal();
       Pb = Yb + HDb;

@@ -15,7 +15,7 @@
 //     whose tables are generated at compile time (constexpr) from r and v below with our own
 //     exp/log/sqrt, so the numbers do not depend on the standard library. Normal j of a stream is
 //     made from main word j alone (layer = bits 0–7, sign = bit 8, magnitude = bits 11–63); only
-//     when that word falls outside its layer's rectangle (≈1.2 % of draws) are further words
+//     when that word falls outside its layer's rectangle (≈1.5 % of draws) are further words
 //     taken, in order, from the stream's auxiliary sequence (aux = 1 in the counter).
 //     The fast path is one multiply, so it is exact IEEE arithmetic; the rare wedge and tail
 //     paths use detail::exp_portable / log_portable (±1–2 ulp, pure + − × ÷ and comparisons).
@@ -415,7 +415,7 @@ class NormalStream {
     block_ += nb;
 
     // The ziggurat in two passes: (1) the fast path for every word, branch-free so that it
-    // vectorises (under the lane kernel's AVX2/AVX-512 targets as well); (2) the ≈1.2 % of words
+    // vectorises (under the lane kernel's AVX2/AVX-512 targets as well); (2) the ≈1.5 % of words
     // outside their layer's rectangle redone by the scalar slow path, in order (it consumes the
     // auxiliary sequence in that order), so every normal has the bits of the one-pass loop.
     // Layer i = bits 0–7, sign = bit 8 (folded into the table ws), magnitude u = bits 11–63.

@@ -8,9 +8,10 @@
 // of a round's two 32×32→64 multiplies one instruction for all lanes (vpmuludq). Each block's two
 // 64-bit words then go through the ziggurat's fast path in lanes (layer and sign by a table
 // gather, one multiply: exact IEEE arithmetic), and the rare lanes outside their layer's
-// rectangle (≈1.2 % of draws) are redone by that lane's scalar NormalStream::slow_path, in the order of the lane's
-// draws, so that it consumes its auxiliary sequence exactly as the scalar stream does. Normal j
-// of lane l is therefore normal j of stream l, bit for bit (tested over millions of draws in
+// rectangle (≈1.5 % of draws: tests/cpp/imu/test_random.cpp) are redone by that lane's scalar
+// slow path (NormalStream::slow_path_inline, inlined here), in the order of the lane's draws, so
+// that it consumes its auxiliary sequence exactly as the scalar stream does. Normal j of lane l
+// is therefore normal j of stream l, bit for bit (tested over millions of draws in
 // tests/cpp/analysis/test_monte_carlo_lanes.cpp).
 //
 // Normals are produced 256 per lane at a time (128 Philox blocks, the scalar stream's refill) into
@@ -227,7 +228,7 @@ class NormalLanes {
 
   // The slow path of every lane outside its rectangle, by that lane's stream, in the order of
   // the normals: each stream consumes its auxiliary sequence in its scalar order. Done after the
-  // fast pass, so that these (≈ 1.2 % of lanes) calls do not interrupt the vector code.
+  // fast pass, so that these (≈ 1.5 % of lanes) calls do not interrupt the vector code.
   SINS_ALWAYS_INLINE void redo_outside(const Outside& o, double* out) noexcept {
     for (std::size_t e = 0; e < o.n; ++e) {
       unsigned m = o.lanes[e];

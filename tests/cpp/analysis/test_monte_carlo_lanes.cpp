@@ -217,8 +217,8 @@ SINS_TARGET_AVX512 void fill_avx512(sins::NormalStream& s, double* out, std::siz
 }  // namespace
 
 TEST_CASE("random streams: 2 million normals with the same bits when refilled by AVX2 and AVX-512 code", "[random][lanes]") {
-  // Both ziggurat paths are covered: ≈1.2 % of the words fall outside their rectangle, i.e.
-  // ≈ 24 000 slow-path normals (wedge and tail) here.
+  // Both ziggurat paths are covered: ≈1.5 % of the words fall outside their rectangle, i.e.
+  // ≈ 30 000 slow-path normals (wedge and tail) here.
   constexpr std::size_t n = 500000;
   std::vector<double> ref(n), got(n);
   for (std::uint64_t r : {std::uint64_t(0), std::uint64_t(123456789)}) {
@@ -302,7 +302,7 @@ void check_lanes(Draw draw, std::uint64_t r0, std::uint64_t stride, const std::s
 }  // namespace
 
 TEST_CASE("NormalLanes: W streams drawn in lanes give every stream's own normals, in step or not", "[random][lanes]") {
-  // 100 002 normals per lane: ≈ 1 200 slow-path draws (wedge and tail) per lane, in every lane.
+  // 100 002 normals per lane: ≈ 1 500 slow-path draws (wedge and tail) per lane, in every lane.
   constexpr std::size_t triples = 33334;
   const std::size_t fresh[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   const std::size_t in_step[8] = {259, 259, 259, 259, 259, 259, 259, 259};  // mid-buffer, 2nd refill

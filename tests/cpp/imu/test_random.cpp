@@ -61,25 +61,29 @@ TEST_CASE("Normal j of a stream is made from main word j on the ziggurat's fast 
   const StreamKey k{7, 11, SensorId::gyro, ErrorTerm::white_noise};
   NormalStream s(k);
   const auto& z = sins::detail::kZiggurat;
-  int fast = 0;
-  for (std::uint64_t j = 0; j < 4096; ++j) {
+  constexpr std::uint64_t n = 1u << 18;
+  std::uint64_t fast = 0, wrong_value = 0, wrong_sign = 0;
+  for (std::uint64_t j = 0; j < n; ++j) {
     const double got = s.next<double>();
     const std::uint64_t w = NormalStream::main_word(k, j);
     const unsigned i = static_cast<unsigned>(w & 0xFF);
     const std::uint64_t u = w >> 11;
     if (u < z.k[i]) {
       const double mag = static_cast<double>(u) * z.x[i] * 0x1p-53;
-      CHECK(got == ((w & 0x100) ? -mag : mag));  // bit-exact
+      wrong_value += got == ((w & 0x100) ? -mag : mag) ? 0 : 1;  // bit-exact
       ++fast;
     } else {
       // Outside the rectangle: the magnitude lies beyond x_{i+1} of the chosen layer or came from
       // a restart; only its sign is fixed by the main word.
-      CHECK(std::signbit(got) == ((w & 0x100) != 0));
+      wrong_sign += std::signbit(got) == ((w & 0x100) != 0) ? 0 : 1;
     }
   }
-  // Fraction on the fast path: mean over layers of k_i/2^53 = 0.98508 (from the tables); with
-  // 4096 binomial trials the 5σ band is ±0.0095.
-  CHECK(std::abs(fast / 4096.0 - 0.98508) < 0.0095);
+  CHECK(wrong_value == 0);
+  CHECK(wrong_sign == 0);
+  // Fraction on the fast path: mean over layers of k_i/2^53 = 0.98508 (from the tables), i.e.
+  // ≈ 1.5 % of draws on the slow path (the figure the headers quote); with 2^18 binomial trials
+  // the 5σ band is ±5·√(0.985·0.015/2^18) = ±1.2e-3, which tells 1.5 % from, e.g., 1.2 %.
+  CHECK(std::abs(double(fast) / double(n) - 0.98508) < 1.2e-3);
 }
 
 TEST_CASE("Ziggurat tables have equal-area layers and close at the top", "[random]") {
