@@ -221,7 +221,18 @@ struct ZigguratTables {
   double w[kZigLayers]{};             ///< x_i · 2^-53: magnitude = (53-bit integer) · w_i
   double ws[2 * kZigLayers]{};        ///< w with the sign folded in: ws[i + 256·s] = (−1)^s · w_i
   std::uint64_t k[kZigLayers]{};      ///< ⌊2^53 · x_{i+1}/x_i⌋: below it the point is in the rectangle
+  // The wedge squeeze of layer i ≥ 1 (ziggurat_wedge_accept): the chord through (x_{i+1}, f_{i+1})
+  // and (x_i, f_i), c(x) = f_i + (x_i − x)·s_i, and the band [c + lo_i, c + hi_i] that holds f.
+  double s[kZigLayers]{};             ///< chord slope (f_{i+1} − f_i)/(x_i − x_{i+1}) > 0
+  double lo[kZigLayers]{};            ///< f − c ≥ lo_i on the layer (≤ 0)
+  double hi[kZigLayers]{};            ///< f − c ≤ hi_i on the layer (≥ 0)
 };
+
+/// |f''(t)| = |t² − 1|·e^{−t²/2}, the curvature bound of the squeeze.
+constexpr double ziggurat_abs_f2(double t) noexcept {
+  const double q = t * t - 1.0;
+  return (q < 0.0 ? -q : q) * exp_portable(-0.5 * t * t);
+}
 
 constexpr ZigguratTables make_ziggurat_tables() noexcept {
   ZigguratTables t{};
@@ -243,10 +254,41 @@ constexpr ZigguratTables make_ziggurat_tables() noexcept {
     t.ws[i + kZigLayers] = -t.w[i];
     t.k[i] = static_cast<std::uint64_t>(t.x[i + 1] / t.x[i] * 0x1p53);
   }
+  // Linear interpolation's error on [a, b] (a = x_{i+1}, b = x_i): f(x) − c(x) = f''(ξ)/2 ·
+  // (x − a)(x − b), so |f − c| ≤ (b − a)²/8 · max|f''| and f − c has the sign of −f''. |f''| falls
+  // on [0, 1] and rises to its maximum at √3 on [1, ∞), so its maximum on [a, b] is at an end or
+  // at √3. f is concave below 1 (f ≥ c: lo = 0) and convex above (f ≤ c: hi = 0). Each side is
+  // widened by delta = 2^-43 ≈ 1.1e-13, which covers, with a factor > 20, every rounding between
+  // the exact band and the computed comparison: exp_portable's ≤ 2 ulp in f and in the tabulated
+  // f_i, f_{i+1}; the rounding of −x²/2 (≤ 6.7·2^-53 in the exponent); x's ulp-level excursion
+  // below x_{i+1} (u ≥ k_i, k_i rounded down); and the four roundings of c + lo (≲ 5e-15 in all).
+  constexpr double delta = 0x1p-43;
+  for (int i = 1; i < kZigLayers; ++i) {
+    const double a = t.x[i + 1], b = t.x[i];
+    t.s[i] = (t.f[i + 1] - t.f[i]) / (b - a);
+    double m = ziggurat_abs_f2(a) > ziggurat_abs_f2(b) ? ziggurat_abs_f2(a) : ziggurat_abs_f2(b);
+    constexpr double root3 = 1.7320508075688772;
+    if (a < root3 && root3 < b && ziggurat_abs_f2(root3) > m) m = ziggurat_abs_f2(root3);
+    const double bound = (b - a) * (b - a) * 0.125 * m * (1.0 + 0x1p-40);
+    t.lo[i] = -((b > 1.0 ? bound : 0.0) + delta);
+    t.hi[i] = (a < 1.0 ? bound : 0.0) + delta;
+  }
   return t;
 }
 
 inline constexpr ZigguratTables kZiggurat = make_ziggurat_tables();
+
+/// The wedge test of layer i ≥ 1 for a point (x, y) of its box: `y < exp_portable(−x²/2)`, the
+/// same answer bit for bit, without the exponential when y is outside the band [c + lo_i, c + hi_i]
+/// around the chord that holds f (make_ziggurat_tables; about 94 % of wedge tests, docs/
+/// random_streams.md). This shortens the slow path's dependency chain; no normal changes.
+SINS_ALWAYS_INLINE constexpr bool ziggurat_wedge_accept(unsigned i, double x, double y) noexcept {
+  const ZigguratTables& z = kZiggurat;
+  const double c = z.f[i] + (z.x[i] - x) * z.s[i];
+  if (y < c + z.lo[i]) return true;
+  if (!(y < c + z.hi[i])) return false;
+  return y < exp_portable(-0.5 * x * x);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Philox4x32-10 (Salmon et al. 2011; constants from Random123).
@@ -486,7 +528,7 @@ class NormalStream {
       // Wedge of layer i: accept (x, y) with y uniform in [f(x_i), f(x_{i+1})] if y < f(x).
       const double uy = static_cast<double>(static_cast<std::int64_t>(next_aux_word() >> 11)) * 0x1p-53;
       const double y = z.f[i] + uy * (z.f[i + 1] - z.f[i]);
-      if (y < detail::exp_portable(-0.5 * x * x)) return x;
+      if (detail::ziggurat_wedge_accept(i, x, y)) return x;
       // Rejected: a fresh (layer, magnitude) from the auxiliary sequence.
       const std::uint64_t w = next_aux_word();
       i = static_cast<unsigned>(w & 0xFFu);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -103,6 +104,59 @@ TEST_CASE("Ziggurat tables have equal-area layers and close at the top", "[rando
   }
   CHECK(z.x[256] == 0.0);
   CHECK(z.f[256] == 1.0);
+}
+
+TEST_CASE("The wedge squeeze answers as the exponential does, and skips it for ≈ 93 % of wedge points", "[random]") {
+  using sins::detail::exp_portable;
+  using sins::detail::ziggurat_wedge_accept;
+  const auto& z = sins::detail::kZiggurat;
+  // (1) Same answer as y < exp_portable(−x²/2), the decision that defines the normals' bits. A band
+  // that missed the curve f somewhere would answer wrongly for points next to the curve there:
+  // so on a grid of 513 x per layer (ends included) the points on the curve, one ulp either side
+  // and 1e-14 … 1e-9 relative either side are all checked, and 64 uniform points of the box.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unif(0.0, 1.0);
+  long points = 0, mismatches = 0;
+  for (unsigned i = 1; i < 256; ++i) {
+    const double a = z.x[i + 1], b = z.x[i];
+    for (int n = 0; n <= 512; ++n) {
+      const double x = n == 512 ? std::nextafter(b, 0.0) : a + (b - a) * n / 512.0;
+      const double e = exp_portable(-0.5 * x * x);
+      const double near[] = {e,           std::nextafter(e, 0.0), std::nextafter(e, 2.0), e * (1 - 1e-14),
+                             e * (1 + 1e-14), e * (1 - 1e-11),     e * (1 + 1e-11),       e * (1 - 1e-9),
+                             e * (1 + 1e-9)};
+      for (double y : near) {
+        ++points;
+        mismatches += ziggurat_wedge_accept(i, x, y) != (y < e) ? 1 : 0;
+      }
+    }
+    for (int n = 0; n < 64; ++n) {
+      const double x = a + (b - a) * unif(rng), y = z.f[i] + (z.f[i + 1] - z.f[i]) * unif(rng);
+      ++points;
+      mismatches += ziggurat_wedge_accept(i, x, y) != (y < exp_portable(-0.5 * x * x)) ? 1 : 0;
+    }
+  }
+  CHECK(points == 255L * (513 * 9 + 64));
+  CHECK(mismatches == 0);
+  // (2) The share of wedge points inside the band (those that still evaluate the exponential),
+  // over the wedge points as the slow path meets them: layer i with weight 1 − k_i/2^53, the point
+  // uniform in the layer's box. Reference 0.0665: the same band (chord ± (b − a)²/8·max|f''| on the
+  // curved side, ± 2^-43) integrated independently in numpy on a 20 000-point grid per layer
+  // (docs/random_streams.md). 2^20 points: σ = √(0.0665·0.9335/2^20) = 2.4e-4; bound 6σ.
+  double wsum = 0;
+  for (unsigned i = 1; i < 256; ++i) wsum += 1.0 - double(z.k[i]) * 0x1p-53;
+  long in_band = 0, total = 0;
+  for (unsigned i = 1; i < 256; ++i) {
+    const long n = std::lround((1.0 - double(z.k[i]) * 0x1p-53) / wsum * double(1 << 20));
+    const double a = z.x[i + 1], b = z.x[i], s = (z.f[i + 1] - z.f[i]) / (b - a);
+    for (long m = 0; m < n; ++m) {
+      const double x = a + (b - a) * unif(rng), y = z.f[i] + (z.f[i + 1] - z.f[i]) * unif(rng);
+      const double chord = z.f[i] + (b - x) * s;
+      in_band += (y >= chord + z.lo[i] && y < chord + z.hi[i]) ? 1 : 0;
+      ++total;
+    }
+  }
+  CHECK(std::abs(double(in_band) / double(total) - 0.0665) < 1.5e-3);
 }
 
 TEST_CASE("Portable exp, expm1 and log agree with the C library to a few ulp", "[random]") {
