@@ -401,11 +401,17 @@ class NormalStream {
             static_cast<std::uint64_t>(o[2]) | (static_cast<std::uint64_t>(o[3]) << 32)};
   }
 
-  // Auxiliary words in order, generated 8 blocks (16 words) at a time.
-  SINS_ALWAYS_INLINE std::uint64_t next_aux_word() noexcept {
-    if (aux_pos_ == aux_words) refill_aux();
+  // Auxiliary words in order, generated 8 blocks (16 words) at a time by fill(*this): refill_aux
+  // (ScalarAuxFill), or the lane refill's vector form of it (random_lanes.hpp), same words.
+  template <class AuxFill>
+  SINS_ALWAYS_INLINE std::uint64_t next_aux_word(const AuxFill& fill) noexcept {
+    if (aux_pos_ == aux_words) fill(*this);
     return aux_buf_[aux_pos_++];
   }
+
+  struct ScalarAuxFill {
+    SINS_ALWAYS_INLINE void operator()(NormalStream& s) const noexcept { s.refill_aux(); }
+  };
 
 #if defined(__GNUC__) || defined(__clang__)
   __attribute__((noinline))
@@ -506,11 +512,12 @@ class NormalStream {
 #if defined(__GNUC__) || defined(__clang__)
   __attribute__((noinline))
 #endif
-  double slow_path(unsigned i, std::uint64_t u) noexcept { return slow_path_inline(i, u); }
+  double slow_path(unsigned i, std::uint64_t u) noexcept { return slow_path_inline(i, u, ScalarAuxFill{}); }
 
   // The same, inlined into its caller (the lane refill, random_lanes.hpp: compiled for the lane
-  // target there, with no call in its loop).
-  SINS_ALWAYS_INLINE double slow_path_inline(unsigned i, std::uint64_t u) noexcept {
+  // target there, with no call in its loop), the auxiliary words made by `fill`.
+  template <class AuxFill>
+  SINS_ALWAYS_INLINE double slow_path_inline(unsigned i, std::uint64_t u, const AuxFill& fill) noexcept {
     const detail::ZigguratTables& z = detail::kZiggurat;
     for (;;) {
       const double x = static_cast<double>(static_cast<std::int64_t>(u)) * z.w[i];
@@ -518,19 +525,19 @@ class NormalStream {
         if (x < detail::kZigR) return x;  // base rectangle (only reached through ⌊·⌋ in k_0)
         // Tail beyond r (Marsaglia 1964): t = −ln(U1)/r, y = −ln(U2), accept if 2y > t².
         for (;;) {
-          const double u1 = static_cast<double>(static_cast<std::int64_t>((next_aux_word() >> 11) + 1)) * 0x1p-53;
-          const double u2 = static_cast<double>(static_cast<std::int64_t>((next_aux_word() >> 11) + 1)) * 0x1p-53;
+          const double u1 = static_cast<double>(static_cast<std::int64_t>((next_aux_word(fill) >> 11) + 1)) * 0x1p-53;
+          const double u2 = static_cast<double>(static_cast<std::int64_t>((next_aux_word(fill) >> 11) + 1)) * 0x1p-53;
           const double t = -detail::log_portable(u1) / detail::kZigR;
           const double y = -detail::log_portable(u2);
           if (y + y > t * t) return detail::kZigR + t;
         }
       }
       // Wedge of layer i: accept (x, y) with y uniform in [f(x_i), f(x_{i+1})] if y < f(x).
-      const double uy = static_cast<double>(static_cast<std::int64_t>(next_aux_word() >> 11)) * 0x1p-53;
+      const double uy = static_cast<double>(static_cast<std::int64_t>(next_aux_word(fill) >> 11)) * 0x1p-53;
       const double y = z.f[i] + uy * (z.f[i + 1] - z.f[i]);
       if (detail::ziggurat_wedge_accept(i, x, y)) return x;
       // Rejected: a fresh (layer, magnitude) from the auxiliary sequence.
-      const std::uint64_t w = next_aux_word();
+      const std::uint64_t w = next_aux_word(fill);
       i = static_cast<unsigned>(w & 0xFFu);
       u = w >> 11;
       if (u < z.k[i]) return static_cast<double>(static_cast<std::int64_t>(u)) * z.w[i];

@@ -10,7 +10,8 @@
 // gather, one multiply: exact IEEE arithmetic), and the rare lanes outside their layer's
 // rectangle (≈1.5 % of draws: tests/cpp/imu/test_random.cpp) are redone by that lane's scalar
 // slow path (NormalStream::slow_path_inline, inlined here), in the order of the lane's draws, so
-// that it consumes its auxiliary sequence exactly as the scalar stream does. Normal j of lane l
+// that it consumes its auxiliary sequence exactly as the scalar stream does (its auxiliary words
+// made 16 at a time by the same vector rounds: AuxFill). Normal j of lane l
 // is therefore normal j of stream l, bit for bit (tested over millions of draws in
 // tests/cpp/analysis/test_monte_carlo_lanes.cpp).
 //
@@ -229,7 +230,9 @@ class NormalLanes {
   // The slow path of every lane outside its rectangle, by that lane's stream, in the order of
   // the normals: each stream consumes its auxiliary sequence in its scalar order. Done after the
   // fast pass, so that these (≈ 1.5 % of lanes) calls do not interrupt the vector code.
-  SINS_ALWAYS_INLINE void redo_outside(const Outside& o, double* out) noexcept {
+  SINS_ALWAYS_INLINE void redo_outside(const Outside& o, double* out, const std::uint64_t* rk0,
+                                       const std::uint64_t* rk1) noexcept {
+    const AuxFill fill{rk0, rk1};
     for (std::size_t e = 0; e < o.n; ++e) {
       unsigned m = o.lanes[e];
       while (m != 0) {
@@ -237,10 +240,65 @@ class NormalLanes {
         m &= m - 1;
         const std::uint64_t wl = o.w[e].v[l];
         out[std::size_t(o.j[e]) * std::size_t(W) + l] =
-            s_[l]->slow_path_inline(static_cast<unsigned>(wl & 0xFFu), wl >> 11) * ((wl & 0x100u) ? -1.0 : 1.0);
+            s_[l]->slow_path_inline(static_cast<unsigned>(wl & 0xFFu), wl >> 11, fill) * ((wl & 0x100u) ? -1.0 : 1.0);
       }
     }
   }
+
+  // The ten Philox4x32-10 rounds (detail::philox4x32_10) of G block vectors at once, round keys
+  // rk0/rk1 as broadcast operands, the counter words in the low halves of the 64-bit lanes: the
+  // high halves collect garbage that never reaches a low half (xor is bitwise and mul_lo reads
+  // low halves only). Unrolled: no register rotation between rounds.
+  template <std::size_t G>
+  SINS_ALWAYS_INLINE static void philox_rounds(U (&x0)[G], U (&x1)[G], U (&x2)[G], U (&x3)[G], const std::uint64_t* rk0,
+                                               const std::uint64_t* rk1) noexcept {
+#if defined(__clang__)
+#pragma unroll
+#else
+#pragma GCC unroll 10
+#endif
+    for (int round = 0; round < 10; ++round) {
+      for (std::size_t g = 0; g < G; ++g) {
+        const U p0 = Ops::mul_lo(x0[g], detail::kPhiloxM0);
+        const U p1 = Ops::mul_lo(x2[g], detail::kPhiloxM1);
+        x0[g].v = Ops::swap_halves(p1).v ^ x1[g].v ^ rk0[round];  // low half: hi(p1) ^ x1 ^ k0
+        x2[g].v = Ops::swap_halves(p0).v ^ x3[g].v ^ rk1[round];
+        x1[g] = p1;
+        x3[g] = p0;
+      }
+    }
+  }
+
+  // NormalStream::refill_aux of one stream in lanes: its 8 auxiliary blocks as 8/W block vectors
+  // (the blocks in the lanes, the stream's key and realization broadcast), the same 16 words.
+  struct AuxFill {
+    const std::uint64_t* rk0;
+    const std::uint64_t* rk1;
+    SINS_ALWAYS_INLINE void operator()(NormalStream& s) const noexcept {
+      constexpr std::size_t nv = NormalStream::aux_words / 2 / std::size_t(W);
+      static_assert(nv * std::size_t(W) * 2 == NormalStream::aux_words, "whole block vectors");
+      constexpr std::uint64_t lane_index[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+      U iota;
+      std::memcpy(&iota.v, lane_index, sizeof(iota.v));
+      U x0[nv], x1[nv], x2[nv], x3[nv];
+      for (std::size_t v = 0; v < nv; ++v) {
+        x0[v].v = Ops::splat(s.aux_block_ + v * std::size_t(W)).v + iota.v;  // block b (low half: c0)
+        x1[v].v = ((x0[v].v >> 32) & 0xFFFFu) | (s.tag_ | 0x80000000u);      // c1 of the aux sequence
+        x2[v] = Ops::splat(s.c2_);
+        x3[v] = Ops::splat(s.c3_);
+      }
+      philox_rounds<nv>(x0, x1, x2, x3, rk0, rk1);
+      for (std::size_t v = 0; v < nv; ++v) {
+        const U w0{(x0[v].v & 0xFFFFFFFFu) | (x1[v].v << 32)}, w1{(x2[v].v & 0xFFFFFFFFu) | (x3[v].v << 32)};
+        for (std::size_t l = 0; l < std::size_t(W); ++l) {
+          s.aux_buf_[2 * (v * std::size_t(W) + l)] = w0.v[l];
+          s.aux_buf_[2 * (v * std::size_t(W) + l) + 1] = w1.v[l];
+        }
+      }
+      s.aux_block_ += NormalStream::aux_words / 2;
+      s.aux_pos_ = 0;
+    }
+  };
 
   // Philox blocks [block, block + 128) of every lane (detail::philox4x32_10 with the counter words
   // in the low halves of 64-bit lanes: the high halves collect garbage that never reaches a low
@@ -279,28 +337,13 @@ class NormalLanes {
         x2[g] = c2;
         x3[g] = c3;
       }
-      // Unrolled: no register rotation between rounds, the round keys as broadcast operands.
-#if defined(__clang__)
-#pragma unroll
-#else
-#pragma GCC unroll 10
-#endif
-      for (int round = 0; round < 10; ++round) {
-        for (std::size_t g = 0; g < group; ++g) {
-          const U p0 = Ops::mul_lo(x0[g], detail::kPhiloxM0);
-          const U p1 = Ops::mul_lo(x2[g], detail::kPhiloxM1);
-          x0[g].v = Ops::swap_halves(p1).v ^ x1[g].v ^ rk0[round];  // low half: hi(p1) ^ x1 ^ k0
-          x2[g].v = Ops::swap_halves(p0).v ^ x3[g].v ^ rk1[round];
-          x1[g] = p1;
-          x3[g] = p0;
-        }
-      }
+      philox_rounds<group>(x0, x1, x2, x3, rk0, rk1);
       for (std::size_t g = 0; g < group; ++g) {  // the blocks' words in the order of the draws
         ziggurat(U{(x0[g].v & 0xFFFFFFFFu) | (x1[g].v << 32)}, 2 * (j + g), out, &outside);
         ziggurat(U{(x2[g].v & 0xFFFFFFFFu) | (x3[g].v << 32)}, 2 * (j + g) + 1, out, &outside);
       }
     }
-    redo_outside(outside, out);
+    redo_outside(outside, out, rk0, rk1);
     for (NormalStream* s : s_) s->block_ += nb;
   }
 
