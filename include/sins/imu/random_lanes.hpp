@@ -92,6 +92,11 @@ struct PhiloxLaneOps<4> {
     const DV hi = reinterpret_cast<DV>((u.v >> 32) | 0x4530000000000000u) - 0x1p84;
     return {hi + lo};
   }
+  /// lo(a) | lo(b) << 32 in each 64-bit lane (a blend of a with b's halves swapped).
+  __attribute__((target("avx2"))) static inline U pack_lo(U a, U b) noexcept {
+    return {reinterpret_cast<UV>(_mm256_blend_epi32(reinterpret_cast<__m256i>(a.v),
+                                                    _mm256_shuffle_epi32(reinterpret_cast<__m256i>(b.v), 0xB1), 0xAA))};
+  }
   __attribute__((target("avx2"))) static inline D gather(const double* t, U i) noexcept {
     return {_mm256_i64gather_pd(t, reinterpret_cast<__m256i>(i.v), 8)};
   }
@@ -123,6 +128,11 @@ struct PhiloxLaneOps<8> {
   /// double(u) for u < 2^53: exact (vcvtuqq2pd), the value of the AVX2 form.
   SINS_AVX512_OP static inline D to_double(U u) noexcept {
     return {_mm512_maskz_cvtepu64_pd(0xFF, reinterpret_cast<__m512i>(u.v))};
+  }
+  /// lo(a) | lo(b) << 32 in each 64-bit lane: one masked shuffle.
+  SINS_AVX512_OP static inline U pack_lo(U a, U b) noexcept {
+    return {reinterpret_cast<UV>(
+        _mm512_mask_shuffle_epi32(reinterpret_cast<__m512i>(a.v), 0xAAAA, reinterpret_cast<__m512i>(b.v), _MM_PERM_CDAB))};
   }
   SINS_AVX512_OP static inline D gather(const double* t, U i) noexcept {
     return {_mm512_mask_i64gather_pd(_mm512_setzero_pd(), 0xFF, reinterpret_cast<__m512i>(i.v), t, 8)};
@@ -289,7 +299,7 @@ class NormalLanes {
       }
       philox_rounds<nv>(x0, x1, x2, x3, rk0, rk1);
       for (std::size_t v = 0; v < nv; ++v) {
-        const U w0{(x0[v].v & 0xFFFFFFFFu) | (x1[v].v << 32)}, w1{(x2[v].v & 0xFFFFFFFFu) | (x3[v].v << 32)};
+        const U w0 = Ops::pack_lo(x0[v], x1[v]), w1 = Ops::pack_lo(x2[v], x3[v]);
         for (std::size_t l = 0; l < std::size_t(W); ++l) {
           s.aux_buf_[2 * (v * std::size_t(W) + l)] = w0.v[l];
           s.aux_buf_[2 * (v * std::size_t(W) + l) + 1] = w1.v[l];
@@ -339,8 +349,8 @@ class NormalLanes {
       }
       philox_rounds<group>(x0, x1, x2, x3, rk0, rk1);
       for (std::size_t g = 0; g < group; ++g) {  // the blocks' words in the order of the draws
-        ziggurat(U{(x0[g].v & 0xFFFFFFFFu) | (x1[g].v << 32)}, 2 * (j + g), out, &outside);
-        ziggurat(U{(x2[g].v & 0xFFFFFFFFu) | (x3[g].v << 32)}, 2 * (j + g) + 1, out, &outside);
+        ziggurat(Ops::pack_lo(x0[g], x1[g]), 2 * (j + g), out, &outside);
+        ziggurat(Ops::pack_lo(x2[g], x3[g]), 2 * (j + g) + 1, out, &outside);
       }
     }
     redo_outside(outside, out, rk0, rk1);
