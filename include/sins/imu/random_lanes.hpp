@@ -259,7 +259,7 @@ class NormalLanes {
   // rk0/rk1 as broadcast operands, the counter words in the low halves of the 64-bit lanes: the
   // high halves collect garbage that never reaches a low half (xor is bitwise and mul_lo reads
   // low halves only). Unrolled: no register rotation between rounds.
-  template <std::size_t G>
+  template <std::size_t G, int First = 0>
   SINS_ALWAYS_INLINE static void philox_rounds(U (&x0)[G], U (&x1)[G], U (&x2)[G], U (&x3)[G], const std::uint64_t* rk0,
                                                const std::uint64_t* rk1) noexcept {
 #if defined(__clang__)
@@ -267,7 +267,7 @@ class NormalLanes {
 #else
 #pragma GCC unroll 10
 #endif
-    for (int round = 0; round < 10; ++round) {
+    for (int round = First; round < 10; ++round) {
       for (std::size_t g = 0; g < G; ++g) {
         const U p0 = Ops::mul_lo(x0[g], detail::kPhiloxM0);
         const U p1 = Ops::mul_lo(x2[g], detail::kPhiloxM1);
@@ -338,16 +338,24 @@ class NormalLanes {
         k1 += detail::kPhiloxW1;
       }
     }
+    // Round 0 without vector multiplies: its inputs are c0 = b, c1 (the same in every lane) and
+    // c2, c3 (the realization: the same in every block). So M1·c2 is one vector per refill, M0·b
+    // one scalar product per block, and the round's outputs are
+    //   x0 = hi(M1·c2) ^ c1 ^ k0,  x1 = lo(M1·c2),  x2 = hi(M0·b) ^ c3 ^ k1,  x3 = lo(M0·b).
+    const U p1 = Ops::mul_lo(c2, detail::kPhiloxM1);
+    const U hi_p1 = Ops::swap_halves(p1);
     for (std::size_t j = 0; j < nb; j += group) {
       U x0[group], x1[group], x2[group], x3[group];
       for (std::size_t g = 0; g < group; ++g) {
         const std::uint64_t b = block + j + g;
-        x0[g] = Ops::splat(static_cast<std::uint32_t>(b));
-        x1[g] = Ops::splat(s0.tag_ | static_cast<std::uint32_t>((b >> 32) & 0xFFFFu));
-        x2[g] = c2;
-        x3[g] = c3;
+        const std::uint64_t p0 = std::uint64_t{detail::kPhiloxM0} * static_cast<std::uint32_t>(b);
+        const std::uint64_t c1 = s0.tag_ | static_cast<std::uint32_t>((b >> 32) & 0xFFFFu);
+        x0[g].v = hi_p1.v ^ (c1 ^ rk0[0]);
+        x1[g] = p1;
+        x2[g].v = c3.v ^ ((p0 >> 32) ^ rk1[0]);
+        x3[g] = Ops::splat(p0);
       }
-      philox_rounds<group>(x0, x1, x2, x3, rk0, rk1);
+      philox_rounds<group, 1>(x0, x1, x2, x3, rk0, rk1);
       for (std::size_t g = 0; g < group; ++g) {  // the blocks' words in the order of the draws
         ziggurat(Ops::pack_lo(x0[g], x1[g]), 2 * (j + g), out, &outside);
         ziggurat(Ops::pack_lo(x2[g], x3[g]), 2 * (j + g) + 1, out, &outside);
