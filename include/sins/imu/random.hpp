@@ -280,7 +280,7 @@ inline constexpr ZigguratTables kZiggurat = make_ziggurat_tables();
 
 /// The wedge test of layer i ≥ 1 for a point (x, y) of its box: `y < exp_portable(−x²/2)`, the
 /// same answer bit for bit, without the exponential when y is outside the band [c + lo_i, c + hi_i]
-/// around the chord that holds f (make_ziggurat_tables; about 94 % of wedge tests, docs/
+/// around the chord that holds f (make_ziggurat_tables; ≈ 93 % of wedge tests, docs/
 /// random_streams.md). This shortens the slow path's dependency chain; no normal changes.
 SINS_ALWAYS_INLINE constexpr bool ziggurat_wedge_accept(unsigned i, double x, double y) noexcept {
   const ZigguratTables& z = kZiggurat;

@@ -255,10 +255,10 @@ class NormalLanes {
     }
   }
 
-  // The ten Philox4x32-10 rounds (detail::philox4x32_10) of G block vectors at once, round keys
-  // rk0/rk1 as broadcast operands, the counter words in the low halves of the 64-bit lanes: the
-  // high halves collect garbage that never reaches a low half (xor is bitwise and mul_lo reads
-  // low halves only). Unrolled: no register rotation between rounds.
+  // Rounds First … 9 of Philox4x32-10 (detail::philox4x32_10) for G block vectors at once, round
+  // keys rk0/rk1 as broadcast operands, the counter words in the low halves of the 64-bit lanes:
+  // the high halves collect garbage that never reaches a low half (xor is bitwise and mul_lo
+  // reads low halves only; pack_lo joins the low halves). Unrolled: no register rotation.
   template <std::size_t G, int First = 0>
   SINS_ALWAYS_INLINE static void philox_rounds(U (&x0)[G], U (&x1)[G], U (&x2)[G], U (&x3)[G], const std::uint64_t* rk0,
                                                const std::uint64_t* rk1) noexcept {
@@ -310,11 +310,9 @@ class NormalLanes {
     }
   };
 
-  // Philox blocks [block, block + 128) of every lane (detail::philox4x32_10 with the counter words
-  // in the low halves of 64-bit lanes: the high halves collect garbage that never reaches a low
-  // half — xor is bitwise and mul_lo reads low halves only — and is cleared at the end), each
-  // block's two words through the ziggurat's fast path, then the lanes outside their rectangles
-  // by their streams; the streams advance past those blocks.
+  // Philox blocks [block, block + 128) of every lane (round 0 below, rounds 1–9 by philox_rounds),
+  // each block's two words through the ziggurat's fast path, then the lanes outside their
+  // rectangles by their streams; the streams advance past those blocks.
   SINS_ALWAYS_INLINE void generate(double* out) noexcept {
     U c2{}, c3{};
     for (int l = 0; l < W; ++l) {
