@@ -226,6 +226,8 @@ struct ZigguratTables {
   double s[kZigLayers]{};             ///< chord slope (f_{i+1} − f_i)/(x_i − x_{i+1}) > 0
   double lo[kZigLayers]{};            ///< f − c ≥ lo_i on the layer (≤ 0)
   double hi[kZigLayers]{};            ///< f − c ≤ hi_i on the layer (≥ 0)
+  double alo[kZigLayers]{};           ///< f_i + x_i·s_i + lo_i: the band's lower edge is alo_i − x·s_i
+  double ahi[kZigLayers]{};           ///< f_i + x_i·s_i + hi_i: its upper edge is ahi_i − x·s_i
 };
 
 /// |f''(t)| = |t² − 1|·e^{−t²/2}, the curvature bound of the squeeze.
@@ -258,10 +260,12 @@ constexpr ZigguratTables make_ziggurat_tables() noexcept {
   // (x − a)(x − b), so |f − c| ≤ (b − a)²/8 · max|f''| and f − c has the sign of −f''. |f''| falls
   // on [0, 1] and rises to its maximum at √3 on [1, ∞), so its maximum on [a, b] is at an end or
   // at √3. f is concave below 1 (f ≥ c: lo = 0) and convex above (f ≤ c: hi = 0). Each side is
-  // widened by delta = 2^-43 ≈ 1.1e-13, which covers, with a factor > 20, every rounding between
+  // widened by delta = 2^-43 ≈ 1.1e-13, which covers every rounding between
   // the exact band and the computed comparison: exp_portable's ≤ 2 ulp in f and in the tabulated
   // f_i, f_{i+1}; the rounding of −x²/2 (≤ 6.7·2^-53 in the exponent); x's ulp-level excursion
-  // below x_{i+1} (u ≥ k_i, k_i rounded down); and the four roundings of c + lo (≲ 5e-15 in all).
+  // below x_{i+1} (u ≥ k_i, k_i rounded down); and the band's edges evaluated as alo_i − x·s_i
+  // (the constant part summed here, f_i + x_i·s_i ≤ 1.22: a few ulp of 2 and two roundings at run
+  // time), ≲ 1e-14 in all: a factor > 10.
   constexpr double delta = 0x1p-43;
   for (int i = 1; i < kZigLayers; ++i) {
     const double a = t.x[i + 1], b = t.x[i];
@@ -272,6 +276,8 @@ constexpr ZigguratTables make_ziggurat_tables() noexcept {
     const double bound = (b - a) * (b - a) * 0.125 * m * (1.0 + 0x1p-40);
     t.lo[i] = -((b > 1.0 ? bound : 0.0) + delta);
     t.hi[i] = (a < 1.0 ? bound : 0.0) + delta;
+    t.alo[i] = t.f[i] + t.x[i] * t.s[i] + t.lo[i];
+    t.ahi[i] = t.f[i] + t.x[i] * t.s[i] + t.hi[i];
   }
   return t;
 }
@@ -284,9 +290,9 @@ inline constexpr ZigguratTables kZiggurat = make_ziggurat_tables();
 /// random_streams.md). This shortens the slow path's dependency chain; no normal changes.
 SINS_ALWAYS_INLINE constexpr bool ziggurat_wedge_accept(unsigned i, double x, double y) noexcept {
   const ZigguratTables& z = kZiggurat;
-  const double c = z.f[i] + (z.x[i] - x) * z.s[i];
-  if (y < c + z.lo[i]) return true;
-  if (!(y < c + z.hi[i])) return false;
+  const double xs = x * z.s[i];  // the edges c(x) + lo_i, c(x) + hi_i in two operations each
+  if (y < z.alo[i] - xs) return true;
+  if (!(y < z.ahi[i] - xs)) return false;
   return y < exp_portable(-0.5 * x * x);
 }
 
@@ -488,10 +494,16 @@ class NormalStream {
         const std::size_t j = c + static_cast<std::size_t>(count_trailing_zeros(m) / 8);
         m &= m - 1;  // flags are 0/1 bytes: this clears flag j
         const std::uint64_t w = words[j];
-        buf_[j] = slow_path(static_cast<unsigned>(w & 0xFFu), w >> 11) * ((w & 0x100u) ? -1.0 : 1.0);
+        buf_[j] = with_sign_bit8(slow_path(static_cast<unsigned>(w & 0xFFu), w >> 11), w);
       }
     }
     pos_ = 0;
+  }
+
+  // ±z by bit 8 of the word w (1: negative), the sign bit set by an xor: the same double as
+  // z·(−1)^bit8, without GCC's branch on that random bit (which can only be guessed half the time).
+  static SINS_ALWAYS_INLINE double with_sign_bit8(double z, std::uint64_t w) noexcept {
+    return __builtin_bit_cast(double, __builtin_bit_cast(std::uint64_t, z) ^ ((w & 0x100u) << 55));
   }
 
   static int count_trailing_zeros(std::uint64_t m) noexcept {  // m ≠ 0

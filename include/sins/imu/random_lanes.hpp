@@ -250,7 +250,7 @@ class NormalLanes {
         m &= m - 1;
         const std::uint64_t wl = o.w[e].v[l];
         out[std::size_t(o.j[e]) * std::size_t(W) + l] =
-            s_[l]->slow_path_inline(static_cast<unsigned>(wl & 0xFFu), wl >> 11, fill) * ((wl & 0x100u) ? -1.0 : 1.0);
+            NormalStream::with_sign_bit8(s_[l]->slow_path_inline(static_cast<unsigned>(wl & 0xFFu), wl >> 11, fill), wl);
       }
     }
   }
