@@ -122,6 +122,21 @@ def test_budget_rss_equals_joint_and_float(lv_coarse):
     np.testing.assert_allclose(bf.total.sigma_phi_B[1:], b.total.sigma_phi_B[1:], rtol=1e-3)
 
 
+def test_budget_contributions_are_by_term_name_whatever_the_order(lv_coarse):
+    # study.run_plan takes one-term covariances from a budget by name (python/sins/study.py). A
+    # budget that paired contributions with terms by position would give reversed terms the wrong
+    # sigmas (the paper terms' sigmas differ by orders of magnitude). The per-term passes share the
+    # window coordinates in either order: held to 1e-12 relative (round-off of the sums).
+    gyro, accel = paper_sensors()
+    fwd = sins.error_budget(lv_coarse, gyro=gyro, accel=accel, terms=PAPER, output_every=10.0)
+    rev = sins.error_budget(lv_coarse, gyro=gyro, accel=accel, terms=PAPER[::-1], output_every=10.0)
+    assert set(rev.contributions) == set(PAPER)
+    for n in PAPER:
+        for key in ("R_B", "V_B", "phi_B"):
+            np.testing.assert_allclose(getattr(rev.contributions[n], f"sigma_{key}")[1:],
+                                       getattr(fwd.contributions[n], f"sigma_{key}")[1:], rtol=1e-12)
+
+
 def test_budget_table_shares_and_cli(tmp_path, lv_coarse):
     out = tmp_path / "budget"
     from sins.__main__ import main
