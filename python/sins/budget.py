@@ -1,5 +1,5 @@
-"""Linear covariance analysis and error budgets: ``sins.covariance``, ``sins.error_budget`` and
-the ``python -m sins budget --out DIR`` command.
+"""Linear covariance analysis and error budgets: ``sins.covariance``, ``sins.error_budget`` (the
+command ``python -m sins budget --out DIR`` is :mod:`sins.commands.budget`).
 
 The covariance of the navigation errors is propagated along the truth trajectory in one pass
 (C++ core, ``include/sins/analysis/covariance.hpp``; derivation in ``docs/covariance.md``), giving σ(t)
@@ -21,7 +21,6 @@ and their root-sum-square ``total``.
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import time
@@ -31,7 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .montecarlo import PAPER_T0, PAPER_TERMS, _default_sensor, _mapping, _stride
+from .io import atomic_write, save_figure
+from .montecarlo import PAPER_TERMS, default_sensor, plain_mapping, truth_output_stride
 
 __all__ = [
     "PAPER_TERMS",
@@ -40,8 +40,7 @@ __all__ = [
     "ErrorBudget",
     "covariance",
     "error_budget",
-    "add_arguments",
-    "run",
+    "parse_terms",
 ]
 
 #: Every term the linear covariance analysis models (all but quantization), in budget order.
@@ -102,7 +101,7 @@ class CovarianceResult:
         return out
 
 
-def _parse_terms(terms) -> tuple[str, ...]:
+def parse_terms(terms) -> tuple[str, ...]:
     if isinstance(terms, str):
         if not terms.strip():
             raise ValueError("terms: empty string; give term names, 'paper' or 'all'")
@@ -128,14 +127,15 @@ def _parse_terms(terms) -> tuple[str, ...]:
 
 def _kwargs(truth, gyro, accel, terms, output_every, gravity_model, spin_axis_B, gravity_gradient, scalar,
             init=None, alignment=None):
-    terms = _parse_terms(terms)
+    terms = parse_terms(terms)
     if scalar not in ("double", "float"):
         raise ValueError(f"scalar: must be 'double' or 'float', got {scalar!r}")
-    gyro = _default_sensor("gyro") if gyro is None else gyro
-    accel = _default_sensor("accel") if accel is None else accel
-    return terms, dict(truth=truth, gyro=gyro, accel=accel, terms=list(terms), output_stride=_stride(truth, output_every),
+    gyro = default_sensor("gyro") if gyro is None else gyro
+    accel = default_sensor("accel") if accel is None else accel
+    return terms, dict(truth=truth, gyro=gyro, accel=accel, terms=list(terms),
+                       output_stride=truth_output_stride(truth, output_every),
                        gravity_gradient=bool(gravity_gradient), gravity_model=gravity_model, spin_axis_B=spin_axis_B,
-                       scalar=scalar, init=_mapping(init, "init"), alignment=_mapping(alignment, "alignment"))
+                       scalar=scalar, init=plain_mapping(init, "init"), alignment=plain_mapping(alignment, "alignment"))
 
 
 def covariance(
@@ -251,9 +251,7 @@ class ErrorBudget:
             for r in rows:
                 w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
             return
-        from . import cli
-
-        with cli.atomic_write(path, "w") as fh:
+        with atomic_write(path, "w") as fh:
             self.write_csv(fh, t)
 
     def markdown(self, t: float = 500.0) -> str:
@@ -310,9 +308,7 @@ class ErrorBudget:
         axes[0, 0].legend(fontsize=8, loc="lower right")
         fig.suptitle("Linear covariance error budget (per term, and root-sum-square)")
         fig.tight_layout()
-        from . import cli
-
-        cli.save_figure(fig, path, dpi=110)
+        save_figure(fig, path, dpi=110)
         plt.close(fig)
 
     def as_dict(self) -> dict[str, np.ndarray]:
@@ -356,154 +352,3 @@ def error_budget(
     contributions = {n: CovarianceResult._from_core(r, (n,)) for n, r in zip(d["terms"], d["contributions"])}
     total = CovarianceResult._from_core(d["total"], terms)
     return ErrorBudget(terms, contributions, total, time.perf_counter() - t0)
-
-
-# ---- CLI: python -m sins budget --out DIR ------------------------------------------------------
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from . import cli
-    from .montecarlo import SCALAR_HELP
-
-    parser.add_argument("--out", required=True, type=cli.output_dir,
-                        help="output folder for budget.csv/.md/.png/.npz (created, with its parents, if needed)")
-    parser.add_argument("--dt", type=cli.positive_float, default=PAPER_T0,
-                        help="truth / IMU sample period [s] (default 0.005)")
-    parser.add_argument("--output-every", type=cli.positive_float, default=1.0,
-                        help="output period [s]; must divide the 500 s flight (default 1)")
-    parser.add_argument("--t-table", type=cli.positive_float, default=None,
-                        help="time of the budget table [s] (default: the end of the truth, 500 s for the built-in)")
-    parser.add_argument("--terms", default="paper", type=cli.terms_list(_parse_terms, {"paper": PAPER_TERMS,
-                                                                                        "all": MODELLED_TERMS}),
-                        help="'paper' (the six of Tables 2-3, default), 'all' (12 modelled sensor terms) or a comma "
-                             "list (init.attitude, init.velocity, init.position, init.azimuth accepted)")
-    parser.add_argument("--scalar", choices=("double", "float"), default="double", help=SCALAR_HELP)
-    parser.add_argument("--require", default=None,
-                        help="injection requirements to allocate, e.g. 'h_perigee=5km,i=0.05deg' (RMS, or kσ with "
-                             "--require-sigma k): prints and writes the largest σ of each term that meets them")
-    parser.add_argument("--require-sigma", type=cli.positive_float, default=1.0,
-                        help="the --require values are this many σ (default 1; e.g. 3 for 3σ figures)")
-    cli.add_truth_argument(parser)
-    from . import alignment
-
-    alignment.add_arguments(parser)
-
-
-def validate(args: argparse.Namespace) -> None:
-    """Checks across arguments, before the trajectory is solved."""
-    from . import alignment, cli, injection
-    from .montecarlo import _dt_of, check_default_scenario_output
-
-    args.truth_data = cli.load_truth_argument(args, args.output_every)
-    if args.truth_data is None:
-        check_default_scenario_output(args.dt, args.output_every)
-    elif args.require is not None:
-        raise cli.ArgumentError("--require", "injection requirements need the built-in launch vehicle (not --truth)")
-    alignment.validate(args, args.dt if args.truth_data is None else _dt_of(args.truth_data))
-    if not args.terms:
-        raise cli.ArgumentError("--terms", "a budget needs at least one term ('none' is the ideal mode: nothing to budget)")
-    from .trajectory import launch_vehicle_params
-
-    t_end = float(launch_vehicle_params().cutoff_time) if args.truth_data is None else \
-        float(args.truth_data["t"][-1] - args.truth_data["t"][0])
-    if args.t_table is None:
-        args.t_table = t_end
-    if args.t_table > t_end:
-        raise cli.ArgumentError("--t-table", f"must lie within the flight (<= {t_end:g} s), got {args.t_table:g}")
-    args.requirements = None
-    if args.require is not None:
-        try:
-            args.requirements = injection.parse_requirements(args.require, args.require_sigma)
-        except ValueError as exc:
-            raise cli.ArgumentError("--require", str(exc).removeprefix("require: ")) from None
-
-
-def _default_truth(dt: float):
-    """The default launch-vehicle scenario (python/sins/trajectory.py), sampled every dt."""
-    from .trajectory import launch_vehicle_trajectory
-
-    return launch_vehicle_trajectory(dt=dt)
-
-
-def _truth_gravity(truth) -> dict:
-    """The gravity model the truth was generated with, so that the covariance uses the SINS
-    configured like the truth (the ideal mode)."""
-    from .trajectory import truth_gravity
-
-    return truth_gravity(truth)
-
-
-def run(args: argparse.Namespace) -> int:
-    from . import cli, injection
-
-    requirements = getattr(args, "requirements", None)
-    t0 = time.perf_counter()
-    own = getattr(args, "truth_data", None)
-    truth = _default_truth(args.dt) if own is None else own
-    t_truth = time.perf_counter() - t0
-    from . import alignment
-
-    b = error_budget(truth, terms=args.terms, output_every=args.output_every, scalar=args.scalar,
-                     store_covariance=True, **_truth_gravity(truth), **alignment.options(args))
-    md = b.markdown(args.t_table)
-    out = cli.make_output_dir(args.out, "--out")
-    with cli.atomic_write(out / "budget.csv", "w") as fh:
-        b.write_csv(fh, args.t_table)
-    with cli.atomic_write(out / "budget.md", "w") as fh:
-        fh.write("# Linear covariance error budget\n\n")
-        scenario = (f"Default launch-vehicle scenario, T0 = {args.dt} s" if own is None else
-                    f"Truth {args.truth} (T0 = {float(truth['dt']):g} s)")
-        fh.write(f"{scenario}, seed paper Table 1 sensors "
-                 f"(gyro ОИУС1000ММ, accelerometer ЦЕ1940). Computed in {b.wall_time:.3f} s "
-                 f"(truth {t_truth:.2f} s).\n\n")
-        fh.write(md)
-    b.plot(out / "budget.png")
-    cli.save_npz(out / "budget.npz", **b.as_dict())
-    print(md)
-    written = ["budget.csv", "budget.md", "budget.png", "budget.npz"]
-    if own is not None:  # orbit-element errors at cutoff are the launch vehicle's question, not any truth's
-        print(f"budget: {len(b.terms)} terms over {b.total.t[-1]:g} s in {b.wall_time:.3f} s (truth {args.truth}, "
-              "no injection accuracy); wrote " + ", ".join(str(out / n) for n in written))
-        return 0
-    # Injection accuracy at cutoff (the last output), and the requirement allocation.
-    acc = injection.budget_injection(b, truth)
-    inj_md = injection.injection_markdown(acc, float(b.total.t[-1]))
-    cli.write_csv(out / "injection.csv", injection.injection_table(acc))
-    with cli.atomic_write(out / "injection.md", "w") as fh:
-        fh.write("# Injection accuracy\n\n" + inj_md)
-    injection.plot_injection(acc, out / "injection.png")
-    print(inj_md)
-    written += ["injection.csv", "injection.md", "injection.png"]
-    if requirements is not None:
-        i = len(b.total.t) - 1
-        parts = {n: (r.covariance[i], np.concatenate([r.mean_R_B[i], r.mean_V_B[i]]))
-                 for n, r in b.contributions.items()}
-        k, x0 = injection.equator_frame(truth["spin_axis_B"])
-        alloc = injection.allocate_requirements(parts, requirements, truth["R_B"][-1], truth["V_B"][-1], k, x0)
-        rows = injection.allocation_rows(alloc, {"gyro": _default_sensor("gyro"), "accel": _default_sensor("accel")})
-        cli.write_csv(out / "requirements.csv", rows)
-        req_md = _allocation_markdown(rows, requirements)
-        with cli.atomic_write(out / "requirements.md", "w") as fh:
-            fh.write("# Sensor requirements from the injection accuracy\n\n" + req_md)
-        print(req_md)
-        written += ["requirements.csv", "requirements.md"]
-    print(f"budget: {len(b.terms)} terms over {b.total.t[-1]:g} s in {b.wall_time:.3f} s; wrote "
-          + ", ".join(str(out / n) for n in written))
-    return 0
-
-
-def _allocation_markdown(rows: list[dict], requirements: dict[str, float]) -> str:
-    req = ", ".join(f"{n} ≤ {v:.4g} {('m' if n in ('a', 'h_perigee', 'h_apogee') else 'rad' if n in ('i', 'raan', 'u', 'eq_L') else '')}"
-                    .rstrip() for n, v in requirements.items())
-    lines = [f"Requirements (RMS): {req}. Per term: the largest multiple of its σ that meets every requirement "
-             "alone, and with the other terms at their Table 1 values (0 = the others already break it); the "
-             "element that limits it; the allowed σ in datasheet units.", "",
-             "| term | factor alone | limited by | allowed alone | factor with others | limited by | allowed with others |",
-             "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        unit = r.get("unit", "")
-        fa = lambda x: "∞" if x == float("inf") else f"{x:.4g}"  # noqa: E731
-        aa = f"{fa(r['allowed_alone'])} {unit}" if "allowed_alone" in r else "—"
-        aw = f"{fa(r['allowed_with_others'])} {unit}" if "allowed_with_others" in r else "—"
-        lines.append(f"| `{r['term']}` | {fa(r['factor_alone'])} | {r['limited_by_alone']} | {aa} "
-                     f"| {fa(r['factor_with_others'])} | {r['limited_by_with_others']} | {aw} |")
-    return "\n".join(lines) + "\n"

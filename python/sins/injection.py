@@ -21,12 +21,17 @@ terms at their given values.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
+from ._core import normal_quantile
+from .io import save_figure
+from .sensors import UNITS, normalise_unit, parse_quantity
+from .stats import rms_interval
 
 __all__ = [
     "ELEMENTS",
@@ -42,6 +47,7 @@ __all__ = [
     "injection_table",
     "injection_markdown",
     "allocation_rows",
+    "allocation_markdown",
     "plot_injection",
 ]
 
@@ -381,9 +387,6 @@ def monte_carlo_injection(result, truth, t: float | None = None, spin_axis_B=Non
         if n in ("raan", "u", "eq_L"):
             d = (d + math.pi) % (2.0 * math.pi) - math.pi
         errors[n] = d
-    from ._core import normal_quantile
-    from .stats import rms_interval
-
     M = _core.rsw_from_B(R, V)
     runs = int(result.runs)
     rms = {n: float(np.sqrt(np.mean(d * d))) for n, d in errors.items()}
@@ -429,10 +432,6 @@ def parse_requirements(text: str, sigma_level: float = 1.0) -> dict[str, float]:
     """``"h_perigee=5km,i=0.05deg"`` → {element: required RMS (1σ) in SI}. Units from
     ``sins.sensors.UNITS`` (length: m, km, …; angle: rad, deg, arcmin, …; none for e); values are
     divided by ``sigma_level`` (3 when they are 3σ figures). Raises ValueError naming the entry."""
-    import re
-
-    from .sensors import UNITS, parse_quantity
-
     if not isinstance(text, str) or not text.strip():
         raise ValueError("require: expected 'element=value[unit],…', e.g. 'h_perigee=5km,i=0.05deg'")
     if not (isinstance(sigma_level, (int, float)) and math.isfinite(sigma_level) and sigma_level > 0):
@@ -501,8 +500,6 @@ def allocation_rows(allocation: Mapping[str, Mapping], imu_params: Mapping[str, 
     """Rows of the requirement allocation: the scale factors of :func:`allocate_requirements` and,
     where the term has a datasheet parameter, the allowed value of that parameter (given value ×
     factor) in datasheet units. ``imu_params``: {"gyro": SensorErrorParams, "accel": …}."""
-    from .sensors import UNITS, _normalise_unit
-
     rows = []
     for term, al in allocation.items():
         sensor, kind = term.split(".", 1)
@@ -512,7 +509,7 @@ def allocation_rows(allocation: Mapping[str, Mapping], imu_params: Mapping[str, 
         if field is not None and (sensor, field) in _REPORT_UNIT and sensor in imu_params:
             dim, unit = _REPORT_UNIT[(sensor, field)]
             value = np.asarray(getattr(imu_params[sensor], field), dtype=float)
-            scale = UNITS[dim][_normalise_unit(unit)]
+            scale = UNITS[dim][normalise_unit(unit)]
             given = float(np.max(value)) / scale
             row.update(parameter=field, unit=unit, given=given, allowed_alone=given * al["alone"],
                        allowed_with_others=given * al["with_others"])
@@ -554,6 +551,23 @@ def plot_injection(acc: Mapping[str, InjectionAccuracy], path, title: str = "",
     # Fixed margins (tight_layout would draw the figure once more): room for the rotated term names.
     longest = max((len(t) for t in terms), default=10)
     fig.subplots_adjust(left=0.035, right=0.995, top=0.80, bottom=min(0.5, 0.06 + 0.013 * longest), wspace=0.32)
-    from .cli import save_figure
-
     save_figure(fig, path, dpi=110)
+
+
+def allocation_markdown(rows: list[dict], requirements: dict[str, float]) -> str:
+    """The rows of :func:`allocation_rows` for ``requirements`` (element -> RMS, SI) as Markdown."""
+    req = ", ".join(f"{n} ≤ {v:.4g} {('m' if n in ('a', 'h_perigee', 'h_apogee') else 'rad' if n in ('i', 'raan', 'u', 'eq_L') else '')}"
+                    .rstrip() for n, v in requirements.items())
+    lines = [f"Requirements (RMS): {req}. Per term: the largest multiple of its σ that meets every requirement "
+             "alone, and with the other terms at their Table 1 values (0 = the others already break it); the "
+             "element that limits it; the allowed σ in datasheet units.", "",
+             "| term | factor alone | limited by | allowed alone | factor with others | limited by | allowed with others |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        unit = r.get("unit", "")
+        fa = lambda x: "∞" if x == float("inf") else f"{x:.4g}"  # noqa: E731
+        aa = f"{fa(r['allowed_alone'])} {unit}" if "allowed_alone" in r else "—"
+        aw = f"{fa(r['allowed_with_others'])} {unit}" if "allowed_with_others" in r else "—"
+        lines.append(f"| `{r['term']}` | {fa(r['factor_alone'])} | {r['limited_by_alone']} | {aa} "
+                     f"| {fa(r['factor_with_others'])} | {r['limited_by_with_others']} | {aw} |")
+    return "\n".join(lines) + "\n"

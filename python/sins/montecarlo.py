@@ -1,4 +1,5 @@
-"""Monte Carlo error analysis: ``sins.monte_carlo`` and the ``python -m sins montecarlo`` CLI.
+"""Monte Carlo error analysis: ``sins.monte_carlo`` (the command ``python -m sins montecarlo`` is
+:mod:`sins.commands.montecarlo`).
 
 The realizations run in C++ threads (``sins._core._monte_carlo_moments``, GIL released); this
 module turns their moments into statistics, shows a progress bar, and can spread the work over
@@ -18,7 +19,6 @@ for X in R, V, phi (and ``*_phi_S`` for the body-frame attitude error).
 """
 from __future__ import annotations
 
-import argparse
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -27,8 +27,11 @@ import numpy as np
 
 from . import _core
 from .data import seed_paper
+from .io import check_output_file, save_npz
 
-__all__ = ["MonteCarloResult", "monte_carlo", "PAPER_TERMS", "add_arguments", "run"]
+__all__ = ["MonteCarloResult", "monte_carlo", "PAPER_TERMS", "PAPER_T0", "PARAM_FIELDS", "output_stride",
+           "truth_output_stride", "truth_dt", "default_sensor", "plain_mapping", "FORMS", "SCALARS", "ISAS",
+           "parse_terms"]
 
 #: The seed paper's six experiments (Tables 2-3), one term at a time.
 PAPER_TERMS = (
@@ -41,7 +44,7 @@ PAPER_TERMS = (
 )
 
 _TRUTH_KEYS = ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S", "dtheta_S", "dv_S")
-_PARAM_FIELDS = (
+PARAM_FIELDS = (
     "bias_sigma",
     "white_noise_density",
     "rate_random_walk",
@@ -124,9 +127,7 @@ class MonteCarloResult:
     def to_npz(self, path):
         """Write :meth:`as_dict` to ``path`` atomically (".npz" added when missing, as numpy
         does); returns the path written."""
-        from . import cli
-
-        return cli.save_npz(cli.check_output_file(path, "path", suffix=".npz"), **self.as_dict())
+        return save_npz(check_output_file(path, "path", suffix=".npz"), **self.as_dict())
 
 
 def _truth_arrays(truth) -> dict[str, np.ndarray]:
@@ -150,7 +151,7 @@ def _truth_arrays(truth) -> dict[str, np.ndarray]:
     return out
 
 
-def _dt_of(truth) -> float:
+def truth_dt(truth) -> float:
     for getter in (lambda: truth["dt"], lambda: truth.dt):
         try:
             return float(getter())
@@ -165,13 +166,13 @@ def _dt_of(truth) -> float:
     return float(t[1] - t[0])
 
 
-def _stride(truth, output_every: float) -> int:
+def truth_output_stride(truth, output_every: float) -> int:
     if isinstance(output_every, bool) or not isinstance(output_every, (int, float, np.floating, np.integer)):
         raise TypeError(f"output_every: expected a number [s], got {type(output_every).__name__}")
     output_every = float(output_every)
     if not (math.isfinite(output_every) and output_every > 0):
         raise ValueError(f"output_every: must be > 0, got {output_every!r}")
-    dt = _dt_of(truth)
+    dt = truth_dt(truth)
     return output_stride(dt, output_every, _n_samples(truth))
 
 
@@ -213,7 +214,7 @@ def _params_state(p) -> dict:
         return {}
     if isinstance(p, dict):
         return dict(p)
-    return {f: np.array(getattr(p, f)) for f in _PARAM_FIELDS if hasattr(p, f)}
+    return {f: np.array(getattr(p, f)) for f in PARAM_FIELDS if hasattr(p, f)}
 
 
 def _params_from_state(state: dict):
@@ -225,7 +226,7 @@ def _params_from_state(state: dict):
     return p
 
 
-def _parse_terms(terms) -> tuple[str, ...]:
+def parse_terms(terms) -> tuple[str, ...]:
     if terms is None:
         return ()
     if isinstance(terms, str):
@@ -305,14 +306,9 @@ PAPER_T0 = float(seed_paper()["scenario"]["T0_s"])
 FORMS = ("increments", "rates")
 SCALARS = ("double", "float")
 ISAS = ("auto", "scalar", "avx2", "avx512")
-#: Help texts of --form / --scalar, shared by the subcommands that take them.
-FORM_HELP = ("IMU input form: 'increments' (Δθ, Δv per sample, coning/sculling compensated; default) or "
-             "'rates' (ω, f samples, the seed paper's eq. 11 by RK4)")
-SCALAR_HELP = ("scalar type of the SINS: 'double' (default) or 'float' (a flight build's precision; statistics "
-               "are accumulated in double)")
 
 
-def _mapping(obj, name: str):
+def plain_mapping(obj, name: str):
     """None, or a plain dict copy of a mapping (picklable for executors); TypeError naming ``name``."""
     if obj is None:
         return None
@@ -321,7 +317,7 @@ def _mapping(obj, name: str):
     return dict(obj)
 
 
-def _default_sensor(kind: str):
+def default_sensor(kind: str):
     """Table 1 sensor. Its densities N = σ_WN·√T0 and K = σ*·√T0 are fixed at the paper's
     T0 = 5 ms, so a simulation at another step sees the same physical sensor."""
     factory = _core.gyro_oius1000mm if kind == "gyro" else _core.accel_ce1940
@@ -413,7 +409,7 @@ def monte_carlo(
     import time
 
     t_start = time.perf_counter()
-    terms = _parse_terms(terms)
+    terms = parse_terms(terms)
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)):
         raise TypeError(f"runs: expected an int, got {type(runs).__name__}")
     if runs < 2:
@@ -434,9 +430,9 @@ def monte_carlo(
             or not 1 <= coning_samples <= 4:
         raise ValueError(f"coning_samples: must be an integer in 1..4, got {coning_samples!r}")
     arrays = _truth_arrays(truth)
-    stride = _stride(arrays, output_every)
-    gyro = _default_sensor("gyro") if gyro is None else gyro
-    accel = _default_sensor("accel") if accel is None else accel
+    stride = truth_output_stride(arrays, output_every)
+    gyro = default_sensor("gyro") if gyro is None else gyro
+    accel = default_sensor("accel") if accel is None else accel
     kw = dict(
         threads=threads,
         output_stride=stride,
@@ -447,8 +443,8 @@ def monte_carlo(
         spin_axis_B=spin_axis_B,
         scalar=scalar,
         keep_runs=keep_runs,
-        init=_mapping(init, "init"),
-        alignment=_mapping(alignment, "alignment"),
+        init=plain_mapping(init, "init"),
+        alignment=plain_mapping(alignment, "alignment"),
         isa=isa,
     )
     if keep_runs:  # the whole study's curves, refused before any chunk runs (C++ sins::max_curves_bytes)
@@ -508,7 +504,7 @@ def monte_carlo(
     return MonteCarloResult(
         t=t_out, runs=int(runs), seed=int(seed), terms=terms, mean=mean, m2=m2, curves=curves,
         wall_time=time.perf_counter() - t_start, isa=isa_ran,
-        config={"dt": _dt_of(arrays), "output_every": float(output_every), "form": form, "scalar": scalar,
+        config={"dt": truth_dt(arrays), "output_every": float(output_every), "form": form, "scalar": scalar,
                 "coning_samples": int(coning_samples), "gravity_model": str(gravity_model),
                 **({} if spin_axis_B is None else {"spin_axis_B": np.asarray(spin_axis_B, dtype=float)}),
                 "gyro": {k: np.asarray(v, dtype=float) for k, v in _params_state(gyro).items()},
@@ -517,91 +513,3 @@ def monte_carlo(
                 **({} if alignment is None else {"alignment": {k: v if isinstance(v, str) else np.asarray(v, dtype=float)
                                                                for k, v in alignment.items()}})},
     )
-
-
-# ---------------------------------------------------------------------------------------------
-# CLI: python -m sins montecarlo --terms gyro.bias --runs 30 --seed 1 --out FILE.npz
-# ---------------------------------------------------------------------------------------------
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    from . import cli
-
-    p.add_argument("--terms", default="gyro.bias", type=cli.terms_list(_parse_terms),
-                   help="comma-separated error terms, e.g. gyro.bias,accel.white_noise (default gyro.bias); "
-                        "'none' for the ideal mode")
-    p.add_argument("--runs", type=cli.int_at_least(2), default=30, help="realizations, >= 2 (default 30)")
-    p.add_argument("--seed", type=cli.nonneg_int, default=1, help="master seed (default 1)")
-    p.add_argument("--threads", type=cli.nonneg_int, default=0, help="C++ threads, 0 = all cores (default 0)")
-    p.add_argument("--dt", type=cli.positive_float, default=PAPER_T0,
-                   help="IMU sample period T0 [s] (default 0.005)")
-    p.add_argument("--output-every", type=cli.positive_float, default=1.0,
-                   help="output period [s]; must divide the 500 s flight (default 1)")
-    p.add_argument("--form", choices=FORMS, default="increments", help=FORM_HELP)
-    p.add_argument("--scalar", choices=SCALARS, default="double", help=SCALAR_HELP)
-    p.add_argument("--keep-runs", action="store_true",
-                   help="also store every realization's curves, and the orbit-element injection errors at cutoff "
-                        "(injection.* keys, see README)")
-    p.add_argument("--out", required=True, type=cli.output_file(".npz"),
-                   help="output .npz file (the suffix is added when missing)")
-    cli.add_truth_argument(p)
-    from . import alignment
-
-    alignment.add_arguments(p)
-
-
-def validate(args: argparse.Namespace) -> None:
-    """Checks across arguments, before the trajectory is solved: the output period against the
-    default scenario's duration and step (or against the --truth file's), and the alignment options."""
-    from . import alignment, cli
-
-    args.truth_data = cli.load_truth_argument(args, args.output_every)
-    if args.truth_data is None:
-        check_default_scenario_output(args.dt, args.output_every)
-    alignment.validate(args, args.dt if args.truth_data is None else _dt_of(args.truth_data))
-
-
-def check_default_scenario_output(dt: float, output_every: float) -> None:
-    """ArgumentError unless ``output_every`` fits the default launch-vehicle scenario sampled at
-    ``dt`` (its cutoff time / dt samples; see :func:`output_stride`)."""
-    from . import cli
-    from .trajectory import launch_vehicle_params
-
-    t_end = float(launch_vehicle_params().cutoff_time)
-    steps = t_end / dt
-    if abs(steps - round(steps)) > 1e-9 * steps:
-        raise cli.ArgumentError("--dt", f"must divide the flight time {t_end:g} s, got {dt:g}")
-    try:
-        output_stride(dt, output_every, int(round(steps)) + 1)
-    except ValueError as exc:
-        raise cli.ArgumentError("--output-every", str(exc).split(": ", 1)[1]) from None
-
-
-def run(args: argparse.Namespace) -> int:
-    from . import cli
-    from .trajectory import launch_vehicle_trajectory
-
-    from . import alignment
-    from .trajectory import truth_gravity
-
-    truth = getattr(args, "truth_data", None)
-    if truth is None:
-        truth = launch_vehicle_trajectory(dt=args.dt)
-    res = monte_carlo(truth, terms=args.terms, runs=args.runs, seed=args.seed, threads=args.threads,
-                      output_every=args.output_every, form=args.form, scalar=args.scalar,
-                      keep_runs=args.keep_runs, progress=True, **truth_gravity(truth),
-                      **alignment.options(args))
-    arrays = res.as_dict()
-    inj_text = ""
-    if args.keep_runs:  # every realization is there: the orbit-element errors at cutoff too
-        from . import injection
-
-        inj = injection.monte_carlo_injection(res, truth)
-        arrays.update(inj.as_dict())
-        inj_text = (f"; injection RMS a {inj.rms['a']:.4g} m, i {np.degrees(inj.rms['i']):.3g} deg, "
-                    f"h_perigee {inj.rms['h_perigee']:.4g} m")
-    path = cli.save_npz(args.out, **arrays)
-    print(f"{','.join(res.terms) or 'ideal mode'}: {res.runs} runs in {res.wall_time:.2f} s; at t = {res.t[-1]:.0f} s "
-          f"per-axis RMS: R {res.rms_R[-1]:.4g} m, V {res.rms_V[-1]:.4g} m/s, "
-          f"phi {np.degrees(res.rms_phi[-1]):.4g} deg{inj_text} -> {path}")
-    return 0

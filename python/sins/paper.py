@@ -2,7 +2,7 @@
 
 The job is the study ``examples/studies/paper.toml`` (shipped as ``sins/data/studies/paper.toml``;
 docs/studies.md), run by :mod:`sins.study` with this command's options applied
-(:func:`paper_study`) and assembled here into the paper's outputs (:func:`job_from_study`). The
+(:func:`paper_study`) and assembled into the paper's outputs (:func:`job_from_study`). The
 study holds the default launch-vehicle scenario (docs/conventions.md §3) and the Table 1 sensors
 (docs/conventions.md §4), and runs
 
@@ -21,23 +21,39 @@ Python use::
     import sins
     job = sins.paper.reproduce("out", runs=30, seed=1)
     job.tables["table2"][0]["R_axis_m"]
+
+The paper's numbers and closed forms are :mod:`sins.seed_paper` (re-exported here: ``sins.paper.
+PAPER_SIGMAS``, ``sins.paper.infer_paper_statistics``, …), its tables and report :mod:`sins.reports`,
+its figures :mod:`sins.figures`; the command ``python -m sins paper`` is :mod:`sins.commands.paper`.
+This module is the job layer (docs/architecture.md): it runs the study and writes the report.
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import math
 import os
-import platform
 import time
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
-from . import stats as _stats
-from .data import seed_paper
+from . import _core
+from . import figures as _figures
+from . import reports as _reports
+from . import study as _study
+from .alignment import comparison, default_alignment, table_rows as alignment_rows
+from .io import check_output_dir
 from .montecarlo import PAPER_T0
+from .seed_paper import (  # noqa: F401  (the paper's numbers, part of sins.paper's API)
+    ACCEL_TERMS, DOMINANCE, EQ12_EXPERIMENT, EQ12_SIGMA_WN, FACTOR, GYRO_TERMS, IDEAL_EXPERIMENT, LEVEL,
+    PAPER_RUNS, PAPER_SET, PAPER_SIGMAS, PAPER_TABLE1, QUANTITIES, STATISTICS, STUDY_FILE, T_TABLE, TERM_LABELS,
+    TERMS, UNIT_SUFFIX, Experiment, PaperJob, compared_statistic, eq12_check, experiment_of, first_order_references,
+    ideal_errors, infer_paper_statistics, inference, paper_study_problem, table_index, tail_off_params,
+)
+from .seed_paper import job_from_study as _job_without_tables
+from .study.schema import StudyError
+from .trajectory import truth_gravity
 
 __all__ = [
     "PAPER_SIGMAS",
@@ -48,307 +64,14 @@ __all__ = [
     "PaperJob",
     "infer_paper_statistics",
     "reproduce",
-    "add_arguments",
-    "run",
+    "paper_study",
+    "check_study",
+    "job_from_study",
+    "DEFAULT_OUT",
 ]
 
-# ---- the paper's numbers: one copy, python/sins/data/seed_paper.json ------------------------------
-_SEED = seed_paper()
-#: Seed paper Tables 2 (gyro) and 3 (accelerometer): σ of the position [m], velocity [m/s] and
-#: attitude [deg] error at t = 500 s, 30 realizations, T0 = 0.005 s, one error term at a time.
-#: The paper does not define its σ (see docs/paper_reproduction.md).
-PAPER_SIGMAS: dict[str, tuple[float, float, float]] = {
-    term: tuple(float(x) for x in cells)  # type: ignore[misc]
-    for table in ("table2", "table3") for term, cells in _SEED["tables"][table].items()
-}
-#: Table 1 of the seed paper as datasheet values {sensor: {term: (value, unit)}}, for the report and
-#: the closed forms; the sensors themselves come from the presets sins.gyro_oius1000mm /
-#: sins.accel_ce1940 (tests/python/test_seed_paper_data.py checks that they agree).
-PAPER_TABLE1 = {
-    kind: {term: (float(d["value"]), str(d["unit"])) for term, d in _SEED["table1"][kind].items()
-           if isinstance(d, dict)}
-    for kind in ("gyro", "accel")
-}
-GYRO_TERMS = ("gyro.bias", "gyro.white_noise", "gyro.random_walk")
-ACCEL_TERMS = ("accel.bias", "accel.white_noise", "accel.random_walk")
-TERMS = GYRO_TERMS + ACCEL_TERMS
-TERM_LABELS = {
-    "gyro.bias": "gyro systematic bias (eq. 3, 9)",
-    "gyro.white_noise": "gyro white noise",
-    "gyro.random_walk": "gyro rate random walk (eq. 4, 10)",
-    "accel.bias": "accelerometer systematic bias",
-    "accel.white_noise": "accelerometer white noise",
-    "accel.random_walk": "accelerometer random walk",
-}
-#: Quantity key -> (Monte Carlo runs attribute, table unit, factor SI -> table unit, symbol).
-QUANTITIES = {
-    "R": ("runs_R_B", "m", 1.0, "σ_R"),
-    "V": ("runs_V_B", "m/s", 1.0, "σ_V"),
-    "theta": ("runs_phi_B", "deg", 180.0 / math.pi, "σ_θ"),
-}
-#: Column-name suffix per quantity (unit in the name).
-UNIT_SUFFIX = {"R": "m", "V": "mps", "theta": "deg"}
-#: The eq. (12) check of the paper (Fig. 5): gyro white noise only, σ_WN per sample [rad/s] — the
-#: paper's own value for that check, 500× Table 1's 8.2·10⁻⁶ rad/s (a curve well above round-off).
-EQ12_SIGMA_WN = float(_SEED["eq12_check"]["sigma_wn_rad_s"])
-#: Realizations behind each of the paper's σ (its Monte Carlo size).
-PAPER_RUNS = int(_SEED["scenario"]["runs"])
-# The paper's sample period PAPER_T0 (sins.montecarlo): the sensors are always built at it, so a
-# coarser simulation step --dt simulates the same physical sensors (same N and K densities).
-#: Table epoch [s] (cutoff at 500 s).
-T_TABLE = float(_SEED["scenario"]["flight_time_s"])
-#: Acceptance band ours/paper ∈ [1/FACTOR, FACTOR] for R and V: the paper's trajectory is not
-#: published, so a cell is expected within a factor of 2, not equal (docs/conventions.md §4).
-FACTOR = 2.0
-#: The paper's "two orders of magnitude" of bias dominance, read as ≥ 100/FACTOR = 50×: the same
-#: factor-of-2 band as the cells, around 100.
-DOMINANCE = 100.0 / FACTOR
-LEVEL = 0.95
-
-
-@dataclasses.dataclass
-class Experiment:
-    """One Monte Carlo experiment: statistics in SI units (m, m/s, rad) at the output times."""
-
-    term: str
-    stats: dict[str, dict[str, np.ndarray]]      # quantity -> vector_error_statistics(...)
-    cov_axis: dict[str, np.ndarray] | None        # quantity -> pooled per-axis covariance σ (n_out,)
-    runs: dict[str, np.ndarray]                   # quantity -> (runs, n_out, 3)
-    seconds: float
-
-
-@dataclasses.dataclass
-class PaperJob:
-    """Everything the paper job computed; written to disk by :mod:`sins.report` / :mod:`sins.plots`."""
-
-    params: dict[str, Any]
-    t: np.ndarray                                  # output times [s], (n_out,)
-    k_table: int                                   # index of t = 500 s in ``t``
-    solution: dict[str, Any]                       # the trajectory's solved steering / orbit
-    trajectory: dict[str, np.ndarray]              # truth decimated to the output times
-    experiments: dict[str, Experiment]
-    ideal: dict[str, np.ndarray]                   # quantity -> (n_out, 3) errors, SI
-    eq12: dict[str, Any]
-    references: dict[str, dict[str, float]]        # first-order closed forms (see below)
-    scenario_text: str = ""                        # sins.trajectory.summary of the truth
-    inference: dict[str, Any] = dataclasses.field(default_factory=dict)  # infer_paper_statistics()
-    tables: dict[str, list[dict[str, Any]]] = dataclasses.field(default_factory=dict)
-    timings: dict[str, float] = dataclasses.field(default_factory=dict)
-    files: list[str] = dataclasses.field(default_factory=list)
-    #: term -> {"cov": sins.injection.InjectionAccuracy, "mc": sins.injection.MonteCarloInjection}
-    #: at cutoff (the last output): the orbit-element errors when guidance steers the navigated state.
-    injection: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
-
-
-# ---- small adapters over the engine's result objects --------------------------------------------
-def _get(obj: Any, name: str) -> Any:
-    if isinstance(obj, dict):
-        return obj[name]
-    return getattr(obj, name)
-
-
-def _has(obj: Any, name: str) -> bool:
-    return (name in obj) if isinstance(obj, dict) else hasattr(obj, name)
-
-
-def _as_array(x: Any) -> np.ndarray:
-    return np.asarray(x, dtype=float)
-
-
-def _quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """(n, 4) unit quaternions, w first (q_B_S) -> (n, 3, 3) rotation matrices C_B_S."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    c = np.empty((q.shape[0], 3, 3))
-    c[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    c[:, 0, 1] = 2 * (x * y - w * z)
-    c[:, 0, 2] = 2 * (x * z + w * y)
-    c[:, 1, 0] = 2 * (x * y + w * z)
-    c[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    c[:, 1, 2] = 2 * (y * z - w * x)
-    c[:, 2, 0] = 2 * (x * z - w * y)
-    c[:, 2, 1] = 2 * (y * z + w * x)
-    c[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return c
-
-
-def _cumtrapz(y: np.ndarray, dt: float) -> np.ndarray:
-    """Cumulative trapezoid along axis 0, starting at 0."""
-    out = np.zeros_like(y)
-    out[1:] = np.cumsum(0.5 * dt * (y[1:] + y[:-1]), axis=0)
-    return out
-
-
-def first_order_references(truth: Any, gyro: dict[str, float], accel: dict[str, float],
-                           t_end: float) -> dict[str, dict[str, float]]:
-    """Sensor-and-time closed forms (pooled per-axis σ at ``t_end``), for the report's explanations.
-
-    First order, gravity feedback neglected (the 2μ/r³ radial and −μ/r³ horizontal couplings
-    change the numbers by a few per cent over 500 s), with the true attitude history C_B_S(t):
-
-    - a body-fixed bias b (σ_S per axis) enters the base frame as C_B_S·b, so with
-      A(t) = ∫₀ᵗ C_B_S dτ: accel bias σ_V = σ_S‖A(T)‖_F/√3, σ_R = σ_S‖∫₀ᵀA dt‖_F/√3;
-      gyro bias σ_θ = σ_S‖A(T)‖_F/√3 (φ̇ = −C·δω, docs/conventions.md §5). Non-rotating: σ_S·T, σ_S·T²/2.
-    - white noise (density N = σ_WN·√T0) is isotropic, so rotation drops out exactly:
-      accel σ_V = N√T, σ_R = N·T^{3/2}/√3; gyro σ_θ = N√T (seed eq. 12).
-    - random walk K = σ*·√T0 (eq. 10), non-rotating: accel σ_V = K·T^{3/2}/√3,
-      σ_R = K·T^{5/2}/√20; gyro σ_θ = K·T^{3/2}/√3 (an upper bound: rotation averages it).
-
-    Gyro-driven position/velocity errors (δV̇ = f_B × φ) depend on the specific-force history and
-    have no sensor-only closed form; the covariance column gives them.
-    ``gyro``/``accel``: dict with ``bias`` (σ_S), ``N``, ``K`` (per-axis, SI).
-    """
-    t = _as_array(_get(truth, "t"))
-    q = _as_array(_get(truth, "q_B_S"))
-    dt = float(t[1] - t[0])
-    k = int(np.argmin(np.abs(t - t_end)))
-    c = _quat_to_matrix(q[: k + 1])
-    a_mat = _cumtrapz(c, dt)                # A(t)
-    aa_mat = _cumtrapz(a_mat, dt)           # ∫A dt
-    big_t = float(t[k] - t[0])
-    norm_a = float(np.linalg.norm(a_mat[-1])) / math.sqrt(3.0)
-    norm_aa = float(np.linalg.norm(aa_mat[-1])) / math.sqrt(3.0)
-    rad2deg = 180.0 / math.pi
-    return {
-        "accel.bias": {"R": accel["bias"] * norm_aa, "V": accel["bias"] * norm_a},
-        "accel.white_noise": {"R": accel["N"] * big_t ** 1.5 / math.sqrt(3.0), "V": accel["N"] * math.sqrt(big_t)},
-        "accel.random_walk": {"R": accel["K"] * big_t ** 2.5 / math.sqrt(20.0),
-                              "V": accel["K"] * big_t ** 1.5 / math.sqrt(3.0)},
-        "gyro.bias": {"theta": gyro["bias"] * norm_a * rad2deg},
-        "gyro.white_noise": {"theta": gyro["N"] * math.sqrt(big_t) * rad2deg},
-        "gyro.random_walk": {"theta": gyro["K"] * big_t ** 1.5 / math.sqrt(3.0) * rad2deg},
-        "_geometry": {"T": big_t, "A_rms": norm_a, "A_int_rms": norm_aa},
-    }
-
-
-#: Candidate readings of the paper's undefined σ, in the order preferred when several fit.
-STATISTICS = ("axis", "3d")
-_STAT_FACTOR = {"axis": 1.0, "3d": math.sqrt(3.0)}
-_STAT_WORDS = {"axis": "per-axis RMS", "3d": "3-D RMS"}
-
-
-def _sinh_minus_id_over_cube(y: float) -> float:
-    """(sinh y − y)/y³, with its Taylor series for |y| < 0.1 (1/6 + y²/120 + y⁴/5040 + y⁶/362880;
-    the next term y⁸/39916800 is < 3e-16 there)."""
-    if abs(y) < 0.1:
-        y2 = y * y
-        return 1.0 / 6.0 + y2 * (1.0 / 120.0 + y2 * (1.0 / 5040.0 + y2 / 362880.0))
-    return (math.sinh(y) - y) / y ** 3
-
-
-def infer_paper_statistics(paper_runs: int = PAPER_RUNS, t_end: float = T_TABLE, level: float = LEVEL,
-                           mu: float = 3.986004418e14, earth_radius: float = 6378137.0) -> dict[str, Any]:
-    """Which of our statistics the paper's σ can be, from its own numbers and closed forms alone.
-
-    Independent of our trajectory and of our Monte Carlo: each check uses Table 1, the flight time
-    T and bounds valid for *any* attitude history and any trajectory above the Earth's surface.
-    The first-order error equations (docs/conventions.md §5) are δV̇ = f_B×φ + C·δf + G·δR, φ̇ = −C·δω, with the
-    gravity gradient G of largest eigenvalue 2μ/r³ ≤ ω² = 2μ/R_E³. Per realization, the comparison
-    lemma for ÿ = ω²y + |u| bounds |δR|, |δV| by the scalar solutions, so for a body-fixed
-    accelerometer bias (σ_S per axis, |C·b| = |b|) the per-axis pooled RMS obeys
-    σ_V ≤ σ_S·sinh(ωT)/ω and σ_R ≤ σ_S·(cosh(ωT) − 1)/ω², and for isotropic white noise of
-    density N, σ_V² ≤ N²·(T/2 + sinh(2ωT)/(4ω)), σ_R² ≤ N²·(sinh(2ωT)/(4ω) − T/2)/ω²
-    (ω → 0: σ_S·T, σ_S·T²/2, N√T, N·T^{3/2}/√3). Gyro white noise gives exactly
-    σ_θ = N√T per axis (rotation drops out; seed eq. 12). The 3-D RMS is √3 × per-axis.
-
-    A paper value from ``paper_runs`` realizations lies, with probability ``level``, within
-    [sqrt(χ²_lo/k), sqrt(χ²_hi/k)] × σ for k ≥ paper_runs degrees of freedom; we take the widest
-    case k = paper_runs, so a candidate is rejected only if the paper's value is outside even that
-    (upper bounds: only the upper side is tested). R and V are read with one statistic (the paper's
-    eq. 7 defines both as the σ of a vector's error); θ with the one its eq. (12) check implies.
-
-    Returns
-    -------
-    dict with ``vector`` (statistic for R and V), ``attitude`` (for θ), each in STATISTICS, and
-    ``evidence``: rows (cell, kind, candidate, prediction, plausible_lo, plausible_hi, paper, fits).
-    """
-    lo_f, hi_f = _stats.rms_interval(1.0, paper_runs, level)   # σ̂/σ range is [1/hi_f, 1/lo_f]
-    f_lo, f_hi = 1.0 / hi_f, 1.0 / lo_f
-    w = math.sqrt(2.0 * mu / earth_radius ** 3)
-    big_t = float(t_end)
-    x = w * big_t
-    acc_s, acc_n = PAPER_TABLE1["accel"]["bias"][0], PAPER_TABLE1["accel"]["white_noise"][0] * math.sqrt(PAPER_T0)
-    gyro_n = PAPER_TABLE1["gyro"]["white_noise"][0] * math.sqrt(PAPER_T0)
-    # Cancellation-free forms: cosh x − 1 = 2·sinh²(x/2); sinh(2x)/(4ω) − T/2 = 2·T³·ω²·S(2x)
-    # with S(y) = (sinh y − y)/y³ (Taylor branch for small y), so σ_R² ≤ N²·2·T³·S(2x).
-    sinhc = math.sinh(x) / x if x > 1e-8 else 1.0
-    checks = [  # (cell, quantity group, kind, per-axis value, paper value)
-        ("accel.bias σ_R", "vector", "upper bound",
-         acc_s * 2.0 * (math.sinh(0.5 * x) / w) ** 2, PAPER_SIGMAS["accel.bias"][0]),
-        ("accel.bias σ_V", "vector", "upper bound", acc_s * big_t * sinhc, PAPER_SIGMAS["accel.bias"][1]),
-        ("accel.white_noise σ_R", "vector", "upper bound",
-         acc_n * math.sqrt(2.0 * big_t ** 3 * _sinh_minus_id_over_cube(2.0 * x)), PAPER_SIGMAS["accel.white_noise"][0]),
-        ("accel.white_noise σ_V", "vector", "upper bound",
-         acc_n * math.sqrt(big_t / 2 + big_t * math.sinh(2 * x) / (4 * x) if x > 1e-8 else big_t),
-         PAPER_SIGMAS["accel.white_noise"][1]),
-        ("gyro.white_noise σ_θ [deg]", "attitude", "exact", math.degrees(gyro_n * math.sqrt(big_t)),
-         PAPER_SIGMAS["gyro.white_noise"][2]),
-    ]
-    evidence = []
-    for cell, group, kind, axis_value, paper_value in checks:
-        for cand in STATISTICS:
-            pred = axis_value * _STAT_FACTOR[cand]
-            lo = 0.0 if kind == "upper bound" else pred * f_lo
-            hi = pred * f_hi
-            evidence.append({"cell": cell, "group": group, "kind": kind, "candidate": cand, "prediction": pred,
-                             "plausible_lo": lo, "plausible_hi": hi, "paper": paper_value,
-                             "fits": bool(lo <= paper_value <= hi)})
-    out: dict[str, Any] = {"evidence": evidence, "omega": w, "sampling_range": (f_lo, f_hi), "paper_runs": paper_runs}
-    for group in ("vector", "attitude"):
-        fitting = [c for c in STATISTICS
-                   if all(e["fits"] for e in evidence if e["group"] == group and e["candidate"] == c)]
-        out[group] = fitting[0] if fitting else "axis"
-        out[group + "_fitting"] = fitting
-    return out
-
-
-def compared_statistic(quantity: str, inference: dict[str, Any]) -> str:
-    """The statistic ('axis' or '3d') compared with the paper for quantity R, V or theta."""
-    return inference["attitude"] if quantity == "theta" else inference["vector"]
-
-
-def _const(name: str, default: float) -> float:
-    """A constant of include/sins/flight/constants.hpp through the bindings (sins.constants)."""
-    import sins
-
-    c = getattr(sins, "constants", None)
-    return float(c[name]) if isinstance(c, dict) and name in c else default
-
-
-def _sensor_numbers(p: Any) -> dict[str, float]:
-    """Per-axis σ_S, N, K (first axis; the presets are isotropic) of a SensorErrorParams."""
-    def first(name: str) -> float:
-        return float(np.asarray(_get(p, name), dtype=float).reshape(-1)[0])
-    return {"bias": first("bias_sigma"), "N": first("white_noise_density"), "K": first("rate_random_walk")}
-
-
-def _solution_dict(traj: Any) -> dict[str, Any]:
-    sol = _get(traj, "solution") if _has(traj, "solution") else {}
-    if not isinstance(sol, dict):
-        sol = {k: getattr(sol, k) for k in dir(sol) if not k.startswith("_")}
-    out = {}
-    for k, v in sol.items():
-        if callable(v):
-            continue
-        a = np.asarray(v)
-        out[k] = a.tolist() if a.ndim else (a.item() if a.dtype.kind in "fiub" else str(v))
-    return out
-
-
-def _integral_of_specific_force(traj: Any) -> float:
-    """∫|f_S| dt over the flight [m/s] (the ideal velocity gain; the lever arm of gyro errors)."""
-    t = _as_array(_get(traj, "t"))
-    f = np.linalg.norm(_as_array(_get(traj, "f_S")), axis=1)
-    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))
-
-
-def _decimated_truth(traj: Any, t_out: np.ndarray) -> dict[str, np.ndarray]:
-    t = _as_array(_get(traj, "t"))
-    idx = np.clip(np.searchsorted(t, t_out - 1e-9), 0, t.size - 1)
-    out = {"t": t[idx]}
-    for name in ("R_B", "V_B", "q_B_S", "omega_S", "f_S", "euler"):
-        if _has(traj, name):
-            out[name] = _as_array(_get(traj, name))[idx]
-    return out
+#: Default output folder of ``python -m sins paper`` (the README's).
+DEFAULT_OUT = "out/paper"
 
 
 # ---- the job --------------------------------------------------------------------------------------
@@ -399,11 +122,7 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     if write:
         if out is None:
             raise ValueError("out: an output folder is required when write=True")
-        from . import cli
-
-        cli.check_output_dir(out, "out")  # fail now, not after the computation; created at write time
-
-    from . import study as _study
+        check_output_dir(out, "out")  # fail now, not after the computation; created at write time
 
     t_start = time.perf_counter()
     res = paper_study(runs=runs, seed=seed, threads=threads, dt=dt, output_every=output_every, level=level, out=out)
@@ -412,12 +131,10 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
     res["output"].update(tables=[], figures=[])
     pool = None
     if write:
-        from . import plots as _plots
-
-        _plots.decimation_enabled()  # a bad SINS_FIGURE_DECIMATION raises before any work
+        _figures.decimation_enabled()  # a bad SINS_FIGURE_DECIMATION raises before any work
         # The figure workers fork now (no threads yet) and import matplotlib while we compute; each
         # figure is handed to them as soon as its data exist, and written to disk at the end.
-        pool = _plots.start_pool()
+        pool = _figures.start_pool()
     try:
         plan = _study.plan(res)
         if pool is not None:
@@ -429,28 +146,25 @@ def reproduce(out: str | os.PathLike | None, runs: int = 30, seed: int = 1, thre
         job = job_from_study(r, command=command, out=out)
         job.timings["compute"] = time.perf_counter() - t_start
         if write:
-            from . import alignment as _alignment
-            from . import report as _report
-
-            def alignment_section() -> str:
+            def appendix() -> str:
                 # Beyond the paper (issue 15): initial-condition and pad-alignment rows and figure, in
                 # their own files and a section appended to report.md; Tables 2-3 are not touched.
                 t0 = time.perf_counter()
-                text = _alignment.paper_section(r.plan.truth, out, runs=int(runs), seed=int(seed),
-                                                threads=int(threads), output_every=float(output_every),
-                                                figures=pool, **_trajectory_gravity(r.plan.truth))
+                text = alignment_section(r.plan.truth, out, runs=int(runs), seed=int(seed),
+                                         threads=int(threads), output_every=float(output_every),
+                                         figures=pool, **truth_gravity(r.plan.truth))
                 job.timings["alignment"] = time.perf_counter() - t0
                 return text
 
             t0 = time.perf_counter()
-            _report.write_all(job, out, traj=r.plan.truth, t_start=t_start, pool=pool, appendix=alignment_section)
+            _reports.write_all(job, out, traj=r.plan.truth, t_start=t_start, pool=pool, appendix=appendix)
             job.timings["write"] = time.perf_counter() - t0 - job.timings["alignment"]
     finally:
         if pool is not None:
             pool.close()
     job.timings["total"] = time.perf_counter() - t_start
     if write:
-        _report.write_run_json(job, out)
+        _reports.write_run_json(job, out)
     return job
 
 
@@ -464,20 +178,26 @@ def _plot_truth(traj: Any) -> dict[str, Any]:
     return {k: traj[k] for k in keys}
 
 
-#: The paper job's study file (shipped in the package; examples/studies/paper.toml links to it).
-STUDY_FILE = "paper.toml"
-#: The sensor set of Tables 2-3 and the experiments the paper's outputs are made of.
-PAPER_SET = "paper"
-IDEAL_EXPERIMENT = "ideal"
-EQ12_EXPERIMENT = "eq12"
+
+def alignment_section(truth, out, runs: int, seed: int, threads: int = 0, output_every: float = 1.0,
+                      t: float = 500.0, figures=None, **gravity) -> str:
+    """The paper job's extra section (beside, never inside, Tables 2–3): computes the
+    initial-condition and pad-alignment rows and comparison (:mod:`sins.alignment`), writes
+    ``alignment.csv``, ``alignment.md`` and ``fig_alignment.png`` into ``out``
+    (:func:`sins.reports.write_alignment`) and returns the Markdown section. ``figures``: a
+    sins.figures.FigurePool to render the figure in (written by its ``wait``), else it is drawn
+    here."""
+    gyro, accel = _core.gyro_oius1000mm(0.005), _core.accel_ce1940(0.005)
+    rows = alignment_rows(truth, t=t, gyro=gyro, accel=accel, output_every=output_every, **gravity)
+    cmp = comparison(truth, gyro=gyro, accel=accel, runs=runs, seed=seed + 2000, threads=threads,
+                     output_every=output_every, **gravity)
+    return _reports.write_alignment(out, rows, cmp, default_alignment(), runs, figures=figures)
 
 
 def paper_study(runs: int = PAPER_RUNS, seed: int = 1, threads: int = 0, dt: float = PAPER_T0,
                 output_every: float = 1.0, level: float = LEVEL, out: str | os.PathLike | None = None) -> dict[str, Any]:
     """The resolved paper study (examples/studies/paper.toml) with the paper command's options:
     ``runs`` for every experiment with error terms (the ideal mode keeps its 2), one ``seed``."""
-    from . import study as _study
-
     res = _study.resolve(_study.load(_study.bundled(STUDY_FILE)))
     res["simulation"].update(dt=float(dt), output_every=float(output_every), threads=int(threads), level=float(level))
     for e in res["experiment"]:
@@ -490,150 +210,17 @@ def paper_study(runs: int = PAPER_RUNS, seed: int = 1, threads: int = 0, dt: flo
 
 
 def check_study(res: dict[str, Any]) -> None:
-    """A resolved study with ``output.paper = true`` has what the paper's outputs are made of:
-    the sensor set ``paper`` alone in each of the six Table 2-3 terms (one runs/seed), the ideal
-    mode (``ideal``, no terms) and the eq. (12) check (``eq12``, gyro white noise only)."""
-    from .study import StudyError
-
-    if PAPER_SET not in res["sensors"]:
-        raise StudyError("output.paper", f"needs a sensor set [sensors.{PAPER_SET}] (the Table 1 sensors)")
-    singles = {}
-    for e in res["experiment"]:
-        if e["sensors"] != PAPER_SET:
-            continue
-        terms = e["terms"] if isinstance(e["terms"], list) else []
-        if e["mode"] != "together":
-            for t in terms:
-                singles.setdefault(t, e)
-        elif len(terms) == 1:
-            singles.setdefault(terms[0], e)
-    missing = [t for t in TERMS if t not in singles]
-    if missing:
-        raise StudyError("output.paper", f"needs an experiment of sensor set {PAPER_SET!r} with each of "
-                         f"{', '.join(missing)} alone")
-    if len({(singles[t]["runs"], singles[t]["seed"]) for t in TERMS}) != 1:
-        raise StudyError("output.paper", "the six Table 2-3 experiments must share one runs and one seed")
-    by_name = {e["name"]: e for e in res["experiment"]}
-    if IDEAL_EXPERIMENT not in by_name or by_name[IDEAL_EXPERIMENT]["terms"] != []:
-        raise StudyError("output.paper", f"needs an experiment named {IDEAL_EXPERIMENT!r} with terms = [] (ideal mode)")
-    if EQ12_EXPERIMENT not in by_name or by_name[EQ12_EXPERIMENT]["terms"] != ["gyro.white_noise"]:
-        raise StudyError("output.paper", f"needs an experiment named {EQ12_EXPERIMENT!r} with terms = "
-                         '["gyro.white_noise"] (the eq. (12) check)')
+    """A resolved study with ``output.paper = true`` has what the paper's outputs are made of
+    (:func:`sins.seed_paper.paper_study_problem`); StudyError naming ``output.paper`` if not."""
+    problem = paper_study_problem(res)
+    if problem is not None:
+        raise StudyError("output.paper", problem)
 
 
 def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | None = None) -> PaperJob:
     """The paper job (Tables 2-3, the ideal mode, the eq. (12) check, injection accuracy) from a
     study run (:func:`sins.study.run_plan`) of a study that passes :func:`check_study`."""
-    import sins
-
-    from . import injection as _injection
-    from . import trajectory as _trajectory
-
-    res = r.plan.resolved
-    sim = res["simulation"]
-    traj = r.plan.truth
-    level = sim["level"]
-    single = {x.experiment.terms[0]: x for x in r.experiments.values()
-              if x.experiment.sensors == PAPER_SET and len(x.experiment.terms) == 1}
-    experiments: dict[str, Experiment] = {}
-    inj: dict[str, dict[str, Any]] = {}
-    timings: dict[str, float] = {"trajectory": r.timings.get("trajectory", math.nan)}
-    k_eq, x0_eq = _injection.equator_frame(traj["spin_axis_B"])
-    for term in TERMS:
-        x = single[term]
-        experiments[term] = _experiment(term, x)
-        cov = x.cov
-        # Injection accuracy at cutoff: covariance and Monte Carlo routes (sins.injection).
-        inj[term] = {
-            "cov": _injection.injection_accuracy(cov.covariance[-1], traj["R_B"][-1], traj["V_B"][-1], k_eq, x0_eq,
-                                                 mean=np.concatenate([cov.mean_R_B[-1], cov.mean_V_B[-1]])),
-            "mc": _injection.monte_carlo_injection(x.mc, traj),
-        }
-        timings[term] = x.seconds
-    t_out = single[TERMS[0]].t
-    # Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every realization is
-    # the same deterministic run; the engine needs >= 2, we show the first.
-    ideal_x = r.experiments[IDEAL_EXPERIMENT]
-    ideal = _ideal(ideal_x)
-    timings["ideal mode"] = ideal_x.seconds
-    x12 = r.experiments[EQ12_EXPERIMENT]
-    eq12 = _eq12(x12)
-    timings["eq. (12) check"] = x12.seconds
-
-    gyro, accel = r.plan.sensors[PAPER_SET]
-    k_table = _k_table(t_out)
-    refs = first_order_references(traj, _sensor_numbers(gyro), _sensor_numbers(accel), float(t_out[k_table]))
-    e0 = single[TERMS[0]].experiment
-    params = {
-        "command": command or "python -m sins study " + os.fspath(res["output"]["directory"]) + "/resolved.toml",
-        "runs": int(e0.runs), "seed": int(e0.seed), "threads": int(sim["threads"]), "dt": float(sim["dt"]),
-        "output_every": float(sim["output_every"]), "level": float(level), "t_table": float(t_out[k_table]),
-        "T0": PAPER_T0, "int_f": _integral_of_specific_force(traj),
-        "out": os.fspath(out) if out is not None else res["output"]["directory"],
-        "sins_version": getattr(sins, "__version__", "?"), "numpy": np.__version__,
-        "python": platform.python_version(), "platform": platform.platform(),
-        "cpu_count": os.cpu_count(),
-        "gyro": _sensor_numbers(gyro), "accel": _sensor_numbers(accel),
-    }
-    tp = _get(traj, "params") if _has(traj, "params") else {}
-    params.update(_tail_off_params(traj))
-    if isinstance(tp, dict) and "site_latitude" in tp and "site_azimuth" in tp:
-        params["site_latitude_deg"] = math.degrees(float(tp["site_latitude"]))
-        params["site_azimuth_deg"] = math.degrees(float(tp["site_azimuth"]))
-    job = PaperJob(params=params, t=t_out, k_table=k_table, solution=_solution_dict(traj),
-                   trajectory=_decimated_truth(traj, t_out), experiments=experiments, ideal=ideal,
-                   eq12=eq12, references=refs, scenario_text=_trajectory.summary(traj), timings=timings,
-                   inference=_inference(), injection=inj)
-    from . import report as _report
-
-    job.tables = {"table2": _report.table_rows(job, GYRO_TERMS), "table3": _report.table_rows(job, ACCEL_TERMS)}
-    return job
-
-
-def _experiment(term: str, x: Any) -> Experiment:
-    """One Table 2-3 term's Experiment from its sins.study ExperimentResult."""
-    return Experiment(term, x.stats, x.cov_axis, x.runs_x, x.seconds)
-
-
-def _ideal(x: Any) -> dict[str, np.ndarray]:
-    """Ideal mode: no error term at all -> errors at round-off (paper Fig. 4). Every realization is
-    the same deterministic run; the engine needs >= 2, we show the first."""
-    return {qty: v[0] for qty, v in x.runs_x.items()}
-
-
-def _eq12(x: Any) -> dict[str, Any]:
-    """Eq. (12) check (paper Fig. 5): gyro white noise only, σ_WN = 0.0041 rad/s per sample of
-    T0 = 0.005 s, i.e. density N = σ_WN·√T0; expected σ_θ(t) = σ_WN·√(T0·t) on each axis
-    (φ̇_B = −C_B_S·δω with isotropic white δω: the rotation C drops out of the covariance)."""
-    phi = x.runs_x["theta"]
-    t12 = x.t
-    st12 = x.stats["theta"]
-    k12 = int(np.argmin(np.abs(t12 - T_TABLE)))
-    expected = EQ12_SIGMA_WN * np.sqrt(PAPER_T0 * (t12 - t12[0]))
-    return {
-        "t": t12, "runs_phi_B": phi, "stats": st12, "expected": expected, "sigma_wn": EQ12_SIGMA_WN,
-        "T0": PAPER_T0, "k": k12,
-        "ratio": float(st12["rms_axis"][k12] / expected[k12]),
-        "in_ci": bool(st12["rms_axis_lo"][k12] <= expected[k12] <= st12["rms_axis_hi"][k12]),
-    }
-
-
-def _k_table(t_out: np.ndarray) -> int:
-    """Index of the table epoch (t = 500 s) in the output times."""
-    return int(np.argmin(np.abs(t_out - T_TABLE)))
-
-
-def _inference() -> dict[str, Any]:
-    return infer_paper_statistics(mu=_const("mu", 3.986004418e14), earth_radius=_const("earth_radius", 6378137.0))
-
-
-def _tail_off_params(traj: Any) -> dict[str, float]:
-    """The stage-1 thrust tail-off's start and duration [s] (Fig. 4 and the report explain its step)."""
-    tp = _get(traj, "params") if _has(traj, "params") else {}
-    if isinstance(tp, dict) and "stage1_cutoff" in tp and "stage1_tail_off" in tp:
-        return {"stage1_cutoff_s": float(tp["stage1_cutoff"]),     # start of the stage-1 thrust tail-off
-                "stage1_tail_off_s": float(tp["stage1_tail_off"])}  # its duration
-    return {}
+    return _reports.add_tables(_job_without_tables(r, command=command, out=out))
 
 
 class _EarlyFigures:
@@ -650,88 +237,26 @@ class _EarlyFigures:
         self._sent: set[str] = set()
 
     def __call__(self, name: str, x: Any) -> None:
-        from types import SimpleNamespace
-
         e = x.experiment
         if e.sensors == PAPER_SET and len(e.terms) == 1:
             self._single.setdefault(e.terms[0], x)
         for key, file, terms in self._FIGURES:
             if key not in self._sent and all(t in self._single for t in terms):
                 t_out = self._single[terms[0]].t
-                job = SimpleNamespace(t=t_out, k_table=_k_table(t_out), inference=_inference(),
-                                      experiments={t: _experiment(t, self._single[t]) for t in terms})
+                job = SimpleNamespace(t=t_out, k_table=table_index(t_out), inference=inference(),
+                                      experiments={t: experiment_of(t, self._single[t]) for t in terms})
                 self._pool.submit(key, file, _plots_slim(job))
                 self._sent.add(key)
         if name == IDEAL_EXPERIMENT and "fig4" not in self._sent:
             self._pool.submit("fig4", "fig4_ideal_mode.png", SimpleNamespace(
-                t=x.t, ideal=_ideal(x), params=_tail_off_params(self._plan.truth)))
+                t=x.t, ideal=ideal_errors(x), params=tail_off_params(self._plan.truth)))
             self._sent.add("fig4")
         if name == EQ12_EXPERIMENT and "fig5" not in self._sent:
-            self._pool.submit("fig5", "fig5_eq12.png", SimpleNamespace(eq12=_eq12(x)))
+            self._pool.submit("fig5", "fig5_eq12.png", SimpleNamespace(eq12=eq12_check(x)))
             self._sent.add("fig5")
 
 
 def _plots_slim(job: Any) -> Any:
     """The experiments without their realizations (no figure of the terms draws them)."""
-    import dataclasses
-
     job.experiments = {t: dataclasses.replace(e, runs={}) for t, e in job.experiments.items()}
     return job
-
-
-def _trajectory_gravity(traj: Any) -> dict[str, Any]:
-    """The truth's gravity model as keyword arguments (sins.trajectory.truth_gravity)."""
-    from .trajectory import truth_gravity
-
-    return truth_gravity(traj)
-
-
-# ---- command line ---------------------------------------------------------------------------------
-#: Default output folder of ``python -m sins paper`` (the README's).
-DEFAULT_OUT = "out/paper"
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``python -m sins paper``."""
-    from . import cli
-
-    parser.add_argument("--out", default=DEFAULT_OUT, type=cli.output_dir,
-                        help="output folder, created with its parents if needed (default: %(default)s)")
-    parser.add_argument("--runs", type=cli.int_at_least(2), default=PAPER_RUNS,
-                        help=f"realizations per experiment, >= 2 (default: {PAPER_RUNS}, as the paper)")
-    parser.add_argument("--seed", type=cli.nonneg_int, default=1, help="base random seed (default: %(default)s)")
-    parser.add_argument("--threads", type=cli.nonneg_int, default=0, help="worker threads, 0 = all cores (default: 0)")
-    parser.add_argument("--dt", type=cli.positive_float, default=PAPER_T0,
-                        help="sample period T0 [s] (default: 0.005 as the paper; coarser = quick look)")
-    parser.add_argument("--output-every", type=cli.positive_float, default=1.0, dest="output_every",
-                        help="output interval of the statistics [s]; must divide the 500 s flight (default: %(default)s)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-
-
-def validate(args: argparse.Namespace) -> None:
-    """Checks across arguments, before the trajectory is solved."""
-    from .montecarlo import check_default_scenario_output
-
-    check_default_scenario_output(args.dt, args.output_every)
-
-
-def run(args: argparse.Namespace) -> int:
-    """Entry point of ``python -m sins paper`` (errors: the one handler of sins.cli)."""
-    from . import report as _report
-
-    job = reproduce(args.out, runs=args.runs, seed=args.seed, threads=args.threads, dt=args.dt,
-                    output_every=args.output_every, progress=not args.no_progress)
-    print(_report.console_summary(job))
-    return 0
-
-
-def _json_default(o: Any) -> Any:  # used by report.write_run_json
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, np.generic):
-        return o.item()
-    return str(o)
-
-
-def dumps(obj: Any) -> str:
-    return json.dumps(obj, indent=2, default=_json_default, ensure_ascii=False)

@@ -14,7 +14,7 @@ Stable API:
 - :func:`read_poses` — a pose CSV (the layouts of :data:`POSE_LAYOUTS`);
 - :func:`write_imu_log` / :func:`replay_initial_state` — the truth as a replay input log;
 - :func:`validation_report` — how far the spline departs from the samples, peak ω / f;
-- :func:`add_arguments` / :func:`run` — ``python -m sins truth --poses FILE.csv ...``.
+- the command ``python -m sins truth --poses FILE.csv ...`` is :mod:`sins.commands.truth`.
 
 Geodetic input (``lat_deg``, ``lon_deg``, ``height_m`` on WGS 84, attitude as NED roll/pitch/yaw
 ``rpy_deg`` or as ``q_B_S``) is turned into the inertial base frame B of ``BaseFrame.at_site``:
@@ -24,7 +24,6 @@ Earth's spin axis in B comes from it, so every gravity model works.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -35,6 +34,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import _core
+from .io import atomic_write, check_output_dir, check_output_file, make_output_dir, read_table, save_figure
+from .replay import INCREMENT_COLUMNS, RATE_COLUMNS
 
 __all__ = [
     "POSE_LAYOUTS",
@@ -44,8 +45,7 @@ __all__ = [
     "write_imu_log",
     "replay_initial_state",
     "validation_report",
-    "add_arguments",
-    "run",
+    "with_file_line",
 ]
 
 #: Accepted CSV headers (any column order; extra columns are ignored):
@@ -264,43 +264,19 @@ def read_poses(path: str | os.PathLike) -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"poses: no such file {str(path)!r}")
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        lines = fh.read().splitlines()
-    header: list[str] | None = None
-    layout = None
-    rows: list[list[float]] = []
-    line_no: list[int] = []
-    idx: list[int] = []
-    for i, raw in enumerate(lines, start=1):
-        s = raw.strip()
-        if not s or s.startswith("#"):
-            continue
-        if header is None:
-            header = [h.strip() for h in s.split(",")]
-            for name, cols in POSE_LAYOUTS.items():
-                if all(c in header for c in cols):
-                    layout = name
-                    break
-            if layout is None:
-                raise ValueError(f"{path}:{i}: header [{', '.join(header)}] has neither layout: "
-                                 + "; ".join(f"{n}: {','.join(c)}" for n, c in POSE_LAYOUTS.items()))
-            idx = [header.index(c) for c in POSE_LAYOUTS[layout]]
-            continue
-        fields = [f.strip() for f in s.split(",")]
-        if len(fields) != len(header):
-            raise ValueError(f"{path}:{i}: expected {len(header)} fields, got {len(fields)}")
-        vals = []
-        for c, j in zip(POSE_LAYOUTS[layout], idx):
-            try:
-                vals.append(float(fields[j]))
-            except ValueError:
-                raise ValueError(f"{path}:{i}: field {c}: {fields[j]!r} is not a number") from None
-        rows.append(vals)
-        line_no.append(i)
-    if header is None or not rows:
-        raise ValueError(f"{path}: no samples (empty file{' after the header' if header else ''})")
-    a = np.asarray(rows, dtype=np.float64)
-    out: dict[str, Any] = {"t": a[:, 0], "_lines": np.asarray(line_no), "_path": str(path), "_layout": layout}
+    found: list[str] = []
+
+    def columns(header: list[str], line: int) -> list[tuple[str, int]]:
+        for name, cols in POSE_LAYOUTS.items():
+            if all(c in header for c in cols):
+                found.append(name)
+                return [(c, header.index(c)) for c in cols]
+        raise ValueError(f"{path}:{line}: header [{', '.join(header)}] has neither layout: "
+                         + "; ".join(f"{n}: {','.join(c)}" for n, c in POSE_LAYOUTS.items()))
+
+    a, line_no = read_table(path, columns)
+    layout = found[0]
+    out: dict[str, Any] = {"t": a[:, 0], "_lines": line_no, "_path": str(path), "_layout": layout}
     if layout == "base":
         out["R_B"], out["q_B_S"] = a[:, 1:4].copy(), a[:, 4:8].copy()
     else:
@@ -309,7 +285,7 @@ def read_poses(path: str | os.PathLike) -> dict[str, Any]:
     return out
 
 
-def _with_line(exc: Exception, poses: Mapping[str, Any]) -> ValueError:
+def with_file_line(exc: Exception, poses: Mapping[str, Any]) -> ValueError:
     """A 'field: row i: reason' message rewritten as 'FILE:LINE (row i): field: reason'."""
     msg = str(exc)
     m = re.match(r"^([A-Za-z_]+): row (\d+): (.*)$", msg)
@@ -327,9 +303,6 @@ def write_imu_log(path: str | os.PathLike, truth: Mapping[str, Any], input: str 
     CSV with the header ``t,dtheta_x,...,dv_z`` (increments: row k holds the integrals over
     (t[k-1], t[k]], row 0 zeros) or ``t,gyro_x,...,accel_z`` (rates: ω_S, f_S at t[k]), 17
     significant digits, written atomically. The IMU axes are the body axes S."""
-    from . import cli
-    from .replay import INCREMENT_COLUMNS, RATE_COLUMNS
-
     if input not in ("increments", "rates"):
         raise ValueError(f"input: expected 'increments' or 'rates', got {input!r}")
     t = np.asarray(truth["t"], dtype=np.float64)
@@ -343,8 +316,8 @@ def write_imu_log(path: str | os.PathLike, truth: Mapping[str, Any], input: str 
     for i in range(3):
         log[cols[1 + i]] = a[:, i]
         log[cols[4 + i]] = b[:, i]
-    out = cli.check_output_file(path, "path")
-    with cli.atomic_write(out, "w") as fh:
+    out = check_output_file(path, "path")
+    with atomic_write(out, "w") as fh:
         data = np.column_stack([log[c] for c in cols])
         np.savetxt(fh, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
     return out
@@ -383,9 +356,7 @@ def validation_report(poses: Mapping[str, Any], truth: Mapping[str, Any], out_di
     §5), the largest rotation between neighbours (refused above 90°), and the peak |ω_S|, |f_S| the
     spline implies, against the samples' own finite-difference rate.
     """
-    from . import cli
-
-    out = cli.check_output_dir(out_dir, "out_dir")
+    out = check_output_dir(out_dir, "out_dir")
     p = _poses_in_base(poses["t"], poses.get("R_B"), poses.get("q_B_S"), poses.get("lat_deg"), poses.get("lon_deg"),
                        poses.get("height_m"), poses.get("rpy_deg"), poses.get("spin_axis_B"),
                        poses.get("azimuth_deg", 0.0))
@@ -457,83 +428,13 @@ def validation_report(poses: Mapping[str, Any], truth: Mapping[str, Any], out_di
     fig.suptitle(f"Pose-spline validation: {t.size} samples, peak |ω| {math.degrees(numbers['peak_omega_rad_s']):.3g}"
                  f" deg/s, peak |f| {numbers['peak_f_m_s2']:.3g} m/s²", fontsize=10)
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.97))
-    out = cli.make_output_dir(out, "out_dir")
-    cli.save_figure(fig, out / "validation.png", dpi=110)
+    out = make_output_dir(out, "out_dir")
+    save_figure(fig, out / "validation.png", dpi=110)
     plt.close(fig)
     md = ["# Pose-spline validation", "", "| quantity | value |", "|---|---|"]
     md += [f"| {k} | {v:.6g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in numbers.items()]
-    with cli.atomic_write(out / "validation.md", "w") as fh:
+    with atomic_write(out / "validation.md", "w") as fh:
         fh.write("\n".join(md) + "\n")
-    with cli.atomic_write(out / "validation.json", "w") as fh:
+    with atomic_write(out / "validation.json", "w") as fh:
         json.dump(numbers, fh, indent=1)
     return numbers
-
-
-# ---- CLI: python -m sins truth --poses FILE.csv --imu-rate 200 --out truth.npz --------------------
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Arguments of ``python -m sins truth``."""
-    from . import cli
-
-    p.add_argument("--poses", required=True, type=cli.input_file,
-                   help="pose CSV: header t,R_B_x,R_B_y,R_B_z,q_B_S_w,q_B_S_x,q_B_S_y,q_B_S_z (base frame [m]) or "
-                        "t,lat_deg,lon_deg,height_m,roll_deg,pitch_deg,yaw_deg (WGS 84, NED attitude)")
-    p.add_argument("--imu-rate", required=True, type=cli.positive_float, help="IMU rate [Hz]")
-    p.add_argument("--out", required=True, type=cli.output_file(".npz"),
-                   help="output truth .npz (the keys of 'python -m sins trajectory'); the suffix is added when missing")
-    p.add_argument("--gravity", choices=GRAVITY_MODELS, default="central",
-                   help="gravity model of the truth (default central; j2/wgs84 need geodetic input or --spin-axis)")
-    p.add_argument("--spin-axis", default=None, metavar="X,Y,Z",
-                   help="the Earth's spin axis in the base frame (base-frame input with --gravity j2/wgs84)")
-    p.add_argument("--azimuth-deg", type=float, default=0.0,
-                   help="base frame x axis from north [deg] (geodetic input; default 0)")
-    p.add_argument("--waypoints", action="store_true",
-                   help="the rows are waypoints (>= 2; path of degree min(5, n-1)); attitude columns still required")
-    p.add_argument("--report", default=None, type=cli.output_dir,
-                   help="also write the validation report (validation.png/.md/.json) into this folder")
-
-
-def validate(args: argparse.Namespace) -> None:
-    from . import cli
-
-    args.spin_axis_B = None
-    if args.spin_axis is not None:
-        try:
-            v = np.array([float(x) for x in args.spin_axis.split(",")])
-        except ValueError:
-            raise cli.ArgumentError("--spin-axis", f"expected X,Y,Z numbers, got {args.spin_axis!r}") from None
-        if v.shape != (3,) or not np.all(np.isfinite(v)) or not np.linalg.norm(v) > 0:
-            raise cli.ArgumentError("--spin-axis", f"expected a non-zero vector X,Y,Z, got {args.spin_axis!r}")
-        args.spin_axis_B = v / np.linalg.norm(v)
-    if not math.isfinite(args.azimuth_deg):
-        raise cli.ArgumentError("--azimuth-deg", f"must be finite, got {args.azimuth_deg}")
-
-
-def run(args: argparse.Namespace) -> int:
-    """``python -m sins truth``: read, fit, sample, write the .npz (and the report); nothing is
-    written when the poses are refused."""
-    from .trajectory import save_npz
-
-    poses = read_poses(args.poses)
-    kw = {k: v for k, v in poses.items() if not k.startswith("_")}
-    if args.spin_axis_B is not None:
-        kw["spin_axis_B"] = args.spin_axis_B
-    fn = truth_from_waypoints if args.waypoints else truth_from_poses
-    try:
-        truth = fn(imu_rate=args.imu_rate, gravity=args.gravity, azimuth_deg=args.azimuth_deg, **kw)
-    except ValueError as exc:
-        raise _with_line(exc, poses) from None
-    numbers = None
-    if args.report is not None:
-        numbers = validation_report({**kw, "azimuth_deg": args.azimuth_deg}, truth, args.report)
-    out = save_npz(truth, args.out)
-    sol = truth["solution"]
-    print(f"{poses['t'].size} {'waypoints' if args.waypoints else 'poses'} ({poses['_layout']} layout) -> "
-          f"{truth['t'].size} IMU samples at {args.imu_rate:g} Hz, gravity {args.gravity} -> {out}")
-    if "sample_residual_R_m" in sol:
-        print(f"spline at the samples: {sol['sample_residual_R_m']:.3g} m, {sol['sample_residual_attitude_rad']:.3g} rad; "
-              f"largest rotation between samples {sol['max_step_rotation_deg']:.3g} deg")
-    if numbers is not None:
-        print(f"report -> {args.report}: peak |omega| {math.degrees(numbers['peak_omega_rad_s']):.4g} deg/s at "
-              f"{numbers['peak_omega_time_s']:.3f} s, peak |f| {numbers['peak_f_m_s2']:.4g} m/s^2; half-rate fit "
-              f"departs {numbers['half_rate_fit_departure_R_m']} m")
-    return 0

@@ -1,4 +1,5 @@
-"""Replay of recorded IMU logs on the rotating Earth: ``sins.replay`` and ``python -m sins replay``.
+"""Replay of recorded IMU logs on the rotating Earth: ``sins.replay`` (the command ``python -m sins
+replay`` is :mod:`sins.commands.replay`).
 
 The log (CSV / whitespace text with a header row, or ``.npz``) holds a time column ``t`` [s] and
 either increments ``dtheta_x,dtheta_y,dtheta_z`` [rad], ``dv_x,dv_y,dv_z`` [m/s] (``input=
@@ -17,7 +18,6 @@ constant speed and height on the rotating Earth, used by the tests and the READM
 """
 from __future__ import annotations
 
-import argparse
 import math
 import os
 from pathlib import Path
@@ -26,6 +26,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import _core
+from .io import read_table, save_figure
 
 __all__ = [
     "INCREMENT_COLUMNS",
@@ -38,8 +39,8 @@ __all__ = [
     "circle_log",
     "write_imu_csv",
     "write_reference_csv",
-    "add_arguments",
-    "run",
+    "OUTPUT_KEYS",
+    "vector3",
 ]
 
 INCREMENT_COLUMNS = ("t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z")
@@ -47,7 +48,7 @@ RATE_COLUMNS = ("t", "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_
 GRAVITY_MODELS = ("central", "j2", "wgs84")
 #: Default gap tolerance: a step longer than this multiple of the median step is a gap (an error).
 GAP_FACTOR = 1.5
-_OUTPUT_KEYS = ("t", "lat_deg", "lon_deg", "height_m", "v_ned", "rpy_deg", "R_B", "V_B", "q_B_S")
+OUTPUT_KEYS = ("t", "lat_deg", "lon_deg", "height_m", "v_ned", "rpy_deg", "R_B", "V_B", "q_B_S")
 
 
 def _canonical(input: str) -> tuple[str, ...]:
@@ -80,46 +81,20 @@ def _parse_columns(columns: Mapping[str, str] | str | None, canonical: tuple[str
 
 def _read_text(path: Path, canonical: tuple[str, ...], mapping: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
     """(data (n, 7) in canonical order, line number of each row)."""
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        lines = fh.read().splitlines()
-    header = None
-    rows: list[list[float]] = []
-    line_no: list[int] = []
-    sep = None
-    idx: list[int] = []
-    for i, raw in enumerate(lines, start=1):
-        s = raw.strip()
-        if not s or s.startswith("#"):
-            continue
-        if header is None:
-            sep = "," if "," in s else None
-            header = [h.strip() for h in s.split(sep)]
-            missing = [f"{mapping[c]!r}" + (f" (for {c})" if mapping[c] != c else "") for c in canonical
-                       if mapping[c] not in header]
-            if missing:
-                other = INCREMENT_COLUMNS if canonical == RATE_COLUMNS else RATE_COLUMNS
-                hint = ""
-                if all(c in header for c in other):
-                    hint = f" (the file has the {'increments' if other == INCREMENT_COLUMNS else 'rates'} columns: " \
-                           f"use --input {'increments' if other == INCREMENT_COLUMNS else 'rates'})"
-                raise ValueError(f"{path}:{i}: column {', '.join(missing)} not in the header "
-                                 f"[{', '.join(header)}]{hint}; map other names with --columns")
-            idx = [header.index(mapping[c]) for c in canonical]
-            continue
-        fields = [f.strip() for f in s.split(sep)]
-        if len(fields) != len(header):
-            raise ValueError(f"{path}:{i}: expected {len(header)} fields, got {len(fields)}")
-        vals = []
-        for c, j in zip(canonical, idx):
-            try:
-                vals.append(float(fields[j]))
-            except ValueError:
-                raise ValueError(f"{path}:{i}: field {c} ({mapping[c]!r}): {fields[j]!r} is not a number") from None
-        rows.append(vals)
-        line_no.append(i)
-    if header is None or not rows:
-        raise ValueError(f"{path}: no samples (empty file{' after the header' if header else ''})")
-    return np.asarray(rows, dtype=np.float64), np.asarray(line_no)
+    def columns(header: list[str], line: int) -> list[tuple[str, int]]:
+        missing = [f"{mapping[c]!r}" + (f" (for {c})" if mapping[c] != c else "") for c in canonical
+                   if mapping[c] not in header]
+        if missing:
+            other = INCREMENT_COLUMNS if canonical == RATE_COLUMNS else RATE_COLUMNS
+            hint = ""
+            if all(c in header for c in other):
+                hint = f" (the file has the {'increments' if other == INCREMENT_COLUMNS else 'rates'} columns: " \
+                       f"use --input {'increments' if other == INCREMENT_COLUMNS else 'rates'})"
+            raise ValueError(f"{path}:{line}: column {', '.join(missing)} not in the header "
+                             f"[{', '.join(header)}]{hint}; map other names with --columns")
+        return [(f"{c} ({mapping[c]!r})", header.index(mapping[c])) for c in canonical]
+
+    return read_table(path, columns, whitespace=True)
 
 
 def _read_npz(path: Path, canonical: tuple[str, ...], mapping: dict[str, str]) -> np.ndarray:
@@ -242,7 +217,8 @@ def _read_npz_like(d: Mapping[str, Any], canonical: tuple[str, ...], mapping: di
     return np.column_stack(cols)
 
 
-def _vec3(v: Any, name: str) -> np.ndarray:
+def vector3(v: Any, name: str) -> np.ndarray:
+    """Three finite numbers (a sequence, or ``"x,y,z"`` text) as a (3,) array; ValueError naming ``name``."""
     if isinstance(v, str):
         try:
             v = [float(x) for x in v.split(",")]
@@ -293,7 +269,7 @@ def _window_means(log: dict[str, np.ndarray], input: str, window: tuple[float, f
 def _mount_quat(mount_rpy_deg: Any) -> np.ndarray | None:
     if mount_rpy_deg is None:
         return None
-    m = np.radians(_vec3(mount_rpy_deg, "mount"))
+    m = np.radians(vector3(mount_rpy_deg, "mount"))
     return _core.quat_from_rpy(m.reshape(1, 3))[0]
 
 
@@ -360,8 +336,8 @@ def replay(imu: Any, lat_deg: float, lon_deg: float, height_m: float, v_ned: Any
     sample_index (n,), unused_samples, C_B_E0 (3, 3), spin_axis_B (3,), gravity, coning_samples.
     """
     lat, lon, h = _check_initial(lat_deg, lon_deg, height_m)
-    v = _vec3(v_ned, "v_ned")
-    rpy = np.radians(_vec3(rpy_deg, "rpy"))
+    v = vector3(v_ned, "v_ned")
+    rpy = np.radians(vector3(rpy_deg, "rpy"))
     if gravity not in GRAVITY_MODELS:
         raise ValueError(f"gravity: expected one of {', '.join(GRAVITY_MODELS)}, got {gravity!r}")
     if isinstance(coning_samples, bool) or not isinstance(coning_samples, (int, np.integer)) \
@@ -508,8 +484,6 @@ def plot_errors(err: Mapping[str, np.ndarray], path: str | os.PathLike, title: s
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
-    from .cli import save_figure
-
     path = save_figure(fig, Path(path), dpi=110)  # written atomically
     plt.close(fig)
     return path
@@ -589,126 +563,3 @@ def write_reference_csv(path: str | os.PathLike, truth: Mapping[str, np.ndarray]
     np.savetxt(path, data, delimiter=",", comments="", fmt="%.17g",
                header="t,lat_deg,lon_deg,height_m,v_n,v_e,v_d,roll_deg,pitch_deg,yaw_deg")
     return path
-
-
-# ---------------------------------------------------------------------------------------------
-# Command line: python -m sins replay --imu FILE --out OUT.npz ...
-# ---------------------------------------------------------------------------------------------
-
-def _latitude(text: str) -> float:
-    """``type=`` for --lat: a geodetic latitude in [-90, 90] degrees."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number [deg], got {text!r}") from None
-    if not -90.0 <= v <= 90.0:
-        raise argparse.ArgumentTypeError(f"{v!r} deg is outside [-90, 90]")
-    return v
-
-
-def _finite(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
-    return v
-
-
-def _coning(text: str) -> int:
-    if text not in ("1", "2", "3", "4"):
-        raise argparse.ArgumentTypeError(f"must be 1, 2, 3 or 4, got {text!r}")
-    return int(text)
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    from . import cli
-
-    p.add_argument("--imu", required=True, type=cli.input_file,
-                   help="IMU log: CSV/whitespace text with a header row, or .npz")
-    p.add_argument("--out", required=True, type=cli.output_file(".npz", suffixes=(".npz",)),
-                   help="output .npz (t, lat_deg, lon_deg, height_m, v_ned, rpy_deg, R_B, V_B, q_B_S)")
-    p.add_argument("--input", default="increments",
-                   help="increments (dtheta [rad], dv [m/s]; default) or rates (gyro [rad/s], accel [m/s^2])")
-    p.add_argument("--columns", default=None, help="map the canonical names to the log's, e.g. t=time,dtheta_x=gx,...")
-    p.add_argument("--lat", type=_latitude, required=True, help="initial geodetic latitude [deg]")
-    p.add_argument("--lon", type=_finite, required=True, help="initial longitude [deg]")
-    p.add_argument("--height", type=_finite, default=0.0, help="initial height above the WGS 84 ellipsoid [m] (default 0)")
-    p.add_argument("--v-ned", default="0,0,0", dest="v_ned", help="initial velocity N,E,D [m/s] (default 0,0,0)")
-    p.add_argument("--rpy", default=None, help="initial roll,pitch,yaw [deg] (default 0,0,0, or from --align)")
-    p.add_argument("--align", default=None, help="START,END [s]: static alignment over this stationary window sets "
-                   "roll and pitch (levelling) and yaw (gyrocompass, unless --rpy gives it)")
-    p.add_argument("--mount", default=None, help="IMU axes relative to the body: roll,pitch,yaw [deg] (default: the same)")
-    p.add_argument("--gravity", default="wgs84", help="wgs84 (default), j2 or central")
-    p.add_argument("--coning-samples", type=_coning, default=1, dest="coning_samples",
-                   help="1..4 samples per update (default 1: output at every sample)")
-    p.add_argument("--max-gap", type=cli.positive_float, default=None, dest="max_gap",
-                   help=f"largest accepted step [s] (default {GAP_FACTOR} x the median step)")
-    p.add_argument("--reference", default=None, type=cli.input_file,
-                   help="reference trajectory (CSV/npz: t, lat_deg, lon_deg, height_m, v_n,v_e,v_d "
-                   "[, roll_deg,pitch_deg,yaw_deg]) -> error series in --out and a figure")
-    p.add_argument("--plot", default=None, type=cli.output_file(".png", suffixes=(".png",)),
-                   help="figure of the errors against --reference (default OUT_errors.png)")
-    p.add_argument("--scalar", default="double", help="double (default) or float (the flight build)")
-
-
-def run_replay(args: argparse.Namespace) -> dict[str, Any]:
-    """The replay job behind the CLI; raises ValueError/TypeError before writing anything."""
-    from . import cli
-
-    out = Path(args.out)
-    plot = None
-    if args.reference is not None:
-        plot = Path(args.plot) if args.plot else cli.check_output_file(out.with_name(out.stem + "_errors.png"), "plot")
-    rpy = args.rpy if args.rpy is not None else "0,0,0"
-    align = None
-    if args.align is not None:
-        try:
-            w = tuple(float(x) for x in args.align.split(","))
-        except ValueError:
-            raise ValueError(f"align: expected START,END [s], got {args.align!r}") from None
-        if len(w) != 2:
-            raise ValueError(f"align: expected START,END [s], got {args.align!r}")
-        yaw = None if args.rpy is None else float(_vec3(args.rpy, "rpy")[2])
-        align = stationary_alignment(args.imu, w, args.lat, args.lon, args.height, yaw, args.input, args.columns,
-                                     args.mount)
-        rpy = (align["roll_deg"], align["pitch_deg"], align["yaw_deg"])
-    res = replay(args.imu, args.lat, args.lon, args.height, args.v_ned, rpy, input=args.input, gravity=args.gravity,
-                 coning_samples=args.coning_samples, mount_rpy_deg=args.mount, columns=args.columns,
-                 max_gap=args.max_gap, scalar=args.scalar)
-    err = compare_reference(res, args.reference) if args.reference is not None else None
-    arrays = {k: res[k] for k in _OUTPUT_KEYS}
-    arrays.update(sample_index=res["sample_index"], unused_samples=np.int64(res["unused_samples"]),
-                  C_B_E0=res["C_B_E0"], spin_axis_B=res["spin_axis_B"], gravity=np.array(res["gravity"]),
-                  coning_samples=np.int64(res["coning_samples"]))
-    if align is not None:
-        arrays.update(align_rpy_deg=np.array([align["roll_deg"], align["pitch_deg"], align["yaw_deg"]]),
-                      align_accel_bias_vertical=np.float64(align["accel_bias_vertical"]),
-                      align_gyro_bias_S=align["gyro_bias_S"])
-    if err is not None:
-        arrays.update(err)
-        arrays["t_err"] = arrays.pop("t")
-        arrays["t"] = res["t"]
-    cli.save_npz(out, **arrays)
-    if err is not None and plot is not None:
-        plot_errors(err, plot, title=f"replay of {Path(args.imu).name} vs {Path(args.reference).name}")
-    return {"result": res, "errors": err, "out": out, "plot": plot if err is not None else None}
-
-
-def run(args: argparse.Namespace) -> int:
-    """Entry point of ``python -m sins replay``: errors (ValueError/TypeError naming the line,
-    sample, field or argument) reach the one handler of :mod:`sins.cli` (one line, exit code 2,
-    nothing written)."""
-    job = run_replay(args)
-    res = job["result"]
-    print(f"replayed {len(res['t'])} rows ({res['t'][-1] - res['t'][0]:.3f} s, gravity {res['gravity']}) -> {job['out']}")
-    print(f"final: lat {res['lat_deg'][-1]:.8f} deg, lon {res['lon_deg'][-1]:.8f} deg, height {res['height_m'][-1]:.3f} m, "
-          f"v_ned {np.array2string(res['v_ned'][-1], precision=4)} m/s, rpy {np.array2string(res['rpy_deg'][-1], precision=4)} deg")
-    if res["unused_samples"]:
-        print(f"note: the last {res['unused_samples']} samples do not fill a {res['coning_samples']}-sample update and were not used")
-    if job["errors"] is not None:
-        e = job["errors"]
-        print(f"vs reference: max horizontal {e['err_horizontal_m'].max():.4g} m, max vertical {e['err_vertical_m'].max():.4g} m,"
-              f" max |dv| {np.abs(e['err_v_ned']).max():.4g} m/s; figure {job['plot']}")
-    return 0

@@ -54,7 +54,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["sensor_params", "field_si", "field_dimension", "imu_params", "corrupt", "parse_quantity", "UNITS"]
+__all__ = ["sensor_params", "field_si", "field_dimension", "field_names", "normalise_unit", "imu_params", "corrupt", "parse_quantity", "UNITS"]
 
 _DEG = math.pi / 180.0
 _G0 = 9.80665
@@ -114,7 +114,7 @@ _ALIASES = {
 _SCALAR_FIELDS = {"bias_instability_time", "range", "misalignment_sigma"}
 
 
-def _normalise_unit(u: str) -> str:
+def normalise_unit(u: str) -> str:
     s = u.strip().replace(" ", "")
     for a, b in (("°", "deg"), ("º", "deg"), ("µ", "u"), ("μ", "u"), ("″", "arcsec"), ("′", "arcmin"), ("²", "^2"),
                  ("³", "^3")):
@@ -152,7 +152,7 @@ def parse_quantity(value: Any, dimension: str, name: str) -> np.ndarray:
         arr = _real_array(value, name)
     if unit is not None:
         table = UNITS[dimension]
-        key = _normalise_unit(unit)
+        key = normalise_unit(unit)
         if key not in table:
             raise ValueError(f"{name}: unit {unit!r} is not a {dimension.replace('_', ' ')} unit; "
                              f"accepted: {', '.join(repr(k) for k in table if k)}")
@@ -169,6 +169,11 @@ def _real_array(value: Any, name: str) -> np.ndarray:
     if arr.dtype.kind not in "fiu":
         raise TypeError(f"{name}: expected real numbers, got dtype {arr.dtype}")
     return arr.astype(float)
+
+
+def field_names() -> list[str]:
+    """Every field name :func:`sensor_params` and :func:`field_si` accept (with the aliases), sorted."""
+    return sorted(set(_FIELDS) | set(_ALIASES))
 
 
 def field_si(kind: str, name: str, value: Any, dt: float | None = None) -> tuple[str, np.ndarray]:

@@ -9,15 +9,14 @@ Stable API (used by ``sins.paper``, ``sins.montecarlo`` and the CLI):
 - :func:`launch_vehicle_trajectory` — dict of numpy arrays + ``solution`` dict;
 - :func:`launch_vehicle_params` — a ``LaunchVehicleParams`` with keyword overrides;
 - :func:`save_npz` / :func:`load_npz` — the ``.npz`` layout of ``python -m sins trajectory``;
-- :func:`plot_trajectory` — altitude, speed, attitude angles, specific force and body rates;
-- :func:`add_arguments` / :func:`run` — the CLI ``python -m sins trajectory --out FILE.npz``.
+- :func:`plot_trajectory` — altitude, speed, attitude angles, specific force and body rates
+  (the command ``python -m sins trajectory --out FILE.npz`` is :mod:`sins.commands.trajectory`).
 
 Frames and units: base B (inertial, frozen at lift-off: x down-range, y up, z = x × y), body S
 (x = nose); q_B_S (w, x, y, z) takes body vectors to base; SI everywhere (m, s, rad, kg).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from pathlib import Path
@@ -26,6 +25,9 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .io import check_output_file, save_figure
+from .io import save_npz as write_npz
+from .plotting import line, png_bytes
 
 __all__ = [
     "TRUTH_KEYS",
@@ -35,9 +37,10 @@ __all__ = [
     "truth_gravity",
     "load_npz",
     "plot_trajectory",
+    "plot_trajectory_png",
     "summary",
-    "add_arguments",
-    "run",
+    "PLOT_SUFFIXES",
+    "PLOT_DPI",
 ]
 
 #: Arrays of a truth trajectory (n samples, n−1 increments); all SI, q_B_S as (w, x, y, z).
@@ -140,11 +143,9 @@ def save_npz(traj: dict[str, Any], path: str | Path) -> Path:
         arrays["spin_axis_B"] = np.asarray(traj["spin_axis_B"], dtype=np.float64)
     arrays["solution_json"] = np.array(json.dumps(_jsonable(traj.get("solution", {}))))
     arrays["params_json"] = np.array(json.dumps(_jsonable(traj.get("params", {}))))
-    from . import cli
-
     # The file's folder must exist (nothing created by surprise); ".npz" is added when missing.
-    path = cli.check_output_file(path, "path", suffix=".npz")
-    return cli.save_npz(path, **arrays)
+    path = check_output_file(path, "path", suffix=".npz")
+    return write_npz(path, **arrays)
 
 
 def load_npz(path: str | Path) -> dict[str, Any]:
@@ -189,6 +190,12 @@ def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+#: Formats of plot_trajectory(path) and ``python -m sins trajectory --plot`` (from the suffix).
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+#: Resolution of the trajectory overview [dots per inch].
+PLOT_DPI = 120
+
+
 def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title: str | None = None):
     """Plot altitude, speed, attitude angles, specific force and body rates against time.
 
@@ -217,9 +224,8 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
         eul = np.asarray(traj["euler"])
     else:
         eul = np.array([_core.euler_from_quat(q) for q in np.asarray(traj["q_B_S"])])
-    # Each curve min/max-decimated to ≤ 4000 points (sins.plots.minmax_indices: every peak kept;
+    # Each curve min/max-decimated to ≤ 4000 points (sins.plotting.minmax_indices: every peak kept;
     # the arrays are kept intact).
-    from .plots import _line
     r = np.linalg.norm(R, axis=1)
     sol = traj.get("solution", {}) or {}
     par = traj.get("params", {}) or {}
@@ -237,30 +243,30 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
     axes += [fig.add_subplot(grid[i], sharex=axes[0]) for i in range(1, 5)]
     axes.append(fig.add_subplot(grid[5]))
     ax = axes[0]
-    _line(ax, t, (r - _EARTH_RADIUS) / 1e3)
+    line(ax, t, (r - _EARTH_RADIUS) / 1e3)
     ax.set_ylabel("altitude |R_B| − R_E [km]")
     ax = axes[1]
-    _line(ax, t, np.linalg.norm(V, axis=1) / 1e3, label="|V_B| inertial")
+    line(ax, t, np.linalg.norm(V, axis=1) / 1e3, label="|V_B| inertial")
     if v_rel is not None:
-        _line(ax, t, np.linalg.norm(v_rel, axis=1) / 1e3, label="air-relative")
-    _line(ax, t, np.sqrt(3.986004418e14 / r) / 1e3, ls="--", lw=0.8, label="circular √(μ/r)")
+        line(ax, t, np.linalg.norm(v_rel, axis=1) / 1e3, label="air-relative")
+    line(ax, t, np.sqrt(3.986004418e14 / r) / 1e3, ls="--", lw=0.8, label="circular √(μ/r)")
     ax.set_ylabel("speed [km/s]")
     ax.legend(fontsize=8, loc="upper left")
     ax = axes[2]
     for i, name in enumerate(("pitch ϑ", "yaw ψ", "roll γ")):
-        _line(ax, t, np.degrees(eul[:, i]), label=name)
+        line(ax, t, np.degrees(eul[:, i]), label=name)
     ax.set_ylabel("attitude in B [deg]")
     ax.set_title("Euler angles base → body in the launch frame B (inertial, axes frozen at lift-off): "
                  "ϑ is not the pitch above the local horizon", fontsize=8)
     ax.legend(fontsize=8)
     ax = axes[3]
-    _line(ax, t, f[:, 0] / _G0, label="axial f_S,x")
-    _line(ax, t, np.linalg.norm(f[:, 1:], axis=1) / _G0, label="lateral |f_S,yz|")
+    line(ax, t, f[:, 0] / _G0, label="axial f_S,x")
+    line(ax, t, np.linalg.norm(f[:, 1:], axis=1) / _G0, label="lateral |f_S,yz|")
     ax.set_ylabel("specific force [g]")
     ax.legend(fontsize=8)
     ax = axes[4]
     for i, name in enumerate("xyz"):
-        _line(ax, t, np.degrees(w[:, i]), lw=0.8, label=f"ω_S,{name}")
+        line(ax, t, np.degrees(w[:, i]), lw=0.8, label=f"ω_S,{name}")
     ax.set_ylabel("body rate [deg/s]")
     ax.set_xlabel("t [s]")
     ax.legend(fontsize=8)
@@ -268,7 +274,7 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
     # y up the site radius) as a surface arc, against altitude; cross-range z_B beside it.
     ax = axes[5]
     arc_km = _EARTH_RADIUS * np.arctan2(R[:, 0], R[:, 1]) / 1e3
-    _line(ax, arc_km, (r - _EARTH_RADIUS) / 1e3, label="track in the launch plane")
+    line(ax, arc_km, (r - _EARTH_RADIUS) / 1e3, label="track in the launch plane")
     ax.set_xlabel("down-range surface arc R_E·atan2(x_B, y_B) [km]")
     ax.set_ylabel("altitude [km]")
     ax.set_title(f"launch-plane track (max cross-range |z_B| = {np.max(np.abs(R[:, 2])) / 1e3:.3g} km)", fontsize=8)
@@ -287,9 +293,7 @@ def plot_trajectory(traj: dict[str, Any], path: str | Path | None = None, title:
     fig.subplots_adjust(left=0.1, right=0.97, top=0.965, bottom=0.035, hspace=0.42)
     if path is not None:
         path = Path(path)
-        from . import cli
-
-        cli.save_figure(fig, cli.check_output_file(path, "path", suffix=".png", suffixes=PLOT_SUFFIXES), dpi=PLOT_DPI)
+        save_figure(fig, check_output_file(path, "path", suffix=".png", suffixes=PLOT_SUFFIXES), dpi=PLOT_DPI)
         plt.close(fig)
     return fig
 
@@ -299,11 +303,9 @@ def plot_trajectory_png(traj: dict[str, Any], title: str | None = None) -> bytes
     """:func:`plot_trajectory` as PNG bytes: the bytes ``plot_trajectory(traj, "x.png")`` writes."""
     import matplotlib.pyplot as plt
 
-    from .plots import _png
-
     fig = plot_trajectory(traj, title=title)
     try:
-        return _png(fig, dpi=PLOT_DPI)
+        return png_bytes(fig, dpi=PLOT_DPI)
     finally:
         plt.close(fig)
 
@@ -327,94 +329,3 @@ def summary(traj: dict[str, Any]) -> str:
         f"{s['max_dynamic_pressure'] / 1e3:.2f} kPa at {s['max_dynamic_pressure_time']:.2f} s, max body rate "
         f"{math.degrees(s['max_body_rate']):.3f} deg/s",
     ])
-
-
-# ---- CLI: python -m sins trajectory --out FILE.npz [--dt 0.005] [--plot FILE.png] -------------
-
-#: Formats of --plot / plot_trajectory(path) (from the suffix).
-PLOT_SUFFIXES = (".png", ".pdf", ".svg")
-#: Resolution of the trajectory overview [dots per inch].
-PLOT_DPI = 120
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Arguments of ``python -m sins trajectory``."""
-    from . import cli
-
-    p.add_argument("--out", required=True, type=cli.output_file(".npz"),
-                   help="output .npz (t, R_B, V_B, q_B_S, omega_S, f_S, euler, dtheta_S, dv_S, dt, solution_json, "
-                        "params_json; SI, q as w, x, y, z); the suffix is added when missing")
-    p.add_argument("--dt", type=cli.positive_float, default=0.005, help="sample period T0 [s] (default 0.005)")
-    p.add_argument("--plot", default=None, type=cli.output_file(".png", PLOT_SUFFIXES),
-                   help="also write the overview plot (.png, .pdf or .svg)")
-    p.add_argument("--latitude-deg", type=float, default=None, help="launch latitude [deg] (default 45)")
-    p.add_argument("--azimuth-deg", type=float, default=None, help="launch azimuth [deg] (default 90)")
-    p.add_argument("--gravity", choices=("central", "j2", "wgs84"), default=None,
-                   help="gravity model of the truth (default central); the spin axis comes from the site")
-    p.add_argument("--atmosphere", choices=("us_standard_1976", "exponential", "none"), default=None,
-                   help="drag model (default us_standard_1976)")
-    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                   help="override any LaunchVehicleParams field (SI), repeatable, e.g. --set stage2_thrust=120e3")
-
-
-def validate(args: argparse.Namespace) -> None:
-    """Checks before the trajectory is solved: the scenario overrides, and --dt against the flight time."""
-    from . import cli
-
-    args.overrides = _overrides(args)
-    try:
-        p = launch_vehicle_params(**args.overrides)
-    except (TypeError, ValueError) as e:  # messages start with the offending field
-        raise cli.ArgumentError("--set" if args.set else "", str(e)) from None
-    steps = float(p.cutoff_time) / args.dt
-    if abs(steps - round(steps)) > 1e-9 * steps:
-        raise cli.ArgumentError("--dt", f"must divide the flight time {float(p.cutoff_time):g} s, got {args.dt:g}")
-
-
-def _parse_value(text: str) -> Any:
-    t = text.strip()
-    if t.lower() in ("true", "false"):
-        return t.lower() == "true"
-    if "," in t:
-        return [float(x) for x in t.split(",")]
-    try:
-        return int(t)
-    except ValueError:
-        pass
-    try:
-        return float(t)
-    except ValueError:
-        return t
-
-
-def _overrides(args: argparse.Namespace) -> dict[str, Any]:
-    from . import cli
-
-    overrides: dict[str, Any] = {}
-    if args.latitude_deg is not None:
-        overrides["site_latitude"] = math.radians(args.latitude_deg)
-    if args.azimuth_deg is not None:
-        overrides["site_azimuth"] = math.radians(args.azimuth_deg)
-    if args.gravity is not None:
-        overrides["gravity_model"] = args.gravity
-    if args.atmosphere is not None:
-        overrides["atmosphere_model"] = args.atmosphere
-    for item in args.set:
-        if "=" not in item:
-            raise cli.ArgumentError("--set", f"expected FIELD=VALUE, got {item!r}")
-        k, v = item.split("=", 1)
-        overrides[k.strip()] = _parse_value(v)
-    return overrides
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``python -m sins trajectory``: generate, write the .npz (and the plot), print a summary."""
-    overrides = getattr(args, "overrides", None)
-    traj = launch_vehicle_trajectory(dt=args.dt, **(_overrides(args) if overrides is None else overrides))
-    out = save_npz(traj, args.out)
-    print(summary(traj))
-    print(f"{traj['t'].size} samples every {traj['dt']} s -> {out}")
-    if args.plot:
-        plot_trajectory(traj, args.plot)
-        print(f"plot -> {args.plot}")
-    return 0

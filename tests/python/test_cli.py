@@ -1,4 +1,4 @@
-"""The command line's shared error handling and output paths (sins.cli, sins.__main__).
+"""The command line's shared error handling and output paths (sins.commands, sins.io, sins.__main__).
 
 Every subcommand, with every bad input of issue 11: exit code 2, exactly one line on stderr that
 names the argument, no traceback, nothing written — and no work started (the trajectory solver is
@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 import sins
-from sins import cli
+from sins import io
 from sins.__main__ import COMMANDS, main
+from sins.commands.common import ArgumentError
 
 # (command line, the argument the one-line error must name). {tmp} is a fresh empty folder.
 BAD_INPUTS = [
@@ -132,9 +133,9 @@ def test_every_registered_command_is_covered():
 
 
 def test_debug_shows_the_traceback(tmp_path, no_work):
-    with pytest.raises(cli.ArgumentError, match="--runs"):
+    with pytest.raises(ArgumentError, match="--runs"):
         main(["--debug", "montecarlo", "--runs", "1", "--out", str(tmp_path / "x.npz")])
-    with pytest.raises(cli.ArgumentError, match="--runs"):
+    with pytest.raises(ArgumentError, match="--runs"):
         main(["montecarlo", "--debug", "--runs", "1", "--out", str(tmp_path / "x.npz")])
 
 
@@ -187,40 +188,40 @@ def test_output_every_dividing_the_duration_ends_at_the_final_time():
 
 # ---- output paths ---------------------------------------------------------------------------------
 def test_check_output_file_adds_the_suffix_and_refuses_missing_folders(tmp_path):
-    assert cli.check_output_file(tmp_path / "mc", suffix=".npz") == tmp_path / "mc.npz"
-    assert cli.check_output_file(tmp_path / "mc.v2", suffix=".npz") == tmp_path / "mc.v2.npz"
-    assert cli.check_output_file(tmp_path / "mc.npz", suffix=".npz") == tmp_path / "mc.npz"
-    assert cli.check_output_file(tmp_path / "f", suffix=".png", suffixes=(".png", ".pdf")) == tmp_path / "f.png"
-    assert cli.check_output_file(tmp_path / "f.pdf", suffix=".png", suffixes=(".png", ".pdf")) == tmp_path / "f.pdf"
+    assert io.check_output_file(tmp_path / "mc", suffix=".npz") == tmp_path / "mc.npz"
+    assert io.check_output_file(tmp_path / "mc.v2", suffix=".npz") == tmp_path / "mc.v2.npz"
+    assert io.check_output_file(tmp_path / "mc.npz", suffix=".npz") == tmp_path / "mc.npz"
+    assert io.check_output_file(tmp_path / "f", suffix=".png", suffixes=(".png", ".pdf")) == tmp_path / "f.png"
+    assert io.check_output_file(tmp_path / "f.pdf", suffix=".png", suffixes=(".png", ".pdf")) == tmp_path / "f.pdf"
     with pytest.raises(ValueError, match="^out: must end in"):
-        cli.check_output_file(tmp_path / "f.jpg", suffix=".png", suffixes=(".png", ".pdf"))
+        io.check_output_file(tmp_path / "f.jpg", suffix=".png", suffixes=(".png", ".pdf"))
     with pytest.raises(ValueError, match="^out: the folder .* does not exist"):
-        cli.check_output_file(tmp_path / "no" / "x.npz")
+        io.check_output_file(tmp_path / "no" / "x.npz")
     with pytest.raises(ValueError, match="^out: .* is a folder"):
-        cli.check_output_file(tmp_path)
+        io.check_output_file(tmp_path)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_check_output_dir_creates_nothing(tmp_path):
     target = tmp_path / "a" / "b"
-    assert cli.check_output_dir(target) == target
+    assert io.check_output_dir(target) == target
     assert list(tmp_path.iterdir()) == []
-    assert cli.make_output_dir(target).is_dir()
+    assert io.make_output_dir(target).is_dir()
     (tmp_path / "f").write_text("x")
     with pytest.raises(ValueError, match="^out: .* is not a folder"):
-        cli.check_output_dir(tmp_path / "f" / "sub")
+        io.check_output_dir(tmp_path / "f" / "sub")
 
 
 def test_atomic_write_keeps_the_old_file_on_failure(tmp_path):
     path = tmp_path / "result.txt"
     path.write_text("old")
     with pytest.raises(RuntimeError):
-        with cli.atomic_write(path, "w") as fh:
+        with io.atomic_write(path, "w") as fh:
             fh.write("half of the new")
             raise RuntimeError("interrupted")
     assert path.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["result.txt"]  # the temporary file is gone
-    with cli.atomic_write(path, "w") as fh:
+    with io.atomic_write(path, "w") as fh:
         fh.write("new")
     assert path.read_text() == "new"
     assert [p.name for p in tmp_path.iterdir()] == ["result.txt"]
@@ -246,7 +247,7 @@ def test_montecarlo_prints_the_path_written_and_stores_what_reproduces_it(tmp_pa
 def test_help_texts_of_form_and_scalar():
     import argparse
 
-    from sins import budget, montecarlo
+    from sins.commands import budget, montecarlo
 
     for mod, names in ((montecarlo, ("--form", "--scalar")), (budget, ("--scalar",))):
         p = argparse.ArgumentParser()

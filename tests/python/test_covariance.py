@@ -123,7 +123,7 @@ def test_budget_rss_equals_joint_and_float(lv_coarse):
 
 
 def test_budget_contributions_are_by_term_name_whatever_the_order(lv_coarse):
-    # study.run_plan takes one-term covariances from a budget by name (python/sins/study.py). A
+    # study.run_plan takes one-term covariances from a budget by name (python/sins/study/running.py). A
     # budget that paired contributions with terms by position would give reversed terms the wrong
     # sigmas (the paper terms' sigmas differ by orders of magnitude). The per-term passes share the
     # window coordinates in either order: held to 1e-12 relative (round-off of the sums).

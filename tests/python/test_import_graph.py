@@ -47,6 +47,7 @@ LAYERS: dict[str, int] = {
     "sins.data": 1,
     "sins.plotting": 1,
     # 2 library: compute and return arrays/objects; write only what they are asked to write
+    # (seed_paper: the paper's numbers, closed forms and the assembly of its job from a study run)
     "sins.trajectory": 2,
     "sins.allan": 2,
     "sins.poses": 2,
@@ -58,17 +59,15 @@ LAYERS: dict[str, int] = {
     "sins.seed_paper": 2,
     # 3 figures: the report's figures and the figure worker pool
     "sins.figures": 3,
-    # 4 reports: tables, Markdown, report.md and the files of a run
+    # 4 reports: the paper job's tables, Markdown, report.md and the files of a run
     "sins.reports": 4,
-    "sins.reports.paper": 4,
-    "sins.reports.truth": 4,
-    # 5 study: a trade study from one TOML file, by stage
+    # 5 study: a trade study from one TOML file, one module per stage (each imports the earlier ones)
     "sins.study": 5,
     "sins.study.schema": 5,
     "sins.study.units": 5,
-    "sins.study.resolve": 5,
-    "sins.study.plan": 5,
-    "sins.study.run": 5,
+    "sins.study.resolution": 5,
+    "sins.study.planning": 5,
+    "sins.study.running": 5,
     "sins.study.outputs": 5,
     # 6 jobs: the main job, which runs the paper's study and writes its report
     "sins.paper": 6,
@@ -167,7 +166,7 @@ def imports(package: Path = PACKAGE) -> tuple[dict[str, Path], list[tuple[str, s
                     if full in mods:
                         add(name, full, node.lineno, how)
                         bound[a.asname or a.name] = full
-                        if src != top:
+                        if src != top and src != name:  # a package's __init__ naming its own modules: no self-edge
                             add(name, src, node.lineno, how)
                     else:
                         add(name, src, node.lineno, how)

@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 import sins
-from sins import paper, report, stats
+from sins import paper, stats
+from sins import reports as report
 
 # --------------------------------------------------------------------------------------------------
 # sins.stats: RMS intervals and pooled statistics
@@ -325,7 +326,7 @@ def test_e2e_outputs_same_as_the_serial_undecimated_path(quick_job, tmp_path):
     # curves are short enough not to be decimated (all but the trajectory overview at this step:
     # 500 s / 0.02 s > plots.MAX_CURVE_POINTS samples; its extremes: tests/python/test_plots.py).
     # A figure drawn from another figure's data, or from data not complete yet, would differ here.
-    from sins import plots
+    from sins import plotting as plots
 
     out, _proc, _wall = quick_job
     one = tmp_path / "one"

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sins import plots, trajectory
+from sins import figures as plots
+from sins import plotting, trajectory
 
 
 def _spiky(n: int, seed: int) -> np.ndarray:
@@ -201,7 +202,7 @@ def test_pngs_are_deflated_fast_with_the_same_pixels(tmp_path):
     from matplotlib.figure import Figure
     from PIL import Image
 
-    from sins import cli
+    from sins import io as cli
 
     fig = Figure(figsize=(3, 2), dpi=80)
     ax = fig.subplots()
@@ -210,7 +211,7 @@ def test_pngs_are_deflated_fast_with_the_same_pixels(tmp_path):
     ax.legend()
     ref = io.BytesIO()
     fig.savefig(ref, format="png")
-    fast = plots._png(fig)
+    fast = plotting.png_bytes(fig)
     cli.save_figure(fig, tmp_path / "f.png")
     via_file = (tmp_path / "f.png").read_bytes()
     buf = io.BytesIO()
@@ -221,5 +222,5 @@ def test_pngs_are_deflated_fast_with_the_same_pixels(tmp_path):
         assert _png_idat_flevel(png) == 0
         assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), want)
     # A caller's own level wins.
-    slow = plots._png(fig, pil_kwargs={"compress_level": 9})
+    slow = plotting.png_bytes(fig, pil_kwargs={"compress_level": 9})
     assert _png_idat_flevel(slow) == 3

@@ -74,16 +74,16 @@ def test_paper_toml_holds_table1_and_the_default_scenario():
     # gyro to the C++ seed-paper parametrisation of σ_WN = seed_paper.json's 0.0041 rad/s, and the
     # scenario to the library's default LaunchVehicleParams.
     res = study.resolve(study.load(EXAMPLES / "paper.toml"))
-    g, a = study._sensor_objects(res["sensors"]["paper"])
+    g, a = sins.study.planning.sensor_objects(res["sensors"]["paper"])
     want = {"gyro": sins.gyro_oius1000mm(0.005), "accel": sins.accel_ce1940(0.005)}
     eq12 = sins.paper_params(0.0, sins.data.seed_paper()["eq12_check"]["sigma_wn_rad_s"], 0.0, 0.005)
-    g12, _ = study._sensor_objects(res["sensors"]["eq12"])
-    for f in sins.montecarlo._PARAM_FIELDS:
+    g12, _ = sins.study.planning.sensor_objects(res["sensors"]["eq12"])
+    for f in sins.montecarlo.PARAM_FIELDS:
         assert np.array_equal(np.asarray(getattr(g, f)), np.asarray(getattr(want["gyro"], f))), f
         assert np.array_equal(np.asarray(getattr(a, f)), np.asarray(getattr(want["accel"], f))), f
     assert np.array_equal(g12.white_noise_density, eq12.white_noise_density)
     default = sins.LaunchVehicleParams().to_dict()
-    got = study._launch_overrides(res)
+    got = sins.study.resolution.launch_overrides(res)
     assert [k for k in default if not np.array_equal(np.asarray(default[k]), np.asarray(got[k]))] == []
 
 
@@ -103,7 +103,7 @@ def test_study_paper_toml_equals_paper_command_cell_by_cell(paper_coarse, tmp_pa
     # files byte for byte, and every array of paper_results.npz bit for bit (params_json differs
     # only by the command line and folder). The paper side's figures are not drawn here, only
     # written empty (test_paper.py draws them; the study side drew them).
-    from sins import plots
+    from sins import figures as plots
 
     monkeypatch.setenv("SINS_FIGURE_WORKERS", "1")  # in this process, where _render is replaced
     monkeypatch.setattr(plots, "_render", lambda key, job, traj: b"")
@@ -205,7 +205,7 @@ def test_each_experiments_covariance_is_the_joint_covariance_of_its_terms():
     r = study.run_plan(p, progress=False)
     assert set(r.experiments) == {"s:gyro.bias", "s:gyro.white_noise", "s:accel.bias", "d:accel.random_walk",
                                   "d:gyro.bias", "both"}
-    grav = study._gravity(p.truth)
+    grav = sins.trajectory.truth_gravity(p.truth)
     for name, x in r.experiments.items():
         g, a = p.sensors[x.experiment.sensors]
         ref = sins.covariance(p.truth, gyro=g, accel=a, terms=x.experiment.terms, store_covariance=True,

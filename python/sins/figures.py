@@ -16,66 +16,18 @@ from typing import Any
 
 import numpy as np
 
+from . import seed_paper as _paper
+from .alignment import plot_comparison
+from .injection import plot_injection
+from .io import atomic_write
+from .plotting import MAX_CURVE_POINTS, band, decimation_enabled, line, minmax_indices, png_bytes  # noqa: F401
+from .trajectory import plot_trajectory_png
+
 __all__ = ["make_figures", "start_figures", "start_pool", "FigurePool", "figure_workers", "minmax_indices",
            "figure_ideal", "figure_eq12", "figure_terms"]
 
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 _RAD2DEG = 180.0 / math.pi
-
-
-def _paper():
-    from . import paper
-    return paper
-
-
-#: Most points a curve is drawn with. A panel is at most ~1500 px wide, so 2 000 (min, max) pairs
-#: draw every pixel column's range; longer curves are min/max-decimated (:func:`minmax_indices`).
-MAX_CURVE_POINTS = 4000
-#: "0" draws every sample (no decimation): the reference path of the tests.
-_DECIMATION_ENV = "SINS_FIGURE_DECIMATION"
-
-
-def decimation_enabled() -> bool:
-    """False when ``SINS_FIGURE_DECIMATION=0`` (ValueError for a value other than 0 or 1)."""
-    env = os.environ.get(_DECIMATION_ENV, "").strip()
-    if env not in ("", "0", "1"):
-        raise ValueError(f"{_DECIMATION_ENV}: expected 0 or 1, got {env!r}")
-    return env != "0"
-
-
-def minmax_indices(*series: np.ndarray, max_points: int = MAX_CURVE_POINTS) -> np.ndarray:
-    """Indices (increasing) of the samples to draw of one or more curves of the same length n:
-    every index when n ≤ ``max_points`` (or decimation is off), else the first, the last, and in
-    each of max_points // 2 − 1 consecutive buckets the index of each series' minimum and maximum,
-    so that no peak is lost: max and min (hence max |y|) of the drawn samples are exactly those of
-    the full series. At most ``max_points`` indices per series."""
-    n = len(series[0])
-    if n <= max_points or not decimation_enabled():
-        return np.arange(n)
-    size = -(-n // max(1, max_points // 2 - 1))   # bucket length: ceil(n / the most buckets)
-    buckets = -(-n // size)                        # so that only the last bucket is padded
-    base = np.arange(buckets) * size
-    keep = [np.array([0, n - 1])]
-    for y in series:
-        y = np.asarray(y, dtype=float)
-        if len(y) != n:
-            raise ValueError(f"series: lengths differ ({len(y)} vs {n})")
-        padded = np.concatenate([y, np.full(buckets * size - n, y[-1])]).reshape(buckets, size)  # pad: the last value
-        keep += [np.minimum(base + np.argmin(padded, axis=1), n - 1),
-                 np.minimum(base + np.argmax(padded, axis=1), n - 1)]
-    return np.unique(np.concatenate(keep))
-
-
-def _line(ax: Any, t: np.ndarray, y: np.ndarray, *args: Any, **kw: Any) -> Any:
-    """``ax.plot(t, y)`` of a long curve min/max-decimated (:func:`minmax_indices`)."""
-    i = minmax_indices(y)
-    return ax.plot(t[i], y[i], *args, **kw)
-
-
-def _band(ax: Any, t: np.ndarray, lo: np.ndarray, hi: np.ndarray, **kw: Any) -> Any:
-    """``ax.fill_between(t, lo, hi)`` decimated at the minima and maxima of both edges."""
-    i = minmax_indices(lo, hi)
-    return ax.fill_between(t[i], lo[i], hi[i], **kw)
 
 
 def _title_y(q: str) -> float | None:
@@ -100,17 +52,16 @@ def _figure(rows: int, cols: int, size: tuple[float, float], **adjust: float):
 
 def figure_ideal(job: Any):
     """Paper Fig. 4: errors of the ideal (error-free) mode, per base-frame axis."""
-    p = _paper()
     fig, axes = _figure(1, 3, (13, 4.4), left=0.06, top=0.80, bottom=0.13)
     t = job.t
     # Units that need no axis offset: position in mm, velocity in µm/s (truncation), attitude in deg
     # with a power-of-ten multiplier (round-off ~1e-11°).
     units = {"R": ("mm", 1e3), "V": ("µm/s", 1e6), "theta": ("deg", _RAD2DEG)}
-    for ax, (q, (_a, _unit, _scale, sym)) in zip(axes[0], p.QUANTITIES.items()):
+    for ax, (q, (_a, _unit, _scale, sym)) in zip(axes[0], _paper.QUANTITIES.items()):
         unit, scale = units[q]
         x = job.ideal[q] * scale
         for i, name in enumerate("xyz"):
-            _line(ax, t, x[:, i], color=_AXIS_COLORS[i], lw=1.0, label=f"{name}_B")
+            line(ax, t, x[:, i], color=_AXIS_COLORS[i], lw=1.0, label=f"{name}_B")
         word = {"R": "position error δR", "V": "velocity error δV", "theta": "attitude error φ"}[q]
         ax.set_title(f"{word}", pad=12, y=_title_y(q))
         ax.set_xlabel("t [s]")
@@ -138,18 +89,18 @@ def figure_eq12(job: Any, axis: int = 2):
     ax = axes[0, 0]
     runs = e["runs_phi_B"][:, :, axis] * _RAD2DEG
     for r in runs:
-        _line(ax, t, r, lw=0.6, alpha=0.7)
+        line(ax, t, r, lw=0.6, alpha=0.7)
     ax.set_title(f"{runs.shape[0]} realizations of φ_{'xyz'[axis]} (σ_WN = {e['sigma_wn']} rad/s, T0 = {e['T0']:g} s)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel(f"attitude error φ_{'xyz'[axis]} (base frame) [deg]")
     ax.grid(True, alpha=0.3)
     ax = axes[0, 1]
-    _band(ax, t, st["rms_axis_lo"] * _RAD2DEG, st["rms_axis_hi"] * _RAD2DEG, color="tab:blue", alpha=0.2,
+    band(ax, t, st["rms_axis_lo"] * _RAD2DEG, st["rms_axis_hi"] * _RAD2DEG, color="tab:blue", alpha=0.2,
           label="95 % interval (chi-square)")
-    _line(ax, t, st["rms_axis"] * _RAD2DEG, color="tab:blue", lw=1.4, label="Monte Carlo σ_θ (per-axis RMS)")
+    line(ax, t, st["rms_axis"] * _RAD2DEG, color="tab:blue", lw=1.4, label="Monte Carlo σ_θ (per-axis RMS)")
     single = np.sqrt(np.mean(e["runs_phi_B"][:, :, axis] ** 2, axis=0)) * _RAD2DEG
-    _line(ax, t, single, color="tab:cyan", lw=0.8, alpha=0.8, label=f"Monte Carlo RMS of φ_{'xyz'[axis]} only")
-    _line(ax, t, e["expected"] * _RAD2DEG, color="tab:red", lw=1.6, ls="--", label="eq. (12): σ_WN·√(T0·t)")
+    line(ax, t, single, color="tab:cyan", lw=0.8, alpha=0.8, label=f"Monte Carlo RMS of φ_{'xyz'[axis]} only")
+    line(ax, t, e["expected"] * _RAD2DEG, color="tab:red", lw=1.6, ls="--", label="eq. (12): σ_WN·√(T0·t)")
     ax.set_title("σ of the attitude error vs eq. (12)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("σ_θ [deg]")
@@ -164,7 +115,6 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
     with the paper (3-D RMS for R and V, per-axis RMS for θ, as the paper's numbers imply) with its
     95 % band, the other statistic dotted, the covariance σ in the compared statistic, and the
     paper's value at 500 s."""
-    p = _paper()
     n = len(terms)
     fig, axes = _figure(n, 3, (14, 3.4 * n + 1.2), left=0.065, right=0.985, top=1.0 - 1.25 / (3.4 * n + 1.2),
                         bottom=0.5 / (3.4 * n + 1.2), wspace=0.25, hspace=0.5)
@@ -172,26 +122,26 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
     words = {"axis": "per-axis RMS", "3d": "3-D RMS"}
     for i, term in enumerate(terms):
         e = job.experiments[term]
-        for j, (q, (_a, unit, scale, sym)) in enumerate(p.QUANTITIES.items()):
+        for j, (q, (_a, unit, scale, sym)) in enumerate(_paper.QUANTITIES.items()):
             ax = axes[i, j]
             st = e.stats[q]
-            stat = p.compared_statistic(q, job.inference)
+            stat = _paper.compared_statistic(q, job.inference)
             key, other = ("rms3d", "rms_axis") if stat == "3d" else ("rms_axis", "rms3d")
             factor = math.sqrt(3.0) if stat == "3d" else 1.0
             # An error identical in every run (round-off: the accelerometer rows' attitude) has no
             # sampling interval; draw it without a band.
             deterministic = bool(np.all(st["std"][1:] <= 1e-6 * st["rms_axis"][1:]))
             if not deterministic:
-                _band(ax, t, st[key + "_lo"] * scale, st[key + "_hi"] * scale, color="tab:blue",
+                band(ax, t, st[key + "_lo"] * scale, st[key + "_hi"] * scale, color="tab:blue",
                       alpha=0.2, label=f"95 % interval of the {words[stat]}")
-            _line(ax, t, st[key] * scale, color="tab:blue", lw=1.4,
+            line(ax, t, st[key] * scale, color="tab:blue", lw=1.4,
                   label=f"Monte Carlo, {words[stat]} (compared)" + (" — same in every run" if deterministic else ""))
-            _line(ax, t, st[other] * scale, color="tab:purple", lw=0.9, ls=":",
+            line(ax, t, st[other] * scale, color="tab:purple", lw=0.9, ls=":",
                   label=f"Monte Carlo, {words['3d' if stat == 'axis' else 'axis']}")
             if e.cov_axis is not None and not deterministic:
-                _line(ax, t, factor * e.cov_axis[q] * scale, color="black", lw=1.0, ls="--",
+                line(ax, t, factor * e.cov_axis[q] * scale, color="black", lw=1.0, ls="--",
                       label=f"covariance, {words[stat]}")
-            paper_v = p.PAPER_SIGMAS[term][j]
+            paper_v = _paper.PAPER_SIGMAS[term][j]
             ax.plot([t[job.k_table]], [paper_v], marker="*", ms=11, color="tab:red", ls="none", clip_on=False,
                     zorder=5, label="paper, t = 500 s")
             top = max(float(np.max(st[key + "_hi"] * scale)) if not deterministic else float(np.max(st[key] * scale)),
@@ -210,7 +160,7 @@ def figure_terms(job: Any, terms: tuple[str, ...], title: str):
                 ax.ticklabel_format(axis="y", style="plain", useOffset=False)
             letter = "abcdefgh"[i]
             if j == 0:
-                ax.set_title(f"{letter}) {p.TERM_LABELS[term]}: position", loc="left", fontsize=10, pad=12,
+                ax.set_title(f"{letter}) {_paper.TERM_LABELS[term]}: position", loc="left", fontsize=10, pad=12,
                              y=_title_y(q))
             else:
                 ax.set_title({"V": "velocity", "theta": "attitude"}[q], loc="left", fontsize=10, pad=12,
@@ -237,52 +187,33 @@ def _figure_tasks(job: Any) -> list[tuple[str, str]]:
                     ("fig7", "fig7_accel_terms.png"), ("fig5", "fig5_eq12.png"), ("fig4", "fig4_ideal_mode.png")]
 
 
-def _png(fig: Any, **kw: Any) -> bytes:
-    """The figure as PNG bytes (written to disk by the parent, atomically: sins.cli.atomic_write),
-    deflated at sins.cli.PNG_COMPRESS_LEVEL."""
-    import io
-
-    from .cli import png_kwargs
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", **png_kwargs(kw))
-    return buf.getvalue()
-
-
 def _render(key: str, job: Any, traj: Any) -> bytes:
     """Build one figure and return its PNG bytes. ``job``: the PaperJob (or, for ``alignment``, the
     sins.alignment.comparison dict); ``traj``: the truth (``trajectory`` only)."""
     import io
 
-    p = _paper()
     if key == "trajectory":
-        from . import trajectory as _trajectory
-
-        return _trajectory.plot_trajectory_png(traj)
+        return plot_trajectory_png(traj)
     if key == "injection":
-        from . import injection as _injection
-
         buf = io.BytesIO()
-        _injection.plot_injection({t: d["cov"] for t, d in job.injection.items()}, buf,
+        plot_injection({t: d["cov"] for t, d in job.injection.items()}, buf,
                                   title="Injection accuracy per paper term: RMS of true minus target elements at "
                                         "cutoff (bars: covariance)",
                                   monte_carlo={t: d["mc"] for t, d in job.injection.items()})
         return buf.getvalue()
     if key == "alignment":
-        from . import alignment as _alignment
-
         buf = io.BytesIO()
-        _alignment.plot_comparison(job, buf)
+        plot_comparison(job, buf)
         return buf.getvalue()
     fig = {"fig4": lambda: figure_ideal(job),
            "fig5": lambda: figure_eq12(job),
-           "fig6": lambda: figure_terms(job, p.GYRO_TERMS,
+           "fig6": lambda: figure_terms(job, _paper.GYRO_TERMS,
                                         "Fig. 6 — gyro error terms: σ(t) of position, velocity, attitude"),
-           "fig7": lambda: figure_terms(job, p.ACCEL_TERMS,
+           "fig7": lambda: figure_terms(job, _paper.ACCEL_TERMS,
                                         "Accelerometer error terms: σ(t) of position, velocity, attitude "
                                         "(attitude: round-off, the SINS attitude does not use the "
                                         "accelerometers)")}[key]()
-    return _png(fig)
+    return png_bytes(fig)
 
 
 def _slim(job: Any) -> Any:
@@ -410,13 +341,11 @@ class FigurePool:
     def wait(self, out: str | os.PathLike) -> dict[str, str]:
         """Block until every submitted figure is rendered, write them into ``out`` and return
         {key: file name}; re-raises a worker's error (then nothing is written)."""
-        from . import cli
-
         got = self._collect() if self._server is not None else {}
         pngs = [(k, n, r if isinstance(r, bytes) else got[r]) for k, n, r in self._tasks]
         out = Path(out)
         for _k, n, png in pngs:
-            with cli.atomic_write(out / n) as fh:
+            with atomic_write(out / n) as fh:
                 fh.write(png)
         self._tasks = []
         return {k: n for k, n, _png in pngs}

@@ -1,31 +1,35 @@
 """Tables (CSV / Markdown), ``report.md``, raw ``.npz`` and the console summary of the paper job.
 
-Every number here is computed by :func:`sins.paper.reproduce`; this module only formats it.
-Column definitions: docs/paper_reproduction.md (and the README section "The paper job").
+Every number here is computed by :func:`sins.paper.reproduce` (the statistics by :mod:`sins.study`
+and :mod:`sins.seed_paper`); this module formats and writes them. Column definitions:
+docs/paper_reproduction.md (and the README section "The paper job"). Reports layer
+(docs/architecture.md): imports the library, the foundation and :mod:`sins.figures`, never the
+study, the job or the commands.
 """
 from __future__ import annotations
 
 import csv
 import math
 import os
+import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
 import numpy as np
 
+from . import figures as _figures
+from . import injection as _inj
+from . import seed_paper as p
 from . import stats as _stats
+from .alignment import DEFAULT_AZIMUTH_SIGMA_ARCSEC, DEFAULT_INIT, markdown as alignment_markdown, plot_comparison
+from .io import atomic_write, dumps_json, make_output_dir, save_npz, write_csv, write_text
 
-__all__ = ["table_columns", "table_rows", "write_all", "console_summary", "markdown_table", "conclusions"]
-
-
-def _paper():  # late import: sins.paper imports this module
-    from . import paper
-    return paper
+__all__ = ["table_columns", "table_rows", "add_tables", "write_all", "write_run_json", "write_alignment",
+           "console_summary", "markdown_table", "conclusions", "report_markdown"]
 
 
 def table_columns() -> list[str]:
     """CSV columns of table2.csv / table3.csv, in order (documented in docs/paper_reproduction.md)."""
-    p = _paper()
     cols = ["term", "description", "t_s", "runs"]
     for q in p.QUANTITIES:
         u = p.UNIT_SUFFIX[q]
@@ -41,7 +45,6 @@ def table_columns() -> list[str]:
 
 def table_rows(job: Any, terms: Iterable[str]) -> list[dict[str, Any]]:
     """One row per term at t = job.t[job.k_table], in table units (m, m/s, deg)."""
-    p = _paper()
     k = job.k_table
     level = job.params["level"]
     rows = []
@@ -111,7 +114,6 @@ def _ratio_text(row: dict[str, Any], q: str) -> str:
 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """Long-format Markdown table: one line per (term, quantity)."""
-    p = _paper()
     lines = ["| term | quantity | per-axis RMS [95 % CI] | 3-D RMS [95 % CI] | sample std [95 % CI] "
              "| covariance σ (per-axis) | paper | ours/paper |",
              "|---|---|---|---|---|---|---|---|"]
@@ -132,15 +134,19 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
-    from . import cli
-
     cols = table_columns()
-    with cli.atomic_write(path, "w") as f:
+    with atomic_write(path, "w") as f:
         w = csv.writer(f)
         w.writerow(cols)
         for row in rows:
             w.writerow([f"{row[c]:.10g}" if isinstance(row[c], float) else row[c] for c in cols])
 
+
+
+def add_tables(job: Any) -> Any:
+    """``job.tables``: the rows of Table 2 (gyro terms) and Table 3 (accelerometer terms); returns ``job``."""
+    job.tables = {"table2": table_rows(job, p.GYRO_TERMS), "table3": table_rows(job, p.ACCEL_TERMS)}
+    return job
 
 # ---- conclusions (computed from the numbers) --------------------------------------------------------
 def _row(job: Any, term: str) -> dict[str, Any]:
@@ -153,7 +159,6 @@ def _row(job: Any, term: str) -> dict[str, Any]:
 
 def conclusions(job: Any) -> dict[str, Any]:
     """The checks the issue asks for, as numbers and booleans."""
-    p = _paper()
     out: dict[str, Any] = {"cells": [], "dominance": {}, "runs": job.params["runs"], "factor": p.FACTOR}
     lo_band, hi_band = 1.0 / p.FACTOR, p.FACTOR
     for term in p.TERMS:
@@ -214,13 +219,11 @@ _QTY_WORD = {"R": "position", "V": "velocity", "theta": "attitude"}
 
 
 def _ours(r: dict[str, Any], q: str, stat: str) -> float:
-    p = _paper()
     return r[f"{q}_{stat}_{p.UNIT_SUFFIX[q]}"]
 
 
 def _explain(job: Any, term: str, q: str, stat: str) -> str:
     """A physics explanation of one cell's ratio ours/paper in statistic ``stat``."""
-    p = _paper()
     r = _row(job, term)
     unit = p.QUANTITIES[q][1]
     ours, paper = _ours(r, q, stat), r[f"{q}_paper_{p.UNIT_SUFFIX[q]}"]
@@ -333,7 +336,6 @@ def _inference_lines(job: Any) -> list[str]:
 
 def report_markdown(job: Any, figures: dict[str, str]) -> str:
     """The text of report.md."""
-    p = _paper()
     c = conclusions(job)
     pr = job.params
     t_tab = pr["t_table"]
@@ -528,8 +530,6 @@ def report_markdown(job: Any, figures: dict[str, str]) -> str:
 def _injection_rows(job: Any) -> list[dict[str, Any]]:
     """Per term: the covariance RMS of each element's injection error and the Monte Carlo RMS of
     the same runs (reporting units: a, h [m], e [-], angles [deg])."""
-    from . import injection as _inj
-
     rows = []
     for term, d in job.injection.items():
         cov = _inj.injection_table({term: d["cov"]})[0]
@@ -578,10 +578,9 @@ def _injection_lines(job: Any, figures: dict[str, str]) -> list[str]:
 
 # ---- files ------------------------------------------------------------------------------------------
 def _npz_payload(job: Any) -> dict[str, np.ndarray]:
-    p = _paper()
     d: dict[str, np.ndarray] = {"t": job.t, "k_table": np.array(job.k_table),
-                                "params_json": np.array(p.dumps(job.params)),
-                                "solution_json": np.array(p.dumps(job.solution))}
+                                "params_json": np.array(dumps_json(job.params)),
+                                "solution_json": np.array(dumps_json(job.solution))}
     for name, arr in job.trajectory.items():
         d[f"trajectory.{name}"] = np.asarray(arr)
     for term, e in job.experiments.items():
@@ -615,29 +614,23 @@ def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None
 
     ``t_start`` (time.perf_counter() at the job's start) sets job.timings["total"] just before
     report.md is written, so that the report states the job's wall time. ``pool``: a
-    sins.plots.FigurePool already started (the job's figures are submitted to it; else a pool of
+    sins.figures.FigurePool already started (the job's figures are submitted to it; else a pool of
     its own). ``appendix``: called while the figures render; returns a Markdown section appended to
     report.md.
     """
-    import time
-
-    from . import plots as _plots
-
-    from . import cli
-
-    _plots.figure_workers()  # a bad SINS_FIGURE_WORKERS raises before anything is written
-    _plots.decimation_enabled()  # (and a bad SINS_FIGURE_DECIMATION)
-    out = cli.make_output_dir(out, "out")  # checked before the computation (sins.paper.reproduce)
-    rendering = _plots.start_figures(job, out, traj=traj, pool=pool)  # in workers while we write the rest
+    _figures.figure_workers()  # a bad SINS_FIGURE_WORKERS raises before anything is written
+    _figures.decimation_enabled()  # (and a bad SINS_FIGURE_DECIMATION)
+    out = make_output_dir(out, "out")  # checked before the computation (sins.paper.reproduce)
+    rendering = _figures.start_figures(job, out, traj=traj, pool=pool)  # in workers while we write the rest
     extra = appendix() if appendix is not None else ""
     files = []
     for tname, rows in job.tables.items():
         _write_csv(out / f"{tname}.csv", rows)
         _write_text(out / f"{tname}.md", markdown_table(rows))
         files += [f"{tname}.csv", f"{tname}.md"]
-    cli.save_npz(out / "paper_results.npz", **_npz_payload(job))
+    save_npz(out / "paper_results.npz", **_npz_payload(job))
     if job.injection:
-        cli.write_csv(out / "injection.csv", _injection_rows(job))
+        write_csv(out / "injection.csv", _injection_rows(job))
         _write_text(out / "injection.md", "\n".join(_injection_lines(job, {})))
     from scipy.special import fdtri  # noqa: F401  (report.md's F quantiles: 0.3 s to import, while the figures render)
 
@@ -655,7 +648,6 @@ def write_all(job: Any, out: str | os.PathLike, traj: Any, t_start: float | None
 
 
 def write_run_json(job: Any, out: str | os.PathLike) -> None:
-    p = _paper()
     c = conclusions(job)
     payload = {"params": job.params, "timings_s": job.timings, "solution": job.solution,
                "files": job.files + ["run.json"],
@@ -663,22 +655,47 @@ def write_run_json(job: Any, out: str | os.PathLike) -> None:
                "conclusions": {k: v for k, v in c.items() if k != "mc_vs_cov"},
                "mc_vs_cov": [{"term": a, "quantity": b, "cov_in_mc_ci": ok, "mc_over_cov": r}
                              for a, b, ok, r in c["mc_vs_cov"]]}
-    _write_text(Path(out, "run.json"), p.dumps(payload))
+    _write_text(Path(out, "run.json"), dumps_json(payload))
     if "run.json" not in job.files:
         job.files.append("run.json")
 
 
 def _write_text(path: Path, text: str) -> None:
-    from . import cli
+    write_text(path, text)
 
-    with cli.atomic_write(path, "w") as fh:
-        fh.write(text)
 
+
+def write_alignment(out: str | os.PathLike, rows: list[dict], cmp: dict, alignment: dict, runs: int,
+                    figures: Any = None) -> str:
+    """The paper job's initial-condition and pad-alignment section (beside, never inside, Tables
+    2–3): ``rows`` of :func:`sins.alignment.table_rows` and ``cmp`` of :func:`sins.alignment.comparison`
+    written as ``alignment.csv``, ``alignment.md`` and ``fig_alignment.png`` into ``out``; returns
+    the Markdown section. ``figures``: a sins.figures.FigurePool to render the figure in (written
+    by its ``wait``), else it is drawn here."""
+    out = Path(out)
+    write_csv(out / "alignment.csv", rows)
+    if figures is None:
+        plot_comparison(cmp, out / "fig_alignment.png")
+    else:
+        figures.submit("alignment", "fig_alignment.png", cmp)
+    al = alignment
+    text = ("## Initial conditions and pad alignment (beyond the paper)\n\n"
+            f"σ at t = {rows[0]['t']:g} s, pooled per axis, Table 1 sensors; init.* σ per base axis: attitude "
+            f"{DEFAULT_INIT['attitude_arcsec']:g}″, velocity {DEFAULT_INIT['velocity_m_s']:g} m/s, position "
+            f"{DEFAULT_INIT['position_m']:g} m; alignment window T_align = {al['time']:g} s, optical azimuth "
+            f"σ_az = {DEFAULT_AZIMUTH_SIGMA_ARCSEC:g}″ (docs/alignment.md). Linear covariance (checked against the "
+            "Monte Carlo by tests/python/test_alignment.py). The figure: gyro.bias + accel.bias with the optical "
+            "alignment vs a perfect initial attitude, covariance lines"
+            + (f" and Monte Carlo markers ({runs} runs, per-axis RMS)" if runs >= 2 else "")
+            + "; bottom row, the ratio aligned / perfect per base axis: ≈ 0.5 on the horizontal axes early in "
+              "flight, the level error cancelling the accelerometer bias at the pad's specific force.\n\n"
+            + alignment_markdown(rows) + "\n![alignment](fig_alignment.png)\n")
+    write_text(out / "alignment.md", "# Initial conditions and pad alignment\n\n" + text)
+    return text
 
 # ---- console -----------------------------------------------------------------------------------------
 def console_summary(job: Any) -> str:
     """Tables 2–3 beside the paper's values, the checks and the wall time (plain text)."""
-    p = _paper()
     c = conclusions(job)
     pr = job.params
     inf = job.inference

@@ -1,0 +1,328 @@
+"""Stage 2 of a study, resolve (:func:`resolve`): every key of the parsed file checked (an unknown key
+is an error, not ignored), defaults filled in, quantities in SI (:mod:`sins.study.units`);
+:func:`prepare` is parse + ``--set``/``--runs``/``--out`` + resolve, nothing run or written."""
+from __future__ import annotations
+
+import difflib
+import math
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..seed_paper import paper_study_problem
+from ..trajectory import load_npz, truth_gravity
+from .schema import (DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GRAVITY, MODES, ORBIT_KEYS,
+                     OUTPUT_KEYS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS, TRUTH_ARRAYS,
+                     TRUTH_KEYS, StudyError, apply_set, as_bool, as_int, as_str, check_keys, choice_list, load,
+                     sensor_term_names, show, table_of)
+from .units import ELSEWHERE, quantity, resolve_sensor, vehicle_fields, vehicle_value
+
+__all__ = ["resolve", "prepare", "load_truth", "truth_duration", "launch_overrides", "launch_params"]
+
+
+def load_truth(raw: Any, base: Path) -> tuple[str, dict[str, Any]]:
+    """[truth] file = "…npz": the absolute path and the loaded truth (StudyError naming truth.file)."""
+    traw = table_of(raw, "truth")
+    check_keys(traw, "truth", TRUTH_KEYS)
+    if "file" not in traw:
+        raise StudyError("truth.file", "missing: the truth .npz (from `python -m sins truth` or `trajectory`)")
+    name = as_str(traw["file"], "truth.file")
+    path = (base / name).resolve()
+    try:
+        truth = load_npz(path)
+    except (OSError, ValueError, KeyError) as exc:
+        raise StudyError("truth.file", f"cannot read the truth {os.fspath(path)!r}: {exc}") from None
+    missing = [k for k in TRUTH_ARRAYS if k not in truth]
+    if missing:
+        raise StudyError("truth.file", f"{os.fspath(path)!r} is not a truth file: no {', '.join(missing)}")
+    t = np.asarray(truth["t"], dtype=float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
+        raise StudyError("truth.file", f"{os.fspath(path)!r}: t must be at least 2 increasing finite times")
+    return os.fspath(path), truth
+
+
+def truth_duration(truth: dict[str, Any]) -> float:
+    """Flight time of a truth [s]: last minus first sample time."""
+    t = np.asarray(truth["t"], dtype=float)
+    return float(t[-1] - t[0])
+
+
+def resolve(raw: dict[str, Any], base: str | os.PathLike | None = None) -> dict[str, Any]:
+    """Check every key of a parsed study and return it resolved: defaults filled in, SI units,
+    experiments with explicit names, sensors, runs and seeds. Idempotent
+    (``resolve(loads(to_toml(r))) == r``). Raises :class:`StudyError` naming the key path.
+
+    ``base``: the folder a relative ``truth.file`` is read from (the study file's folder; default
+    the working directory); the resolved study holds the absolute path."""
+    raw = table_of(raw, "the study")
+    check_keys(raw, "", TOP_KEYS)
+    defaults = _core.LaunchVehicleParams().to_dict()
+    res: dict[str, Any] = {}
+    for k in ("title", "description"):
+        res[k] = as_str(raw.get(k, ""), k)
+    if "truth" in raw:
+        return _resolve_on_truth(raw, res, Path(base) if base is not None else Path.cwd())
+    return _resolve_scenario(raw, res, defaults)
+
+
+def _resolve_on_truth(raw: dict[str, Any], res: dict[str, Any], base: Path) -> dict[str, Any]:
+    """A study on a given truth file: no [vehicle], [site], [orbit] (the file is the trajectory);
+    [simulation] dt and gravity are the file's."""
+    for k in ("vehicle", "site", "orbit"):
+        if k in raw:
+            raise StudyError(k, f"not with truth.file: the trajectory comes from the file (remove [{k}])")
+    path, truth = load_truth(raw["truth"], base)
+    res["truth"] = {"file": path}
+    t = np.asarray(truth["t"], dtype=float)
+    dt = float(truth["dt"])
+    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+        raise StudyError("truth.file", f"{path!r}: the samples must be equally spaced (dt = {dt:g} s)")
+    try:
+        gravity = truth_gravity(truth)["gravity_model"]
+    except ValueError as exc:
+        raise StudyError("truth.file", str(exc)) from None
+    mraw = table_of(raw.get("simulation", {}), "simulation")
+    for key, have in (("dt", dt), ("gravity", gravity)):
+        if key in mraw:
+            given = quantity(mraw[key], "time", "simulation.dt") if key == "dt" else mraw[key]
+            if given != have:
+                raise StudyError(f"simulation.{key}", f"the truth file fixes it: {have!r}, got {show(mraw[key])}")
+    raw = {**raw, "simulation": {**mraw, "dt": dt, "gravity": gravity}}
+    _resolve_rest(raw, res, truth_duration(truth), paper_allowed=False)
+    return res
+
+
+def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
+    """A study of the launch-vehicle scenario: [vehicle], [site], [orbit] solved by the launch solver."""
+
+    # [vehicle]
+    vraw = table_of(raw.get("vehicle", {}), "vehicle")
+    fields = vehicle_fields()
+    for k in vraw:
+        if k in ELSEWHERE:
+            raise StudyError(f"vehicle.{k}", f"set this in the study file as {ELSEWHERE[k]}")
+    check_keys(vraw, "vehicle", list(fields))
+    vehicle: dict[str, Any] = {}
+    for name, (kind, dim) in fields.items():
+        v = vraw.get(name)
+        d = defaults[name]
+        vehicle[name] = (vehicle_value(v, kind, dim, f"vehicle.{name}") if v is not None else
+                         (np.asarray(d, dtype=float).tolist() if kind == "vector" else d))
+    res["vehicle"] = vehicle
+
+    # [site]
+    sraw = table_of(raw.get("site", {}), "site")
+    check_keys(sraw, "site", SITE_KEYS)
+    site = {"latitude": quantity(sraw.get("latitude", defaults["site_latitude"]), "angle", "site.latitude"),
+            "longitude": quantity(sraw.get("longitude", defaults["site_longitude"]), "angle", "site.longitude"),
+            "height": quantity(sraw.get("height", defaults["site_altitude"]), "length", "site.height"),
+            "azimuth": quantity(sraw.get("azimuth", defaults["site_azimuth"]), "angle", "site.azimuth"),
+            "geodetic": as_bool(sraw.get("geodetic", defaults["site_geodetic"]), "site.geodetic")}
+    if abs(site["latitude"]) > math.pi / 2:
+        raise StudyError("site.latitude", f"expected an angle in [-90 deg, 90 deg], got {show(sraw['latitude'])}")
+    if abs(site["longitude"]) > 2 * math.pi:
+        raise StudyError("site.longitude", f"expected an angle in [-360 deg, 360 deg], got {show(sraw['longitude'])}")
+    if abs(site["azimuth"]) > 2 * math.pi:
+        raise StudyError("site.azimuth", f"expected an angle in [-360 deg, 360 deg], got {show(sraw['azimuth'])}")
+    res["site"] = site
+
+    # [orbit]
+    oraw = table_of(raw.get("orbit", {}), "orbit")
+    check_keys(oraw, "orbit", ORBIT_KEYS)
+    if "altitude" in oraw and ("perigee" in oraw or "apogee" in oraw):
+        raise StudyError("orbit.perigee" if "perigee" in oraw else "orbit.apogee",
+                         "give either orbit.altitude (circular) or orbit.perigee and orbit.apogee, not both")
+    if ("perigee" in oraw) != ("apogee" in oraw):
+        missing = "apogee" if "perigee" in oraw else "perigee"
+        raise StudyError(f"orbit.{missing}", "missing: orbit.perigee and orbit.apogee go together")
+    if "perigee" in oraw:
+        hp = quantity(oraw["perigee"], "length", "orbit.perigee")
+        ha = quantity(oraw["apogee"], "length", "orbit.apogee")
+        if ha != hp:
+            raise StudyError("orbit.apogee", f"the launch solver (solve_launch) targets circular orbits only: expected "
+                             f"apogee = perigee ({show(oraw['perigee'])}), got {show(oraw['apogee'])}")
+        altitude = hp
+    else:
+        altitude = quantity(oraw.get("altitude", defaults["target_altitude"]), "length", "orbit.altitude")
+    cutoff = quantity(oraw.get("cutoff_time", defaults["cutoff_time"]), "time", "orbit.cutoff_time")
+    if not altitude > 0:
+        raise StudyError("orbit.altitude", f"expected an altitude > 0, got {show(oraw.get('altitude', altitude))}")
+    if not cutoff > 0:
+        raise StudyError("orbit.cutoff_time", f"expected a time > 0, got {show(oraw.get('cutoff_time'))}")
+    res["orbit"] = {"altitude": altitude, "cutoff_time": cutoff}
+    _resolve_rest(raw, res, cutoff, paper_allowed=True)
+
+    # The scenario as a whole: the C++ configuration-time validation, reported by key path.
+    try:
+        params = launch_params(res)
+    except (ValueError, TypeError) as exc:  # messages start with the flat field name
+        field, _, msg = str(exc).partition(": ")
+        raise StudyError(ELSEWHERE.get(field, f"vehicle.{field}"), msg or str(exc)) from None
+    try:
+        params.validate()
+    except (ValueError, TypeError) as exc:
+        field = str(exc).split(":", 1)[0]
+        raise StudyError(ELSEWHERE.get(field, f"vehicle.{field}"), "value out of range "
+                         "(rejected by LaunchVehicleParams.validate; see docs/launch_vehicle.md)") from None
+    if res["output"]["paper"]:
+        problem = paper_study_problem(res)
+        if problem is not None:
+            raise StudyError("output.paper", problem)
+    return res
+
+
+def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper_allowed: bool) -> None:
+    """[simulation], [sensors.*], [[experiment]], [output] into ``res`` (flight time ``cutoff`` [s])."""
+    defaults = _core.LaunchVehicleParams().to_dict()
+    # [simulation]
+    mraw = table_of(raw.get("simulation", {}), "simulation")
+    check_keys(mraw, "simulation", SIM_KEYS)
+    sim = {"dt": quantity(mraw.get("dt", 0.005), "time", "simulation.dt"),
+           "output_every": quantity(mraw.get("output_every", 1.0), "time", "simulation.output_every"),
+           "coning_samples": as_int(mraw.get("coning_samples", 2), "simulation.coning_samples", 1, 4),
+           "gravity": as_str(mraw.get("gravity", defaults["gravity_model"]), "simulation.gravity", GRAVITY),
+           "threads": as_int(mraw.get("threads", 0), "simulation.threads", 0),
+           "level": mraw.get("level", 0.95)}
+    if isinstance(sim["level"], bool) or not isinstance(sim["level"], (int, float)) or not 0 < sim["level"] < 1:
+        raise StudyError("simulation.level", f"expected a confidence level in (0, 1), got {show(sim['level'])}")
+    sim["level"] = float(sim["level"])
+    for key in ("dt", "output_every"):
+        if not sim[key] > 0:
+            raise StudyError(f"simulation.{key}", f"expected a time > 0, got {show(mraw.get(key))}")
+    steps = cutoff / sim["dt"]
+    if abs(steps - round(steps)) > 1e-9 * steps:
+        raise StudyError("simulation.dt", f"must divide the flight time orbit.cutoff_time = {cutoff:g} s, "
+                         f"got {sim['dt']:g} s")
+    stride = sim["output_every"] / sim["dt"]
+    n_out = cutoff / sim["output_every"]
+    if abs(stride - round(stride)) > 1e-9 * stride or round(stride) < 1:
+        raise StudyError("simulation.output_every", f"must be a multiple of simulation.dt = {sim['dt']:g} s, "
+                         f"got {sim['output_every']:g} s")
+    if abs(n_out - round(n_out)) > 1e-9 * max(n_out, 1.0) or round(n_out) < 1:
+        raise StudyError("simulation.output_every", f"must divide the flight time {cutoff:g} s, "
+                         f"got {sim['output_every']:g} s")
+    res["simulation"] = sim
+
+    # [sensors.NAME]
+    sets_raw = table_of(raw.get("sensors", {}), "sensors")
+    if not sets_raw:
+        sets_raw = {"paper": {"preset": "paper_table1"}}
+    sets: dict[str, Any] = {}
+    for name, sraw_ in sets_raw.items():
+        path = f"sensors.{name}"
+        if not re.match(r"^[A-Za-z_][A-Za-z0-9_-]*$", name):
+            raise StudyError(path, "a sensor-set name must be letters, digits, '_' or '-'")
+        s = table_of(sraw_, path)
+        check_keys(s, path, SET_KEYS)
+        preset = as_str(s["preset"], f"{path}.preset", tuple(SET_PRESETS)) if "preset" in s else None
+        period = quantity(s.get("sample_period", DEFAULT_SAMPLE_PERIOD), "time", f"{path}.sample_period")
+        if not period > 0:
+            raise StudyError(f"{path}.sample_period", f"expected a time > 0, got {show(s.get('sample_period'))}")
+        sets[name] = {"sample_period": period,
+                      "gyro": resolve_sensor("gyro", s.get("gyro"), preset, period, f"{path}.gyro"),
+                      "accel": resolve_sensor("accel", s.get("accel"), preset, period, f"{path}.accel")}
+    res["sensors"] = sets
+
+    # [[experiment]]
+    exps_raw = raw.get("experiment", [{"terms": "all", "mode": "each_then_all"}])
+    if not isinstance(exps_raw, list) or not exps_raw:
+        raise StudyError("experiment", "expected one or more [[experiment]] tables")
+    known_terms = list(sensor_term_names())
+    exps = []
+    names: set[str] = set()
+    for i, e in enumerate(exps_raw):
+        path = f"experiment[{i}]"
+        e = table_of(e, path)
+        check_keys(e, path, EXPERIMENT_KEYS)
+        if "sensors" in e:
+            sname = as_str(e["sensors"], f"{path}.sensors")
+            if sname not in sets:
+                raise StudyError(f"{path}.sensors", f"no sensor set {sname!r}; defined: {', '.join(sets)}")
+        elif len(sets) == 1:
+            sname = next(iter(sets))
+        else:
+            raise StudyError(f"{path}.sensors", f"missing: which sensor set ({', '.join(sets)})")
+        terms_raw = e.get("terms", "all")
+        if isinstance(terms_raw, str):
+            if terms_raw not in ("all", "none"):
+                raise StudyError(f"{path}.terms", f"expected a list of term names, \"all\" or \"none\", got "
+                                 f"{show(terms_raw)}")
+            terms: Any = terms_raw if terms_raw == "all" else []
+        elif isinstance(terms_raw, list):
+            terms = []
+            for j, t in enumerate(terms_raw):
+                if not isinstance(t, str):
+                    raise StudyError(f"{path}.terms[{j}]", f"expected a term name, got {show(t)}")
+                if t not in known_terms:
+                    close = difflib.get_close_matches(t, known_terms, n=1, cutoff=0.6)
+                    hint = f" (did you mean {close[0]!r}?)" if close else ""
+                    raise StudyError(f"{path}.terms[{j}]", f"unknown error term {show(t)}{hint}; known: "
+                                     f"{', '.join(known_terms)}")
+                if t in terms:
+                    raise StudyError(f"{path}.terms[{j}]", f"term {show(t)} listed twice")
+                terms.append(t)
+        else:
+            raise StudyError(f"{path}.terms", f"expected a list of term names, \"all\" or \"none\", got {show(terms_raw)}")
+        mode = as_str(e.get("mode", "together"), f"{path}.mode", MODES)
+        if mode != "together" and terms == []:
+            raise StudyError(f"{path}.mode", f"{mode!r} needs terms (got none)")
+        runs = as_int(e.get("runs", DEFAULT_RUNS), f"{path}.runs", 2)
+        seed = as_int(e.get("seed", 1), f"{path}.seed", 0)
+        default_name = sname if mode != "together" else (
+            f"{sname}:" + ("all" if terms == "all" else "+".join(terms) if terms else "ideal"))
+        name = as_str(e.get("name", default_name), f"{path}.name")
+        if not name or name in names:
+            raise StudyError(f"{path}.name", f"experiment names must be unique and not empty, got {show(name)}")
+        names.add(name)
+        exps.append({"name": name, "sensors": sname, "terms": terms, "mode": mode, "runs": runs, "seed": seed})
+    res["experiment"] = exps
+
+    # [output]
+    outraw = table_of(raw.get("output", {}), "output")
+    check_keys(outraw, "output", OUTPUT_KEYS)
+    out = {"directory": as_str(outraw.get("directory", "out/study"), "output.directory"),
+           "tables": choice_list(outraw.get("tables", list(TABLES)), "output.tables", TABLES),
+           "figures": choice_list(outraw.get("figures", list(FIGURES)), "output.figures", FIGURES),
+           "paper": as_bool(outraw.get("paper", False), "output.paper")}
+    if not out["directory"]:
+        raise StudyError("output.directory", "expected a folder name, got an empty string")
+    res["output"] = out
+
+    if out["paper"] and not paper_allowed:
+        raise StudyError("output.paper", "the paper's outputs are made of the launch-vehicle scenario, not of "
+                         "truth.file")
+
+
+def launch_overrides(res: dict[str, Any]) -> dict[str, Any]:
+    """The resolved study as LaunchVehicleParams fields (SI)."""
+    o: dict[str, Any] = {k: (np.asarray(v, dtype=float) if isinstance(v, list) else v)
+                         for k, v in res["vehicle"].items()}
+    s = res["site"]
+    o.update(site_latitude=s["latitude"], site_longitude=s["longitude"], site_altitude=s["height"],
+             site_azimuth=s["azimuth"], site_geodetic=s["geodetic"], target_altitude=res["orbit"]["altitude"],
+             cutoff_time=res["orbit"]["cutoff_time"], gravity_model=res["simulation"]["gravity"])
+    return o
+
+
+def launch_params(res: dict[str, Any]):
+    return _core.LaunchVehicleParams(**launch_overrides(res))
+
+
+def prepare(file: str | os.PathLike, sets: list[str] = (), runs: int | None = None,
+            out: str | os.PathLike | None = None) -> dict[str, Any]:
+    """Parse, apply ``--set``/``--runs``/``--out`` and resolve (nothing run, nothing written)."""
+    raw = load(file)
+    for item in sets:
+        apply_set(raw, item)
+    res = resolve(raw, base=Path(file).parent)
+    if runs is not None:
+        for e in res["experiment"]:
+            if e["terms"]:
+                e["runs"] = int(runs)
+    if out is not None:
+        res["output"]["directory"] = os.fspath(out)
+    return res
