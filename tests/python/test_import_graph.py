@@ -120,6 +120,25 @@ def _resolve(importer: str, level: int, module: str | None, mods: dict[str, Path
     return ".".join(base + ([module] if module else []))
 
 
+def _facade_shadows(mods: dict[str, Path], top: str) -> set[str]:
+    """Names the façade (the top ``__init__``) binds to something other than the submodule of the
+    same name, e.g. ``from .replay import replay``: after it, ``from sins import replay`` (or
+    ``from . import replay`` in a module of ``sins``) gets the façade's function, not the module,
+    so such an import is an import of the façade."""
+    init = mods.get(top)
+    if init is None or init.suffix != ".py":
+        return set()
+    out = set()
+    for node in ast.walk(ast.parse(init.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom):
+            src = _resolve(top, node.level, node.module, mods)
+            for a in node.names:
+                bound = a.asname or a.name
+                if f"{top}.{bound}" in mods and f"{src}.{a.name}" != f"{top}.{bound}":
+                    out.add(bound)
+    return out
+
+
 def imports(package: Path = PACKAGE) -> tuple[dict[str, Path], list[tuple[str, str, int, str]], list[str]]:
     """(modules, edges, private uses). An edge is (importer, imported, line, how); a private use
     is a message ``file:line: ...``."""
@@ -127,6 +146,7 @@ def imports(package: Path = PACKAGE) -> tuple[dict[str, Path], list[tuple[str, s
     top = package.name
     edges: list[tuple[str, str, int, str]] = []
     private: list[str] = []
+    shadowed = _facade_shadows(mods, top)
 
     def add(importer: str, target: str, line: int, how: str) -> None:
         if target != top and not (target == importer or target.startswith(top + ".")):
@@ -163,7 +183,7 @@ def imports(package: Path = PACKAGE) -> tuple[dict[str, Path], list[tuple[str, s
                 how = f"from {'.' * node.level}{node.module or ''} import ..."
                 for a in node.names:
                     full = f"{src}.{a.name}"
-                    if full in mods:
+                    if full in mods and not (src == top and a.name in shadowed):
                         add(name, full, node.lineno, how)
                         bound[a.asname or a.name] = full
                         if src != top and src != name:  # a package's __init__ naming its own modules: no self-edge
@@ -277,6 +297,22 @@ def test_the_reader_sees_every_kind_of_import(tmp_path):
     assert any("sins.other" in b and "in no layer" in b for b in bad)
     assert any(b.startswith("sins.low:2 ") and "imports sins.high" in b for b in bad)
     assert len(private) == 2 and "_hidden" in private[0] and "low._secret" in private[1]
+
+
+def test_a_module_the_facade_shadows_is_the_facade(tmp_path):
+    """``sins/__init__`` doing ``from .replay import replay`` makes ``from . import replay`` elsewhere
+    return the function: the reader counts that import as one of the façade."""
+    pkg = tmp_path / "sins"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("from .replay import replay\nfrom . import low\n")
+    (pkg / "replay.py").write_text("def replay():\n    pass\n")
+    (pkg / "low.py").write_text("from . import replay\n")
+    (pkg / "other.py").write_text("from .replay import replay\n")
+    mods, edges, _ = imports(pkg)
+    assert ("sins.low", "sins", 1, "from . import ...") in edges
+    assert not any(a == "sins.low" and b == "sins.replay" for a, b, *_ in edges)
+    assert ("sins.other", "sins.replay", 1, "from .replay import ...") in edges
+    assert cycles(mods, edges) == [["sins", "sins.low"]]
 
 
 def report(package: Path) -> str:
