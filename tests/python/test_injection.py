@@ -257,7 +257,7 @@ def test_allocated_sensor_sigma_meets_the_requirement_when_the_budget_is_recompu
     # Scale the term's parameter to its allocated value, recompute the covariance budget from
     # scratch (C++), and the limiting element's RMS equals the requirement: exact in the linear
     # model (P ∝ σ²), so to the bisection's 1e-13 and the budget's round-off; allow 1e-9.
-    from sins.montecarlo import _default_sensor
+    from sins.montecarlo import default_sensor as _default_sensor
 
     k, x0 = injection.equator_frame(lv_truth["spin_axis_B"])
     R, V = lv_truth["R_B"][-1], lv_truth["V_B"][-1]

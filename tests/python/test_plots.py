@@ -193,8 +193,8 @@ def _png_idat_flevel(png: bytes) -> int:
 
 
 def test_pngs_are_deflated_fast_with_the_same_pixels(tmp_path):
-    # Every PNG the package writes goes through cli.save_figure or plots._png, which ask Pillow for
-    # zlib level cli.PNG_COMPRESS_LEVEL (1) instead of its default 6: the zlib header of the image
+    # Every PNG the package writes goes through io.save_figure or plotting.png_bytes, which ask Pillow for
+    # zlib level io.PNG_COMPRESS_LEVEL (1) instead of its default 6: the zlib header of the image
     # data says so (FLEVEL 0, where level 6 writes 2), and the decoded pixels equal those of a
     # default-level save of the same figure (PNG is lossless).
     import io
