@@ -132,6 +132,19 @@ def test_every_registered_command_is_covered():
     assert {line.split()[0] for line, _ in BAD_INPUTS} == set(COMMANDS)
 
 
+def test_every_command_is_its_own_module_with_help(capsys):
+    # One module per subcommand in the command layer (docs/architecture.md, layer 7), each with a
+    # working --help (argparse exits 0 after printing it) that shows the command's one-line help.
+    for name, (module, help_text) in COMMANDS.items():
+        assert module.__name__ == f"sins.commands.{name}"
+        with pytest.raises(SystemExit) as exc:
+            main([name, "--help"])
+        assert exc.value.code == 0
+        out = capsys.readouterr().out
+        assert out.startswith(f"usage: sins {name} "), out[:80]
+        assert " ".join(help_text.split()) in " ".join(out.split())
+
+
 def test_debug_shows_the_traceback(tmp_path, no_work):
     with pytest.raises(ArgumentError, match="--runs"):
         main(["--debug", "montecarlo", "--runs", "1", "--out", str(tmp_path / "x.npz")])
