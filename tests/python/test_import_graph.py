@@ -15,7 +15,8 @@ fails on
     imported. The extension's own underscored entry points (``_core._covariance``,
     ``_core._monte_carlo_moments``, ``_core._replay``, …) are the one exception: the bindings
     name them so that ``from ._core import *`` leaves them out of ``sins.*``, and the library
-    module that wraps each is its intended caller.
+    module that wraps each is its intended caller;
+(d) any module below the command layer that imports ``argparse``: only the commands parse.
 
 Edges: ``from a.b import c`` is an edge to ``a.b``, and to ``a.b.c`` when that is a module.
 ``import a.b`` (or ``from a.b import c``) also runs every package ``__init__`` on the way, so it
@@ -276,6 +277,27 @@ def test_no_private_names_across_modules():
     assert not private, f"{len(private)} private name(s) used across modules:\n" + "\n".join(private)
 
 
+def argument_parsers(package: Path = PACKAGE, layers: dict[str, int] = LAYERS) -> list[str]:
+    """Modules below the command layer that import ``argparse`` (anywhere in the file): the
+    library computes and returns, the commands parse (docs/architecture.md)."""
+    commands = LAYER_NAMES.index("commands")
+    out = []
+    for name, path in module_files(package).items():
+        if path.suffix != ".py" or layers.get(name, commands) >= commands:
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+        if any(isinstance(n, ast.Import) and any(a.name.split(".")[0] == "argparse" for a in n.names)
+               or isinstance(n, ast.ImportFrom) and n.level == 0 and (n.module or "").split(".")[0] == "argparse"
+               for n in ast.walk(tree)):
+            out.append(name)
+    return out
+
+
+def test_only_the_commands_parse_arguments():
+    found = argument_parsers()
+    assert not found, f"modules below the command layer import argparse: {', '.join(found)}"
+
+
 def test_the_reader_sees_every_kind_of_import(tmp_path):
     """The reader itself can fail: a toy package with a function-local circle, an upward import,
     a private name and an unplaced module is reported on each count."""
@@ -320,11 +342,13 @@ def report(package: Path) -> str:
     cyc = cycles(mods, edges)
     bad = layer_violations(mods, edges)
     unplaced = [b for b in bad if "is in no layer" in b]
+    parsers = argument_parsers(package)
     lines = [f"{package}: {len(mods)} modules, {len(edges)} import edges",
              f"cycles: {len(cyc)}" + "".join(f"\n  {len(c)} modules: {' '.join(c)}" for c in cyc),
              f"layer violations: {len(bad)} ({len(unplaced)} modules in no layer, {len(bad) - len(unplaced)} upward imports)",
              *[f"  {b}" for b in bad],
-             f"private names across modules: {len(private)}", *[f"  {p}" for p in private]]
+             f"private names across modules: {len(private)}", *[f"  {p}" for p in private],
+             f"modules below the commands that import argparse: {len(parsers)}" + "".join(f" {m}" for m in parsers)]
     return "\n".join(lines)
 
 
