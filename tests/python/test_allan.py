@@ -130,12 +130,10 @@ def test_validation(kwargs, exc, name):
         sins.allan_deviation(**args, **extra)
 
 
-@pytest.mark.slow
-def test_ten_million_samples_in_about_a_second():
-    import time
-    x = sins.NormalStream(2, 0, "gyro", sins.ErrorTerm.white_noise).fill(10_000_000)
-    t0 = time.perf_counter()
+def test_octave_taus_of_a_million_samples():
+    # The README times 10⁷ samples (23 octave τ); the time is a benchmark (a wall-clock bound is
+    # flaky on a shared machine): benchmarks/python/bench_python.py. Here the same call at 10⁶
+    # samples: τ = m·dt for m = 1, 2, 4, …, 2^k ≤ (n − 1)/2, i.e. k = 18 and 19 τ.
+    x = sins.NormalStream(2, 0, "gyro", sins.ErrorTerm.white_noise).fill(1_000_000)
     r = sins.allan_deviation(x, 0.005)
-    elapsed = time.perf_counter() - t0
-    assert len(r.tau) == 23  # m = 1, 2, …, 2^22 ≤ (n − 1)/2
-    assert elapsed < 3.0  # target < 1 s on one core; generous for shared CI machines
+    np.testing.assert_allclose(r.tau, 0.005 * 2.0 ** np.arange(19), rtol=1e-15)

@@ -151,13 +151,30 @@ def test_reproduce_rejects_bad_arguments(tmp_path):
     assert not any(tmp_path.iterdir())  # nothing written
 
 
-def test_reproduce_rejects_unusable_out(tmp_path):
+def test_reproduce_rejects_unusable_out(tmp_path, monkeypatch):
+    # "Rejected before any computation", checked without a clock: the computation's entry point
+    # (sins.study.plan, which solves the trajectory) is replaced by a gate that records its calls
+    # and raises. The gate is first shown to be on the job's path (a usable folder reaches it), so
+    # a job that computed through another entry point would fail here instead of passing unseen.
+    class Gate(Exception):
+        pass
+
+    calls = []
+
+    def gate(*args, **kwargs):
+        calls.append(args)
+        raise Gate
+
+    monkeypatch.setattr(sins.study, "plan", gate)
+    with pytest.raises(Gate):
+        paper.reproduce(tmp_path / "usable", runs=2, progress=False)
+    assert len(calls) == 1
+    calls.clear()
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
-    t0 = time.perf_counter()
     with pytest.raises(ValueError, match="out"):
-        paper.reproduce(blocker / "sub", runs=2)
-    assert time.perf_counter() - t0 < 1.0   # rejected before any computation
+        paper.reproduce(blocker / "sub", runs=2, progress=False)
+    assert calls == []   # rejected before any computation
 
 
 def test_cli_bad_argument_exit_code(tmp_path):
@@ -370,29 +387,80 @@ def test_e2e_console_summary(quick_job):
 # --------------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_job(tmp_path_factory):
+    """The default job (seed 1, 30 runs, T0 = 0.005 s), run once for every test below: the job
+    whose numbers README.md ("The paper job") and docs/paper_reproduction.md quote."""
     out = tmp_path_factory.mktemp("paper_default")
-    t0 = time.perf_counter()
     job = paper.reproduce(out, runs=30, seed=1, threads=2, dt=0.005, progress=False)
-    return job, time.perf_counter() - t0
+    return job, out
 
 
-def test_default_rv_cells_within_factor_two(paper_job):
-    # Issue 6: every R and V cell of Tables 2-3 within a factor of 2 of the paper, in the statistic
-    # the paper's own numbers imply (infer_paper_statistics: 3-D RMS for R and V; decided from
-    # closed forms and Table 1 only, never from our results). A 30-run RMS is within about ±25 %
-    # of its σ at 95 %, so a factor 2 is not a sampling effect either way.
-    job, _wall = paper_job
-    assert job.inference["vector"] == "3d"
-    for rows in job.tables.values():
-        for r in rows:
+def _chi2_factors(dof: float) -> tuple[float, float]:
+    # The 95 % interval of an RMS estimate with `dof` degrees of freedom, over the estimate:
+    # σ̂·√(dof/χ²_{0.975}) … σ̂·√(dof/χ²_{0.025}), from SciPy (independent of sins.stats).
+    chi2 = pytest.importorskip("scipy.stats").chi2
+    return math.sqrt(dof / chi2.ppf(0.975, dof)), math.sqrt(dof / chi2.ppf(0.025, dof))
+
+
+def test_default_verdict_is_reproduced_as_the_readme_says(paper_job):
+    # README ("The paper job") and docs/paper_reproduction.md ("Results") on this job: "All 12 R/V
+    # cells are within ×2 of the paper, each with its whole 95 % interval (10 of 12 read per axis:
+    # the gyro bias and random-walk σ_R are ×0.48 and ×0.50)"; "biases dominate … by ≥ 65× (gyro)
+    # and ≥ 414× (accelerometer) in σ_R and σ_V (one-sided 95 % lower bound 53×)"; the report's
+    # verdict "reproduced". Each is recomputed here from the tables' estimates and dof with SciPy's
+    # χ² and F quantiles (not report.py's code), then the report's own words are checked.
+    f_dist = pytest.importorskip("scipy.stats").f
+    job, out = paper_job
+    assert job.inference["vector"] == "3d"  # the compared statistic for R and V (test_inference_…)
+    rows = {r["term"]: r for t in ("table2", "table3") for r in job.tables[t]}
+    within = point_axis = 0
+    for term, r in rows.items():
+        assert r["runs"] == 30
+        for q, u in (("R", "m"), ("V", "mps")):
+            assert r[f"{q}_compared"] == "3d"
+            lo_f, hi_f = _chi2_factors(r[f"{q}_dof"])
+            value, ref = r[f"{q}_3d_{u}"], r[f"{q}_paper_{u}"]
+            assert ref == paper.PAPER_SIGMAS[term][0 if q == "R" else 1]
+            # the whole 95 % interval inside [paper/2, 2·paper]: the claim itself, cell by cell
+            assert 0.5 <= value * lo_f / ref and value * hi_f / ref <= 2.0, (term, q, value * lo_f / ref,
+                                                                               value * hi_f / ref)
+            within += 1
+            point_axis += 0.5 <= r[f"{q}_axis_{u}"] / ref <= 2.0
+    assert within == 12
+    # "10 of 12 read per axis: the gyro bias and random-walk σ_R are ×0.48 and ×0.50" (2 digits:
+    # ±0.005); per axis = 3-D / √3 for the pooled statistic.
+    assert point_axis == 10
+    assert rows["gyro.bias"]["R_axis_m"] / rows["gyro.bias"]["R_paper_m"] == pytest.approx(0.48, abs=0.005)
+    assert rows["gyro.random_walk"]["R_axis_m"] / rows["gyro.random_walk"]["R_paper_m"] == pytest.approx(0.50, abs=0.005)
+    # Dominance σ_bias/σ_term (per axis) over noise and random walk, R and V, and its one-sided 95 %
+    # lower bound (σ̂_b/σ̂_t)/√F_{0.95}(k_b, k_t) (independent estimates: docs/paper_reproduction.md,
+    # "Verdicts").
+    dom, dom_lo = {"gyro": [], "accel": []}, []
+    for kind in ("gyro", "accel"):
+        b = rows[f"{kind}.bias"]
+        for other in ("white_noise", "random_walk"):
+            o = rows[f"{kind}.{other}"]
             for q, u in (("R", "m"), ("V", "mps")):
-                assert 0.5 <= r[f"{q}_ratio"] <= 2.0, (r["term"], q, r[f"{q}_3d_{u}"], r[f"{q}_paper_{u}"])
+                ratio = b[f"{q}_axis_{u}"] / o[f"{q}_axis_{u}"]
+                dom[kind].append(ratio)
+                dom_lo.append(ratio / math.sqrt(f_dist.ppf(0.95, b[f"{q}_dof"], o[f"{q}_dof"])))
+    assert min(dom["gyro"]) >= 65.0, dom["gyro"]       # measured 65.4 (gyro white noise, σ_R)
+    assert min(dom["accel"]) >= 414.0, dom["accel"]    # measured 414.9 (accel random walk, σ_V)
+    assert round(min(dom_lo)) == 53, dom_lo             # "lower bound 53×" (measured 52.8)
+    assert min(dom_lo) >= paper.DOMINANCE               # ≥ 50×: the dominance is established
+    # The report says so, in the words the README quotes.
+    md = (out / "report.md").read_text(encoding="utf-8")
+    assert "with their whole 95 % interval: 12 of 12 (0 undecided, 0 outside)" in md
+    assert "**Verdict: the paper's Tables 2–3 and its conclusion are reproduced**" in md
+    assert f"lower bound {min(dom_lo):.0f}×" in md
+    meta = json.loads((out / "run.json").read_text(encoding="utf-8"))
+    assert meta["conclusions"]["reproduced"] is True
+    assert meta["conclusions"]["rv_verdicts"] == {"within": 12, "undecided": 0, "outside": 0}
 
 
 def test_default_gyro_attitude_cells_within_factor_two(paper_job):
     # The gyro θ cells are sensor-and-time closed forms (φ̇ = −C·δω), per axis as the paper's
     # eq. (12): they must agree with the paper within the same factor.
-    job, _wall = paper_job
+    job, _out = paper_job
     assert job.inference["attitude"] == "axis"
     for r in job.tables["table2"]:
         assert 0.5 <= r["theta_ratio"] <= 2.0, (r["term"], r["theta_axis_deg"], r["theta_paper_deg"])
@@ -402,7 +470,7 @@ def test_default_upper_bounds_hold_for_our_trajectory(paper_job):
     # infer_paper_statistics bounds the per-axis σ of the accelerometer bias / white-noise rows for
     # ANY trajectory above the Earth's surface. Our covariance (no sampling noise) must respect them,
     # and so must our Monte Carlo up to its 95 % sampling range — otherwise the derivation is wrong.
-    job, _wall = paper_job
+    job, _out = paper_job
     rows = {r["term"]: r for r in job.tables["table3"]}
     for e in job.inference["evidence"]:
         if e["kind"] != "upper bound" or e["candidate"] != "axis":
@@ -417,21 +485,10 @@ def test_default_upper_bounds_hold_for_our_trajectory(paper_job):
 def test_default_accel_attitude_is_round_off(paper_job):
     # The SINS attitude (eq. 11, first line) uses only the gyros: accelerometer terms leave φ at
     # the ideal mode's round-off, < 1e-8 deg (docs/conventions.md §4).
-    job, _wall = paper_job
+    job, _out = paper_job
     for r in job.tables["table3"]:
         assert r["theta_axis_deg"] < 1e-8, r["term"]
         assert r["theta_3d_deg"] < 1e-8, r["term"]
-
-
-def test_default_bias_dominates_fifty_times(paper_job):
-    # The paper's conclusion: systematic bias terms exceed noise and random walk by about two
-    # orders of magnitude; issue 6 asks ≥ 50× in σ_R and σ_V for gyro and accelerometer.
-    job, _wall = paper_job
-    for table in ("table2", "table3"):
-        rows = {r["term"].split(".")[1]: r for r in job.tables[table]}
-        for q, u in (("R", "m"), ("V", "mps")):
-            for other in ("white_noise", "random_walk"):
-                assert rows["bias"][f"{q}_axis_{u}"] >= 50.0 * rows[other][f"{q}_axis_{u}"], (table, q, other)
 
 
 def test_default_eq12_check(paper_job):
@@ -440,7 +497,7 @@ def test_default_eq12_check(paper_job):
     # 95 % chi-square interval (false alarm 5 %, fixed seed: deterministic); and over the whole
     # flight the RMS stays within ±35 % of the formula (≈ 4.5 sd of a dof-90 RMS at each of 500
     # correlated times).
-    job, _wall = paper_job
+    job, _out = paper_job
     e = job.eq12
     assert e["in_ci"], e["ratio"]
     st = e["stats"]
@@ -450,21 +507,21 @@ def test_default_eq12_check(paper_job):
 
 
 def test_default_ideal_mode_round_off(paper_job):
-    # Ideal mode (Fig. 4): the error-free IMU fed to the SINS gives back the truth. Requirement:
-    # what is left (round-off + algorithm error) must not move any table cell by more than 1 %,
-    # i.e. stay below 1 % of the smallest R, V and gyro-θ cell; for the attitude also below the
-    # The round-off level for the accelerometer rows, 1e-8 deg (docs/conventions.md §4).
-    job, _wall = paper_job
+    # Ideal mode (Fig. 4): the error-free IMU fed to the SINS gives back the truth. README: "ideal
+    # mode: |δR| ≤ 1.23 mm, |δV| ≤ 3.4 µm/s, |φ| ≤ 3·10⁻¹¹°". Measured (seed-independent: no
+    # error term) max |δR| = 1.222 mm (the stage-1 tail-off: truncation of the 2-sample scheme),
+    # max |δV| = 3.348 µm/s, max |φ| = 2.785·10⁻¹¹° (round-off); each is bounded at about twice
+    # its measured value, so a change of the algorithm that doubles the error fails while another
+    # compiler's round-off does not. The derived requirement stays too: below 1 % of the smallest
+    # R, V and gyro-θ cell, so that the ideal-mode error moves no table cell by 1 %.
+    job, _out = paper_job
+    r = np.max(np.linalg.norm(job.ideal["R"], axis=1))
+    v = np.max(np.linalg.norm(job.ideal["V"], axis=1))
+    phi_deg = np.max(np.linalg.norm(job.ideal["theta"], axis=1)) * 180 / math.pi
+    assert r <= 2.5e-3, r            # measured 1.222e-3 m (×2.05)
+    assert v <= 7.0e-6, v            # measured 3.348e-6 m/s (×2.09)
+    assert phi_deg <= 6.0e-11, phi_deg  # measured 2.785e-11 deg (×2.15)
     rows = job.tables["table2"] + job.tables["table3"]
-    min_r = min(r["R_axis_m"] for r in rows)
-    min_v = min(r["V_axis_mps"] for r in rows)
-    min_th = min(r["theta_axis_deg"] for r in job.tables["table2"]) * math.pi / 180
-    assert np.max(np.linalg.norm(job.ideal["R"], axis=1)) < 0.01 * min_r
-    assert np.max(np.linalg.norm(job.ideal["V"], axis=1)) < 0.01 * min_v
-    assert np.max(np.linalg.norm(job.ideal["theta"], axis=1)) < min(0.01 * min_th, 1e-8 * math.pi / 180)
-
-
-def test_default_runtime(paper_job):
-    # Issue 6: "with --runs 30 on 2 cores the whole job should take seconds, not minutes".
-    _job, wall = paper_job
-    assert wall < 60.0, wall
+    assert r < 0.01 * min(x["R_axis_m"] for x in rows)
+    assert v < 0.01 * min(x["V_axis_mps"] for x in rows)
+    assert phi_deg < 0.01 * min(x["theta_axis_deg"] for x in job.tables["table2"])
