@@ -97,12 +97,16 @@ def paper_coarse(tmp_path_factory):
     return out
 
 
-def test_study_paper_toml_equals_paper_command_cell_by_cell(paper_coarse, tmp_path, monkeypatch):
-    # sins.paper.reproduce (what `python -m sins paper` runs) with the same seed (1), runs, step and
-    # output interval as the study examples/studies/paper.toml: the same Table 2-3 and injection
-    # files byte for byte, and every array of paper_results.npz bit for bit (params_json differs
-    # only by the command line and folder). The paper side's figures are not drawn here, only
-    # written empty (test_paper.py draws them; the study side drew them).
+def test_paper_command_plumbing_is_the_paper_study(paper_coarse, tmp_path, monkeypatch):
+    """A plumbing test, not numeric evidence: ``python -m sins paper`` runs the study
+    examples/studies/paper.toml by construction (sins.paper.reproduce resolves that file and calls
+    the study's plan and run), so equal numbers here only show that the command's options (seed,
+    runs, step, output interval) reach the study and that both write the same tables and arrays.
+    The numbers themselves are checked against the paper and closed forms in test_paper.py."""
+    # The same Table 2-3 and injection files byte for byte, and every array of paper_results.npz
+    # bit for bit (params_json differs only by the command line and folder); then which files
+    # each side writes. The paper side's figures are not drawn here, only written empty
+    # (test_paper.py draws them; the study side drew them).
     from sins import plots
 
     monkeypatch.setenv("SINS_FIGURE_WORKERS", "1")  # in this process, where _render is replaced
@@ -312,6 +316,51 @@ def test_example_runs_coarse(name, tmp_path, capsys):
     _check_outputs(out, paper_mode=False)
 
 
+def _sso_inclination_deg(altitude_m: float) -> float:
+    # Sun-synchronous: the J2 nodal drift −(3/2)·J2·(R_E/a)²·n·cos i equals the Sun's mean motion
+    # 2π/365.2422 d (J2 = 1.08263e-3, R_E = 6378.137 km, μ = 398600.4418 km³/s²), for a circular orbit.
+    a = 6378.137e3 + altitude_m
+    n = math.sqrt(3.986004418e14 / a ** 3)
+    return math.degrees(math.acos(-(2 * math.pi / (365.2422 * 86400)) / (1.5 * 1.08263e-3 * (6378.137e3 / a) ** 2 * n)))
+
+
+def test_sso_example_solves_the_sun_synchronous_orbit():
+    # docs/studies.md: "the solved orbit's inclination is 97.40° (tested against the J2
+    # sun-synchronous condition, within 0.01°)". Only the trajectory solve is needed (study.plan at
+    # the file's own step: ~1 s), so it is checked in CI, not only in the slow full-size run.
+    p = study.plan(study.resolve(study.load(EXAMPLES / "sso.toml")))
+    sol = p.truth["solution"]
+    i_sso = _sso_inclination_deg(500e3)
+    assert abs(i_sso - 97.40) < 0.005                                   # the value the file and docs quote
+    assert abs(sol["orbit_inclination_deg"] - i_sso) < 0.01, (sol["orbit_inclination_deg"], i_sso)
+    assert round(sol["orbit_inclination_deg"], 2) == 97.40              # "97.40°" as written (measured 97.4015)
+    assert abs(sol["orbit_altitude"] - 500e3) < 1e3
+
+
+def test_trade_example_covariance_figures_as_quoted():
+    # docs/studies.md, trade.toml: "σ_R 3-D at cutoff 12.2 km (11.3) for Table 1, dominated by the
+    # accelerometer bias (99 % of the variance); 21.8 km (19.4) for the MEMS, dominated by its gyro
+    # bias (96 %); 5.4 km (4.6) with the 1–2 °/h gyro, … the gyro bias (40 %)". The covariance
+    # figures and shares need only the plan's error budgets at the file's own step (~1.5 s), so
+    # they are checked here at the digits written (3 digits: ±0.05 km; shares in whole per cent);
+    # the Monte Carlo figures in brackets need the 30-run experiments and are checked by the slow
+    # run only (test_example_runs_full_size), as the docs say.
+    p = study.plan(study.resolve(study.load(EXAMPLES / "trade.toml")))
+    assert list(p.budgets) == ["paper", "mems", "mems_1dph"]
+    for s, km, dom, share in (("paper", 12.2, "accel.bias", 99), ("mems", 21.8, "gyro.bias", 96),
+                              ("mems_1dph", 5.4, "gyro.bias", 40)):
+        b = p.budgets[s]
+        assert b.total.t[-1] == pytest.approx(500.0)  # at cutoff
+        # 3-D RMS of the position error = √(Σ over axes of the per-axis RMS²); the terms'
+        # variances add (independent terms), and the share is the dominant term's part of the sum.
+        var = {t: float(np.sum(np.asarray(c.rms_R_B)[-1] ** 2)) for t, c in b.contributions.items()}
+        total = float(np.sqrt(np.sum(np.asarray(b.total.rms_R_B)[-1] ** 2)))
+        assert total == pytest.approx(math.sqrt(sum(var.values())), rel=1e-9), s
+        assert abs(total / 1e3 - km) <= 0.05, (s, total)
+        top = max(var, key=var.get)
+        assert top == dom and round(100 * var[top] / sum(var.values())) == share, (s, top, var[top] / sum(var.values()))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper.toml", "trade.toml", "sso.toml"])
 def test_example_runs_full_size(name, tmp_path, capsys):
@@ -319,7 +368,7 @@ def test_example_runs_full_size(name, tmp_path, capsys):
     rc, _out, err = _run_cli(capsys, "study", EXAMPLES / name, "--out", out, "--no-progress")
     assert rc == 0, err[-3000:]
     _check_outputs(out, name == "paper.toml")
-    if name == "paper.toml":  # full size: the study equals the paper command cell by cell
+    if name == "paper.toml":  # full size: the same plumbing check (paper runs this study by construction)
         ref = tmp_path / "paper"
         rc, _out, err = _run_cli(capsys, "paper", "--out", ref, "--no-progress")
         assert rc == 0, err[-3000:]
@@ -337,16 +386,11 @@ def test_example_runs_full_size(name, tmp_path, capsys):
             assert float(r["R_cov_3d_m"]) == pytest.approx(cov, rel=5e-3 if cov > 1e4 else 1e-2), s
             assert float(r["R_mc_3d_m"]) == pytest.approx(mc, rel=5e-3 if mc > 1e4 else 1e-2), s
             assert r["R_dominant"] == dom and round(100 * float(r["R_dominant_share"])) == share, s
-    if name == "sso.toml":  # the orbit the file asks for: sun-synchronous at 500 km, i = 97.40°
+    if name == "sso.toml":  # the orbit the file asks for (also in CI: test_sso_example_solves_the_sun_synchronous_orbit)
         import json
 
         sol = json.loads((out / "study.json").read_text())["solution"]
-        # Sun-synchronous: the J2 nodal drift −(3/2)·J2·(R_E/a)²·n·cos i equals the Sun's mean
-        # motion 2π/365.2422 d (J2 = 1.08263e-3, R_E = 6378.137 km, μ = 398600.4418 km³/s²).
-        a = 6378.137e3 + 500e3
-        n = math.sqrt(3.986004418e14 / a ** 3)
-        i_sso = math.degrees(math.acos(-(2 * math.pi / (365.2422 * 86400)) / (1.5 * 1.08263e-3 * (6378.137e3 / a) ** 2 * n)))
-        assert abs(i_sso - 97.40) < 0.005                                  # the value the file and docs quote
+        i_sso = _sso_inclination_deg(500e3)
         assert abs(sol["orbit_inclination_deg"] - i_sso) < 0.01, (sol["orbit_inclination_deg"], i_sso)
         assert abs(sol["orbit_altitude"] - 500e3) < 1e3
 
