@@ -5,8 +5,8 @@ cancellation, init.velocity = σ_v0·t, the pad-window moments) are tested in
 tests/cpp/analysis/test_pad_alignment.cpp. Here: the Monte Carlo against the covariance for every
 new term and for the correlated alignment + bias cases (the same statistics and family-wise rule
 as tests/python/test_covariance.py: per-axis sample std over 1 000 runs, every ratio inside the
-Bonferroni band at family-wise 99 %, and the count outside the per-check 99 % band at most the
-99.9 % quantile of Binomial(m, 0.01)), the gravity-gradient growth of init.velocity along the
+Bonferroni band at family-wise 99 %, which holds however the checks depend on each other; no
+count of per-check exceedances, which would assume them independent), the gravity-gradient growth of init.velocity along the
 ascent, the API's argument checks and the CLI.
 """
 from __future__ import annotations
@@ -83,15 +83,13 @@ def cross_check(truth, runs, seed, times=(100.0, 250.0, 500.0)):
                     ratios.append(getattr(mc, f"std_{key}")[j, axis] / getattr(cov, f"sigma_{key}")[j, axis])
                     labels.append(f"{label} {key}[{axis}] t={t:g}")
     ratios = np.array(ratios)
-    per, bonf, allowed = bands(runs, ratios.size)
-    outside = [(lab, r) for lab, r in zip(labels, ratios) if not per[0] <= r <= per[1]]
+    per, bonf = bands(runs, ratios.size)
     assert np.all((ratios >= bonf[0]) & (ratios <= bonf[1])), (
         f"outside the Bonferroni band {bonf}:\n" + "\n".join(
             f"  {lab}: {r:.4f}" for lab, r in zip(labels, ratios) if not bonf[0] <= r <= bonf[1]))
-    assert len(outside) <= allowed, (f"{len(outside)} of {ratios.size} outside the 99 % band {per}:\n"
-                                     + "\n".join(f"  {lab}: {r:.4f}" for lab, r in outside))
+    outside = int(np.sum((ratios < per[0]) | (ratios > per[1])))  # shown, not tested (checks share draws)
     print(f"MC std / covariance σ: {ratios.size} checks, {ratios.min():.4f} … {ratios.max():.4f}, "
-          f"{len(outside)} outside the per-check band {per[0]:.4f} … {per[1]:.4f}, Bonferroni {bonf[0]:.4f} … {bonf[1]:.4f}")
+          f"{outside} outside the per-check band {per[0]:.4f} … {per[1]:.4f}, Bonferroni {bonf[0]:.4f} … {bonf[1]:.4f}")
     return ratios
 
 
@@ -120,7 +118,7 @@ def test_init_velocity_gravity_gradient_growth(lv_coarse):
     cov = sins.covariance(lv_coarse, terms=("init.velocity",), output_every=50.0, init=INIT)
     mc = sins.monte_carlo(lv_coarse, terms=("init.velocity",), runs=1000, seed=515, output_every=50.0, progress=False,
                           init=INIT)
-    per, _, _ = bands(1000, 1)
+    per, _ = bands(1000, 1)
     up = 1  # B's y axis: up at the pad
     growth = cov.sigma_R_B[-1, up] / cov0.sigma_R_B[-1, up]
     assert growth > 1.1, f"covariance growth of the up component at 500 s: {growth:.4f}"

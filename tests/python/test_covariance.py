@@ -11,12 +11,15 @@ the coarse T0 = 50 ms used by default, as large as some of the σ's checked) plu
 random part with per-axis σ (the linear model makes it exactly Gaussian: a linear function of
 Gaussian draws). The per-axis sample std s (ddof = 1) removes the common deterministic part and
 obeys (n−1)·s²/σ² ~ χ²_{n−1}, so s/σ lies in [√(χ²_{0.005,n−1}/(n−1)), √(χ²_{0.995,n−1}/(n−1))]
-= [0.9426, 1.0578] for n = 1000 with probability 99 % (the "±5.8 %" band). With m such
-checks, exceedances are ~Binomial(m, 0.01) if independent (the checks of one term share its
-realizations, which only makes large counts less likely); the test requires
-  (a) every ratio inside the Bonferroni band at family-wise level 99 % (per check 1 − 0.01/m), and
-  (b) the number outside the per-check 99 % band ≤ the 99.9 % quantile of Binomial(m, 0.01),
-both of which a systematic deviation of a few percent fails. Seeds are fixed.
+= [0.9426, 1.0578] for n = 1000 with probability 99 % (the "±5.8 %" per-check band). The m checks
+of a family are not independent: the 27 ratios of a bias term (3 quantities × 3 times × 3 axes)
+are all functions of the same 3 per-axis bias draws of each run, and a noise term's ratios at 100,
+250 and 500 s share its accumulated draws. A rule that counts exceedances of the per-check band as
+Binomial(m, 0.01) assumes independence (positively correlated checks exceed together, so such a
+count fails more often than its stated level); the test therefore uses the family-wise band alone:
+every ratio inside the Bonferroni band at family-wise level 99 % (per check 1 − 0.01/m), which
+holds under any dependence. For n = 1000 and m = 135 it is [0.9124, 1.0896]: a systematic
+deviation of about 9 % or more of any one σ fails it. Seeds are fixed.
 """
 import csv
 import math
@@ -214,19 +217,13 @@ def test_bad_arguments_raise_naming_the_argument():
 # ---- cross-check against the Monte Carlo engine ----------------------------------------------
 
 def bands(n_runs, m):
-    """Per-check 99 % and Bonferroni (family-wise 99 % over m) bands on s/σ for the sample std of
-    n_runs (dof = n_runs − 1), and the 99.9 % quantile of Binomial(m, 0.01) (the allowed count
-    outside the per-check band)."""
+    """Per-check 99 % and Bonferroni (family-wise 99 % over m checks, valid whatever their
+    dependence) bands on s/σ for the sample std of n_runs (dof = n_runs − 1)."""
     dof = n_runs - 1
     per = (math.sqrt(chi2_quantile(0.005, dof) / dof), math.sqrt(chi2_quantile(0.995, dof) / dof))
     a = 0.01 / m
     bonf = (math.sqrt(chi2_quantile(a / 2, dof) / dof), math.sqrt(chi2_quantile(1 - a / 2, dof) / dof))
-    p, cdf, k = 0.01, 0.0, 0
-    while True:
-        cdf += math.comb(m, k) * p**k * (1 - p) ** (m - k)
-        if cdf >= 0.999:
-            return per, bonf, k
-        k += 1
+    return per, bonf
 
 
 def monte_carlo_cross_check(truth, runs, seed):
@@ -251,13 +248,12 @@ def monte_carlo_cross_check(truth, runs, seed):
             assert np.all(cov.sigma_phi_B == 0.0)
             assert np.max(mc.rms_phi_B) < 1e-9
     ratios = np.array(ratios)
-    per, bonf, allowed = bands(runs, ratios.size)
-    outside = [(lab, r) for lab, r in zip(labels, ratios) if not per[0] <= r <= per[1]]
-    report = "\n".join(f"  {lab}: MC std/cov = {r:.4f}" for lab, r in outside)
+    _per, bonf = bands(runs, ratios.size)
+    # The family-wise band alone (module docstring: the checks share their draws, so no count of
+    # per-check exceedances is made).
     assert np.all((ratios >= bonf[0]) & (ratios <= bonf[1])), (
         f"outside the Bonferroni band {bonf}:\n" + "\n".join(
             f"  {lab}: {r:.4f}" for lab, r in zip(labels, ratios) if not bonf[0] <= r <= bonf[1]))
-    assert len(outside) <= allowed, f"{len(outside)} of {ratios.size} outside the 99 % band {per}:\n{report}"
     return ratios
 
 

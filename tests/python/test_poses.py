@@ -181,8 +181,8 @@ def test_refit_covariance_within_one_percent_of_the_original(refit_50hz):
 
 def refit_monte_carlo_check(refit, original, runs, seed):
     """`runs` realizations per paper term on the refit; per-axis sample std against the ORIGINAL
-    truth's covariance σ at 100, 250, 500 s, with the bands of test_covariance.py (per-check 99 %
-    and Bonferroni family-wise 99 %; for 1 000 runs the per-check band is [0.943, 1.058])."""
+    truth's covariance σ at 100, 250, 500 s, inside the Bonferroni band of test_covariance.py
+    (family-wise 99 % over the 135 checks: [0.841, 1.165] for 300 runs, [0.912, 1.090] for 1 000)."""
     gyro, accel = paper_sensors()
     ratios, labels = [], []
     for i, term in enumerate(PAPER):
@@ -196,10 +196,10 @@ def refit_monte_carlo_check(refit, original, runs, seed):
                     ratios.append(getattr(mc, f"std_{key}")[j, axis] / getattr(cov, f"sigma_{key}")[j, axis])
                     labels.append(f"{term} {key}[{axis}] t={t:g}")
     ratios = np.array(ratios)
-    per, bonf, allowed = bands(runs, ratios.size)
+    _per, bonf = bands(runs, ratios.size)
+    # The family-wise band alone: a term's ratios share its draws (test_covariance.py's docstring).
     assert np.all((ratios >= bonf[0]) & (ratios <= bonf[1])), [
         (lab, r) for lab, r in zip(labels, ratios) if not bonf[0] <= r <= bonf[1]]
-    assert np.sum((ratios < per[0]) | (ratios > per[1])) <= allowed
 
 
 def test_refit_monte_carlo_within_the_chi2_band_of_the_original_covariance(refit_50hz):
