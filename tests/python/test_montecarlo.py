@@ -85,27 +85,34 @@ def noisy_accel():
 PAPER_TERMS = TERMS + ("accel.bias", "accel.white_noise", "accel.random_walk")
 
 
+LANE_PATHS = ("avx2", "avx512")
+
+
+@pytest.mark.parametrize("isa", LANE_PATHS)
 @pytest.mark.parametrize("scalar", ["double", "float"])
-def test_every_isa_path_gives_the_scalar_kernels_bits(scalar):
+def test_every_isa_path_gives_the_scalar_kernels_bits(scalar, isa):
     """Moments and keep_runs curves of each lane path (W realizations per SIMD instruction) equal the
-    scalar kernel's bit for bit: all six paper terms, each alone, 1 and 2 threads, an executor."""
+    scalar kernel's bit for bit: all six paper terms, each alone, 1 and 2 threads, an executor.
+    One test per lane path: a path this CPU lacks is a visible skip naming it (conftest.py counts
+    it, and fails the session on any skip outside its allowlist), never a pass that compared the
+    scalar kernel with itself."""
+    if isa not in sins._core.isa_paths():
+        pytest.skip(f"lane ISA path {isa}: not supported by this CPU (sins._core.isa_paths() = "
+                    f"{sins._core.isa_paths()}), its bits are not checked here")
     tr = thrust_truth(duration=4.0)
-    paths = sins._core.isa_paths()
-    assert paths[0] == "scalar"
     for terms in (PAPER_TERMS,) + tuple((t,) for t in PAPER_TERMS):
         kw = dict(gyro=noisy_gyro(), accel=noisy_accel(), terms=terms, runs=11, seed=5, progress=False,
                   keep_runs=True, scalar=scalar)
         ref = sins.monte_carlo(tr, threads=1, isa="scalar", **kw)
         assert ref.isa == "scalar"
-        for isa in paths[1:]:
-            for threads in (1, 2):
-                res = sins.monte_carlo(tr, threads=threads, isa=isa, **kw)
-                assert res.isa == isa
-                assert same(ref, res), (terms, isa, threads)
-                assert np.array_equal(ref.curves, res.curves)
-            with cf.ThreadPoolExecutor(2) as ex:
-                res = sins.monte_carlo(tr, executor=ex, chunk_blocks=1, isa=isa, **kw)
-                assert res.isa == isa and same(ref, res)
+        for threads in (1, 2):
+            res = sins.monte_carlo(tr, threads=threads, isa=isa, **kw)
+            assert res.isa == isa  # the lane path ran, not a fallback to the scalar kernel
+            assert same(ref, res), (terms, isa, threads)
+            assert np.array_equal(ref.curves, res.curves)
+        with cf.ThreadPoolExecutor(2) as ex:
+            res = sins.monte_carlo(tr, executor=ex, chunk_blocks=1, isa=isa, **kw)
+            assert res.isa == isa and same(ref, res)
 
 
 def test_isa_argument_is_validated_and_unsupported_paths_are_refused():

@@ -139,8 +139,10 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def _ended(pids: list[int], timeout: float = 3.0) -> bool:
-    """True once no pid is alive (a SIGTERMed process takes a moment to exit); False at timeout."""
+def _ended(pids: list[int], timeout: float = 60.0) -> bool:
+    """True once no pid is alive (a SIGTERMed process takes a moment to exit); False at timeout.
+    The timeout only turns a process that never ends into a failure instead of a hang: the exit
+    takes milliseconds, so no load or sanitizer comes near it (not a timing assertion)."""
     import time
 
     t_end = time.monotonic() + timeout
@@ -153,8 +155,6 @@ def _ended(pids: list[int], timeout: float = 3.0) -> bool:
 
 @pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
 def test_figure_pool_error_and_shutdown(tmp_path):
-    import time
-
     # A worker's error reaches the caller's wait(), with nothing written; close() ends every worker.
     pool = plots.FigurePool(2)
     pool.submit("no such figure", "x.png", None)
@@ -166,11 +166,18 @@ def test_figure_pool_error_and_shutdown(tmp_path):
     pids = pool._pids  # the siblings' pids: read by wait() or, if the error came first, by close()
     assert not server.is_alive() and pids and _ended(pids)
     # Closed while busy (an error elsewhere in the job): the workers are stopped, not left running.
+    # Gate, not a sleep: wait for the first worker's message that it has forked its sibling (sent
+    # before it takes a task), so that close() meets every worker process alive with figures
+    # queued and not waited for (its "busy" branch: terminate and SIGTERM).
     pool = plots.FigurePool(2)
     traj = _truth(60_001)
     for k in range(4):
         pool.submit("trajectory", f"t{k}.png", traj=traj)
-    time.sleep(0.5)
+    while not pool._pids:
+        tid, payload, _exc = pool._results.get(timeout=60.0)  # a hang guard only (the fork takes ms)
+        if tid == "pids":
+            pool._pids = list(payload)
+    assert pool._server.is_alive() and all(_alive(p) for p in pool._pids)
     server = pool._server
     pool.close()
     assert not server.is_alive() and pool._pids and _ended(pool._pids)
