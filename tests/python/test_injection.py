@@ -292,9 +292,20 @@ def test_bad_requirements_name_the_entry(text, match):
         injection.parse_requirements(text)
 
 
-def test_readme_injection_table_is_what_the_budget_computes():
-    # The README's table of the paper scenario (T0 = 5 ms) is measured, not typed: recompute it.
-    # Its figures are rounded to 3–4 significant digits (and "49 740"-style to 4): 0.5 %.
+@pytest.fixture(scope="module")
+def paper_injection_5ms():
+    """The README's scenario: the default launch at the paper's T0 = 5 ms, Table 1 sensors, the
+    covariance budget of the six paper terms at cutoff, and its injection accuracy per term."""
+    tr = sins.launch_vehicle_trajectory()
+    b = sins.error_budget(tr, terms="paper", output_every=500.0, store_covariance=True)
+    return tr, b, injection.budget_injection(b, tr)
+
+
+def test_readme_injection_table_regression_pin(paper_injection_5ms):
+    # A regression pin, not evidence: the README's table of the paper scenario was written by this
+    # code, and this re-checks the README against it (a change of the budget or of the element
+    # mapping shows up here). The element mapping itself is tested against closed forms and the
+    # Monte Carlo above. Figures rounded to 3–4 significant digits ("49 740"-style to 4): 0.5 %.
     import pathlib
     import re
 
@@ -307,9 +318,7 @@ def test_readme_injection_table_is_what_the_budget_computes():
         s = s.strip().replace(" ", "").replace("·10⁻⁵", "e-5")
         return float(s)
 
-    tr = sins.launch_vehicle_trajectory()
-    b = sins.error_budget(tr, terms="paper", output_every=500.0, store_covariance=True)
-    acc = injection.budget_injection(b, tr)
+    _tr, _b, acc = paper_injection_5ms
     for sensor, kind, a, i, hp, ha in rows:
         term = f"{sensor}.{kind.strip().replace(' ', '_')}"
         r = acc[term].rms
@@ -317,6 +326,44 @@ def test_readme_injection_table_is_what_the_budget_computes():
         assert np.degrees(r["i"]) == pytest.approx(num(i), rel=2e-2), term  # 2 digits shown
         assert r["h_perigee"] == pytest.approx(num(hp), rel=5e-3), term
         assert r["h_apogee"] == pytest.approx(num(ha), rel=5e-3), term
+
+
+def test_readme_injection_figures_from_allocate_requirements(paper_injection_5ms):
+    # README, "Injection accuracy": "in h_perigee the gyro bias is 79× the larger gyro noise term and
+    # the accelerometer bias 418× the larger accelerometer noise term; in i, 60× and 179×. With
+    # requirements of 3σ h_perigee ≤ 5 km and i ≤ 0.05°, the gyro bias alone may reach 0.17 °/h and
+    # the accelerometer bias 141 µg (the paper's 0.06 m/s² ≈ 6 100 µg alone misses h_perigee by
+    # ×43)". Each number derived here from the budget and sins.injection.allocate_requirements and
+    # compared at the digits written (measured 79.1, 417.9, 60.5, 178.5; 0.1727 °/h, 141.08 µg,
+    # 6118 µg, ×43.4). The allocation's own correctness (recomputing the budget at the allocated σ
+    # meets the requirement with equality) is tested above.
+    tr, b, acc = paper_injection_5ms
+    for element, sensor, written in (("h_perigee", "gyro", 79), ("h_perigee", "accel", 418),
+                                     ("i", "gyro", 60), ("i", "accel", 179)):
+        noise = max(acc[f"{sensor}.white_noise"].rms[element], acc[f"{sensor}.random_walk"].rms[element])
+        ratio = acc[f"{sensor}.bias"].rms[element] / noise
+        assert round(ratio) == written, (element, sensor, ratio)
+
+    req = injection.parse_requirements("h_perigee=5km,i=0.05deg", sigma_level=3.0)
+    k, x0 = injection.equator_frame(tr["spin_axis_B"])
+    # "alone": each bias term by itself (the other terms' values do not enter; one term per call
+    # keeps the bisections to the two that are quoted).
+    alloc = {}
+    for term in ("gyro.bias", "accel.bias"):
+        r = b.contributions[term]
+        part = {term: (r.covariance[-1], np.concatenate([r.mean_R_B[-1], r.mean_V_B[-1]]))}
+        alloc[term] = injection.allocate_requirements(part, req, tr["R_B"][-1], tr["V_B"][-1], k, x0)[term]
+    # Table 1's biases (the presets the budget used by default), in datasheet units.
+    gyro_bias_dph = float(np.max(sins.gyro_oius1000mm(0.005).bias_sigma)) * 180 / np.pi * 3600
+    accel_bias_ug = float(np.max(sins.accel_ce1940(0.005).bias_sigma)) / 9.80665e-6
+    assert round(gyro_bias_dph, 1) == 0.5 and round(accel_bias_ug, -2) == 6100  # "0.06 m/s² ≈ 6 100 µg"
+    gyro_allowed = gyro_bias_dph * alloc["gyro.bias"]["alone"]
+    accel_allowed = accel_bias_ug * alloc["accel.bias"]["alone"]
+    assert round(gyro_allowed, 2) == 0.17, gyro_allowed                         # "0.17 °/h"
+    assert round(accel_allowed) == 141, accel_allowed                           # "141 µg"
+    assert alloc["gyro.bias"]["alone_limited_by"] == alloc["accel.bias"]["alone_limited_by"] == "h_perigee"
+    assert round(accel_bias_ug / accel_allowed) == 43                           # "misses h_perigee by ×43"
+    assert round(acc["accel.bias"].rms["h_perigee"] / req["h_perigee"]) == 43   # the same, as RMS / requirement
 
 
 def test_budget_cli_writes_injection_and_requirement_tables(tmp_path):
