@@ -45,7 +45,8 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
              sins::TermMask mask, std::uint64_t runs, std::uint64_t seed, unsigned threads, std::size_t stride,
              std::size_t block_size, std::size_t first_block, std::size_t end_block, sins::ImuForm form, int coning,
              const sins::GravityModel<double>& gm, bool keep_runs, const py::object& progress,
-             const sins::InitialErrorParams<double>& init, const sins::AlignmentConfig& alignment, sins::IsaPath isa) {
+             const sins::InitialErrorParams<double>& init, const sins::AlignmentConfig& alignment, sins::IsaPath isa,
+             const py::object& after_realization) {
   sins::MonteCarloConfig<S> cfg;
   cfg.isa = isa;
   cfg.init = init;
@@ -93,11 +94,20 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
     const py::object r = progress(done, total);
     return r.is_none() ? true : py::cast<bool>(r);
   };
+  // Tests only (tests/python/test_montecarlo.py): run_monte_carlo's RealizationHook, called in the
+  // worker thread (GIL acquired) after realization r is recorded, so that a test can order events
+  // (hold a realization until the progress callback has answered) without timing. None: no hook.
+  sins::RealizationHook hook;
+  if (!after_realization.is_none())
+    hook = [&after_realization](std::uint64_t r) {
+      py::gil_scoped_acquire gil;
+      after_realization(r);  // an exception is a worker failure (run_monte_carlo's contract)
+    };
   sins::MonteCarloOutput out;
   sins::Status s;
   {
     py::gil_scoped_release release;
-    s = sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what);
+    s = sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what, hook);
   }
   if (interrupted) throw py::error_already_set();
   if (s == sins::Status::cancelled) {
@@ -143,7 +153,7 @@ void bind_montecarlo(py::module_& m) {
          std::uint64_t seed, unsigned threads, std::size_t stride, std::size_t block_size, std::size_t first_block,
          std::size_t end_block, const std::string& form, int coning, const std::string& gravity_model, const py::object& spin_obj,
          const std::string& scalar, bool keep_runs, const py::object& progress, const py::object& init_obj,
-         const py::object& alignment_obj, const std::string& isa_name) {
+         const py::object& alignment_obj, const std::string& isa_name, const py::object& after_realization) {
         sins::IsaPath isa = sins::IsaPath::automatic;
         if (!sins::isa_path_from_string(isa_name.c_str(), &isa))
           throw py::value_error("isa: must be 'auto', 'scalar', 'avx2' or 'avx512', got '" + isa_name + "'");
@@ -166,19 +176,21 @@ void bind_montecarlo(py::module_& m) {
         const sins::AlignmentConfig alignment = alignment_arg(alignment_obj, truth, gm, &pad);
         if (scalar == "float")
           return run<float>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                            coning, gm, keep_runs, progress, init, alignment, isa);
+                            coning, gm, keep_runs, progress, init, alignment, isa, after_realization);
         return run<double>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                           coning, gm, keep_runs, progress, init, alignment, isa);
+                           coning, gm, keep_runs, progress, init, alignment, isa, after_realization);
       },
       py::arg("truth"), py::arg("gyro"), py::arg("accel"), py::arg("terms"), py::arg("runs"), py::arg("seed"),
       py::arg("threads") = 0, py::arg("output_stride") = 200, py::arg("block_size") = 4, py::arg("first_block") = 0,
       py::arg("end_block") = 0, py::arg("form") = "increments", py::arg("coning_samples") = 2, py::arg("gravity_model") = "central",
       py::arg("spin_axis_B") = py::none(), py::arg("scalar") = "double", py::arg("keep_runs") = false,
       py::arg("progress") = py::none(), py::arg("init") = py::none(), py::arg("alignment") = py::none(),
-      py::arg("isa") = "auto",
+      py::arg("isa") = "auto", py::arg("_after_realization") = py::none(),
       "Low-level: run the realizations of blocks [first_block, end_block) and return their moments\n"
       "(count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S), t (n_out,) and the\n"
-      "instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.");
+      "instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.\n"
+      "_after_realization: tests only, callable(r) run in the worker thread (GIL acquired) after\n"
+      "realization r is recorded, to order events without timing; raising in it is a worker failure.");
 
   m.def(
       "isa_paths",

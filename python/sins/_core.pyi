@@ -929,11 +929,13 @@ def _merge_moments_tree(chunks: list) -> dict:
     Merge the moments of consecutive aligned chunks (each 2^L blocks, in order) exactly as the
     single-process tree does, so a cluster reproduces a laptop bit for bit.
     """
-def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None, isa: str = 'auto') -> dict:
+def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None, isa: str = 'auto', _after_realization: typing.Any = None) -> dict:
     """
     Low-level: run the realizations of blocks [first_block, end_block) and return their moments
     (count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S), t (n_out,) and the
     instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.
+    _after_realization: tests only, callable(r) run in the worker thread (GIL acquired) after
+    realization r is recorded, to order events without timing; raising in it is a worker failure.
     """
 def _replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool, lat: typing.SupportsFloat | typing.SupportsIndex, lon: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, v_ned: typing.Any, rpy: typing.Any, mount: typing.Any = None, gravity: str = 'wgs84', coning_samples: typing.SupportsInt | typing.SupportsIndex = 1, max_dt: typing.SupportsFloat | typing.SupportsIndex = 1.0, scalar: str = 'double', convert: bool = True) -> dict:
     """

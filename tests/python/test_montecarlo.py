@@ -152,15 +152,37 @@ def test_dask_local_cluster_matches_laptop():
     assert same(ref, res)
 
 
-def test_cancel_returns_none_cleanly():
-    # The C++ test "Monte Carlo cancellation: deterministic contract" pins the engine's contract
-    # without timing; here the binding's path: 4000 realizations take seconds, the first
-    # progress call comes after 0.1 s and cancels.
-    tr = thrust_truth(20.0)
-    calls = []
-    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=4000, seed=1,
-                           progress=False, callback=lambda d, n: calls.append(d) or False)
-    assert res is None and calls and calls[0] < 4000
+def test_cancel_returns_none_cleanly(monkeypatch):
+    # Deterministic, as the C++ test "Monte Carlo cancellation: deterministic contract", here through
+    # the binding and sins.monte_carlo: the worker holds realization 0 in the binding's test hook
+    # (_after_realization, called before the realization counts as done) until the progress callback
+    # has answered False twice; the first False is stored before the second call is made, so the
+    # worker must see it and stop at the next realization, whatever the machine's speed.
+    import threading
+
+    tr = thrust_truth(2.0)
+    answered = threading.Event()
+    calls, ran = [], []
+
+    def callback(done, total):
+        calls.append((done, total))
+        if len(calls) >= 2:
+            answered.set()
+        return False
+
+    def hold(r):
+        ran.append(r)
+        if r == 0:
+            # A hang guard only: a callback that is never called fails the run ("worker (exception)").
+            assert answered.wait(60.0), "the progress callback was not called while realization 0 was held"
+
+    engine = sins._core._monte_carlo_moments
+    monkeypatch.setattr(sins._core, "_monte_carlo_moments", lambda *a, **k: engine(*a, _after_realization=hold, **k))
+    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=40, seed=1,
+                           threads=1, isa="scalar", progress=False, callback=callback)
+    assert res is None
+    assert ran == [0]  # stopped at the next realization
+    assert calls[:2] == [(0, 40), (0, 40)] and calls[-1] == (1, 40)  # the final call: 1 done, then stopped
 
 
 def test_late_cancel_keeps_the_complete_result():
