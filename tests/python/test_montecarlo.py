@@ -85,27 +85,34 @@ def noisy_accel():
 PAPER_TERMS = TERMS + ("accel.bias", "accel.white_noise", "accel.random_walk")
 
 
+LANE_PATHS = ("avx2", "avx512")
+
+
+@pytest.mark.parametrize("isa", LANE_PATHS)
 @pytest.mark.parametrize("scalar", ["double", "float"])
-def test_every_isa_path_gives_the_scalar_kernels_bits(scalar):
+def test_every_isa_path_gives_the_scalar_kernels_bits(scalar, isa):
     """Moments and keep_runs curves of each lane path (W realizations per SIMD instruction) equal the
-    scalar kernel's bit for bit: all six paper terms, each alone, 1 and 2 threads, an executor."""
+    scalar kernel's bit for bit: all six paper terms, each alone, 1 and 2 threads, an executor.
+    One test per lane path: a path this CPU lacks is a visible skip naming it (conftest.py counts
+    it, and fails the session on any skip outside its allowlist), never a pass that compared the
+    scalar kernel with itself."""
+    if isa not in sins._core.isa_paths():
+        pytest.skip(f"lane ISA path {isa}: not supported by this CPU (sins._core.isa_paths() = "
+                    f"{sins._core.isa_paths()}), its bits are not checked here")
     tr = thrust_truth(duration=4.0)
-    paths = sins._core.isa_paths()
-    assert paths[0] == "scalar"
     for terms in (PAPER_TERMS,) + tuple((t,) for t in PAPER_TERMS):
         kw = dict(gyro=noisy_gyro(), accel=noisy_accel(), terms=terms, runs=11, seed=5, progress=False,
                   keep_runs=True, scalar=scalar)
         ref = sins.monte_carlo(tr, threads=1, isa="scalar", **kw)
         assert ref.isa == "scalar"
-        for isa in paths[1:]:
-            for threads in (1, 2):
-                res = sins.monte_carlo(tr, threads=threads, isa=isa, **kw)
-                assert res.isa == isa
-                assert same(ref, res), (terms, isa, threads)
-                assert np.array_equal(ref.curves, res.curves)
-            with cf.ThreadPoolExecutor(2) as ex:
-                res = sins.monte_carlo(tr, executor=ex, chunk_blocks=1, isa=isa, **kw)
-                assert res.isa == isa and same(ref, res)
+        for threads in (1, 2):
+            res = sins.monte_carlo(tr, threads=threads, isa=isa, **kw)
+            assert res.isa == isa  # the lane path ran, not a fallback to the scalar kernel
+            assert same(ref, res), (terms, isa, threads)
+            assert np.array_equal(ref.curves, res.curves)
+        with cf.ThreadPoolExecutor(2) as ex:
+            res = sins.monte_carlo(tr, executor=ex, chunk_blocks=1, isa=isa, **kw)
+            assert res.isa == isa and same(ref, res)
 
 
 def test_isa_argument_is_validated_and_unsupported_paths_are_refused():
@@ -145,15 +152,37 @@ def test_dask_local_cluster_matches_laptop():
     assert same(ref, res)
 
 
-def test_cancel_returns_none_cleanly():
-    # The C++ test "Monte Carlo cancellation: deterministic contract" pins the engine's contract
-    # without timing; here the binding's path: 4000 realizations take seconds, the first
-    # progress call comes after 0.1 s and cancels.
-    tr = thrust_truth(20.0)
-    calls = []
-    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=4000, seed=1,
-                           progress=False, callback=lambda d, n: calls.append(d) or False)
-    assert res is None and calls and calls[0] < 4000
+def test_cancel_returns_none_cleanly(monkeypatch):
+    # Deterministic, as the C++ test "Monte Carlo cancellation: deterministic contract", here through
+    # the binding and sins.monte_carlo: the worker holds realization 0 in the binding's test hook
+    # (_after_realization, called before the realization counts as done) until the progress callback
+    # has answered False twice; the first False is stored before the second call is made, so the
+    # worker must see it and stop at the next realization, whatever the machine's speed.
+    import threading
+
+    tr = thrust_truth(2.0)
+    answered = threading.Event()
+    calls, ran = [], []
+
+    def callback(done, total):
+        calls.append((done, total))
+        if len(calls) >= 2:
+            answered.set()
+        return False
+
+    def hold(r):
+        ran.append(r)
+        if r == 0:
+            # A hang guard only: a callback that is never called fails the run ("worker (exception)").
+            assert answered.wait(60.0), "the progress callback was not called while realization 0 was held"
+
+    engine = sins._core._monte_carlo_moments
+    monkeypatch.setattr(sins._core, "_monte_carlo_moments", lambda *a, **k: engine(*a, _after_realization=hold, **k))
+    res = sins.monte_carlo(tr, gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=40, seed=1,
+                           threads=1, isa="scalar", progress=False, callback=callback)
+    assert res is None
+    assert ran == [0]  # stopped at the next realization
+    assert calls[:2] == [(0, 40), (0, 40)] and calls[-1] == (1, 40)  # the final call: 1 done, then stopped
 
 
 def test_late_cancel_keeps_the_complete_result():
