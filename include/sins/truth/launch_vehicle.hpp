@@ -728,15 +728,7 @@ inline Status generate_truth(const LaunchVehicleParams<Scalar>& p, const LaunchV
   const Model model(p, sol.pitch_at_staging, sol.steering_rate, sol.payload_mass);
   TruthTrajectory<Scalar> tr;
   tr.dt = p.cutoff_time / Scalar(n - 1);
-  tr.t.resize(n);
-  tr.R_B.resize(n);
-  tr.V_B.resize(n);
-  tr.q_B_S.resize(n);
-  tr.omega_S.resize(n);
-  tr.f_S.resize(n);
-  tr.euler.resize(n);
-  tr.dtheta_S.resize(n - 1);
-  tr.dv_S.resize(n - 1);
+  tr.resize(n);
   detail::RunFigures<Scalar> fig;
   auto obs = [&](std::size_t k, Scalar t, const typename Model::State& x, const typename Model::Outputs& o) {
     tr.t[k] = t;

@@ -46,15 +46,7 @@ inline Status stationary_truth(const Vec3<Scalar>& R0_B, const Quat<Scalar>& q0_
   const std::size_t n = std::size_t(rounded) + 1;
   TruthTrajectory<Scalar> tr;
   tr.dt = dt;
-  tr.t.resize(n);
-  tr.R_B.resize(n);
-  tr.V_B.resize(n);
-  tr.q_B_S.resize(n);
-  tr.omega_S.resize(n);
-  tr.f_S.resize(n);
-  tr.euler.resize(n);
-  tr.dtheta_S.resize(n - 1);
-  tr.dv_S.resize(n - 1);
+  tr.resize(n);
   const Vec3<Scalar> omega_S = q0_B_S.conjugate() * earth_rate_B;
   for (std::size_t k = 0; k < n; ++k) {
     const Scalar t = -Scalar(n - 1 - k) * dt;

@@ -134,15 +134,7 @@ inline Status truth_from_spline(const PoseSpline<double>& s, const GravityModel<
   const std::size_t n = std::size_t(steps) + 1;
   TruthTrajectory<double> tr;
   tr.dt = dt;
-  tr.t.resize(n);
-  tr.R_B.resize(n);
-  tr.V_B.resize(n);
-  tr.q_B_S.resize(n);
-  tr.omega_S.resize(n);
-  tr.f_S.resize(n);
-  tr.euler.resize(n);
-  tr.dtheta_S.resize(n - 1);
-  tr.dv_S.resize(n - 1);
+  tr.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     // The last sample may fall a round-off beyond the last pose time: clamp into the spline.
     const double t = std::min(t0 + double(k) * dt, s.end_time());

@@ -30,6 +30,23 @@ struct TruthTrajectory {
 
   std::size_t size() const noexcept { return t.size(); }
 
+  /// Sizes every array for n ≥ 1 samples: the point arrays (t … euler) to n, the increments
+  /// (dtheta_S, dv_S) to n − 1; consistent() holds afterwards for n ≥ 2 and dt > 0. Values are
+  /// value-initialised (the generator writes each one). Allocates; the one place the layout
+  /// above is turned into lengths (stationary, launch-vehicle and pose truths all call it).
+  void resize(std::size_t n) {
+    const std::size_t m = n == 0 ? 0 : n - 1;
+    t.resize(n);
+    R_B.resize(n);
+    V_B.resize(n);
+    q_B_S.resize(n);
+    omega_S.resize(n);
+    f_S.resize(n);
+    euler.resize(n);
+    dtheta_S.resize(m);
+    dv_S.resize(m);
+  }
+
   /// Memory of a truth of n samples [bytes]: every array above at its length.
   static constexpr Scalar bytes_for(Scalar n) noexcept {
     return n * Scalar(sizeof(Scalar) + 4 * sizeof(Vec3<Scalar>) + sizeof(Quat<Scalar>) + sizeof(EulerAngles<Scalar>)) +

@@ -56,3 +56,21 @@ TEST_CASE("stationary truth: bad input names the field and leaves the output alo
   CHECK(tr.dt == 123.0);
   CHECK(tr.size() == 0);
 }
+
+TEST_CASE("TruthTrajectory::resize: n point samples, n − 1 increments, bytes_for's count", "[stationary]") {
+  // The one sizing member the three truth generators share (stationary, launch vehicle, poses):
+  // a swapped n / n − 1 or a forgotten array fails consistent() or the byte count below.
+  sins::TruthTrajectory<float> tr;
+  tr.resize(7);
+  CHECK(tr.consistent());
+  CHECK(tr.size() == 7);
+  CHECK(tr.euler.size() == 7);
+  CHECK((tr.dtheta_S.size() == 6 && tr.dv_S.size() == 6));
+  // bytes_for(n) counts every array at its length: the same sum from the sizes themselves.
+  const auto bytes = [](const auto& v) { return double(v.size() * sizeof(v[0])); };
+  const double sum = bytes(tr.t) + bytes(tr.R_B) + bytes(tr.V_B) + bytes(tr.q_B_S) + bytes(tr.omega_S) +
+                     bytes(tr.f_S) + bytes(tr.euler) + bytes(tr.dtheta_S) + bytes(tr.dv_S);
+  CHECK(double(sins::TruthTrajectory<float>::bytes_for(7.0f)) == sum);
+  tr.resize(0);  // no samples: every array empty (no n − 1 wrap-around)
+  CHECK((tr.size() == 0 && tr.dtheta_S.empty() && tr.dv_S.empty()));
+}
