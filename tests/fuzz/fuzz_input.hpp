@@ -85,6 +85,20 @@ bool same_bits_eigen(const Eigen::MatrixBase<Derived>& a, const Eigen::MatrixBas
   return true;
 }
 
+/// The float/double dispatch every scalar-templated harness shares: bit 0 of the first byte picks
+/// the scalar (1: double; 0, or an empty input: float) and fn(S(0), rest) runs the harness on the
+/// remaining bytes, S deduced from the tag (`[](auto s, Input in) { run<decltype(s)>(in); }`).
+/// The byte layout is the one the regression corpus was recorded with; returns libFuzzer's 0.
+template <class Fn>
+int run_float_or_double(const std::uint8_t* data, std::size_t size, Fn&& fn) noexcept {
+  Input in{data, size};
+  if (in.byte() & 1)
+    fn(double(0), in);
+  else
+    fn(float(0), in);
+  return 0;
+}
+
 [[noreturn]] inline void fail(const char* what, int line) noexcept {
   std::fprintf(stderr, "fuzz invariant violated at line %d: %s\n", line, what);
   std::abort();

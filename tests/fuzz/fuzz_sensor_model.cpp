@@ -87,10 +87,5 @@ void run(sins_fuzz::Input in) noexcept {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  sins_fuzz::Input in{data, size};
-  if (in.byte() & 1)
-    run<double>(in);
-  else
-    run<float>(in);
-  return 0;
+  return sins_fuzz::run_float_or_double(data, size, [](auto s, sins_fuzz::Input in) { run<decltype(s)>(in); });
 }
