@@ -18,7 +18,7 @@
 //     when that word falls outside its layer's rectangle (≈1.5 % of draws) are further words
 //     taken, in order, from the stream's auxiliary sequence (aux = 1 in the counter).
 //     The fast path is one multiply, so it is exact IEEE arithmetic; the rare wedge and tail
-//     paths use detail::exp_portable / log_portable (±1–2 ulp, pure + − × ÷ and comparisons).
+//     paths use detail::exp_portable / log_portable (< 3 ulp, pure + − × ÷ and comparisons).
 //   * Normals are produced in blocks of NormalStream::block_size = 256 doubles into a
 //     fixed-size std::array (no heap); next<float>() rounds the same double to float, so float
 //     and double runs see the same draws.
@@ -104,8 +104,11 @@ inline constexpr double kLn2Hi = 6.93147180369123816490e-01;
 inline constexpr double kLn2Lo = 1.90821492927058770002e-10;
 inline constexpr double kLog2e = 1.44269504088896338700e+00;
 
-/// e^x, |relative error| ≲ 2 ulp. Reduction x = n·ln2 + r, |r| ≤ ln2/2, then the Taylor series
-/// of e^r to degree 13 (truncation r^14/14! < 5e-18 < ulp/20).
+/// e^x, error < 3 ulp of the result where it is normal, measured against long double: at most
+/// 2.18 ulp over 2·10⁷ uniform x in [−708, 709.7] (1.50 where the result is just below a power of
+/// two); tests/cpp/imu/test_random.cpp checks ≤ 3 ulp on its 7·10⁴ arguments (worst 2.03). Reduction
+/// x = n·ln2 + r, |r| ≤ ln2/2, then the Taylor series of e^r to degree 13 (truncation
+/// r^14/14! < 5e-18 < ulp/20).
 constexpr double exp_portable(double x) noexcept {
   if (x != x) return x;
   if (x > 709.782712893384) return std::numeric_limits<double>::infinity();
@@ -115,7 +118,7 @@ constexpr double exp_portable(double x) noexcept {
   const double dn = static_cast<double>(n);
   const double r = (x - dn * kLn2Hi) - dn * kLn2Lo;
   // Σ r^k/k!, k = 0..13, in Estrin's scheme (pairs, then r², r⁴, r⁸): a dependency chain of
-  // 5 multiply–adds instead of Horner's 13, same accuracy class (≤ 2 ulp, tested).
+  // 5 multiply–adds instead of Horner's 13, same accuracy class (< 3 ulp, tested).
   const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
   const double q0 = 1.0 + r, q1 = 0.5 + r * (1.0 / 6.0), q2 = 1.0 / 24.0 + r * (1.0 / 120.0),
                q3 = 1.0 / 720.0 + r * (1.0 / 5040.0), q4 = 1.0 / 40320.0 + r * (1.0 / 362880.0),
@@ -154,8 +157,13 @@ constexpr double expm1_portable(double x) noexcept {
   return p * x;
 }
 
-/// ln x for x ≥ DBL_MIN (normal numbers), |error| ≲ 2 ulp. x = m·2^e with m ∈ [√½, √2), then
-/// ln m = 2·atanh(s), s = (m−1)/(m+1), |s| ≤ 0.1716, series to s^23 (truncation < 3e-21).
+/// ln x for x ≥ DBL_MIN (normal numbers), error < 3 ulp of the result, measured against long
+/// double: at most 2.90 ulp over 2·10⁷ uniform x in [½, 2), 2.97 over 2.6·10⁷ x whose ln lies just
+/// below a power of two (the worst place: a relative error weighs most in ulps there); counting
+/// roundings (m + 1, the division, p's last addition, 2s·p, the sum with e·ln2) allows up to ≈ 4.
+/// tests/cpp/imu/test_random.cpp checks ≤ 3 ulp on its 2.4·10⁵ arguments (worst 2.90).
+/// x = m·2^e with m ∈ [√½, √2), then ln m = 2·atanh(s), s = (m−1)/(m+1), |s| ≤ 0.1716, series
+/// to s^23 (truncation < 3e-21).
 constexpr double log_portable(double x) noexcept {
   if (x != x || x < 0.0) return std::numeric_limits<double>::quiet_NaN();
   if (x == 0.0) return -std::numeric_limits<double>::infinity();
@@ -261,7 +269,7 @@ constexpr ZigguratTables make_ziggurat_tables() noexcept {
   // on [0, 1] and rises to its maximum at √3 on [1, ∞), so its maximum on [a, b] is at an end or
   // at √3. f is concave below 1 (f ≥ c: lo = 0) and convex above (f ≤ c: hi = 0). Each side is
   // widened by delta = 2^-43 ≈ 1.1e-13, which covers every rounding between
-  // the exact band and the computed comparison: exp_portable's ≤ 2 ulp in f and in the tabulated
+  // the exact band and the computed comparison: exp_portable's < 3 ulp in f and in the tabulated
   // f_i, f_{i+1}; the rounding of −x²/2 (≤ 6.7·2^-53 in the exponent); x's ulp-level excursion
   // below x_{i+1} (u ≥ k_i, k_i rounded down); and the band's edges evaluated as alo_i − x·s_i
   // (the constant part summed here, f_i + x_i·s_i ≤ 1.22: a few ulp of 2 and two roundings at run

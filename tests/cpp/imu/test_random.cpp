@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <thread>
 #include <vector>
@@ -159,20 +160,63 @@ TEST_CASE("The wedge squeeze answers as the exponential does, and skips it for �
   CHECK(std::abs(double(in_band) / double(total) - 0.0665) < 1.5e-3);
 }
 
-TEST_CASE("Portable exp, expm1 and log agree with the C library to a few ulp", "[random]") {
-  // Reference: glibc's exp/log are correctly rounded to < 1 ulp; ours claim ≤ 2 ulp, so ≤ 4 ulp
-  // between the two (relative; log compared in absolute terms near its zero at 1).
-  const double eps = std::numeric_limits<double>::epsilon();
-  for (double x = -40.0; x <= 40.0; x += 0.0137) {
-    CHECK(std::abs(sins::detail::exp_portable(x) - std::exp(x)) <= 4 * eps * std::exp(x));
-    CHECK(std::abs(sins::detail::expm1_portable(x) - std::expm1(x)) <= 4 * eps * std::abs(std::expm1(x)) + 1e-300);
+namespace {
+// |got − ref| in ulps of ref rounded to double (the spacing of doubles at ref; ref normal).
+double ulp_error(double got, long double ref) {
+  int e = 0;
+  std::frexp(static_cast<double>(ref), &e);
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - ref) / std::ldexp(1.0L, e - 53));
+}
+}  // namespace
+
+TEST_CASE("Portable exp and log within 3 ulp, expm1 within a few ulp of the C library", "[random]") {
+  // exp_portable / log_portable claim < 3 ulp of the result (random.hpp: measured maxima exp 2.18
+  // over 2·10⁷ uniform arguments, log 2.97 over 2.6·10⁷ chosen as below; on this test's arguments
+  // exp 2.03, log 2.90, GCC 12 -O2 x86-64). Reference: the C library in long double (x86:
+  // 64-bit significand, its own error ≤ 1 ulp of that = 2^-11 ulp of double), or, where long
+  // double is double, glibc's double (≤ 1 ulp): bound 3 + that reference error. A Taylor term
+  // dropped (r^13/13! ≈ 1.3 ulp at |r| = ln2/2) or the ln2 low part dropped (n·1.9e-10) fails.
+  constexpr int kExtra = std::numeric_limits<long double>::digits - std::numeric_limits<double>::digits;
+  const double bound = 3.0 + (kExtra >= 11 ? std::ldexp(1.0, -kExtra) : 1.0);
+  double worst_exp = 0, worst_log = 0;
+  for (double x = -40.0; x <= 40.0; x += 0.0137)
+    worst_exp = std::max(worst_exp, ulp_error(sins::detail::exp_portable(x), std::exp(static_cast<long double>(x))));
+  for (double x = 1e-300; x < 1e300; x *= 1.7319)
+    worst_log = std::max(worst_log, ulp_error(sins::detail::log_portable(x), std::log(static_cast<long double>(x))));
+  for (double x = 0.5; x < 2.0; x += 0.001)
+    if (x != 1.0) worst_log = std::max(worst_log, ulp_error(sins::detail::log_portable(x), std::log(static_cast<long double>(x))));
+  // 2^16 random arguments each: exp over its whole normal-result range, log on [½, 2) (where the
+  // result is small and the relative error largest) and over e^±690.
+  std::mt19937_64 g(20240611);
+  std::uniform_real_distribution<double> ue(-708.0, 709.7), ul(0.5, 2.0), uw(-690.0, 690.0);
+  for (int i = 0; i < (1 << 16); ++i) {
+    const double xe = ue(g), xl = ul(g), xw = std::exp(uw(g));
+    worst_exp = std::max(worst_exp, ulp_error(sins::detail::exp_portable(xe), std::exp(static_cast<long double>(xe))));
+    if (xl != 1.0) worst_log = std::max(worst_log, ulp_error(sins::detail::log_portable(xl), std::log(static_cast<long double>(xl))));
+    worst_log = std::max(worst_log, ulp_error(sins::detail::log_portable(xw), std::log(static_cast<long double>(xw))));
   }
+  // log where the result lies just below a power of two, ±2^-k·(1 − d), d ∈ [0, 0.03), k = 2..14:
+  // the top of a binade, where a relative error weighs most in ulps (log's worst cases: 2.97 ulp
+  // over 2.6·10⁷ such arguments), 2^12 arguments for each k and sign.
+  std::uniform_real_distribution<double> ud(0.0, 0.03);
+  for (int k = 2; k <= 14; ++k)
+    for (double sign : {-1.0, 1.0})
+      for (int i = 0; i < (1 << 12); ++i) {
+        const double x = static_cast<double>(std::exp(static_cast<long double>(sign * std::ldexp(1.0 - ud(g), -k))));
+        if (x != 1.0) worst_log = std::max(worst_log, ulp_error(sins::detail::log_portable(x), std::log(static_cast<long double>(x))));
+      }
+  INFO("worst exp " << worst_exp << " ulp, worst log " << worst_log << " ulp");
+  CHECK(worst_exp <= bound);
+  CHECK(worst_log <= bound);
+  // expm1 (no ulp claim in random.hpp) against glibc's double (< 1 ulp). Its exp − 1 branch beyond
+  // ±ln2/2 amplifies exp's error by e^x/|e^x − 1| ≤ 3.4: on this grid 2.50 eps·|ref| measured
+  // (off it up to 6.6 ulp was seen at x = 0.375), bound 4; the Taylor branch for |x| ≤ 1e-6 is
+  // a few roundings: 0.97 measured, bound 2.
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (double x = -40.0; x <= 40.0; x += 0.0137)
+    CHECK(std::abs(sins::detail::expm1_portable(x) - std::expm1(x)) <= 4 * eps * std::abs(std::expm1(x)) + 1e-300);
   for (double x = -1e-6; x <= 1e-6; x += 1.37e-8)
     CHECK(std::abs(sins::detail::expm1_portable(x) - std::expm1(x)) <= 2 * eps * std::abs(std::expm1(x)));
-  for (double x = 1e-300; x < 1e300; x *= 1.7319)
-    CHECK(std::abs(sins::detail::log_portable(x) - std::log(x)) <= 4 * eps * std::max(1.0, std::abs(std::log(x))));
-  for (double x = 0.5; x < 2.0; x += 0.001)
-    CHECK(std::abs(sins::detail::log_portable(x) - std::log(x)) <= 4 * eps * std::max(std::abs(std::log(x)), eps));
   CHECK(sins::detail::exp_portable(0.0) == 1.0);
   CHECK(sins::detail::log_portable(1.0) == 0.0);
   CHECK(std::isnan(sins::detail::log_portable(-1.0)));
