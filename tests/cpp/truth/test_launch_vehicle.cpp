@@ -5,7 +5,6 @@
 // (the SINS fed with this truth) are in test_ideal_mode.cpp.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <complex>
 #include <cmath>
 #include <limits>
@@ -553,15 +552,28 @@ TEST_CASE("an unreachable orbit is reported, not a hang", "[launch_vehicle]") {
     sins::LaunchVehicleParams<double> p;
     p.target_altitude = target;
     p.solve_dt = 0.1;
-    const auto t0 = std::chrono::steady_clock::now();
     const sins::Status st = sins::solve_launch(p, &s);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    INFO("target " << target << ": " << s.message << " (" << elapsed << " s, " << s.iterations << " iterations)");
+    INFO("target " << target << ": " << s.message << " (" << s.iterations << " iterations)");
     CHECK(st == sins::Status::bad_parameter);
     CHECK(s.field == "target_altitude");
     CHECK(s.message.find("unreachable") != std::string::npos);
-    // Bounded work: ≤ max_iterations·(4 + 9) coarse runs of ~5 ms each at solve_dt = 0.1 s.
-    CHECK(elapsed < 30.0);
+    // Bounded work, counted rather than timed (a wall-clock bound fails on a loaded or sanitizer
+    // machine and passes a slow loop on a fast one): each Newton iteration is 3 + ≤ 9 coarse runs
+    // (solve_launch), and the iterations reported never exceed max_iterations (measured: Newton
+    // stalls after 1 iteration here).
+    CHECK(s.iterations >= 0);
+    CHECK(s.iterations <= p.max_iterations);
+  }
+  // The iteration cap is obeyed: a target that does converge (the default) given too few
+  // iterations stops at exactly max_iterations with its own status, not later.
+  for (int cap : {1, 2}) {
+    sins::LaunchVehicleParams<double> p;
+    p.solve_dt = 0.1;
+    p.max_iterations = cap;
+    INFO("max_iterations " << cap);
+    CHECK(sins::solve_launch(p, &s) == sins::Status::bad_parameter);
+    CHECK(s.field == "max_iterations");
+    CHECK(s.iterations == cap);
   }
   // A second stage too weak for orbit (20 kN burns 2.1 t: the orbit needs a negative payload).
   sins::LaunchVehicleParams<double> p;
