@@ -52,8 +52,19 @@ Errors run_rates(const sins::TruthTrajectory<double>& tr, const sins::GravityMod
   return {(x.R_B - tr.R_B[n]).norm(), (x.V_B - tr.V_B[n]).norm(), sins::attitude_error_B(tr.q_B_S[n], x.q_B_S).norm()};
 }
 
-// The issue's aims for the ideal mode in double at T0 = 0.005 s.
-constexpr double kAimR = 0.01, kAimV = 1e-4, kAimTheta = 1e-8;
+// Bounds at about twice the measured value (GCC 12 -O2, x86-64; the errors are the SINS'
+// deterministic discretisation plus round-off, so they move only at round-off level between
+// builds). Increments, by coning samples N = 1..4 (update N·T0, T0 = 5 ms), measured at 500 s:
+//   N = 1: 0.531 mm, 1.67e-6 m/s;  N = 2: 1.222 mm, 3.348e-6 m/s;
+//   N = 3: 2.732 mm, 7.53e-6 m/s;  N = 4: 4.846 mm, 1.338e-5 m/s.
+constexpr double kBoundR[5] = {0, 1.1e-3, 2.5e-3, 5.5e-3, 1.0e-2};   // [m]
+constexpr double kBoundV[5] = {0, 3.5e-6, 7.0e-6, 1.5e-5, 2.7e-5};   // [m/s]
+// Attitude of the increment form: round-off only (see the test), measured 4.31e-13 … 4.77e-13
+// rad over N = 1..4 and 4.21e-13 rad with J2: bound 1e-12 rad (2.1×).
+constexpr double kBoundThetaIncrements = 1e-12;
+// README ("ideal mode: |δR| ≤ 1.23 mm, |δV| ≤ 3.4 µm/s, |φ| ≤ 3·10⁻¹¹°"): the paper job's ideal
+// mode is this run, N = 2 at T0 = 5 ms; checked as written, beside the 2× bounds.
+constexpr double kReadmeR = 1.23e-3, kReadmeV = 3.4e-6, kReadmeTheta = 3e-11 * 3.14159265358979323846 / 180;
 }  // namespace
 
 TEST_CASE("ideal mode: the SINS fed with the exact output reproduces R, V, q at 500 s", "[ideal_mode]") {
@@ -66,14 +77,19 @@ TEST_CASE("ideal mode: the SINS fed with the exact output reproduces R, V, q at 
     for (int N = 1; N <= 4; ++N) {
       e[N] = run_increments(d.truth, g, N);
       INFO("N = " << N << ": dR " << e[N].R << " m, dV " << e[N].V << " m/s, dtheta " << e[N].theta << " rad");
-      CHECK(e[N].R < kAimR);
-      CHECK(e[N].V < kAimV);
+      CHECK(e[N].R < kBoundR[N]);  // measured: the table above kBoundR
+      CHECK(e[N].V < kBoundV[N]);
       // Attitude: the increments are exact and the rotation stays within 0.1° of one plane, so the
       // coning truncation is negligible; left is the round-off of ~1e5 quaternion products (SINS)
-      // and ~4e5 renormalised RK4 steps (truth): a random walk √5e5·ε ≈ 1.6e-13, times the ~10
-      // roundings per product. Bound 1e-11, i.e. 60× that estimate (measured ≈ 4e-13).
-      CHECK(e[N].theta < 1e-11);
+      // and ~4e5 renormalised RK4 steps (truth): a random walk √5e5·ε ≈ 1.6e-13, times a few
+      // roundings per product. Measured 4.3e-13 … 4.8e-13 rad: bound 1e-12 (2.1×).
+      CHECK(e[N].theta < kBoundThetaIncrements);
     }
+    // The README's figures, as written (N = 2: measured 1.2219 mm, 3.348e-6 m/s, 4.33e-13 rad
+    // = 2.48e-11°; the Python paper job measured 1.222 mm, 3.348e-6 m/s, 2.785e-11°).
+    CHECK(e[2].R <= kReadmeR);
+    CHECK(e[2].V <= kReadmeV);
+    CHECK(e[2].theta <= kReadmeTheta);
     // Order: mechanization.hpp is second order in the update interval H = N·T0 (velocity-Verlet
     // gravity, compensated double integral of f), so e(4T0)/e(2T0) = 2^p with p = 2 (N = 1 uses
     // different compensation terms and is not in the asymptotic sequence). A residual
@@ -92,9 +108,11 @@ TEST_CASE("ideal mode: the SINS fed with the exact output reproduces R, V, q at 
     const auto g = d.params.gravity();
     const Errors e = run_rates(d.truth, g);
     INFO("rates, T0 = 0.005 s: dR " << e.R << " m, dV " << e.V << " m/s, dtheta " << e.theta << " rad");
-    CHECK(e.R < kAimR);
-    CHECK(e.V < kAimV);
-    CHECK(e.theta < kAimTheta);
+    // Measured 3.490 mm, 1.470e-5 m/s, 1.546e-9 rad (the rate form's attitude carries the
+    // linear interpolation of ω: second order, not round-off): bounds 7 mm, 3e-5 m/s, 3e-9 rad.
+    CHECK(e.R < 7e-3);
+    CHECK(e.V < 3e-5);
+    CHECK(e.theta < 3e-9);
     // Order of the rate form: linear interpolation of (ω, f) inside each step makes it second
     // order in T0 (mechanization.hpp). With drag, f_S jumps at separation (the drag force is
     // continuous, the mass is not: Δf ≈ 6e-3 m/s² at 69 km), which a rate-sampled integrator sees
@@ -126,9 +144,10 @@ TEST_CASE("ideal mode with J2 gravity needs the same gravity model in the SINS",
   REQUIRE(sins::launch_vehicle_truth(p, 0.005, &tr, &s) == sins::Status::ok);
   const Errors e = run_increments(tr, p.gravity(), 2);
   INFO("J2, N = 2: dR " << e.R << " m, dV " << e.V << " m/s, dtheta " << e.theta << " rad");
-  CHECK(e.R < kAimR);
-  CHECK(e.V < kAimV);
-  CHECK(e.theta < 1e-11);
+  // Measured 1.2234 mm, 3.350e-6 m/s, 4.21e-13 rad: the N = 2 bounds of the central-gravity run.
+  CHECK(e.R < kBoundR[2]);
+  CHECK(e.V < kBoundV[2]);
+  CHECK(e.theta < kBoundThetaIncrements);
   // With central gravity in the SINS the J2 acceleration (~1.5e-2 m/s²) is missing: over 500 s
   // that is ~½·1.5e-2·500² ≈ 2 km, so the check above is not blind to the gravity model.
   sins::GravityModel<double> central = p.gravity();

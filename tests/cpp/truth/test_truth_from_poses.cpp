@@ -251,16 +251,19 @@ TEST_CASE("launch vehicle decimated to 10 Hz and refitted: orders, ideal mode, q
     CHECK(ew[0] / ew[1] >= 0.9 * 4.0);
   }
   SECTION("ideal mode on the 10 Hz refit closes like the built-in truth's") {
-    // Same aims and order criterion as test_ideal_mode.cpp (0.01 m, 1e-4 m/s, 1e-8 rad; p ∈ [1.8, 2.2]).
+    // The order criterion of test_ideal_mode.cpp (p ∈ [1.8, 2.2]) and its 2× bounds: the refit's
+    // errors equal the built-in truth's to 0.1 % (measured N = 1..4: 0.5310 / 1.2221 / 2.7319 /
+    // 4.8466 mm, 1.671e-6 / 3.352e-6 / 7.530e-6 / 1.338e-5 m/s; attitude 2.3e-13 rad and below).
+    constexpr double kBoundR[5] = {0, 1.1e-3, 2.5e-3, 5.5e-3, 1.0e-2}, kBoundV[5] = {0, 3.5e-6, 7.0e-6, 1.5e-5, 2.7e-5};
     const auto tr = refit(d.truth, 20, g, 200.0);
     REQUIRE(tr.size() == d.truth.size());
     NavErr e[5];
     for (int N = 1; N <= 4; ++N) {
       e[N] = ideal_increments(tr, g, N);
       INFO("N = " << N << ": dR " << e[N].R << " m, dV " << e[N].V << " m/s, dtheta " << e[N].theta << " rad");
-      CHECK(e[N].R < 0.01);
-      CHECK(e[N].V < 1e-4);
-      CHECK(e[N].theta < 1e-11);  // the bound (and reason) of the built-in truth's test
+      CHECK(e[N].R < kBoundR[N]);
+      CHECK(e[N].V < kBoundV[N]);
+      CHECK(e[N].theta < 1e-12);  // the bound (and reason) of the built-in truth's test
     }
     const double pR = std::log2(e[4].R / e[2].R), pV = std::log2(e[4].V / e[2].V);
     INFO("observed order: position " << pR << ", velocity " << pV);
@@ -270,9 +273,9 @@ TEST_CASE("launch vehicle decimated to 10 Hz and refitted: orders, ideal mode, q
     CHECK(pV < 2.2);
     const NavErr r = ideal_rates(tr, g);
     INFO("rates: dR " << r.R << " m, dV " << r.V << " m/s, dtheta " << r.theta << " rad");
-    CHECK(r.R < 0.01);
-    CHECK(r.V < 1e-4);
-    CHECK(r.theta < 1e-8);
+    CHECK(r.R < 6e-3);    // measured 3.084 mm
+    CHECK(r.V < 2.5e-5);  // measured 1.241e-5 m/s
+    CHECK(r.theta < 3.5e-9);  // measured 1.744e-9 rad
   }
   SECTION("8 Gauss-Legendre nodes are at the round-off of the integrand (24 nodes as reference)") {
     std::vector<double> t;
