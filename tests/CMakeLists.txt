@@ -35,11 +35,24 @@ set(SINS_LANE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_monte_c
 list(REMOVE_ITEM SINS_TEST_SOURCES ${SINS_LANE_TEST_SOURCES})
 add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
 target_compile_definitions(sins_tests PRIVATE SINS_NO_LANES)
-add_executable(sins_lane_tests $<TARGET_OBJECTS:sins_catch_main> ${SINS_LANE_TEST_SOURCES})
+# sins_lane_tests has its own main (cpp/lane_main.cpp: the --isa option, isa_selection.hpp),
+# third-party code like Catch2's main, so also without -Werror.
+add_library(sins_lane_main OBJECT cpp/lane_main.cpp)
+target_link_libraries(sins_lane_main PRIVATE sins::sins Catch2::Catch2 sins_test_flags)
+add_executable(sins_lane_tests $<TARGET_OBJECTS:sins_lane_main> ${SINS_LANE_TEST_SOURCES})
 foreach(exe sins_tests sins_lane_tests)
   target_link_libraries(${exe} PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
-  catch_discover_tests(${exe} TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+endforeach()
+catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+# The lane tests: the cases tagged [isa_path] (scalar kernel vs one lane path, bit for bit) once
+# per path, cpp:avx2:<case> and cpp:avx512:<case>, each a `--isa <path>` run that exits with 77
+# (SKIP_RETURN_CODE: ctest prints "***Skipped" and counts it) when the CPU lacks the path, so a
+# missing path is one visible skip per case, never a pass; the other cases once, as cpp:<case>.
+catch_discover_tests(sins_lane_tests TEST_SPEC "~[isa_path]" TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+foreach(_isa avx2 avx512)
+  catch_discover_tests(sins_lane_tests TEST_SPEC "[isa_path]" TEST_PREFIX "cpp:${_isa}:"
+                       EXTRA_ARGS --order decl --isa ${_isa} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
 
 # Consumer test: install the package into a scratch prefix and build examples/cpp against it

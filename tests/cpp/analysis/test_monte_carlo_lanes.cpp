@@ -3,6 +3,8 @@
 // for each error term alone and all together, in double and float, on 1 and 2 threads, over
 // branches of the step that a lane can take on its own; the random streams give the same normals
 // when their refill is compiled for the lane targets; and the dispatch refuses what the CPU lacks.
+// The cases tagged [isa_path] run once per lane path under ctest (cpp:avx2:…, cpp:avx512:…) and
+// are skipped, visibly and counted, where the CPU lacks the path (isa_selection.hpp).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -12,11 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "isa_selection.hpp"
 #include "sins/analysis/monte_carlo.hpp"
 #include "synthetic_truth.hpp"
 
 using sins::IsaPath;
 using sins::Status;
+using sins_test::lane_paths;
 
 namespace {
 
@@ -28,12 +32,10 @@ bool same_bits(const sins::ErrorMoments& a, const sins::ErrorMoments& b) {
   return a.count == b.count && same_bits(a.mean, b.mean) && same_bits(a.m2, b.m2);
 }
 
-// The lane paths this CPU supports (each is compared with the scalar kernel).
-std::vector<IsaPath> lane_paths() {
-  std::vector<IsaPath> p;
-  for (IsaPath i : {IsaPath::avx2, IsaPath::avx512})
-    if (sins::isa_supported(i)) p.push_back(i);
-  return p;
+bool compares(IsaPath p) {
+  for (IsaPath q : lane_paths())
+    if (q == p) return true;
+  return false;
 }
 
 // Error parameters large enough that every term moves the errors well above round-off.
@@ -114,10 +116,10 @@ sins::MonteCarloConfig<S> base_config(unsigned threads) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("lane kernel: the scalar kernel's bits for each term alone and all together", "[monte_carlo][lanes]",
+TEMPLATE_TEST_CASE("lane kernel: the scalar kernel's bits for each term alone and all together", "[monte_carlo][lanes][isa_path]",
                    float, double) {
   using S = TestType;
-  if (lane_paths().empty()) WARN("this CPU has no lane path: only the scalar kernel is compared with itself");
+  REQUIRE(!lane_paths().empty());  // under ctest --isa names one, and a CPU without it skipped the run
   // 2 rad/s about z: |φ| = 2e-2 rad per 10 ms update, above Constants::small_angle(), so the exp
   // map takes its sin/cos branch (1e-3 rad/s below: the Taylor branch); the orbit under central
   // gravity exercises the gravity term and its cache.
@@ -141,9 +143,10 @@ TEMPLATE_TEST_CASE("lane kernel: the scalar kernel's bits for each term alone an
   }
 }
 
-TEMPLATE_TEST_CASE("lane kernel: identity over coning samples, j2 gravity, block sizes and chunks", "[monte_carlo][lanes]",
-                   float, double) {
+TEMPLATE_TEST_CASE("lane kernel: identity over coning samples, j2 gravity, block sizes and chunks",
+                   "[monte_carlo][lanes][isa_path]", float, double) {
   using S = TestType;
+  REQUIRE(!lane_paths().empty());
   const auto truth = sins_test::orbit_truth(3.0, 0.005, 0.7);
   auto cfg = base_config<S>(2);
   for (const char* t : {"gyro.white_noise", "gyro.random_walk", "accel.bias", "accel.white_noise", "gyro.scale_factor"})
@@ -178,7 +181,8 @@ TEMPLATE_TEST_CASE("lane kernel: identity over coning samples, j2 gravity, block
 }
 
 TEST_CASE("lane kernel: the paths a configuration is not covered by run the scalar kernel and say so",
-          "[monte_carlo][lanes]") {
+          "[monte_carlo][lanes][isa_path]") {
+  REQUIRE(!lane_paths().empty());
   const auto truth = sins_test::orbit_truth(2.0, 0.005, 0.5);
   auto cfg = base_config<double>(1);
   REQUIRE(cfg.terms.add("gyro.white_noise") == Status::ok);
@@ -191,13 +195,15 @@ TEST_CASE("lane kernel: the paths a configuration is not covered by run the scal
   for (IsaPath p : lane_paths()) CHECK(run(truth, w, p).ran == IsaPath::scalar);
 }
 
-TEST_CASE("lane kernel: a non-finite sample gives the scalar kernel's status", "[monte_carlo][lanes][status]") {
+TEST_CASE("lane kernel: a non-finite sample gives the scalar kernel's status", "[monte_carlo][lanes][status][isa_path]") {
+  REQUIRE(!lane_paths().empty());
   auto truth = sins_test::orbit_truth(2.0, 0.005, 1e-3);
   truth.dtheta_S[150].x() = std::numeric_limits<double>::quiet_NaN();  // every realization fails there
   auto cfg = base_config<double>(1);
   REQUIRE(cfg.terms.add("gyro.white_noise") == Status::ok);
-  for (IsaPath p : {IsaPath::scalar, IsaPath::avx2, IsaPath::avx512}) {
-    if (!sins::isa_supported(p)) continue;
+  std::vector<IsaPath> paths = lane_paths();
+  paths.insert(paths.begin(), IsaPath::scalar);
+  for (IsaPath p : paths) {
     cfg.isa = p;
     sins::MonteCarloOutput out;
     out.first_run = 77;
@@ -216,7 +222,8 @@ SINS_TARGET_AVX2 void fill_avx2(sins::NormalStream& s, double* out, std::size_t 
 SINS_TARGET_AVX512 void fill_avx512(sins::NormalStream& s, double* out, std::size_t n) noexcept { s.fill(out, n); }
 }  // namespace
 
-TEST_CASE("random streams: 2 million normals with the same bits when refilled by AVX2 and AVX-512 code", "[random][lanes]") {
+TEST_CASE("random streams: 2 million normals with the same bits when refilled by AVX2 and AVX-512 code", "[random][lanes][isa_path]") {
+  REQUIRE(!lane_paths().empty());
   // Both ziggurat paths are covered: ≈1.5 % of the words fall outside their rectangle, i.e.
   // ≈ 30 000 slow-path normals (wedge and tail) here.
   constexpr std::size_t n = 500000;
@@ -226,12 +233,12 @@ TEST_CASE("random streams: 2 million normals with the same bits when refilled by
       const sins::StreamKey key{42, r, sins::SensorId::accel, t};
       sins::NormalStream a(key);
       a.fill(ref.data(), n);
-      if (sins::isa_supported(IsaPath::avx2)) {
+      if (compares(IsaPath::avx2)) {
         sins::NormalStream b(key);
         fill_avx2(b, got.data(), n);
         CHECK(same_bits(ref, got));
       }
-      if (sins::isa_supported(IsaPath::avx512)) {
+      if (compares(IsaPath::avx512)) {
         sins::NormalStream b(key);
         fill_avx512(b, got.data(), n);
         CHECK(same_bits(ref, got));
@@ -301,18 +308,20 @@ void check_lanes(Draw draw, std::uint64_t r0, std::uint64_t stride, const std::s
 }
 }  // namespace
 
-TEST_CASE("NormalLanes: W streams drawn in lanes give every stream's own normals, in step or not", "[random][lanes]") {
+TEST_CASE("NormalLanes: W streams drawn in lanes give every stream's own normals, in step or not",
+          "[random][lanes][isa_path]") {
+  REQUIRE(!lane_paths().empty());
   // 100 002 normals per lane: ≈ 1 500 slow-path draws (wedge and tail) per lane, in every lane.
   constexpr std::size_t triples = 33334;
   const std::size_t fresh[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   const std::size_t in_step[8] = {259, 259, 259, 259, 259, 259, 259, 259};  // mid-buffer, 2nd refill
   const std::size_t out_of_step[8] = {3, 4, 3, 3, 3, 3, 3, 3};             // scalar fills per lane
   for (const std::size_t* skip : {fresh, in_step, out_of_step}) {
-    if (sins::isa_supported(IsaPath::avx2)) {
+    if (compares(IsaPath::avx2)) {
       check_lanes<4>(draw_avx2, 0, 1, skip, triples);
       check_lanes<4>(draw_avx2, (std::uint64_t(1) << 32) - 2, (std::uint64_t(1) << 32) + 1, skip, triples);
     }
-    if (sins::isa_supported(IsaPath::avx512)) {
+    if (compares(IsaPath::avx512)) {
       check_lanes<8>(draw_avx512, 0, 1, skip, triples);
       check_lanes<8>(draw_avx512, (std::uint64_t(1) << 32) - 2, (std::uint64_t(1) << 32) + 1, skip, triples);
     }
@@ -321,6 +330,7 @@ TEST_CASE("NormalLanes: W streams drawn in lanes give every stream's own normals
 #endif
 
 TEST_CASE("ISA dispatch: forced paths the CPU lacks are refused, automatic picks a supported one", "[monte_carlo][lanes][status]") {
+  const unsigned saved_mask = sins::detail::isa_feature_mask.load();  // SINS_TEST_ISA_FEATURE_MASK's
   const auto truth = sins_test::orbit_truth(1.0, 0.005, 1e-3);
   auto cfg = base_config<double>(1);
   REQUIRE(cfg.terms.add("gyro.bias") == Status::ok);
@@ -352,7 +362,7 @@ TEST_CASE("ISA dispatch: forced paths the CPU lacks are refused, automatic picks
     REQUIRE(run_isa(IsaPath::automatic, out, nullptr) == Status::ok);
     CHECK(out.isa == IsaPath::scalar);
   }
-  sins::set_isa_feature_mask_for_testing(sins::isa_feature_avx2);  // an AVX2-only CPU
+  sins::set_isa_feature_mask_for_testing(saved_mask & sins::isa_feature_avx2);  // an AVX2-only CPU
   {
     sins::MonteCarloOutput out;
     const char* what = "";
@@ -362,7 +372,7 @@ TEST_CASE("ISA dispatch: forced paths the CPU lacks are refused, automatic picks
       CHECK(out.isa == IsaPath::avx2);
     }
   }
-  sins::set_isa_feature_mask_for_testing(~0u);
+  sins::set_isa_feature_mask_for_testing(saved_mask);
   // The scalar path is always there.
   sins::MonteCarloOutput out;
   CHECK(run_isa(IsaPath::scalar, out, nullptr) == Status::ok);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "isa_selection.hpp"
 #include "launch_vehicle_fixture.hpp"
 #include "sins/analysis/covariance.hpp"
 #include "sins/analysis/distributions.hpp"
@@ -529,8 +530,9 @@ TEST_CASE("bad alignment and init input: a status naming the field, nothing writ
 // kernel's bits (a lane that restarted a stream, skipped the alignment's draws or lost the initial
 // errors would differ).
 TEMPLATE_TEST_CASE("pad alignment and init terms: every lane path gives the scalar kernel's bits",
-                   "[pad_alignment][lanes]", float, double) {
+                   "[pad_alignment][lanes][isa_path]", float, double) {
   using S = TestType;
+  REQUIRE(!sins_test::lane_paths().empty());  // ctest: --isa names one path (isa_selection.hpp)
   for (auto src : {sins::AzimuthSource::optical, sins::AzimuthSource::gyrocompass}) {
     auto cfg = aligned_config<S>("gyro.bias,gyro.white_noise,gyro.random_walk,accel.bias,accel.white_noise,"
                                  "init.attitude,init.velocity,init.position",
@@ -564,8 +566,7 @@ TEMPLATE_TEST_CASE("pad alignment and init terms: every lane path gives the scal
     };
     sins::IsaPath ran = sins::IsaPath::automatic;
     const std::vector<double> ref = run(sins::IsaPath::scalar, &ran);
-    for (sins::IsaPath p : {sins::IsaPath::avx2, sins::IsaPath::avx512}) {
-      if (!sins::isa_supported(p)) continue;
+    for (sins::IsaPath p : sins_test::lane_paths()) {
       const std::vector<double> c = run(p, &ran);
       INFO(sins::to_string(p) << (src == sins::AzimuthSource::optical ? ", optical" : ", gyrocompass"));
       CHECK(ran == p);
