@@ -44,15 +44,17 @@ foreach(exe sins_tests sins_lane_tests)
   target_link_libraries(${exe} PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 endforeach()
-catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+# --warn NoTests: an entry whose name matches no case fails (exit 2) instead of passing with
+# "No tests ran" (a ';' in a case name split it into two such entries).
+catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl --warn NoTests)
 # The lane tests: the cases tagged [isa_path] (scalar kernel vs one lane path, bit for bit) once
 # per path, cpp:avx2:<case> and cpp:avx512:<case>, each a `--isa <path>` run that exits with 77
 # (SKIP_RETURN_CODE: ctest prints "***Skipped" and counts it) when the CPU lacks the path, so a
 # missing path is one visible skip per case, never a pass; the other cases once, as cpp:<case>.
-catch_discover_tests(sins_lane_tests TEST_SPEC "~[isa_path]" TEST_PREFIX "cpp:" EXTRA_ARGS --order decl)
+catch_discover_tests(sins_lane_tests TEST_SPEC "~[isa_path]" TEST_PREFIX "cpp:" EXTRA_ARGS --order decl --warn NoTests)
 foreach(_isa avx2 avx512)
   catch_discover_tests(sins_lane_tests TEST_SPEC "[isa_path]" TEST_PREFIX "cpp:${_isa}:"
-                       EXTRA_ARGS --order decl --isa ${_isa} PROPERTIES SKIP_RETURN_CODE 77)
+                       EXTRA_ARGS --order decl --warn NoTests --isa ${_isa} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
 
 # Consumer test: install the package into a scratch prefix and build examples/cpp against it

@@ -120,7 +120,7 @@ TEST_CASE("Overlapping Allan variance equals the brute-force cluster-average def
   for (std::size_t i = 0; i < ms.size(); ++i) CHECK(std::abs(ri.avar[i] - r.avar[i]) < 1e-12 * r.avar[i]);
 }
 
-TEMPLATE_TEST_CASE("A rate ramp has sigma^2 = R^2 tau^2 / 2 exactly (slope +1); a constant has zero", "[allan]", float,
+TEMPLATE_TEST_CASE("A rate ramp has sigma^2 = R^2 tau^2 / 2 exactly (slope +1), a constant has zero", "[allan]", float,
                    double) {
   using S = TestType;
   const std::size_t n = 20000;

@@ -126,7 +126,7 @@ PadGeometry geometry() {
 
 }  // namespace
 
-TEST_CASE("pad aligner: exact without errors; its Jacobians equal the closed forms", "[pad_alignment]") {
+TEST_CASE("pad aligner: exact without errors, its Jacobians equal the closed forms", "[pad_alignment]") {
   const auto& pad = pad_and_flight().pad;
   const auto& q_lift = flight1().q_B_S[0];
   const PadGeometry G = geometry();
@@ -319,7 +319,7 @@ TEST_CASE("cancellation: the level error cancels the horizontal accelerometer bi
   }
 }
 
-TEST_CASE("init.velocity alone: dR = dV0 t without gravity; covariance sigma_v0 t", "[pad_alignment]") {
+TEST_CASE("init.velocity alone: dR = dV0 t without gravity, covariance sigma_v0 t", "[pad_alignment]") {
   // Free space at rest (f = 0, C = I, no gravity in the SINS or the covariance): δR(t) = δV0·t
   // exactly per realization (round-off of R ~ 6.4e6 m over 1000 steps: ≲ 1e-6 m), and the per-axis
   // RMS over 1000 runs within its χ² band (dof 1000, Bonferroni over 3 axes, family-wise 99 %).

@@ -74,7 +74,7 @@ FloatBound float_bound(const sins::TruthTrajectory<double>& tr, double noise_per
 
 }  // namespace
 
-TEST_CASE("float flight build, Earth-centred ideal mode: within the float-rounding bound of double; all-float is not", "[float][ideal_mode]") {
+TEST_CASE("float flight build, Earth-centred ideal mode: within the float-rounding bound of double, all-float is not", "[float][ideal_mode]") {
   const auto& d = sins_test::default_launch();
   REQUIRE(d.status == Status::ok);
   const auto g = d.params.gravity();
