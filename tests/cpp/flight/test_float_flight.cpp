@@ -92,6 +92,12 @@ TEST_CASE("float flight build, Earth-centred ideal mode: within the float-roundi
     CHECK(dV <= b.V);
     CHECK(std::abs(ef.theta - ed.theta) <= b.theta);
     CHECK(dR > 0);  // the float build really differs: the comparison is not vacuous
+    // The float build's own ideal-mode errors (docs/float_flight.md's table) at about twice their
+    // measured values: increments (N = 2) 3.773 mm, 8.29e-6 m/s, 2.38e-10 rad; rates 3.559 mm,
+    // 1.550e-5 m/s, 1.637e-9 rad (the double row is test_ideal_mode.cpp's).
+    CHECK(ef.R < (rates ? 7e-3 : 7.5e-3));
+    CHECK(ef.V < (rates ? 3.1e-5 : 1.7e-5));
+    CHECK(ef.theta < (rates ? 3.3e-9 : 5e-10));
     // The all-float state fails the same bound (measured 30.6 m increments, 182 m rates).
     CHECK((ea.dR - ed.dR).norm() > b.R);
   }
