@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "isa_selection.hpp"
 #include "launch_vehicle_fixture.hpp"
 #include "sins/analysis/covariance.hpp"
 #include "sins/analysis/distributions.hpp"
@@ -125,7 +126,7 @@ PadGeometry geometry() {
 
 }  // namespace
 
-TEST_CASE("pad aligner: exact without errors; its Jacobians equal the closed forms", "[pad_alignment]") {
+TEST_CASE("pad aligner: exact without errors, its Jacobians equal the closed forms", "[pad_alignment]") {
   const auto& pad = pad_and_flight().pad;
   const auto& q_lift = flight1().q_B_S[0];
   const PadGeometry G = geometry();
@@ -318,7 +319,7 @@ TEST_CASE("cancellation: the level error cancels the horizontal accelerometer bi
   }
 }
 
-TEST_CASE("init.velocity alone: dR = dV0 t without gravity; covariance sigma_v0 t", "[pad_alignment]") {
+TEST_CASE("init.velocity alone: dR = dV0 t without gravity, covariance sigma_v0 t", "[pad_alignment]") {
   // Free space at rest (f = 0, C = I, no gravity in the SINS or the covariance): δR(t) = δV0·t
   // exactly per realization (round-off of R ~ 6.4e6 m over 1000 steps: ≲ 1e-6 m), and the per-axis
   // RMS over 1000 runs within its χ² band (dof 1000, Bonferroni over 3 axes, family-wise 99 %).
@@ -529,8 +530,9 @@ TEST_CASE("bad alignment and init input: a status naming the field, nothing writ
 // kernel's bits (a lane that restarted a stream, skipped the alignment's draws or lost the initial
 // errors would differ).
 TEMPLATE_TEST_CASE("pad alignment and init terms: every lane path gives the scalar kernel's bits",
-                   "[pad_alignment][lanes]", float, double) {
+                   "[pad_alignment][lanes][isa_path]", float, double) {
   using S = TestType;
+  REQUIRE(!sins_test::lane_paths().empty());  // ctest: --isa names one path (isa_selection.hpp)
   for (auto src : {sins::AzimuthSource::optical, sins::AzimuthSource::gyrocompass}) {
     auto cfg = aligned_config<S>("gyro.bias,gyro.white_noise,gyro.random_walk,accel.bias,accel.white_noise,"
                                  "init.attitude,init.velocity,init.position",
@@ -564,8 +566,7 @@ TEMPLATE_TEST_CASE("pad alignment and init terms: every lane path gives the scal
     };
     sins::IsaPath ran = sins::IsaPath::automatic;
     const std::vector<double> ref = run(sins::IsaPath::scalar, &ran);
-    for (sins::IsaPath p : {sins::IsaPath::avx2, sins::IsaPath::avx512}) {
-      if (!sins::isa_supported(p)) continue;
+    for (sins::IsaPath p : sins_test::lane_paths()) {
       const std::vector<double> c = run(p, &ran);
       INFO(sins::to_string(p) << (src == sins::AzimuthSource::optical ? ", optical" : ", gyrocompass"));
       CHECK(ran == p);
