@@ -50,8 +50,11 @@ TEST_CASE("eq. (12): gyro white noise gives sigma_theta = sigma_WN sqrt(T0 t)", 
   // The attitude error is Σ of T0·σ_WN·w_k, so its per-axis variance is σ_WN²·T0·t exactly (the
   // free-fall truth has f = 0, so nothing else enters). The pooled per-axis RMS over 3 axes has
   // 90 degrees of freedom: its pointwise 99 % band is √(χ²_{0.005,90}/90) … √(χ²_{0.995,90}/90)
-  // ≈ 0.81 … 1.19. Outputs are strongly correlated in time (one random walk per run), so the
-  // curve is allowed outside the band at up to 5 % of the 500 output times (expected: ~1 %).
+  // ≈ 0.81 … 1.19, asserted at 500 s (one draw). The whole curve is one family of 500 strongly
+  // correlated checks (one random walk per run), so no count of points outside a pointwise band
+  // has a known distribution; it is held to the family-wise (Bonferroni) band instead: each of
+  // the 500 times inside √(χ²_{α/2,90}/90) … √(χ²_{1−α/2,90}/90) with α = 0.01/500, which
+  // bounds the chance of any exceedance by 1 % whatever the correlation (≈ 0.70 … 1.33 by Wilson–Hilferty).
   const auto truth = sins_test::orbit_truth(500.0, 0.005);
   auto cfg = config(30, "gyro.white_noise");
   const double sigma_wn = 0.0041, T0 = 0.005;
@@ -60,6 +63,9 @@ TEST_CASE("eq. (12): gyro white noise gives sigma_theta = sigma_WN sqrt(T0 t)", 
   REQUIRE(sins::run_monte_carlo(truth, cfg, out) == Status::ok);
   const double lo = std::sqrt(sins::chi2_quantile(0.005, 90) / 90);
   const double hi = std::sqrt(sins::chi2_quantile(0.995, 90) / 90);
+  const double alpha_fw = 0.01 / 500;  // family-wise 1 % over the 500 output times (Bonferroni)
+  const double lo_fw = std::sqrt(sins::chi2_quantile(alpha_fw / 2, 90) / 90);
+  const double hi_fw = std::sqrt(sins::chi2_quantile(1 - alpha_fw / 2, 90) / 90);
   int outside = 0;
   const std::size_t n_out = out.moments.n_out;
   REQUIRE(n_out == 501);
@@ -69,11 +75,12 @@ TEST_CASE("eq. (12): gyro white noise gives sigma_theta = sigma_WN sqrt(T0 t)", 
     double ms = 0;
     for (int c = 6; c < 9; ++c) ms += rms(out.moments, j, c) * rms(out.moments, j, c) / 3;
     const double ratio = std::sqrt(ms) / (sigma_wn * std::sqrt(T0 * t));
-    outside += ratio < lo || ratio > hi;
+    outside += ratio < lo_fw || ratio > hi_fw;
     ratio_end = ratio;
   }
-  INFO("band " << lo << " .. " << hi << ", outside at " << outside << " of 500 times, ratio at 500 s " << ratio_end);
-  CHECK(outside <= 25);
+  INFO("family-wise band " << lo_fw << " .. " << hi_fw << ", outside at " << outside << " of 500 times; 99 % band "
+                           << lo << " .. " << hi << ", ratio at 500 s " << ratio_end);
+  CHECK(outside == 0);
   CHECK(ratio_end > lo);
   CHECK(ratio_end < hi);
 }
