@@ -24,6 +24,7 @@ option(SINS_BUILD_BENCHMARKS "Build the C++ benchmarks" ${_sins_default_tests})
 option(SINS_BUILD_EXAMPLES "Build the C++ examples in-tree" ${_sins_default_tests})
 option(SINS_SANITIZE "Build our tests with AddressSanitizer + UBSan" OFF)
 option(SINS_WERROR "Treat warnings as errors in our own targets" ON)
+option(SINS_UNITY_TESTS "Compile the unit tests of sins_tests as two unity translation units (CI: half the CPU)" OFF)
 
 include(cmake/FindEigenWithCmeel.cmake)
 include(GNUInstallDirs)  # before the target: its INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR

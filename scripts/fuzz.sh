@@ -22,7 +22,7 @@ EIGEN=${EIGEN_INCLUDE:-/usr/include/eigen3}
 OUT=build/fuzz
 mkdir -p "$OUT"
 HARNESSES=(step_increment step_rates sensor_model term_mask validate)
-flags=(-std=c++17 -O1 -g -Wall -Wextra -Werror -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Iinclude -isystem "$EIGEN")
+flags=(-std=c++17 -O1 -g1 -Wall -Wextra -Werror -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Iinclude -isystem "$EIGEN")
 pids=()
 for h in "${HARNESSES[@]}"; do
   "$CXX" "${flags[@]}" "tests/fuzz/fuzz_$h.cpp" -o "$OUT/fuzz_$h" & pids+=($!)

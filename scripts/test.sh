@@ -36,20 +36,24 @@ stage "0 setup" bash scripts/setup.sh
 PY=$PWD/.venv/bin/python
 JOBS=${JOBS:-$(nproc)}
 
+# The release build leaves the Python module to stage 3 (pip builds it there for the tests that
+# use it; building it here too cost ≈ 5.5 CPU-min) and the in-tree C++ example to ctest's
+# install:consumer, which builds and runs the same file against the installed package. Python is
+# still given, for cmake:missing_pybind11_is_named.
 release_build() {
-  cmake -S . -B build/ci-release -G Ninja -DCMAKE_BUILD_TYPE=Release -DSINS_BUILD_PYTHON=ON \
-    -DPython_EXECUTABLE="$PY" -DSINS_WERROR=ON >/dev/null
+  cmake -S . -B build/ci-release -G Ninja -DCMAKE_BUILD_TYPE=Release -DSINS_BUILD_PYTHON=OFF \
+    -DSINS_BUILD_EXAMPLES=OFF -DSINS_UNITY_TESTS=ON -DPython_EXECUTABLE="$PY" -DSINS_WERROR=ON >/dev/null
   cmake --build build/ci-release -j"$JOBS"
 }
 release_ctest() {
-  ctest --test-dir build/ci-release --output-on-failure -j"$JOBS" -E '^python:pytest$'
+  ctest --test-dir build/ci-release --output-on-failure -j"$JOBS"
   if [ "$SLOW" = 1 ]; then
     build/ci-release/tests/sins_tests "[.slow]"
   fi
 }
 asan_build() {
   cmake -S . -B build/ci-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSINS_SANITIZE=ON -DSINS_BUILD_PYTHON=OFF \
-    -DSINS_BUILD_BENCHMARKS=OFF -DSINS_BUILD_EXAMPLES=OFF >/dev/null
+    -DSINS_BUILD_BENCHMARKS=OFF -DSINS_BUILD_EXAMPLES=OFF -DSINS_UNITY_TESTS=ON >/dev/null
   cmake --build build/ci-asan -j"$JOBS"
 }
 asan_ctest() {

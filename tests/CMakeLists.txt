@@ -18,10 +18,15 @@ else()
   target_compile_options(sins_test_flags INTERFACE -O2 -fno-math-errno)
 endif()
 
-# Catch2's main is third-party code: compiled once, without our -Werror (GCC 12 at -O1 raises
-# false -Wmaybe-uninitialized inside libstdc++'s <regex> that Catch2 includes).
+# Catch2's implementation is third-party code, compiled without our -Werror (GCC 12 at -O1 raises
+# false -Wmaybe-uninitialized inside libstdc++'s <regex> that Catch2 includes), and once per build:
+# catch_impl.cpp (one of the costliest TUs of the tests) is one object linked into both test
+# executables, each with its own small main (catch_main.cpp, lane_main.cpp).
+add_library(sins_catch_impl OBJECT cpp/catch_impl.cpp)
 add_library(sins_catch_main OBJECT cpp/catch_main.cpp)
-target_link_libraries(sins_catch_main PRIVATE Catch2::Catch2 sins_test_flags)
+foreach(_lib sins_catch_impl sins_catch_main)
+  target_link_libraries(${_lib} PRIVATE Catch2::Catch2 sins_test_flags)
+endforeach()
 
 # Two executables hold every tests/cpp/<group>/test_<header>.cpp (groups mirror include/sins/):
 # sins_lane_tests the files that test the Monte Carlo's SIMD-lane paths against its scalar kernel
@@ -33,13 +38,21 @@ file(GLOB SINS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*/
 set(SINS_LANE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_monte_carlo_lanes.cpp
                            ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_pad_alignment.cpp)
 list(REMOVE_ITEM SINS_TEST_SOURCES ${SINS_LANE_TEST_SOURCES})
-add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
+add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_impl> $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
 target_compile_definitions(sins_tests PRIVATE SINS_NO_LANES)
+# SINS_UNITY_TESTS (scripts/test.sh sets it): the test files compiled as two unity TUs (batches of
+# 14, in file order), so the templates they share (Eigen, the mechanization, the scalar Monte
+# Carlo kernel, Catch) are instantiated and optimised twice instead of once per file: measured
+# 4.9 CPU-min for the whole executable against ≈ 10 one file at a time (docs/architecture.md, "CI").
+# Off by default: editing one test file then recompiles one file, not a batch.
+if(SINS_UNITY_TESTS)
+  set_target_properties(sins_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 14)
+endif()
 # sins_lane_tests has its own main (cpp/lane_main.cpp: the --isa option, isa_selection.hpp),
 # third-party code like Catch2's main, so also without -Werror.
 add_library(sins_lane_main OBJECT cpp/lane_main.cpp)
 target_link_libraries(sins_lane_main PRIVATE sins::sins Catch2::Catch2 sins_test_flags)
-add_executable(sins_lane_tests $<TARGET_OBJECTS:sins_lane_main> ${SINS_LANE_TEST_SOURCES})
+add_executable(sins_lane_tests $<TARGET_OBJECTS:sins_catch_impl> $<TARGET_OBJECTS:sins_lane_main> ${SINS_LANE_TEST_SOURCES})
 foreach(exe sins_tests sins_lane_tests)
   target_link_libraries(${exe} PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
@@ -92,8 +105,8 @@ foreach(_case "Catch2;the unit tests need Catch2 2.x;" "Eigen3;needs Eigen 3.4;-
   list(GET _case 0 _pkg)
   list(GET _case 1 _msg)
   list(SUBLIST _case 2 -1 _extra)
-  if(_pkg STREQUAL "pybind11" AND NOT SINS_BUILD_PYTHON)
-    continue()
+  if(_pkg STREQUAL "pybind11" AND NOT SINS_BUILD_PYTHON AND NOT Python_EXECUTABLE)
+    continue()  # with a Python given (CI's release build, which leaves the module to pip), still checked
   endif()
   add_test(NAME cmake:missing_${_pkg}_is_named
     COMMAND ${CMAKE_COMMAND} ${_fresh} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/missing-${_pkg} -G ${CMAKE_GENERATOR}
@@ -184,23 +197,25 @@ endif()
 # ---- fuzz regression corpus (issue 12 item 4) ---------------------------------------------------
 # Each libFuzzer harness of tests/fuzz/ linked with a plain main that replays its corpus
 # (tests/fuzz/corpus/<harness>/: crash inputs found by scripts/fuzz.sh plus seeds); under
-# SINS_SANITIZE these run with ASan+UBSan. The fuzzing itself is scripts/fuzz.sh (clang).
+# SINS_SANITIZE they are not built: scripts/fuzz.sh (clang, CI's stage 4) replays the same corpus
+# under ASan+UBSan as libFuzzer's first step before it fuzzes, so the sanitizer build's replay
+# was the same check compiled a second time.
+if(NOT SINS_SANITIZE)
 foreach(_harness step_increment step_rates sensor_model term_mask validate)
   add_executable(sins_fuzz_${_harness} fuzz/fuzz_${_harness}.cpp fuzz/standalone_main.cpp)
   target_link_libraries(sins_fuzz_${_harness} PRIVATE sins::sins sins_warnings sins_test_flags Threads::Threads)
   add_test(NAME fuzz:regression:${_harness}
            COMMAND sins_fuzz_${_harness} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${_harness})
 endforeach()
+endif()
 
-# ---- clang-tidy on include/ (issue 12 item 3): one consumer TU per group, .clang-tidy at the root -
+# ---- clang-tidy on include/ (issue 12 item 3): the four consumer TUs as one, .clang-tidy at the root
 find_program(SINS_CLANG_TIDY NAMES clang-tidy clang-tidy-19 clang-tidy-16 clang-tidy-15 clang-tidy-14)
 if(SINS_CLANG_TIDY AND NOT SINS_SANITIZE)
-  foreach(_group flight imu truth analysis)
-    add_test(NAME tidy:${_group}
-      COMMAND ${SINS_CLANG_TIDY} --quiet --config-file=${PROJECT_SOURCE_DIR}/.clang-tidy
-              ${CMAKE_CURRENT_SOURCE_DIR}/profile/consumer_${_group}.cpp --
-              -std=c++17 -I${PROJECT_SOURCE_DIR}/include "-isystem$<JOIN:${_eigen_inc},;-isystem>")
-  endforeach()
+  add_test(NAME tidy:include
+    COMMAND ${SINS_CLANG_TIDY} --quiet --config-file=${PROJECT_SOURCE_DIR}/.clang-tidy
+            ${CMAKE_CURRENT_SOURCE_DIR}/profile/consumer_all.cpp --
+            -std=c++17 -I${PROJECT_SOURCE_DIR}/include "-isystem$<JOIN:${_eigen_inc},;-isystem>")
 elseif(NOT SINS_SANITIZE)
   add_test(NAME tidy:clang_tidy_missing COMMAND ${CMAKE_COMMAND} -E false)
   message(WARNING "clang-tidy not found: install it (scripts/setup.sh); tidy:clang_tidy_missing will fail")

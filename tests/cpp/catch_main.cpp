@@ -1,2 +1,5 @@
-#define CATCH_CONFIG_MAIN
-#include <catch2/catch.hpp>
+// The main of sins_tests: Catch2's session as CATCH_CONFIG_MAIN would run it (the implementation
+// is catch_impl.cpp, shared with sins_lane_tests).
+#include "catch_run.hpp"
+
+int main(int argc, char** argv) { return sins_test::run_catch(argc, argv); }

@@ -1,8 +1,7 @@
 // Catch2 main of sins_lane_tests: takes `--isa avx2|avx512` off the command line (isa_selection.hpp)
 // and exits with kIsaSkipCode, running nothing, when this CPU (after SINS_TEST_ISA_FEATURE_MASK)
-// lacks that path.
-#define CATCH_CONFIG_RUNNER
-#include <catch2/catch.hpp>
+// lacks that path. Catch2's implementation is catch_impl.cpp, shared with sins_tests.
+#include "catch_run.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -47,6 +46,6 @@ int main(int argc, char** argv) {
                 "(this CPU lacks them):%s\n", compared.empty() ? " none" : compared.c_str(),
                 missing.empty() ? " none" : missing.c_str());
   }
-  const int rc = Catch::Session().run(static_cast<int>(args.size()), args.data());
+  const int rc = sins_test::run_catch(static_cast<int>(args.size()), args.data());
   return rc == sins_test::kIsaSkipCode ? rc + 1 : rc;
 }

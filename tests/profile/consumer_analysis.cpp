@@ -21,7 +21,7 @@ SINS_PROFILE_ANALYSIS(double)
 
 namespace {
 template <class S>
-int use_functions() {
+int use_analysis_functions() {
   using namespace sins;
   using Pass = Status (*)(const S*, std::size_t, std::ptrdiff_t, S, const std::vector<std::size_t>&,
                           AllanResult<S>&, AllanInput, AllanNoise, double);
@@ -61,4 +61,4 @@ int use_functions() {
 }
 }  // namespace
 
-int sins_profile_analysis() { return use_functions<float>() + use_functions<double>(); }
+int sins_profile_analysis() { return use_analysis_functions<float>() + use_analysis_functions<double>(); }

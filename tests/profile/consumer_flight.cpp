@@ -18,7 +18,7 @@ SINS_PROFILE_FLIGHT(double)
 
 namespace {
 template <class S>
-int use_functions() {
+int use_flight_functions() {
   using namespace sins;
   const Vec3<S> a(S(0.1), S(-0.2), S(0.3));
   Vec3<S> seq[4] = {a, a, a, a};
@@ -34,4 +34,4 @@ int use_functions() {
 }
 }  // namespace
 
-int sins_profile_flight() { return use_functions<float>() + use_functions<double>(); }
+int sins_profile_flight() { return use_flight_functions<float>() + use_flight_functions<double>(); }

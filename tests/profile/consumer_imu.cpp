@@ -16,7 +16,7 @@ SINS_PROFILE_IMU(double)
 
 namespace {
 template <class S>
-S use_functions() {
+S use_imu_functions() {
   using namespace sins;
   const S x = S(0.5);
   S s = deg(x) + arcmin(x) + arcsec(x) + mrad(x) + to_deg(x) + to_arcsec(x) + deg_per_s(x) + deg_per_hour(x) +
@@ -47,4 +47,4 @@ S use_functions() {
 }
 }  // namespace
 
-double sins_profile_imu() { return double(use_functions<float>()) + use_functions<double>(); }
+double sins_profile_imu() { return double(use_imu_functions<float>()) + use_imu_functions<double>(); }

@@ -26,7 +26,7 @@ SINS_PROFILE_TRUTH(double)
 
 namespace {
 template <class S>
-int use_functions() {
+int use_truth_functions() {
   using namespace sins;
   (void)&liftoff_attitude<S>;
   (void)&pad_imu_truth<S>;
@@ -53,5 +53,5 @@ int sins_profile_truth() {
   (void)&sins::truth_from_poses;
   (void)&sins::waypoint_spline;
   (void)&sins::spline_increments<sins::kQuadraturePoints>;
-  return use_functions<float>() + use_functions<double>();
+  return use_truth_functions<float>() + use_truth_functions<double>();
 }

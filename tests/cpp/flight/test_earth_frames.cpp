@@ -14,7 +14,7 @@ using sins::Mat3;
 using sins::Quat;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sins_test::kPi;
 constexpr double kDeg = kPi / 180;
 }  // namespace
 

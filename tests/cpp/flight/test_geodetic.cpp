@@ -10,7 +10,7 @@
 using sins::Vec3;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sins_test::kPi;
 double dms(double d, double m, double s) { return (d + m / 60.0 + s / 3600.0) * kPi / 180.0; }
 }  // namespace
 

@@ -18,6 +18,7 @@
 #include "sins/flight/quaternion.hpp"
 #include "sins/truth/truth_from_poses.hpp"
 #include "sins/truth/waypoints.hpp"
+#include "test_tolerances.hpp"
 
 using sins::FitDiagnostic;
 using sins::Status;
@@ -25,7 +26,7 @@ using Vd = sins::Vec3<double>;
 using Qd = sins::Quat<double>;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sins_test::kPi;
 
 // An analytic motion: R, V, A, q, ω in closed form, Δθ = ∫ω in closed form.
 struct Motion {

@@ -1,0 +1,9 @@
+// The four consumer TUs of tests/profile in one, for clang-tidy (ctest tidy:include): every
+// header of include/sins/ is parsed and every template instantiated once, where four runs on the
+// groups' TUs parsed the flight headers four times and the imu and truth headers two or three
+// times (the analysis group includes all of them). The groups' instantiations do not overlap, and
+// each helper has its group's name, so the files compile together.
+#include "consumer_flight.cpp"
+#include "consumer_imu.cpp"
+#include "consumer_truth.cpp"
+#include "consumer_analysis.cpp"
