@@ -40,11 +40,12 @@ set(SINS_LANE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_monte_c
 list(REMOVE_ITEM SINS_TEST_SOURCES ${SINS_LANE_TEST_SOURCES})
 add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_impl> $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
 target_compile_definitions(sins_tests PRIVATE SINS_NO_LANES)
-# SINS_UNITY_TESTS (scripts/test.sh sets it): the test files compiled as two unity TUs (batches of
-# 14, in file order), so the templates they share (Eigen, the mechanization, the scalar Monte
-# Carlo kernel, Catch) are instantiated and optimised twice instead of once per file: measured
-# 4.9 CPU-min for the whole executable against ≈ 10 one file at a time (docs/architecture.md, "CI").
-# Off by default: editing one test file then recompiles one file, not a batch.
+# SINS_UNITY_TESTS (scripts/test.sh sets it): the test files of sins_tests compiled as two unity
+# TUs (batches of 14, in file order) and the two of sins_lane_tests as one, so the templates they
+# share (Eigen, the mechanization, the Monte Carlo kernels for every ISA path) are instantiated and
+# optimised once per batch instead of once per file: sins_tests took 4.9 CPU-min to build against
+# ≈ 10 one file at a time (docs/architecture.md, "CI time"). Off by default: editing one test file
+# then recompiles one file, not a batch.
 if(SINS_UNITY_TESTS)
   set_target_properties(sins_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 14)
 endif()
@@ -53,6 +54,9 @@ endif()
 add_library(sins_lane_main OBJECT cpp/lane_main.cpp)
 target_link_libraries(sins_lane_main PRIVATE sins::sins Catch2::Catch2 sins_test_flags)
 add_executable(sins_lane_tests $<TARGET_OBJECTS:sins_catch_impl> $<TARGET_OBJECTS:sins_lane_main> ${SINS_LANE_TEST_SOURCES})
+if(SINS_UNITY_TESTS)
+  set_target_properties(sins_lane_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
+endif()
 foreach(exe sins_tests sins_lane_tests)
   target_link_libraries(${exe} PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
