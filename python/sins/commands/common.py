@@ -51,7 +51,7 @@ from ..montecarlo import output_stride
 from ..trajectory import launch_vehicle_params, load_npz, truth_gravity
 
 __all__ = [
-    "ArgumentError", "Parser", "int_at_least", "nonneg_int", "nonneg_float", "positive_float", "output_file",
+    "ArgumentError", "Parser", "int_at_least", "nonneg_int", "number", "nonneg_float", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "handle_errors", "add_truth_argument", "load_truth_argument",
     "check_default_scenario_output", "add_alignment_arguments", "validate_alignment", "alignment_options",
     "FORM_HELP", "SCALAR_HELP",
@@ -99,12 +99,18 @@ def int_at_least(low: int) -> Callable[[str], int]:
 nonneg_int = int_at_least(0)
 
 
+def number(text: str, unit: str = "") -> float:
+    """``float(text)``, or argparse's "expected a number [unit]" error; the other number types'
+    first step."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number{f' [{unit}]' if unit else ''}, got {text!r}") from None
+
+
 def positive_float(text: str) -> float:
     """``type=`` for a finite number > 0 (steps, periods [s])."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    v = number(text)
     if not (math.isfinite(v) and v > 0):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
     return v
@@ -112,10 +118,7 @@ def positive_float(text: str) -> float:
 
 def nonneg_float(text: str) -> float:
     """``type=`` for a finite number >= 0 (standard deviations)."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    v = number(text)
     if not (math.isfinite(v) and v >= 0.0):
         raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
     return v

@@ -14,25 +14,19 @@ import numpy as np
 from ..replay import (GAP_FACTOR, OUTPUT_KEYS, compare_reference, plot_errors, replay, stationary_alignment,
                       vector3)
 from ..io import check_output_file, save_npz
-from .common import input_file, output_file, positive_float
+from .common import input_file, number, output_file, positive_float
 
 
 def _latitude(text: str) -> float:
     """``type=`` for --lat: a geodetic latitude in [-90, 90] degrees."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number [deg], got {text!r}") from None
+    v = number(text, "deg")
     if not -90.0 <= v <= 90.0:
         raise argparse.ArgumentTypeError(f"{v!r} deg is outside [-90, 90]")
     return v
 
 
 def _finite(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    v = number(text)
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"must be finite, got {text}")
     return v
