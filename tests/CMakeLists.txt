@@ -19,13 +19,16 @@ else()
 endif()
 
 # Catch2's implementation is third-party code, compiled without our -Werror (GCC 12 at -O1 raises
-# false -Wmaybe-uninitialized inside libstdc++'s <regex> that Catch2 includes), and once per build:
-# catch_impl.cpp (one of the costliest TUs of the tests) is one object linked into both test
-# executables, each with its own small main (catch_main.cpp, lane_main.cpp).
+# false -Wmaybe-uninitialized inside libstdc++'s <regex> that Catch2 includes), once per build
+# (catch_impl.cpp, one object linked into both test executables, each with its own small main:
+# catch_main.cpp, lane_main.cpp), and at -O0 -g0 without the sanitizers: it is not code under test,
+# it runs for microseconds, and uninstrumented objects link into an ASan executable as system
+# libraries do. Measured with GCC 12: 11.7 s of CPU against 26.8 s at -O2 and 56 s under ASan -O1.
 add_library(sins_catch_impl OBJECT cpp/catch_impl.cpp)
 add_library(sins_catch_main OBJECT cpp/catch_main.cpp)
 foreach(_lib sins_catch_impl sins_catch_main)
-  target_link_libraries(${_lib} PRIVATE Catch2::Catch2 sins_test_flags)
+  target_link_libraries(${_lib} PRIVATE Catch2::Catch2)
+  target_compile_options(${_lib} PRIVATE -O0 -g0)
 endforeach()
 
 # Two executables hold every tests/cpp/<group>/test_<header>.cpp (groups mirror include/sins/):
