@@ -2,11 +2,7 @@
 #   cmake -DCXX=<compiler> -DGROUP=<flight|imu|truth|analysis> -DSOURCE_DIR=<repo> -DEIGEN=<dir;...>
 #         -DWORK=<scratch dir> -P profile.cmake
 # 1. compiles tests/profile/consumer_<GROUP>.cpp (the umbrella header, every template of the group
-#    instantiated for float and double) to an object: at -O2 with GCC (its middle-end warnings,
-#    -Wmaybe-uninitialized and the like, need the optimiser), at -O0 with clang, whose warnings all
-#    come from its front end (Sema and its CFG analyses), so the level changes no diagnostic while
-#    -O2's optimisation was most of the compile (code generation still runs: target-attribute
-#    errors of the lane kernels are caught);
+#    instantiated for float and double) to an object at -O2 (the middle-end warnings need it);
 # 2. compiles every header of the group alone (twice in a row: include guard) with -fsyntax-only;
 # both with the strict flags a flight-software user applies, Eigen as a system include (-isystem)
 # as a real user's build would, -fno-rtti, -fno-exceptions (all groups but analysis), and -Werror.
@@ -45,12 +41,8 @@ function(compile what)
   endif()
 endfunction()
 
-set(consumer_opt -O2)
-if(version MATCHES "clang")
-  set(consumer_opt -O0)
-endif()
-compile("consumer_${GROUP}.cpp (float + double instantiations, ${consumer_opt})"
-        ${consumer_opt} -c ${SOURCE_DIR}/tests/profile/consumer_${GROUP}.cpp -o ${WORK}/consumer_${GROUP}.o)
+compile("consumer_${GROUP}.cpp (float + double instantiations, -O2)"
+        -O2 -c ${SOURCE_DIR}/tests/profile/consumer_${GROUP}.cpp -o ${WORK}/consumer_${GROUP}.o)
 if(failed)
   set(any 1)
 endif()
