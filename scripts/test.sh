@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # scripts/test.sh — set up and run every test: the README's test command, also run by CI.
 #   1. Release build with -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror; ctest
-#      (Catch2 unit tests, the no-heap proof, the find_package consumer; not the in-tree pytest,
-#      which stage 3 runs against the installed package).
+#      (Catch2 unit tests, the no-heap proof, the find_package consumer, the flight profile,
+#      clang-tidy, the fuzz corpus). The Python module is left to stage 3, which builds it.
 #   2. The C++ tests again under AddressSanitizer + UBSan.
 #   3. pip install . into .venv (the user's packaging path) and pytest against the installed module.
 #   4. Short libFuzzer run of every harness (scripts/fuzz.sh: 10⁴ executions each, clang).

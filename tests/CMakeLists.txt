@@ -46,9 +46,10 @@ target_compile_definitions(sins_tests PRIVATE SINS_NO_LANES)
 # SINS_UNITY_TESTS (scripts/test.sh sets it): the test files of sins_tests compiled as two unity
 # TUs (batches of 14, in file order) and the two of sins_lane_tests as one, so the templates they
 # share (Eigen, the mechanization, the Monte Carlo kernels for every ISA path) are instantiated and
-# optimised once per batch instead of once per file: sins_tests took 4.9 CPU-min to build against
-# ≈ 10 one file at a time (docs/architecture.md, "CI time"). Off by default: editing one test file
-# then recompiles one file, not a batch.
+# optimised once per batch instead of once per file. Release build on an idle 2-core machine:
+# sins_tests 206 s of compile against 299 s one file at a time, the lane tests 75 s against 112 s
+# (docs/architecture.md, "CI time"). Off by default: editing one test file then recompiles one
+# file, not a batch.
 if(SINS_UNITY_TESTS)
   set_target_properties(sins_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 14)
 endif()
