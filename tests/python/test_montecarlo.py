@@ -185,6 +185,34 @@ def test_cancel_returns_none_cleanly(monkeypatch):
     assert calls[:2] == [(0, 40), (0, 40)] and calls[-1] == (1, 40)  # the final call: 1 done, then stopped
 
 
+def test_after_realization_hook_order_and_failure():
+    # The binding's test hook, as its docstring states: called once per realization, in the worker,
+    # after the realization is recorded; an exception raised in it is a worker failure (run_monte_carlo's contract:
+    # ValueError naming "worker (exception)"), never a silent partial result.
+    tr = thrust_truth(2.0)
+    kw = dict(gyro=noisy_gyro(), accel=sins.SensorErrorParams(), terms=TERMS, runs=6, seed=3, threads=1,
+              isa="scalar", progress=False)
+    seen: list[int] = []
+    engine = sins._core._monte_carlo_moments
+
+    def run(hook, monkeypatch_ctx):
+        monkeypatch_ctx.setattr(sins._core, "_monte_carlo_moments",
+                                lambda *a, **k: engine(*a, _after_realization=hook, **k))
+        return sins.monte_carlo(tr, **kw)
+
+    with pytest.MonkeyPatch.context() as mp:
+        res = run(seen.append, mp)
+    assert res is not None and seen == list(range(6))  # each realization once; one thread: in order
+    assert same(sins.monte_carlo(tr, **kw), res)  # the hook changes nothing of the result
+
+    def boom(r):
+        if r == 2:
+            raise RuntimeError("hook failed")
+
+    with pytest.MonkeyPatch.context() as mp, pytest.raises(ValueError, match=r"worker \(exception\)"):
+        run(boom, mp)
+
+
 def test_late_cancel_keeps_the_complete_result():
     # A False that comes when every realization has finished cancels nothing (the engine's
     # contract): the callback below answers False exactly then, which always happens (final call).
