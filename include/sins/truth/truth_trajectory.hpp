@@ -31,9 +31,10 @@ struct TruthTrajectory {
   std::size_t size() const noexcept { return t.size(); }
 
   /// Sizes every array for n ≥ 1 samples: the point arrays (t … euler) to n, the increments
-  /// (dtheta_S, dv_S) to n − 1; consistent() holds afterwards for n ≥ 2 and dt > 0. Values are
-  /// value-initialised (the generator writes each one). Allocates; the one place the layout
-  /// above is turned into lengths (stationary, launch-vehicle and pose truths all call it).
+  /// (dtheta_S, dv_S) to n − 1; consistent() holds afterwards for n ≥ 2 and dt > 0. New values
+  /// are unspecified (Eigen's fixed-size types do not zero themselves): the generator writes
+  /// each. Allocates; the one place the layout above is turned into lengths (stationary,
+  /// launch-vehicle and pose truths all call it).
   void resize(std::size_t n) {
     const std::size_t m = n == 0 ? 0 : n - 1;
     t.resize(n);
