@@ -2,11 +2,12 @@
 # scripts/setup.sh [--runtime] — install what sins needs on a fresh Debian machine and create .venv.
 #   Debian: g++, cmake, ninja, Eigen 3.4 (libeigen3-dev), python3-venv; for development (the
 #           default) also Catch2 2.13 (catch2), make and git (the install-recipe ctest), and
-#           clang, clang-tidy and libFuzzer's runtime (flight-profile builds, clang-tidy, fuzzing).
+#           clang and libFuzzer's runtime (flight-profile builds, the sanitizer build, fuzzing).
 #           The runtime mode never looks for clang: a machine without it is the normal case there
 #           (tests/python/test_setup_script.py runs this script with clang hidden).
 #   PyPI (into .venv): requirements.txt with --runtime (scripts/paper.sh), requirements-dev.txt
-#           otherwise (scripts/test.sh). Re-installed only when the requirements file changed.
+#           otherwise (scripts/test.sh; it brings clang-tidy, a newer one than Debian's).
+#           Re-installed only when the requirements file changed.
 # Every failure prints one line "setup: FAILED: <what> — <what to install or do>" and exits non-zero.
 # Run by scripts/test.sh and scripts/paper.sh; safe to run again (idempotent, and quick then).
 set -Eeuo pipefail  # -E: the ERR trap below also fires inside functions
@@ -26,7 +27,7 @@ trap 'rc=$?; fail; exit $rc' ERR
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 pkgs="g++ cmake ninja-build libeigen3-dev python3-venv"
-[ "$MODE" = dev ] && pkgs="$pkgs catch2 make git clang clang-tidy"
+[ "$MODE" = dev ] && pkgs="$pkgs catch2 make git clang"
 need_apt=""
 for pkg in $pkgs; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt="$need_apt $pkg"

@@ -219,7 +219,9 @@ endforeach()
 endif()
 
 # ---- clang-tidy on include/ (issue 12 item 3): the four consumer TUs as one, .clang-tidy at the root
-find_program(SINS_CLANG_TIDY NAMES clang-tidy clang-tidy-19 clang-tidy-16 clang-tidy-15 clang-tidy-14)
+# requirements-dev.txt's clang-tidy in the repository's .venv (scripts/setup.sh) first, then PATH's.
+find_program(SINS_CLANG_TIDY NAMES clang-tidy clang-tidy-19 clang-tidy-16 clang-tidy-15 clang-tidy-14
+             HINTS ${PROJECT_SOURCE_DIR}/.venv/bin)
 if(SINS_CLANG_TIDY AND NOT SINS_SANITIZE)
   add_test(NAME tidy:include
     COMMAND ${SINS_CLANG_TIDY} --quiet --config-file=${PROJECT_SOURCE_DIR}/.clang-tidy
@@ -227,7 +229,7 @@ if(SINS_CLANG_TIDY AND NOT SINS_SANITIZE)
             -std=c++17 -I${PROJECT_SOURCE_DIR}/include "-isystem$<JOIN:${_eigen_inc},;-isystem>")
 elseif(NOT SINS_SANITIZE)
   add_test(NAME tidy:clang_tidy_missing COMMAND ${CMAKE_COMMAND} -E false)
-  message(WARNING "clang-tidy not found: install it (scripts/setup.sh); tidy:clang_tidy_missing will fail")
+  message(WARNING "clang-tidy not found: install it (scripts/setup.sh puts requirements-dev.txt's in .venv); tidy:clang_tidy_missing will fail")
 endif()
 
 # A C++14 compile of sins.hpp fails with config.hpp's "sins needs C++17" as its first error, and

@@ -19,7 +19,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 RUNTIME_PACKAGES = {"g++", "cmake", "ninja-build", "libeigen3-dev", "python3-venv"}  # the README's list
-DEV_ONLY_PACKAGES = {"catch2", "make", "git", "clang", "clang-tidy"}
+DEV_ONLY_PACKAGES = {"catch2", "make", "git", "clang"}  # clang-tidy comes from PyPI (requirements-dev.txt)
 
 pytestmark = pytest.mark.skipif(shutil.which("bash") is None or shutil.which("dpkg") is None,
                                 reason="scripts/setup.sh is for Debian: needs bash and dpkg")

@@ -56,6 +56,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/LU>
@@ -785,7 +786,7 @@ inline Status launch_vehicle_truth(const LaunchVehicleParams<Scalar>& p, Scalar 
       LaunchVehicleSolution<Scalar> rep;
       st = generate_truth(p, s, dt, out, &rep);
       if (st == Status::ok) {
-        s = rep;
+        s = std::move(rep);
         if (!(std::abs(s.altitude_error) < Scalar(1000) && std::abs(s.flight_path_angle) < deg2rad(Scalar(0.05)) &&
               std::abs(s.speed_error) < Scalar(1))) {
           st = Status::bad_time_step;
@@ -799,7 +800,7 @@ inline Status launch_vehicle_truth(const LaunchVehicleParams<Scalar>& p, Scalar 
     }
   }
   s.status = st;
-  if (sol) *sol = s;
+  if (sol) *sol = std::move(s);
   return st;
 }
 

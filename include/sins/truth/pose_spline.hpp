@@ -265,7 +265,7 @@ Status fit_interpolating_quintic(const std::vector<Scalar>& t,
     // Σ_j N_j^(k) = δ_k0 (partition of unity), so each sum is taken over c_j − c_ref: the round-off
     // of a derivative then scales with the coefficients' differences (≈ h·y'), not with |c| (up to
     // the distance travelled): adjacent pieces agree in V to ≈ ε·|V| instead of ε·|R − R_0|/h.
-    const Vec c_ref = c[s - pp];
+    const Vec& c_ref = c[s - pp];
     Scalar fact = Scalar(1);
     for (int k = 0; k <= p; ++k) {
       if (k > 0) fact *= Scalar(k);
