@@ -3,7 +3,8 @@
 #   1. Release build with -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror; ctest
 #      (Catch2 unit tests, the no-heap proof, the find_package consumer, the flight profile,
 #      clang-tidy, the fuzz corpus). The Python module is left to stage 3, which builds it.
-#   2. The C++ tests again under AddressSanitizer + UBSan.
+#   2. The C++ tests again under AddressSanitizer + UBSan, compiled by clang (so the unit tests
+#      run built by both compilers; clang compiles this build in 0.45 of GCC's CPU).
 #   3. pip install . into .venv (the user's packaging path) and pytest against the installed module.
 #   4. Short libFuzzer run of every harness (scripts/fuzz.sh: 10⁴ executions each, clang).
 # Heavier statistical studies are opt-in: scripts/test.sh --slow (adds pytest -m slow and
@@ -51,8 +52,11 @@ release_ctest() {
     build/ci-release/tests/sins_tests "[.slow]"
   fi
 }
+# The sanitizer build is clang's (the -fsanitize runtime the fuzz stage uses too): the same unit
+# tests under ASan + UBSan at -O1, compiled in 4.3 CPU-min against GCC's 9.5 (2-core AMD EPYC).
 asan_build() {
-  cmake -S . -B build/ci-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSINS_SANITIZE=ON -DSINS_BUILD_PYTHON=OFF \
+  command -v clang++ >/dev/null 2>&1 || { echo "test.sh: clang++ not found — run scripts/setup.sh (apt-get install clang)" >&2; return 1; }
+  cmake -S . -B build/ci-asan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DSINS_SANITIZE=ON -DSINS_BUILD_PYTHON=OFF \
     -DSINS_BUILD_BENCHMARKS=OFF -DSINS_BUILD_EXAMPLES=OFF -DSINS_UNITY_TESTS=ON >/dev/null
   cmake --build build/ci-asan -j"$JOBS"
 }
@@ -63,7 +67,9 @@ asan_ctest() {
 pytest_installed() {
   local marker=(-m "not slow")
   [ "$SLOW" = 1 ] && marker=(-m "")
-  (cd /tmp && MPLBACKEND=Agg "$PY" -m pytest -q -p no:cacheprovider "${marker[@]}" "$OLDPWD/tests/python")
+  # pytest-xdist: one worker per core, each taking whole test files (--dist loadfile), so a
+  # module-scoped fixture is computed once, as in a serial run.
+  (cd /tmp && MPLBACKEND=Agg "$PY" -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadfile "${marker[@]}" "$OLDPWD/tests/python")
 }
 
 echo "== 1/4 Release build + ctest"

@@ -437,9 +437,12 @@ TEST_CASE("tree reducer: any leaf order gives the same bits, and the two-pass mo
   const double u = 0x1p-53, levels = 8, b = double(bs);
   for (int c = 0; c < 12; ++c) {
     long double mean = 0, m2 = 0;
-    for (std::size_t r = 0; r < runs; ++r) mean += x[r * 12 + c];
+    for (std::size_t r = 0; r < runs; ++r) mean += static_cast<long double>(x[r * 12 + c]);
     mean /= runs;
-    for (std::size_t r = 0; r < runs; ++r) m2 += (x[r * 12 + c] - mean) * (x[r * 12 + c] - mean);
+    for (std::size_t r = 0; r < runs; ++r) {
+      const long double d = static_cast<long double>(x[r * 12 + c]) - mean;
+      m2 += d * d;
+    }
     const double kappa = std::sqrt(1.0 + double(mean * mean) * runs / double(m2));
     INFO("component " << c << ", kappa " << kappa);
     CHECK(std::abs(ref.mean[c] - double(mean)) <= 4 * (b + levels) * u * 1005.0);
