@@ -76,6 +76,20 @@
 #include "sins/flight/types.hpp"
 
 namespace sins {
+namespace detail {
+/// A·B evaluated coefficient by coefficient into a plain matrix (Eigen's lazyProduct, so no
+/// aliasing either). The filter's products are fixed-size with dimensions 3…24; Eigen sends those
+/// of 8 and more through its blocked GEMM path, whose instantiation is costly to compile. Used in
+/// the measurement update (once per fix): ErrorStateFilter<double> compiles in 10.1 s instead of
+/// 13.1 s (GCC 12 front end), the GNSS update takes 6.0 µs instead of 5.5 (benchmarks/bench_aided).
+/// The time update's Φ·P·Φᵀ, on the per-sample path, keeps the GEMM: 0.80 µs/sample against 0.84
+/// with this product (0.76 with GEMM everywhere; one run each, same machine).
+template <class A, class B>
+auto lazy_product(const A& a, const B& b) noexcept {
+  return a.lazyProduct(b).eval();
+}
+}  // namespace detail
+
 
 template <class Scalar>
 struct ErrorStateFilterConfig {
@@ -397,7 +411,7 @@ class ErrorStateFilter {
     Eigen::Matrix<NavScalar, 9, 6> Gam;
     transition(x0.q_B_S, x0.R_B, x1.R_B, dth, dv, H, F, Gam);
     const Eigen::Matrix<CovScalar, n, n> Fs = F.template cast<CovScalar>();
-    Covariance Pn = Fs * P_ * Fs.transpose();
+    Covariance Pn = Fs * P_ * Fs.transpose();  // Eigen's GEMM on the per-sample path (detail::lazy_product)
     // Q_d: white noise through Γ, bias random walk and Gauss–Markov drive on the bias states.
     const auto& g = cfg_.imu.gyro;
     const auto& ac = cfg_.imu.accel;
@@ -422,7 +436,7 @@ class ErrorStateFilter {
     Phi_last_ = Fs;
     Gam_last_ = Gs;
     H_last_ = H;
-    if (accumulate_phi_) Phi_acc_ = (Fs * Phi_acc_).eval();
+    if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Fs, Phi_acc_);
     omega_S_ = dth / H;
     push_history(x1, omega_S_, dth, dv, H);
     return Status::ok;
@@ -494,7 +508,7 @@ class ErrorStateFilter {
           Fs = Eigen::Matrix<CovScalar, n, n>::Identity() +
                CovScalar(NavScalar(1) - s) * (Fs - Eigen::Matrix<CovScalar, n, n>::Identity());
         }
-        Phi = Fs * Phi;
+        Phi = detail::lazy_product(Fs, Phi);
       }
     }
     const MatN C = q.toRotationMatrix();
@@ -538,8 +552,8 @@ class ErrorStateFilter {
       Hn = lu.solve(Hm.transpose()).transpose();
     }
     if (!(y.allFinite() && Hn.allFinite() && Rm.allFinite())) return Status::non_finite_result;
-    const Eigen::Matrix<CovScalar, n, d> PHt = P_ * Hn.transpose();
-    MatDD S = Hn * PHt + Rm;
+    const Eigen::Matrix<CovScalar, n, d> PHt = detail::lazy_product(P_, Hn.transpose());
+    MatDD S = detail::lazy_product(Hn, PHt) + Rm;
     S = (CovScalar(0.5) * (S + S.transpose())).eval();
     const Eigen::LLT<MatDD> llt(S);
     if (llt.info() != Eigen::Success) return Status::not_positive_definite;
@@ -558,15 +572,15 @@ class ErrorStateFilter {
       return Status::measurement_rejected;
     }
     const Eigen::Matrix<CovScalar, n, d> K = llt.solve(PHt.transpose()).transpose();
-    const Eigen::Matrix<CovScalar, n, n> IKH = Eigen::Matrix<CovScalar, n, n>::Identity() - K * Hn;
-    Covariance Pp = IKH * P_ * IKH.transpose() + K * Rm * K.transpose();
+    const Eigen::Matrix<CovScalar, n, n> IKH = Eigen::Matrix<CovScalar, n, n>::Identity() - detail::lazy_product(K, Hn);
+    Covariance Pp = detail::lazy_product(detail::lazy_product(IKH, P_), IKH.transpose()) + detail::lazy_product(detail::lazy_product(K, Rm), K.transpose());
     const StateVector dx = K * y;
     // Reset for the multiplicative attitude correction: φ⁺ = (I + ½[φ̂×])·φ − φ̂ (header comment).
     const Vec3<CovScalar> phi_hat = dx.template segment<3>(Layout::attitude);
     Eigen::Matrix<CovScalar, n, n> Gr = Eigen::Matrix<CovScalar, n, n>::Identity();
     if (phi_hat.squaredNorm() > CovScalar(0)) {
       Gr.template block<3, 3>(Layout::attitude, Layout::attitude) += CovScalar(0.5) * skew(phi_hat);
-      Pp = Gr * Pp * Gr.transpose();
+      Pp = detail::lazy_product(detail::lazy_product(Gr, Pp), Gr.transpose());
     }
     Pp = (CovScalar(0.5) * (Pp + Pp.transpose())).eval();
     if (!(Pp.allFinite() && dx.allFinite())) return Status::non_finite_result;
@@ -579,11 +593,11 @@ class ErrorStateFilter {
     mech_ = m;
     P_prior_ = P_;
     dx_last_ = dx;
-    IKH_last_ = Gr * IKH;
+    IKH_last_ = detail::lazy_product(Gr, IKH);
     K_last_.setZero();
-    K_last_.template leftCols<d>() = Gr * K;
+    K_last_.template leftCols<d>() = detail::lazy_product(Gr, K);
     dim_last_ = d;
-    if (accumulate_phi_) Phi_acc_ = (Gr * Phi_acc_).eval();  // the reset is part of the error's map
+    if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Gr, Phi_acc_);  // the reset is part of the error's map
     P_ = Pp;
     b_g_ -= dx.template segment<3>(Layout::gyro_bias).template cast<NavScalar>();
     b_a_ -= dx.template segment<3>(Layout::accel_bias).template cast<NavScalar>();
