@@ -82,8 +82,6 @@ namespace detail {
 /// of 8 and more through its blocked GEMM path, whose instantiation is costly to compile. Used in
 /// the measurement update (once per fix): ErrorStateFilter<double> compiles in 10.1 s instead of
 /// 13.1 s (GCC 12 front end), the GNSS update takes 6.0 µs instead of 5.5 (benchmarks/bench_aided).
-/// The time update's Φ·P·Φᵀ, on the per-sample path, keeps the GEMM: 0.80 µs/sample against 0.84
-/// with this product (0.76 with GEMM everywhere; one run each, same machine).
 template <class A, class B>
 auto lazy_product(const A& a, const B& b) noexcept {
   return a.lazyProduct(b).eval();
@@ -411,7 +409,21 @@ class ErrorStateFilter {
     Eigen::Matrix<NavScalar, 9, 6> Gam;
     transition(x0.q_B_S, x0.R_B, x1.R_B, dth, dv, H, F, Gam);
     const Eigen::Matrix<CovScalar, n, n> Fs = F.template cast<CovScalar>();
-    Covariance Pn = Fs * P_ * Fs.transpose();  // Eigen's GEMM on the per-sample path (detail::lazy_product)
+    // Φ·P·Φᵀ by blocks: Φ = [[A, B], [0, I]] (A 9×9 on δR, δV, φ; B 9×k on the k = n − 9 sensor
+    // and lever-arm states, constant over the interval), so with X = A·P₁₂ + B·P₂₂:
+    //   P⁺₁₁ = (A·P₁₁ + B·P₂₁)·Aᵀ + X·Bᵀ,  P⁺₁₂ = X,  P⁺₂₂ = P₂₂   (about half the dense products).
+    constexpr int k = n - 9;
+    const auto A = Fs.template topLeftCorner<9, 9>();
+    const auto B = Fs.template topRightCorner<9, k>();
+    const Eigen::Matrix<CovScalar, 9, k> X =
+        A * P_.template topRightCorner<9, k>() + B * P_.template bottomRightCorner<k, k>();
+    const Eigen::Matrix<CovScalar, 9, 9> Y =
+        A * P_.template topLeftCorner<9, 9>() + B * P_.template bottomLeftCorner<k, 9>();
+    Covariance Pn;
+    Pn.template topLeftCorner<9, 9>() = Y * A.transpose() + X * B.transpose();
+    Pn.template topRightCorner<9, k>() = X;
+    Pn.template bottomLeftCorner<k, 9>() = X.transpose();
+    Pn.template bottomRightCorner<k, k>() = P_.template bottomRightCorner<k, k>();
     // Q_d: white noise through Γ, bias random walk and Gauss–Markov drive on the bias states.
     const auto& g = cfg_.imu.gyro;
     const auto& ac = cfg_.imu.accel;
