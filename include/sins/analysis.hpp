@@ -20,5 +20,6 @@
 #include "sins/analysis/injection.hpp"
 #include "sins/analysis/replay.hpp"
 #include "sins/analysis/gnss_simulation.hpp"
+#include "sins/analysis/aided_budget.hpp"
 #include "sins/analysis/aided_covariance.hpp"
 #include "sins/analysis/aided_replay.hpp"

@@ -24,6 +24,7 @@ SINS_PROFILE_ANALYSIS(double)
 // The aided covariance is double only (its truth is a TruthTrajectory<double>).
 template struct sins::AidedCovarianceConfig<sins::ErrorState15>;
 template struct sins::AidedCovarianceResult<15>;
+template struct sins::AidedBudget<sins::ErrorState15>;
 
 namespace {
 template <class S>
@@ -63,6 +64,8 @@ int use_analysis_functions() {
   (void)&gnss_antenna_truth<S>;
   (void)&simulate_gnss<S>;
   (void)&aided_covariance<ErrorState15>;
+  (void)&aided_error_budget<ErrorState15>;
+  (void)&detail::aided_single_term<ErrorState15>;
   (void)&aided_replay<S, ErrorState15>;
   (void)&aided_replay<S, ErrorState18>;
   return int(TermMask::all().empty());

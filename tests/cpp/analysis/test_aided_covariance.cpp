@@ -7,6 +7,8 @@
 //    the family-wise χ² band, per axis and output time; NEES and NIS inside theirs.
 //  * Filter told a quarter of the true accelerometer bias σ: the Monte Carlo agrees with the analysis'
 //    true covariance Σ inside the same band, and rejects the filter's own P where Σ/P is large.
+//  * The per-term budget (analysis/aided_budget.hpp) of that case: its terms add up to Σ, and a
+//    Monte Carlo of a truth with the accelerometer bias alone matches that term's Σ.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "launch_vehicle_fixture.hpp"
+#include "sins/analysis/aided_budget.hpp"
 #include "sins/analysis/aided_covariance.hpp"
 #include "sins/analysis/distributions.hpp"
 #include "sins/analysis/gnss_simulation.hpp"
@@ -280,4 +283,70 @@ TEST_CASE("aided covariance: a mismodelled filter's true covariance and its own 
   CHECK(predicted >= 10);
   CHECK(shown == predicted);
 #endif
+}
+
+// The per-term budget of the mismodelled case (filter told ¼ of the accelerometer bias σ).
+//  * The ten sources with a non-zero σ (three initial errors, gyro bias and white noise,
+//    accelerometer bias, white noise and random walk, GNSS position and velocity noise) add up to
+//    the whole truth's Σ: |Σ_k Σ_k − Σ| ≤ 1e-9·√(Σ_ii Σ_ll) per entry and output (the error is
+//    linear in the sources and the gains do not depend on them; the round-off of 36 000 interval
+//    steps is ≈ 1e-12). A source left out or counted twice, or a filter R that followed the truth's
+//    noise, breaks it.
+//  * A Monte Carlo of a truth that has the accelerometer bias alone (built here, not by the budget),
+//    with the same filter and the same fixes' reported σ: its variances match that term's Σ inside
+//    the family-wise band of the tests above (outputs 1…36; at t = 0 that source has no nav error).
+TEST_CASE("aided budget: the terms add up to the true covariance, and one term matches its own Monte Carlo", "[aided]") {
+  const auto c = aided_cov_test::config(0.25);
+  const auto& T = aided_cov_test::ascent_360();
+  sins::AidedBudget<> b;
+  REQUIRE(sins::aided_error_budget(T, c, &b) == sins::Status::ok);
+  REQUIRE(b.terms.size() == 10);
+  REQUIRE(b.contribution.size() == 10);
+  const std::size_t m = b.total.size();
+  REQUIRE(m == 37);
+  double worst = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    aided_cov_test::Cov sum = aided_cov_test::Cov::Zero();
+    for (const auto& r : b.contribution) sum += r.P_true[j];
+    const auto& S = b.total.P_true[j];
+    for (int i = 0; i < 15; ++i)
+      for (int l = 0; l < 15; ++l) {
+        const double scale = std::sqrt(S(i, i) * S(l, l));
+        if (scale > 0) worst = std::max(worst, std::abs(sum(i, l) - S(i, l)) / scale);
+      }
+  }
+  CAPTURE(worst);
+  CHECK(worst <= 1e-9);
+
+  // The accelerometer bias alone in the truth; the filter and what the fixes report unchanged.
+  auto one = c;
+  one.truth_sigma_position_B.setZero();
+  one.truth_sigma_velocity_B.setZero();
+  one.truth_sigma_attitude_B.setZero();
+  one.truth_imu = sins::ImuErrorParams<double>{};
+  one.truth_imu.accel.bias_sigma = c.truth_imu.accel.bias_sigma;
+  one.gnss.report_model_sigma = false;
+  one.gnss.reported_sigma_r_ned = c.gnss.sigma_r_white_ned;
+  one.gnss.reported_sigma_v_ned = c.gnss.sigma_v_white_ned;
+  one.gnss.sigma_r_white_ned.setZero();
+  one.gnss.sigma_v_white_ned.setZero();
+  std::size_t k = b.terms.size();
+  for (std::size_t i = 0; i < b.terms.size(); ++i)
+    if (b.terms[i] == sins::AidedTerm::accel_bias) k = i;
+  REQUIRE(k < b.terms.size());
+  const auto mc = aided_cov_test::run_monte_carlo(one, aided_cov_test::kRealizations);
+  const double N = double(mc.size());
+  const auto band = aided_cov_test::chi2_band(N, 1e-3, 9.0 * double(m - 1));
+  int outside = 0;
+  for (std::size_t j = 1; j < m; ++j)
+    for (int i = 0; i < 9; ++i) {
+      double s = 0;
+      for (const auto& r : mc) s += r.e[j](i) * r.e[j](i);
+      const double ratio = s / (N * b.contribution[k].P_true[j](i, i));
+      if (!(ratio >= band.first && ratio <= band.second)) {
+        ++outside;
+        UNSCOPED_INFO("output " << j << " component " << i << ": ratio " << ratio);
+      }
+    }
+  CHECK(outside == 0);
 }

@@ -1,0 +1,143 @@
+// sins/analysis/aided_budget.hpp — per-term error budget of the GNSS-aided system
+// (docs/aided_navigation.md §6.1): each truth error source's share of the true error covariance Σ(t)
+// of aided_covariance.hpp, with the filter's tuning, schedule and gains held fixed.
+//
+// The filter's gains K_k and maps Φ_k, G_k do not depend on the truth's noise (aided_covariance.hpp:
+// the filter runs along the truth on exact fixes), so the true error is a fixed linear map of the
+// truth's independent sources (initial errors, each sensor term, the GNSS white errors) and
+//   Σ(t) = Σ_term Σ_term(t),   Σ_term = aided_covariance with the truth reduced to that term
+// (its initial σ's, its noise, its share of Σ(0)); the filter's R stays the one the full truth's
+// fixes report. Which term dominates at cutoff, with and without GNSS, and during an outage is read
+// off the contributions (an outage is a GnssErrorParams outage of the same configuration).
+// Cost: one aided_covariance run per term with a non-zero σ, plus one for the total.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <utility>
+#include <vector>
+
+#include "sins/analysis/aided_covariance.hpp"
+#include "sins/flight/status.hpp"
+
+namespace sins {
+
+/// The independent truth sources of the aided budget (docs/aided_navigation.md §6.1).
+enum class AidedTerm : std::uint8_t {
+  init_position,           ///< truth_sigma_position_B
+  init_velocity,           ///< truth_sigma_velocity_B
+  init_attitude,           ///< truth_sigma_attitude_B
+  gyro_bias,               ///< truth_imu.gyro.bias_sigma (turn-on bias)
+  gyro_white,              ///< truth_imu.gyro.white_noise_density (angle random walk)
+  gyro_random_walk,        ///< truth_imu.gyro.rate_random_walk
+  gyro_bias_instability,   ///< truth_imu.gyro.bias_instability_sigma (its Σ(0) share and its drive)
+  gyro_scale_factor,       ///< truth_imu.gyro.scale_factor_sigma (layouts with scale factors)
+  accel_bias,              ///< the same five for the accelerometers
+  accel_white,
+  accel_random_walk,
+  accel_bias_instability,
+  accel_scale_factor,
+  gnss_position_white,     ///< gnss.sigma_r_white_ned (R_true of the position fixes)
+  gnss_velocity_white,     ///< gnss.sigma_v_white_ned
+};
+inline constexpr int aided_term_count = 15;
+
+inline const char* to_string(AidedTerm t) noexcept {
+  constexpr const char* names[aided_term_count] = {
+      "init.position", "init.velocity", "init.attitude", "gyro.bias", "gyro.white", "gyro.random_walk",
+      "gyro.bias_instability", "gyro.scale_factor", "accel.bias", "accel.white", "accel.random_walk",
+      "accel.bias_instability", "accel.scale_factor", "gnss.position_white", "gnss.velocity_white"};
+  return names[static_cast<int>(t)];
+}
+
+template <class Layout = ErrorState15>
+struct AidedBudget {
+  std::vector<AidedTerm> terms;                                  ///< the terms with a non-zero σ, in enum order
+  std::vector<AidedCovarianceResult<Layout::size>> contribution; ///< Σ_term (P_true) per term, same order
+  AidedCovarianceResult<Layout::size> total;                     ///< aided_covariance of the whole truth
+};
+
+namespace detail {
+
+/// The truth of cfg reduced to one term (header comment), or false when that term's σ is zero. The
+/// filter model, its R (the fixes report what the full truth's fixes report) and the schedule stay.
+template <class Layout>
+bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term, AidedCovarianceConfig<Layout>* one) {
+  AidedCovarianceConfig<Layout> c = cfg;
+  if (c.gnss.report_model_sigma) {
+    c.gnss.report_model_sigma = false;
+    c.gnss.reported_sigma_r_ned = cfg.gnss.sigma_r_white_ned;
+    c.gnss.reported_sigma_v_ned = cfg.gnss.sigma_v_white_ned;
+  }
+  c.truth_sigma_position_B.setZero();
+  c.truth_sigma_velocity_B.setZero();
+  c.truth_sigma_attitude_B.setZero();
+  c.gnss.sigma_r_white_ned.setZero();
+  c.gnss.sigma_v_white_ned.setZero();
+  for (SensorErrorParams<double>* s : {&c.truth_imu.gyro, &c.truth_imu.accel}) {
+    s->bias_sigma.setZero();
+    s->white_noise_density.setZero();
+    s->rate_random_walk.setZero();
+    s->bias_instability_sigma.setZero();
+    s->scale_factor_sigma.setZero();
+  }
+  const auto& g = cfg.truth_imu.gyro;
+  const auto& a = cfg.truth_imu.accel;
+  Vec3<double> src = Vec3<double>::Zero();
+  Vec3<double>* dst = nullptr;
+  switch (term) {
+    case AidedTerm::init_position: src = cfg.truth_sigma_position_B; dst = &c.truth_sigma_position_B; break;
+    case AidedTerm::init_velocity: src = cfg.truth_sigma_velocity_B; dst = &c.truth_sigma_velocity_B; break;
+    case AidedTerm::init_attitude: src = cfg.truth_sigma_attitude_B; dst = &c.truth_sigma_attitude_B; break;
+    case AidedTerm::gyro_bias: src = g.bias_sigma; dst = &c.truth_imu.gyro.bias_sigma; break;
+    case AidedTerm::gyro_white: src = g.white_noise_density; dst = &c.truth_imu.gyro.white_noise_density; break;
+    case AidedTerm::gyro_random_walk: src = g.rate_random_walk; dst = &c.truth_imu.gyro.rate_random_walk; break;
+    case AidedTerm::gyro_bias_instability:
+      src = g.bias_instability_sigma; dst = &c.truth_imu.gyro.bias_instability_sigma;
+      break;
+    case AidedTerm::gyro_scale_factor: src = g.scale_factor_sigma; dst = &c.truth_imu.gyro.scale_factor_sigma; break;
+    case AidedTerm::accel_bias: src = a.bias_sigma; dst = &c.truth_imu.accel.bias_sigma; break;
+    case AidedTerm::accel_white: src = a.white_noise_density; dst = &c.truth_imu.accel.white_noise_density; break;
+    case AidedTerm::accel_random_walk: src = a.rate_random_walk; dst = &c.truth_imu.accel.rate_random_walk; break;
+    case AidedTerm::accel_bias_instability:
+      src = a.bias_instability_sigma; dst = &c.truth_imu.accel.bias_instability_sigma;
+      break;
+    case AidedTerm::accel_scale_factor: src = a.scale_factor_sigma; dst = &c.truth_imu.accel.scale_factor_sigma; break;
+    case AidedTerm::gnss_position_white: src = cfg.gnss.sigma_r_white_ned; dst = &c.gnss.sigma_r_white_ned; break;
+    case AidedTerm::gnss_velocity_white: src = cfg.gnss.sigma_v_white_ned; dst = &c.gnss.sigma_v_white_ned; break;
+  }
+  if (dst == nullptr || src.isZero(0.0)) return false;
+  *dst = src;
+  *one = c;
+  return true;
+}
+
+}  // namespace detail
+
+/// Runs the budget (header comment). On failure returns the status of the failing run (what names
+/// the field) and leaves *out untouched.
+template <class Layout = ErrorState15>
+inline Status aided_error_budget(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
+                                 AidedBudget<Layout>* out, const char** what = nullptr) {
+  if (out == nullptr) {
+    if (what) *what = "out";
+    return Status::bad_parameter;
+  }
+  AidedBudget<Layout> b;
+  const Status s = aided_covariance(truth, cfg, &b.total, what);
+  if (!is_ok(s)) return s;
+  for (int i = 0; i < aided_term_count; ++i) {
+    const auto term = static_cast<AidedTerm>(i);
+    AidedCovarianceConfig<Layout> one;
+    if (!detail::aided_single_term(cfg, term, &one)) continue;
+    AidedCovarianceResult<Layout::size> r;
+    const Status st = aided_covariance(truth, one, &r, what);
+    if (!is_ok(st)) return st;
+    b.terms.push_back(term);
+    b.contribution.push_back(std::move(r));
+  }
+  *out = std::move(b);
+  return Status::ok;
+}
+
+}  // namespace sins
