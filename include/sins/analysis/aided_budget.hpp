@@ -13,7 +13,6 @@
 #pragma once
 
 #include <cstdint>
-#include <initializer_list>
 #include <utility>
 #include <vector>
 
@@ -74,37 +73,31 @@ bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term,
   c.truth_sigma_attitude_B.setZero();
   c.gnss.sigma_r_white_ned.setZero();
   c.gnss.sigma_v_white_ned.setZero();
-  for (SensorErrorParams<double>* s : {&c.truth_imu.gyro, &c.truth_imu.accel}) {
-    s->bias_sigma.setZero();
-    s->white_noise_density.setZero();
-    s->rate_random_walk.setZero();
-    s->bias_instability_sigma.setZero();
-    s->scale_factor_sigma.setZero();
+  // The sensor terms, in AidedTerm's order from gyro_bias (3) and accel_bias (8).
+  using P = SensorErrorParams<double>;
+  constexpr Vec3<double> P::*fields[5] = {&P::bias_sigma, &P::white_noise_density, &P::rate_random_walk,
+                                          &P::bias_instability_sigma, &P::scale_factor_sigma};
+  for (Vec3<double> P::*f : fields) {
+    (c.truth_imu.gyro.*f).setZero();
+    (c.truth_imu.accel.*f).setZero();
   }
-  const auto& g = cfg.truth_imu.gyro;
-  const auto& a = cfg.truth_imu.accel;
   Vec3<double> src = Vec3<double>::Zero();
   Vec3<double>* dst = nullptr;
-  switch (term) {
-    case AidedTerm::init_position: src = cfg.truth_sigma_position_B; dst = &c.truth_sigma_position_B; break;
-    case AidedTerm::init_velocity: src = cfg.truth_sigma_velocity_B; dst = &c.truth_sigma_velocity_B; break;
-    case AidedTerm::init_attitude: src = cfg.truth_sigma_attitude_B; dst = &c.truth_sigma_attitude_B; break;
-    case AidedTerm::gyro_bias: src = g.bias_sigma; dst = &c.truth_imu.gyro.bias_sigma; break;
-    case AidedTerm::gyro_white: src = g.white_noise_density; dst = &c.truth_imu.gyro.white_noise_density; break;
-    case AidedTerm::gyro_random_walk: src = g.rate_random_walk; dst = &c.truth_imu.gyro.rate_random_walk; break;
-    case AidedTerm::gyro_bias_instability:
-      src = g.bias_instability_sigma; dst = &c.truth_imu.gyro.bias_instability_sigma;
-      break;
-    case AidedTerm::gyro_scale_factor: src = g.scale_factor_sigma; dst = &c.truth_imu.gyro.scale_factor_sigma; break;
-    case AidedTerm::accel_bias: src = a.bias_sigma; dst = &c.truth_imu.accel.bias_sigma; break;
-    case AidedTerm::accel_white: src = a.white_noise_density; dst = &c.truth_imu.accel.white_noise_density; break;
-    case AidedTerm::accel_random_walk: src = a.rate_random_walk; dst = &c.truth_imu.accel.rate_random_walk; break;
-    case AidedTerm::accel_bias_instability:
-      src = a.bias_instability_sigma; dst = &c.truth_imu.accel.bias_instability_sigma;
-      break;
-    case AidedTerm::accel_scale_factor: src = a.scale_factor_sigma; dst = &c.truth_imu.accel.scale_factor_sigma; break;
-    case AidedTerm::gnss_position_white: src = cfg.gnss.sigma_r_white_ned; dst = &c.gnss.sigma_r_white_ned; break;
-    case AidedTerm::gnss_velocity_white: src = cfg.gnss.sigma_v_white_ned; dst = &c.gnss.sigma_v_white_ned; break;
+  const int i = static_cast<int>(term);
+  if (i >= static_cast<int>(AidedTerm::gyro_bias) && i < static_cast<int>(AidedTerm::gnss_position_white)) {
+    const bool gyro = i < static_cast<int>(AidedTerm::accel_bias);
+    Vec3<double> P::*const f = fields[(i - static_cast<int>(AidedTerm::gyro_bias)) % 5];
+    src = (gyro ? cfg.truth_imu.gyro : cfg.truth_imu.accel).*f;
+    dst = &((gyro ? c.truth_imu.gyro : c.truth_imu.accel).*f);
+  } else {
+    switch (term) {
+      case AidedTerm::init_position: src = cfg.truth_sigma_position_B; dst = &c.truth_sigma_position_B; break;
+      case AidedTerm::init_velocity: src = cfg.truth_sigma_velocity_B; dst = &c.truth_sigma_velocity_B; break;
+      case AidedTerm::init_attitude: src = cfg.truth_sigma_attitude_B; dst = &c.truth_sigma_attitude_B; break;
+      case AidedTerm::gnss_position_white: src = cfg.gnss.sigma_r_white_ned; dst = &c.gnss.sigma_r_white_ned; break;
+      case AidedTerm::gnss_velocity_white: src = cfg.gnss.sigma_v_white_ned; dst = &c.gnss.sigma_v_white_ned; break;
+      default: break;  // the sensor terms, above
+    }
   }
   if (dst == nullptr || src.isZero(0.0)) return false;
   *dst = src;
