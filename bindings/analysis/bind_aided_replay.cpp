@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bind_common.hpp"
+#include "log_arg.hpp"
 #include "sins/analysis/aided_replay.hpp"
 #include "sins/sins.hpp"
 
@@ -20,10 +21,7 @@ using array_i64 = py::array_t<std::int64_t, py::array::c_style>;
 using array_i32 = py::array_t<std::int32_t, py::array::c_style>;
 
 struct Args {
-  array_d t, a, b;
-  bool increments;
-  sins::EarthState<double> e0;
-  sins::Quat<double> q_S_I;
+  LogArg log;
   std::string gravity;
   int coning;
   double max_dt;
@@ -39,17 +37,16 @@ struct Args {
 template <class Layout>
 py::dict run(const Args& A) {
   constexpr int ns = Layout::size;
-  const py::ssize_t n = A.t.shape(0);
+  const LogArg& L = A.log;
+  const py::ssize_t n = L.t.shape(0);
   sins::AidedReplayConfig<double> cfg;
-  cfg.increments = A.increments;
-  cfg.frame = sins::BaseFrame<double>::at_site(A.e0.position.lat, A.e0.position.lon, 0.0, A.t.data()[0]);
-  cfg.C_S_I = A.q_S_I.toRotationMatrix();
+  cfg.increments = L.increments;
+  cfg.frame = sins::BaseFrame<double>::at_site(L.e0.position.lat, L.e0.position.lon, 0.0, L.t.data()[0]);
+  cfg.C_S_I = L.q_S_I.toRotationMatrix();
   auto& mc = cfg.filter.mechanization;
-  mc.coning_samples = A.increments ? A.coning : 1;
+  mc.coning_samples = L.increments ? A.coning : 1;
   mc.max_dt = A.max_dt;
-  if (!sins::gravity_kind_from_string(A.gravity.c_str(), &mc.gravity.kind))
-    throw py::value_error("gravity: expected 'central', 'j2' or 'wgs84', got '" + A.gravity + "'");
-  mc.gravity.spin_axis_B = cfg.frame.spin_axis_B();
+  set_gravity(A.gravity, cfg.frame, &mc.gravity);
   cfg.filter.imu = A.imu;
   cfg.filter.sigma_position_B = A.sig_r;
   cfg.filter.sigma_velocity_B = A.sig_v;
@@ -69,9 +66,9 @@ py::dict run(const Args& A) {
     if (!is_ok(probe.validate(&what))) throw py::value_error(std::string("filter configuration: ") + what);
   }
   sins::NavState<double> x0;
-  sins::base_from_earth(cfg.frame, A.e0, A.t.data()[0], &x0.R_B, &x0.V_B, &x0.q_B_S);
+  sins::base_from_earth(cfg.frame, L.e0, L.t.data()[0], &x0.R_B, &x0.V_B, &x0.q_B_S);
   const std::size_t m = A.fixes.size();
-  const py::ssize_t R = py::ssize_t(sins::aided_replay_max_rows(A.increments, mc.coning_samples, std::size_t(n),
+  const py::ssize_t R = py::ssize_t(sins::aided_replay_max_rows(L.increments, mc.coning_samples, std::size_t(n),
                                                                 A.stride, m));
   auto v3 = [&]() { return new_array(R, 3); };
   array_d to = new_array(R, -1), Rb = v3(), Vb = v3(), q = new_array(R, 4), lat = new_array(R, -1),
@@ -114,7 +111,7 @@ py::dict run(const Args& A) {
   sins::Status s;
   {
     py::gil_scoped_release release;
-    s = sins::aided_replay<double, Layout>(cfg, x0, A.t.data(), A.a.data(), A.b.data(), std::size_t(n),
+    s = sins::aided_replay<double, Layout>(cfg, x0, L.t.data(), L.a.data(), L.b.data(), std::size_t(n),
                                            A.fixes.data(), m, o, fo, &rows, &failed_at, &failed_fix, &unused);
   }
   const py::ssize_t r = py::ssize_t(rows);
@@ -136,10 +133,7 @@ py::dict run(const Args& A) {
   d["fix_outcome"] = outcome, d["fix_t_applied"] = ta, d["fix_dim"] = dim, d["fix_y"] = y, d["fix_sigma"] = sy;
   d["fix_nis"] = nis;
   d["n_states"] = ns;
-  array_d C = array_d(std::vector<py::ssize_t>{3, 3});
-  for (int rr = 0; rr < 3; ++rr)
-    for (int c = 0; c < 3; ++c) C.mutable_data()[3 * rr + c] = cfg.frame.C_B_E0(rr, c);
-  d["C_B_E0"] = C;
+  write_frame(cfg.frame, &d);
   return d;
 }
 
@@ -153,6 +147,11 @@ sins::Vec3<double> vec3_arg(const py::object& o, const char* name, bool nonneg) 
 }  // namespace
 
 void bind_aided_replay(py::module_& m) {
+  // ErrorStateFilterConfig::chi2_gate's defaults (the χ²_d quantile 1 − 1e-4, d = 1…6), for sins.aided's figure.
+  py::tuple gate(6);
+  const sins::ErrorStateFilterConfig<double> defaults{};
+  for (std::size_t d = 0; d < 6; ++d) gate[d] = defaults.chi2_gate[d];
+  m.attr("error_state_chi2_gate") = gate;
   m.def(
       "_aided_replay",
       [](const py::object& t_o, const py::object& a_o, const py::object& b_o, bool increments, double lat, double lon,
@@ -163,31 +162,10 @@ void bind_aided_replay(py::module_& m) {
          const py::object& fix_sr_o, const py::object& fix_v_o, const py::object& fix_sv_o,
          const py::object& outages_o, int stride, int max_rej, bool smooth, double chi2_scale) {
         Args A;
-        A.t = checked(t_o, "t", -1, -1);
-        const py::ssize_t n = A.t.shape(0);
-        if (n < 2) throw py::value_error("t: the log needs at least 2 samples, got " + std::to_string(n));
-        A.a = checked(a_o, increments ? "dtheta" : "gyro", n, 3);
-        A.b = checked(b_o, increments ? "dv" : "accel", n, 3);
-        A.increments = increments;
-        array_d v = checked(v_o, "v_ned", 3, -1), r = checked(rpy_o, "rpy", 3, -1);
-        checked_scalar(lat, "lat"), checked_scalar(lon, "lon"), checked_scalar(height, "height");
-        checked_scalar(max_dt, "max_dt", true);
-        if (!(std::abs(lat) <= sins::Constants<double>::pi() / 2))
-          throw py::value_error("lat: " + std::to_string(lat) + " rad is outside [-pi/2, pi/2]");
-        if (coning < 1 || coning > 4) throw py::value_error("coning_samples: must be 1, 2, 3 or 4");
+        A.log = log_arg(t_o, a_o, b_o, increments, lat, lon, height, v_o, rpy_o, mount_o, coning, max_dt);
         if (stride < 1) throw py::value_error("output_stride: must be >= 1");
         if (max_rej < 1) throw py::value_error("max_rejections: must be >= 1");
         if (!(chi2_scale > 0)) throw py::value_error("chi2_scale: must be > 0 (inf: gate off)");
-        A.q_S_I = sins::Quat<double>::Identity();
-        if (!mount_o.is_none()) {
-          array_d mq = checked(mount_o, "mount", 4, -1);
-          A.q_S_I = sins::Quat<double>(mq.data()[0], mq.data()[1], mq.data()[2], mq.data()[3]);
-          if (!sins::is_unit_quaternion(A.q_S_I)) throw py::value_error("mount: must be a unit quaternion (w, x, y, z)");
-        }
-        A.e0.position = {lat, lon, height};
-        A.e0.v_ned = row3(v, 0);
-        const sins::Vec3<double> rr = row3(r, 0);
-        A.e0.rpy = {rr[0], rr[1], rr[2]};
         A.gravity = gravity, A.coning = coning, A.max_dt = max_dt, A.imu = imu;
         A.sig_r = vec3_arg(sig_r, "sigma_position", true), A.sig_v = vec3_arg(sig_v, "sigma_velocity", true);
         A.sig_att = vec3_arg(sig_att, "sigma_attitude", true), A.lever = vec3_arg(lever, "lever_arm", false);

@@ -53,8 +53,7 @@ FIX_OUTCOMES = ("not_reached", "applied", "rejected", "held_out", "out_of_sequen
 DEFAULT_MAX_SMOOTHER_BYTES = 512 * 2**20
 _EARTH_RATE = float(_core.constants["earth_rate"])  # [rad/s]
 #: ErrorStateFilterConfig::chi2_gate: the χ²_d quantile 1 − 1e-4, d = 1..6 (for the figure).
-_CHI2_GATE = (15.136705226623606, 18.420680743952584, 21.107513466160444, 23.512742444991076, 25.74483195905612,
-              27.85634123601417)
+_CHI2_GATE = tuple(float(g) for g in _core.error_state_chi2_gate)
 
 
 def _sigma3(v: Any, name: str, positive: bool = False) -> np.ndarray:
