@@ -80,14 +80,14 @@ namespace detail {
 /// A·B evaluated coefficient by coefficient into a plain matrix (Eigen's lazyProduct, so no
 /// aliasing either). The filter's products are fixed-size with dimensions 3…24; Eigen sends those
 /// of 8 and more through its blocked GEMM path, whose instantiation is costly to compile. Used in
-/// the measurement update (once per fix): ErrorStateFilter<double> compiles in 10.1 s instead of
-/// 13.1 s (GCC 12 front end), the GNSS update takes 6.0 µs instead of 5.5 (benchmarks/bench_aided).
+/// the measurement update (once per fix) and the opt-in Φ accumulation: ErrorStateFilter<double>
+/// compiles in 10.1 s instead of 13.1 s (GCC 12 front end), the GNSS update takes 6.0 µs instead
+/// of 5.5 (benchmarks/bench_aided).
 template <class A, class B>
 auto lazy_product(const A& a, const B& b) noexcept {
   return a.lazyProduct(b).eval();
 }
 }  // namespace detail
-
 
 template <class Scalar>
 struct ErrorStateFilterConfig {
@@ -585,7 +585,8 @@ class ErrorStateFilter {
     }
     const Eigen::Matrix<CovScalar, n, d> K = llt.solve(PHt.transpose()).transpose();
     const Eigen::Matrix<CovScalar, n, n> IKH = Eigen::Matrix<CovScalar, n, n>::Identity() - detail::lazy_product(K, Hn);
-    Covariance Pp = detail::lazy_product(detail::lazy_product(IKH, P_), IKH.transpose()) + detail::lazy_product(detail::lazy_product(K, Rm), K.transpose());
+    Covariance Pp = detail::lazy_product(detail::lazy_product(IKH, P_), IKH.transpose()) +
+                    detail::lazy_product(detail::lazy_product(K, Rm), K.transpose());
     const StateVector dx = K * y;
     // Reset for the multiplicative attitude correction: φ⁺ = (I + ½[φ̂×])·φ − φ̂ (header comment).
     const Vec3<CovScalar> phi_hat = dx.template segment<3>(Layout::attitude);
