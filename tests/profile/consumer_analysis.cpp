@@ -25,6 +25,7 @@ SINS_PROFILE_ANALYSIS(double)
 template struct sins::AidedCovarianceConfig<sins::ErrorState15>;
 template struct sins::AidedCovarianceResult<15>;
 template struct sins::AidedBudget<sins::ErrorState15>;
+template struct sins::detail::AidedTruthModel<15>;
 
 namespace {
 template <class S>
@@ -66,6 +67,8 @@ int use_analysis_functions() {
   (void)&aided_covariance<ErrorState15>;
   (void)&aided_error_budget<ErrorState15>;
   (void)&detail::aided_single_term<ErrorState15>;
+  (void)&detail::aided_truth_model<ErrorState15>;
+  (void)&detail::aided_covariance_runs<ErrorState15>;
   (void)&aided_replay<S, ErrorState15>;
   (void)&aided_replay<S, ErrorState18>;
   return int(TermMask::all().empty());

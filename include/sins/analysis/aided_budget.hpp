@@ -5,14 +5,15 @@
 // The filter's gains K_k and maps Φ_k, G_k do not depend on the truth's noise (aided_covariance.hpp:
 // the filter runs along the truth on exact fixes), so the true error is a fixed linear map of the
 // truth's independent sources (initial errors, each sensor term, the GNSS white errors) and
-//   Σ(t) = Σ_term Σ_term(t),   Σ_term = aided_covariance with the truth reduced to that term
-// (its initial σ's, its noise, its share of Σ(0)); the filter's R stays the one the full truth's
-// fixes report. Which term dominates at cutoff, with and without GNSS, and during an outage is read
-// off the contributions (an outage is a GnssErrorParams outage of the same configuration).
-// Cost: one aided_covariance run per term with a non-zero σ, plus one for the total.
+//   Σ(t) = Σ_term Σ_term(t),   Σ_term = Σ of a truth reduced to that term
+// (its initial σ's, its noise, its share of Σ(0)). One run of the filter serves the total and every
+// term (detail::aided_covariance_runs): each Σ is propagated with the same Φ, Γ, gains and reset.
+// Which term dominates at cutoff, with and without GNSS, and during an outage is read off the
+// contributions (an outage is a GnssErrorParams outage of the same configuration).
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <utility>
 #include <vector>
 
@@ -51,23 +52,20 @@ inline const char* to_string(AidedTerm t) noexcept {
 
 template <class Layout = ErrorState15>
 struct AidedBudget {
-  std::vector<AidedTerm> terms;                                  ///< the terms with a non-zero σ, in enum order
-  std::vector<AidedCovarianceResult<Layout::size>> contribution; ///< Σ_term (P_true) per term, same order
-  AidedCovarianceResult<Layout::size> total;                     ///< aided_covariance of the whole truth
+  using Matrix = typename AidedCovarianceResult<Layout::size>::Matrix;
+  std::vector<AidedTerm> terms;                  ///< the terms with a non-zero σ, in enum order
+  std::vector<std::vector<Matrix>> contribution; ///< Σ_term at each output of total.t, per term, same order
+  AidedCovarianceResult<Layout::size> total;     ///< aided_covariance of the whole truth (t, P, Σ)
 };
 
 namespace detail {
 
-/// The truth of cfg reduced to one term (header comment), or false when that term's σ is zero. The
-/// filter model, its R (the fixes report what the full truth's fixes report) and the schedule stay.
+/// The truth fields of cfg reduced to one term (header comment), or false when that term's σ is zero.
+/// Only the truth side is read from the result (detail::aided_truth_model): the filter, its schedule
+/// and the σ its fixes report are cfg's in the one run.
 template <class Layout>
 bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term, AidedCovarianceConfig<Layout>* one) {
   AidedCovarianceConfig<Layout> c = cfg;
-  if (c.gnss.report_model_sigma) {
-    c.gnss.report_model_sigma = false;
-    c.gnss.reported_sigma_r_ned = cfg.gnss.sigma_r_white_ned;
-    c.gnss.reported_sigma_v_ned = cfg.gnss.sigma_v_white_ned;
-  }
   c.truth_sigma_position_B.setZero();
   c.truth_sigma_velocity_B.setZero();
   c.truth_sigma_attitude_B.setZero();
@@ -107,8 +105,8 @@ bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term,
 
 }  // namespace detail
 
-/// Runs the budget (header comment). On failure returns the status of the failing run (what names
-/// the field) and leaves *out untouched.
+/// Runs the budget (header comment). On failure returns its status (what names the field) and
+/// leaves *out untouched.
 template <class Layout = ErrorState15>
 inline Status aided_error_budget(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
                                  AidedBudget<Layout>* out, const char** what = nullptr) {
@@ -116,20 +114,29 @@ inline Status aided_error_budget(const TruthTrajectory<double>& truth, const Aid
     if (what) *what = "out";
     return Status::bad_parameter;
   }
+  const Status v = cfg.validate(what);
+  if (!is_ok(v)) return v;
+  if (!truth.consistent() || truth.t.size() < 2) {
+    if (what) *what = "truth";
+    return Status::size_mismatch;
+  }
   AidedBudget<Layout> b;
-  const Status s = aided_covariance(truth, cfg, &b.total, what);
-  if (!is_ok(s)) return s;
+  std::vector<detail::AidedTruthModel<Layout::size>> models{detail::aided_truth_model(cfg)};  // [0]: the whole truth
   for (int i = 0; i < aided_term_count; ++i) {
     const auto term = static_cast<AidedTerm>(i);
     AidedCovarianceConfig<Layout> one;
     if (!detail::aided_single_term(cfg, term, &one)) continue;
-    AidedCovarianceResult<Layout::size> r;
-    const Status st = aided_covariance(truth, one, &r, what);
-    if (!is_ok(st)) return st;
     b.terms.push_back(term);
-    b.contribution.push_back(std::move(r));
+    models.push_back(detail::aided_truth_model(one));
   }
+  std::vector<std::vector<typename AidedBudget<Layout>::Matrix>> sigma;
+  const Status s = detail::aided_covariance_runs(truth, cfg, models.data(), models.size(), &b.total.t,
+                                                 &b.total.P_filter, &sigma, &b.total.fixes_applied, what);
+  if (!is_ok(s)) return s;
+  b.total.P_true = std::move(sigma[0]);
+  b.contribution.assign(std::make_move_iterator(sigma.begin() + 1), std::make_move_iterator(sigma.end()));
   *out = std::move(b);
+  if (what) *what = "";
   return Status::ok;
 }
 

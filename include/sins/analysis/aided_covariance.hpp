@@ -83,21 +83,58 @@ struct AidedCovarianceResult {
   std::size_t size() const noexcept { return t.size(); }
 };
 
-/// Runs the analysis (header comment). On failure returns its status (what names the field) and
-/// leaves *out untouched.
-template <class Layout = ErrorState15>
-inline Status aided_covariance(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
-                               AidedCovarianceResult<Layout::size>* out, const char** what = nullptr) {
+namespace detail {
+
+/// The truth side of one Σ (header comment): Σ(0), the white-noise densities N², the bias-state
+/// drives q_b and the GNSS white σ² (NED) of R_true. From cfg's truth fields only.
+template <int n>
+struct AidedTruthModel {
+  Eigen::Matrix<double, n, n> Sigma0{Eigen::Matrix<double, n, n>::Zero()};
+  Eigen::Matrix<double, 6, 1> wn{Eigen::Matrix<double, 6, 1>::Zero()};
+  Vec3<double> qg{Vec3<double>::Zero()}, qa{Vec3<double>::Zero()};
+  Vec3<double> r2_ned{Vec3<double>::Zero()}, v2_ned{Vec3<double>::Zero()};
+};
+
+template <class Layout>
+AidedTruthModel<Layout::size> aided_truth_model(const AidedCovarianceConfig<Layout>& cfg) {
+  AidedTruthModel<Layout::size> m;
+  auto set3 = [&](int i, const Vec3<double>& s2) {
+    for (int j = 0; j < 3; ++j) m.Sigma0(i + j, i + j) = s2(j);
+  };
+  const auto& tg = cfg.truth_imu.gyro;
+  const auto& ta = cfg.truth_imu.accel;
+  set3(Layout::position, cfg.truth_sigma_position_B.cwiseAbs2());
+  set3(Layout::velocity, cfg.truth_sigma_velocity_B.cwiseAbs2());
+  set3(Layout::attitude, cfg.truth_sigma_attitude_B.cwiseAbs2());
+  set3(Layout::gyro_bias, tg.bias_sigma.cwiseAbs2() + tg.bias_instability_sigma.cwiseAbs2());
+  set3(Layout::accel_bias, ta.bias_sigma.cwiseAbs2() + ta.bias_instability_sigma.cwiseAbs2());
+  if constexpr (Layout::has_scale_factors) {
+    set3(Layout::gyro_scale, tg.scale_factor_sigma.cwiseAbs2());
+    set3(Layout::accel_scale, ta.scale_factor_sigma.cwiseAbs2());
+  }
+  m.wn << tg.white_noise_density.cwiseAbs2(), ta.white_noise_density.cwiseAbs2();
+  m.qg = tg.rate_random_walk.cwiseAbs2() + (2.0 / tg.bias_instability_time) * tg.bias_instability_sigma.cwiseAbs2();
+  m.qa = ta.rate_random_walk.cwiseAbs2() + (2.0 / ta.bias_instability_time) * ta.bias_instability_sigma.cwiseAbs2();
+  m.r2_ned = cfg.gnss.sigma_r_white_ned.cwiseAbs2();
+  m.v2_ned = cfg.gnss.sigma_v_white_ned.cwiseAbs2();
+  return m;
+}
+
+/// One run of the filter of cfg along the truth (exact fixes reporting cfg's σ), propagating Σ_j for
+/// each of the models[0…m−1] with the filter's Φ, Γ, gains and reset (header comment). Writes the
+/// output times, the filter's P and Σ_j at each output; returns the status (what names the field).
+template <class Layout>
+Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
+                             const AidedTruthModel<Layout::size>* models, std::size_t m, std::vector<double>* t_out,
+                             std::vector<Eigen::Matrix<double, Layout::size, Layout::size>>* P_filter,
+                             std::vector<std::vector<Eigen::Matrix<double, Layout::size, Layout::size>>>* Sigma,
+                             std::size_t* fixes_applied, const char** what) {
   constexpr int n = Layout::size;
   using M = Eigen::Matrix<double, n, n>;
   auto fail = [&](const char* f, Status s) {
     if (what) *what = f;
     return s;
   };
-  if (out == nullptr) return fail("out", Status::bad_parameter);
-  const Status v = cfg.validate(what);
-  if (!is_ok(v)) return v;
-  if (!truth.consistent() || truth.t.size() < 2) return fail("truth", Status::size_mismatch);
   // Exact fixes on the truth's schedule, each reporting the filter's σ.
   GnssErrorParams<double> exact = cfg.gnss;
   exact.sigma_r_white_ned.setZero();
@@ -113,37 +150,18 @@ inline Status aided_covariance(const TruthTrajectory<double>& truth, const Aided
   ErrorStateFilter<double, Layout> f;
   if (!is_ok(f.configure(cfg.filter, what))) return Status::bad_parameter;
   if (!is_ok(f.initialize(truth.state(0)))) return fail("truth (its first state)", Status::bad_parameter);
-  // Σ(0): as the filter's P(0) but from the truth's σ's.
-  M S = M::Zero();
-  auto set3 = [&](int i, const Vec3<double>& s2) {
-    for (int j = 0; j < 3; ++j) S(i + j, i + j) = s2(j);
-  };
-  const auto& tg = cfg.truth_imu.gyro;
-  const auto& ta = cfg.truth_imu.accel;
-  set3(Layout::position, cfg.truth_sigma_position_B.cwiseAbs2());
-  set3(Layout::velocity, cfg.truth_sigma_velocity_B.cwiseAbs2());
-  set3(Layout::attitude, cfg.truth_sigma_attitude_B.cwiseAbs2());
-  set3(Layout::gyro_bias, tg.bias_sigma.cwiseAbs2() + tg.bias_instability_sigma.cwiseAbs2());
-  set3(Layout::accel_bias, ta.bias_sigma.cwiseAbs2() + ta.bias_instability_sigma.cwiseAbs2());
-  if constexpr (Layout::has_scale_factors) {
-    set3(Layout::gyro_scale, tg.scale_factor_sigma.cwiseAbs2());
-    set3(Layout::accel_scale, ta.scale_factor_sigma.cwiseAbs2());
-  }
-  Eigen::Matrix<double, 6, 1> wn;
-  wn << tg.white_noise_density.cwiseAbs2(), ta.white_noise_density.cwiseAbs2();
-  const Vec3<double> qg = tg.rate_random_walk.cwiseAbs2() + (2.0 / tg.bias_instability_time) * tg.bias_instability_sigma.cwiseAbs2();
-  const Vec3<double> qa = ta.rate_random_walk.cwiseAbs2() + (2.0 / ta.bias_instability_time) * ta.bias_instability_sigma.cwiseAbs2();
-
-  AidedCovarianceResult<n> r;
+  std::vector<M> S(m);
+  for (std::size_t j = 0; j < m; ++j) S[j] = models[j].Sigma0;
   const std::size_t N = truth.t.size();
   const std::size_t n_out = (N - 1) / cfg.output_stride + 1;
-  r.t.reserve(n_out);
-  r.P_filter.reserve(n_out);
-  r.P_true.reserve(n_out);
+  t_out->reserve(n_out);
+  P_filter->reserve(n_out);
+  Sigma->assign(m, {});
+  for (auto& sj : *Sigma) sj.reserve(n_out);
   auto output = [&](std::size_t k) {
-    r.t.push_back(truth.t[k]);
-    r.P_filter.push_back(f.covariance());
-    r.P_true.push_back(S);
+    t_out->push_back(truth.t[k]);
+    P_filter->push_back(f.covariance());
+    for (std::size_t j = 0; j < m; ++j) (*Sigma)[j].push_back(S[j]);
   };
   output(0);
   std::size_t next = 0;  // next fix to apply
@@ -154,13 +172,15 @@ inline Status aided_covariance(const TruthTrajectory<double>& truth, const Aided
       const M& F = f.last_transition();
       const auto& G = f.last_noise_input();
       const double H = f.last_interval();
-      M Sn = F * S * F.transpose();
-      Sn.template topLeftCorner<9, 9>() += G * (H * wn).asDiagonal() * G.transpose();
-      for (int j = 0; j < 3; ++j) {
-        Sn(Layout::gyro_bias + j, Layout::gyro_bias + j) += H * qg(j);
-        Sn(Layout::accel_bias + j, Layout::accel_bias + j) += H * qa(j);
+      for (std::size_t j = 0; j < m; ++j) {
+        M Sn = F * S[j] * F.transpose();
+        Sn.template topLeftCorner<9, 9>() += G * (H * models[j].wn).asDiagonal() * G.transpose();
+        for (int i = 0; i < 3; ++i) {
+          Sn(Layout::gyro_bias + i, Layout::gyro_bias + i) += H * models[j].qg(i);
+          Sn(Layout::accel_bias + i, Layout::accel_bias + i) += H * models[j].qa(i);
+        }
+        S[j] = (0.5 * (Sn + Sn.transpose())).eval();
       }
-      S = (0.5 * (Sn + Sn.transpose())).eval();
       const double t_now = f.state().t;
       while (next < fixes.size() && fixes.t_arrival[next] <= t_now + 1e-9 * (1.0 + t_now)) {
         const GnssFix<double>& fix = fixes.fixes[next];
@@ -172,24 +192,51 @@ inline Status aided_covariance(const TruthTrajectory<double>& truth, const Aided
         const Mat3<double> C_B_E = cfg.filter.frame.C_B_E(fix.t);
         const Geodetic<double> geo = geodetic_from_ecef(fix.r_E);
         const Mat3<double> C_B_N = C_B_E * ecef_from_ned_matrix(geo.lat, geo.lon);
-        Eigen::Matrix<double, 6, 6> Rt = Eigen::Matrix<double, 6, 6>::Zero();
-        int row = 0;
-        if (fix.has_position) {
-          Rt.template block<3, 3>(0, 0) = C_B_N * cfg.gnss.sigma_r_white_ned.cwiseAbs2().asDiagonal() * C_B_N.transpose();
-          row = 3;
-        }
-        if (fix.has_velocity)
-          Rt.template block<3, 3>(row, row) =
-              C_B_N * cfg.gnss.sigma_v_white_ned.cwiseAbs2().asDiagonal() * C_B_N.transpose();
         const M& A = f.last_update_map();
         const auto& K = f.last_gain();
-        Sn = A * S * A.transpose() + K * Rt * K.transpose();
-        S = (0.5 * (Sn + Sn.transpose())).eval();
-        ++r.fixes_applied;
+        for (std::size_t j = 0; j < m; ++j) {
+          Eigen::Matrix<double, 6, 6> Rt = Eigen::Matrix<double, 6, 6>::Zero();
+          int row = 0;
+          if (fix.has_position) {
+            Rt.template block<3, 3>(0, 0) = C_B_N * models[j].r2_ned.asDiagonal() * C_B_N.transpose();
+            row = 3;
+          }
+          if (fix.has_velocity)
+            Rt.template block<3, 3>(row, row) = C_B_N * models[j].v2_ned.asDiagonal() * C_B_N.transpose();
+          const M Sn = A * S[j] * A.transpose() + K * Rt * K.transpose();
+          S[j] = (0.5 * (Sn + Sn.transpose())).eval();
+        }
+        ++*fixes_applied;
       }
     }
     if (k % cfg.output_stride == 0) output(k);
   }
+  return Status::ok;
+}
+
+}  // namespace detail
+
+/// Runs the analysis (header comment). On failure returns its status (what names the field) and
+/// leaves *out untouched.
+template <class Layout = ErrorState15>
+inline Status aided_covariance(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
+                               AidedCovarianceResult<Layout::size>* out, const char** what = nullptr) {
+  if (out == nullptr) {
+    if (what) *what = "out";
+    return Status::bad_parameter;
+  }
+  const Status v = cfg.validate(what);
+  if (!is_ok(v)) return v;
+  if (!truth.consistent() || truth.t.size() < 2) {
+    if (what) *what = "truth";
+    return Status::size_mismatch;
+  }
+  const auto model = detail::aided_truth_model(cfg);
+  AidedCovarianceResult<Layout::size> r;
+  std::vector<std::vector<typename AidedCovarianceResult<Layout::size>::Matrix>> sigma;
+  const Status s = detail::aided_covariance_runs(truth, cfg, &model, 1, &r.t, &r.P_filter, &sigma, &r.fixes_applied, what);
+  if (!is_ok(s)) return s;
+  r.P_true = std::move(sigma[0]);
   *out = std::move(r);
   if (what) *what = "";
   return Status::ok;

@@ -286,54 +286,108 @@ TEST_CASE("aided covariance: a mismodelled filter's true covariance and its own 
 }
 
 // The per-term budget of the mismodelled case (filter told ¼ of the accelerometer bias σ).
-//  * The ten sources with a non-zero σ (three initial errors, gyro bias and white noise,
-//    accelerometer bias, white noise and random walk, GNSS position and velocity noise) add up to
-//    the whole truth's Σ: |Σ_k Σ_k − Σ| ≤ 1e-9·√(Σ_ii Σ_ll) per entry and output (the error is
-//    linear in the sources and the gains do not depend on them; the round-off of 36 000 interval
-//    steps is ≈ 1e-12). A source left out or counted twice, or a filter R that followed the truth's
-//    noise, breaks it.
-//  * A Monte Carlo of a truth that has the accelerometer bias alone (built here, not by the budget),
-//    with the same filter and the same fixes' reported σ: its variances match that term's Σ inside
-//    the family-wise band of the tests above (outputs 1…36; at t = 0 that source has no nav error).
+//  * Its terms are the ten sources with a non-zero σ, in AidedTerm order: three initial errors,
+//    gyro bias and white noise, accelerometer bias, white noise and random walk, GNSS position and
+//    velocity noise.
+//  * Each term equals aided_covariance of a truth reduced to that source by hand here (field by
+//    field, not through the budget's table; the filter's R pinned to what the full truth's fixes
+//    report), a run of its own: same arithmetic, so to 1e-12·√(Σ_ii Σ_ll). A term mapped to the
+//    wrong sensor field, or a Σ(0) share given to the wrong term, breaks it.
+//  * The terms add up to the whole truth's Σ: |Σ_k Σ_k − Σ| ≤ 1e-9·√(Σ_ii Σ_ll) per entry and
+//    output (the error is linear in the sources and the gains do not depend on them; the round-off
+//    of 36 000 interval steps is ≈ 1e-12). A source left out or counted twice breaks it.
+//  * What docs/aided_navigation.md §6.1 reads off it: at 190 s (GNSS) the largest position term is
+//    the GNSS position noise, at 260 s (end of the outage) the accelerometer bias, and there the
+//    filter's own P is below the true Σ in position (2.84 m against 3.64 m RSS).
+//  * A Monte Carlo of a truth that has the accelerometer bias alone (built here), with the same
+//    filter and the same fixes' reported σ: its variances match that term's Σ inside the
+//    family-wise band of the tests above (outputs 1…36; at t = 0 that source has no nav error).
 TEST_CASE("aided budget: the terms add up to the true covariance, and one term matches its own Monte Carlo", "[aided]") {
+  using sins::AidedTerm;
   const auto c = aided_cov_test::config(0.25);
   const auto& T = aided_cov_test::ascent_360();
   sins::AidedBudget<> b;
   REQUIRE(sins::aided_error_budget(T, c, &b) == sins::Status::ok);
-  REQUIRE(b.terms.size() == 10);
-  REQUIRE(b.contribution.size() == 10);
+  const std::vector<AidedTerm> expected = {AidedTerm::init_position, AidedTerm::init_velocity, AidedTerm::init_attitude,
+                                           AidedTerm::gyro_bias,     AidedTerm::gyro_white,    AidedTerm::accel_bias,
+                                           AidedTerm::accel_white,   AidedTerm::accel_random_walk,
+                                           AidedTerm::gnss_position_white, AidedTerm::gnss_velocity_white};
+  REQUIRE(b.terms == expected);
+  REQUIRE(b.contribution.size() == expected.size());
   const std::size_t m = b.total.size();
   REQUIRE(m == 37);
-  double worst = 0;
-  for (std::size_t j = 0; j < m; ++j) {
-    aided_cov_test::Cov sum = aided_cov_test::Cov::Zero();
-    for (const auto& r : b.contribution) sum += r.P_true[j];
-    const auto& S = b.total.P_true[j];
+  auto rel_diff = [](const aided_cov_test::Cov& X, const aided_cov_test::Cov& S) {
+    double worst = 0;
     for (int i = 0; i < 15; ++i)
       for (int l = 0; l < 15; ++l) {
         const double scale = std::sqrt(S(i, i) * S(l, l));
-        if (scale > 0) worst = std::max(worst, std::abs(sum(i, l) - S(i, l)) / scale);
+        if (scale > 0) worst = std::max(worst, std::abs(X(i, l) - S(i, l)) / scale);
       }
+    return worst;
+  };
+  // Each term against its own run on a hand-reduced truth.
+  auto reduced = [&](AidedTerm term) {
+    auto one = c;
+    one.truth_sigma_position_B.setZero();
+    one.truth_sigma_velocity_B.setZero();
+    one.truth_sigma_attitude_B.setZero();
+    one.truth_imu = sins::ImuErrorParams<double>{};
+    one.gnss.report_model_sigma = false;  // the filter's R: what the full truth's fixes report
+    one.gnss.reported_sigma_r_ned = c.gnss.sigma_r_white_ned;
+    one.gnss.reported_sigma_v_ned = c.gnss.sigma_v_white_ned;
+    one.gnss.sigma_r_white_ned.setZero();
+    one.gnss.sigma_v_white_ned.setZero();
+    switch (term) {
+      case AidedTerm::init_position: one.truth_sigma_position_B = c.truth_sigma_position_B; break;
+      case AidedTerm::init_velocity: one.truth_sigma_velocity_B = c.truth_sigma_velocity_B; break;
+      case AidedTerm::init_attitude: one.truth_sigma_attitude_B = c.truth_sigma_attitude_B; break;
+      case AidedTerm::gyro_bias: one.truth_imu.gyro.bias_sigma = c.truth_imu.gyro.bias_sigma; break;
+      case AidedTerm::gyro_white: one.truth_imu.gyro.white_noise_density = c.truth_imu.gyro.white_noise_density; break;
+      case AidedTerm::accel_bias: one.truth_imu.accel.bias_sigma = c.truth_imu.accel.bias_sigma; break;
+      case AidedTerm::accel_white: one.truth_imu.accel.white_noise_density = c.truth_imu.accel.white_noise_density; break;
+      case AidedTerm::accel_random_walk: one.truth_imu.accel.rate_random_walk = c.truth_imu.accel.rate_random_walk; break;
+      case AidedTerm::gnss_position_white: one.gnss.sigma_r_white_ned = c.gnss.sigma_r_white_ned; break;
+      case AidedTerm::gnss_velocity_white: one.gnss.sigma_v_white_ned = c.gnss.sigma_v_white_ned; break;
+      default: FAIL("term not in this case");
+    }
+    return one;
+  };
+  double worst_term = 0;
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    sins::AidedCovarianceResult<15> own;
+    REQUIRE(sins::aided_covariance(T, reduced(expected[k]), &own) == sins::Status::ok);
+    REQUIRE(own.size() == m);
+    for (std::size_t j = 0; j < m; ++j) worst_term = std::max(worst_term, rel_diff(b.contribution[k][j], own.P_true[j]));
+  }
+  CAPTURE(worst_term);
+  CHECK(worst_term <= 1e-12);
+  // The terms add up to the whole truth's Σ.
+  double worst = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    aided_cov_test::Cov sum = aided_cov_test::Cov::Zero();
+    for (const auto& term : b.contribution) sum += term[j];
+    worst = std::max(worst, rel_diff(sum, b.total.P_true[j]));
   }
   CAPTURE(worst);
   CHECK(worst <= 1e-9);
+  // The dominant position term at 190 s and 260 s, and the filter's under-estimate at 260 s.
+  auto largest_position_term = [&](std::size_t j) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < expected.size(); ++k)
+      if (b.contribution[k][j].topLeftCorner<3, 3>().trace() > b.contribution[best][j].topLeftCorner<3, 3>().trace())
+        best = k;
+    return expected[best];
+  };
+  REQUIRE(b.total.t[19] == Approx(190.0));
+  REQUIRE(b.total.t[26] == Approx(260.0));
+  CHECK(largest_position_term(19) == AidedTerm::gnss_position_white);
+  CHECK(largest_position_term(26) == AidedTerm::accel_bias);
+  CHECK(b.total.P_filter[26].topLeftCorner<3, 3>().trace() < b.total.P_true[26].topLeftCorner<3, 3>().trace());
 
-  // The accelerometer bias alone in the truth; the filter and what the fixes report unchanged.
-  auto one = c;
-  one.truth_sigma_position_B.setZero();
-  one.truth_sigma_velocity_B.setZero();
-  one.truth_sigma_attitude_B.setZero();
-  one.truth_imu = sins::ImuErrorParams<double>{};
-  one.truth_imu.accel.bias_sigma = c.truth_imu.accel.bias_sigma;
-  one.gnss.report_model_sigma = false;
-  one.gnss.reported_sigma_r_ned = c.gnss.sigma_r_white_ned;
-  one.gnss.reported_sigma_v_ned = c.gnss.sigma_v_white_ned;
-  one.gnss.sigma_r_white_ned.setZero();
-  one.gnss.sigma_v_white_ned.setZero();
-  std::size_t k = b.terms.size();
-  for (std::size_t i = 0; i < b.terms.size(); ++i)
-    if (b.terms[i] == sins::AidedTerm::accel_bias) k = i;
-  REQUIRE(k < b.terms.size());
+  // Monte Carlo of the accelerometer bias alone (the filter and what the fixes report unchanged).
+  const auto one = reduced(AidedTerm::accel_bias);
+  const std::size_t k = 5;  // accel_bias in `expected`
+  REQUIRE(expected[k] == AidedTerm::accel_bias);
   const auto mc = aided_cov_test::run_monte_carlo(one, aided_cov_test::kRealizations);
   const double N = double(mc.size());
   const auto band = aided_cov_test::chi2_band(N, 1e-3, 9.0 * double(m - 1));
@@ -342,7 +396,7 @@ TEST_CASE("aided budget: the terms add up to the true covariance, and one term m
     for (int i = 0; i < 9; ++i) {
       double s = 0;
       for (const auto& r : mc) s += r.e[j](i) * r.e[j](i);
-      const double ratio = s / (N * b.contribution[k].P_true[j](i, i));
+      const double ratio = s / (N * b.contribution[k][j](i, i));
       if (!(ratio >= band.first && ratio <= band.second)) {
         ++outside;
         UNSCOPED_INFO("output " << j << " component " << i << ": ratio " << ratio);
