@@ -5,6 +5,10 @@
 //  * one GNSS update (position + velocity, 6-dof, Joseph form, feedback), µs;
 //  * realization-steps per second of one Monte Carlo realization: sensor model + mechanization
 //    (the unaided scalar kernel's work) against sensor model + filter with 1 Hz fixes;
+//  * the library's Monte Carlo runs (one thread, 1 Hz fixes; 8 realizations, 64 for the scheduled
+//    gain): the unaided engine (SIMD lanes if the CPU has them, and the scalar kernel) against the
+//    aided one with the per-realization and the scheduled gain (analysis/aided_monte_carlo.hpp),
+//    the schedule's one filter run along the truth included (its share falls as 1/runs);
 //  * the aided covariance (analysis/aided_covariance.hpp) of the whole ascent, s.
 // Not a test: it prints figures. Build: cmake --build build --target bench_aided.
 #include <algorithm>
@@ -54,6 +58,19 @@ int main() {
   std::printf("aided navigation on the 500 s ascent (%zu samples, T0 = 5 ms, N = 2), one core, best of 3\n", n);
 
   double mech = 1e30, filt = 1e30, upd = 1e30, mc_u = 1e30, mc_a = 1e30, cov = 1e30;
+  double run_lanes = 1e30, run_scalar = 1e30, run_per = 1e30, run_sched = 1e30;
+  sins::IsaPath lanes_path = sins::IsaPath::scalar;
+  sins::MonteCarloConfig<double> mcc;
+  mcc.imu = cfg.imu;
+  mcc.terms = sins::TermMask::all();
+  mcc.runs = 8;
+  mcc.threads = 1;
+  mcc.mechanization = cfg.mechanization;
+  sins::AidingConfig<double> aiding;
+  aiding.filter = cfg;
+  aiding.gnss.first_fix_t = 1;
+  aiding.gnss.sigma_r_white_ned = sins::Vec3<double>::Constant(3);
+  aiding.gnss.sigma_v_white_ned = sins::Vec3<double>::Constant(0.1);
   for (int rep = 0; rep < 3; ++rep) {
     {  // baseline: the mechanization alone
       sins::Mechanization<double> m(cfg.mechanization);
@@ -115,6 +132,26 @@ int main() {
       mc_a = std::min(mc_a, seconds_since(t0));
       sink += f.state().R_B.x();
     }
+    {  // the library's Monte Carlo runs (header comment)
+      sins::MonteCarloOutput out;
+      auto timed = [&](auto&& run) {
+        const auto t0 = Clock::now();
+        if (run() != sins::Status::ok) std::printf("a Monte Carlo run failed\n");
+        sink += out.moments.mean.empty() ? 0.0 : out.moments.mean.back();
+        return seconds_since(t0);
+      };
+      auto c = mcc;
+      run_lanes = std::min(run_lanes, timed([&] { return sins::run_monte_carlo(T, c, out); }));
+      lanes_path = out.isa;
+      c.isa = sins::IsaPath::scalar;
+      run_scalar = std::min(run_scalar, timed([&] { return sins::run_monte_carlo(T, c, out); }));
+      aiding.gain = sins::AidedGain::per_realization;
+      run_per = std::min(run_per, timed([&] { return sins::run_aided_monte_carlo(T, mcc, aiding, out); }));
+      aiding.gain = sins::AidedGain::scheduled;
+      auto c64 = mcc;
+      c64.runs = 64;
+      run_sched = std::min(run_sched, timed([&] { return sins::run_aided_monte_carlo(T, c64, aiding, out); }) / 8);
+    }
     {  // the aided covariance of the whole ascent, 1 Hz position + velocity
       sins::AidedCovarianceConfig<> c;
       c.filter = cfg;
@@ -137,6 +174,15 @@ int main() {
   std::printf("Monte Carlo realization, unaided       %8.2f M realization-steps/s\n", steps / mc_u / 1e6);
   std::printf("Monte Carlo realization, aided (1 Hz)  %8.2f M realization-steps/s  (%.1fx the unaided cost)\n",
               steps / mc_a / 1e6, mc_a / mc_u);
+  const double rs = steps * double(mcc.runs);
+  std::printf("Monte Carlo run, unaided, %-6s lanes    %8.2f M realization-steps/s  (baseline)\n",
+              sins::to_string(lanes_path), rs / run_lanes / 1e6);
+  std::printf("Monte Carlo run, unaided, scalar kernel  %8.2f M realization-steps/s  (%.1fx the baseline's cost)\n",
+              rs / run_scalar / 1e6, run_scalar / run_lanes);
+  std::printf("Monte Carlo run, aided, own gain         %8.2f M realization-steps/s  (%.1fx the baseline's cost, %.1fx the scalar's)\n",
+              rs / run_per / 1e6, run_per / run_lanes, run_per / run_scalar);
+  std::printf("Monte Carlo run, aided, scheduled gain   %8.2f M realization-steps/s  (%.1fx the baseline's cost, %.1fx the scalar's)\n",
+              rs / run_sched / 1e6, run_sched / run_lanes, run_sched / run_scalar);
   std::printf("aided covariance of the 500 s ascent   %8.3f s\n", cov);
   std::printf("  (checksum %g)\n", sink);
   return 0;

@@ -1,6 +1,7 @@
 // sins/analysis.hpp — umbrella header of the error analysis: Allan deviation, error-term names,
 // statistics, the multi-threaded Monte Carlo engine, linear covariance analysis and error budgets,
-// simulated GNSS fixes from a truth, and the GNSS-aided replay of recorded logs.
+// simulated GNSS fixes from a truth, the GNSS-aided system's covariance, budget and Monte Carlo,
+// and the GNSS-aided replay of recorded logs.
 // Analysis only: these allocate and (the Monte Carlo engine) start threads.
 #pragma once
 
@@ -22,4 +23,5 @@
 #include "sins/analysis/gnss_simulation.hpp"
 #include "sins/analysis/aided_budget.hpp"
 #include "sins/analysis/aided_covariance.hpp"
+#include "sins/analysis/aided_monte_carlo.hpp"
 #include "sins/analysis/aided_replay.hpp"

@@ -17,7 +17,9 @@
   template class sins::RealizationKernel<S>;                                                    \
   template struct sins::GnssOutage<S>;                                                         \
   template struct sins::GnssErrorParams<S>;                                                    \
-  template struct sins::GnssSimulation<S>;
+  template struct sins::GnssSimulation<S>;                                                    \
+  template struct sins::AidingConfig<S>;                                                       \
+  template class sins::AidedRealizationKernel<S, sins::ErrorState15>;
 
 SINS_PROFILE_ANALYSIS(float)
 SINS_PROFILE_ANALYSIS(double)
@@ -69,6 +71,8 @@ int use_analysis_functions() {
   (void)&detail::aided_single_term<ErrorState15>;
   (void)&detail::aided_truth_model<ErrorState15>;
   (void)&detail::aided_covariance_runs<ErrorState15>;
+  (void)&run_aided_monte_carlo<S, ErrorState15>;
+  (void)&detail::gain_schedule<S, ErrorState15>;
   (void)&aided_replay<S, ErrorState15>;
   (void)&aided_replay<S, ErrorState18>;
   return int(TermMask::all().empty());

@@ -120,6 +120,69 @@ AidedTruthModel<Layout::size> aided_truth_model(const AidedCovarianceConfig<Layo
   return m;
 }
 
+/// The model's fix schedule with its errors removed, each fix reporting the σ the model's fixes
+/// report (√(σ_white² + σ_gm²) in position, σ_white in velocity, or the reported σ's): the
+/// filter's R of the model, on the truth.
+inline GnssErrorParams<double> exact_fixes(const GnssErrorParams<double>& g) noexcept {
+  GnssErrorParams<double> exact = g;
+  if (exact.report_model_sigma) {
+    exact.report_model_sigma = false;
+    exact.reported_sigma_r_ned = (g.sigma_r_white_ned.cwiseAbs2() + g.sigma_r_gm_ned.cwiseAbs2()).cwiseSqrt();
+    exact.reported_sigma_v_ned = g.sigma_v_white_ned;
+  }
+  exact.sigma_r_white_ned.setZero();
+  exact.sigma_v_white_ned.setZero();
+  exact.sigma_r_gm_ned.setZero();
+  return exact;
+}
+
+/// The filter of `fc` run along the truth on exact fixes (exact_fixes(gnss)): its navigated state
+/// stays on the truth, so its Φ, gains and P are those of the linearisation about the truth.
+/// Increments (or, with `rates`, the rate samples) of the truth; after each update interval
+/// on_interval(f); after each applied fix on_fix(f, fix) (a fix refused as out of sequence is
+/// skipped: its arrival fell between updates); at k = 0, stride, 2·stride, … on_output(f, k).
+/// Returns the first refusal, `what` naming it.
+template <class Scalar, class Layout, class OnInterval, class OnFix, class OnOutput>
+Status filter_along_truth(const TruthTrajectory<double>& truth, const ErrorStateFilterConfig<Scalar>& fc,
+                          const GnssErrorParams<double>& gnss, bool rates, std::size_t stride, OnInterval&& on_interval,
+                          OnFix&& on_fix, OnOutput&& on_output, const char** what) {
+  auto fail = [&](const char* f, Status s) {
+    if (what) *what = f;
+    return s;
+  };
+  GnssSimulation<double> fixes;
+  const Status g = simulate_gnss(truth, fc.frame, exact_fixes(gnss), 0, 0, &fixes, what);
+  if (!is_ok(g)) return g;
+  ErrorStateFilter<Scalar, Layout> f;
+  if (!is_ok(f.configure(fc, what))) return Status::bad_parameter;
+  if (!is_ok(f.initialize(truth.state(0).template cast<nav_scalar_t<Scalar>>())))
+    return fail("truth (its first state)", Status::bad_parameter);
+  on_output(f, std::size_t(0));
+  std::size_t next = 0;  // next fix to apply
+  for (std::size_t k = 1; k < truth.t.size(); ++k) {
+    const double dt = truth.t[k] - truth.t[k - 1];
+    const Status s = rates ? f.step_rates(truth.omega_S[k - 1].template cast<Scalar>(), truth.f_S[k - 1].template cast<Scalar>(),
+                                          truth.omega_S[k].template cast<Scalar>(), truth.f_S[k].template cast<Scalar>(), dt)
+                           : f.step_increment(truth.dtheta_S[k - 1].template cast<Scalar>(),
+                                              truth.dv_S[k - 1].template cast<Scalar>(), dt);
+    if (!is_ok(s)) return fail("truth (a sample the mechanization refused)", s);
+    if (f.mechanization().pending_samples() == 0) {
+      on_interval(f);
+      const double t_now = double(f.state().t);
+      while (next < fixes.size() && fixes.t_arrival[next] <= t_now + 1e-9 * (1.0 + t_now)) {
+        const GnssFix<double>& fix = fixes.fixes[next];
+        ++next;
+        const Status u = f.update_gnss(fix);
+        if (u == Status::out_of_sequence) continue;
+        if (!is_ok(u)) return fail("the filter refused an exact fix", u);
+        on_fix(f, fix);
+      }
+    }
+    if (k % stride == 0) on_output(f, k);
+  }
+  return Status::ok;
+}
+
 /// One run of the filter of cfg along the truth (exact fixes reporting cfg's σ), propagating Σ_j for
 /// each of the models[0…m−1] with the filter's Φ, Γ, gains and reset (header comment). Writes the
 /// output times, the filter's P and Σ_j at each output; returns the status (what names the field).
@@ -131,87 +194,56 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
                              std::size_t* fixes_applied, const char** what) {
   constexpr int n = Layout::size;
   using M = Eigen::Matrix<double, n, n>;
-  auto fail = [&](const char* f, Status s) {
-    if (what) *what = f;
-    return s;
-  };
-  // Exact fixes on the truth's schedule, each reporting the filter's σ.
-  GnssErrorParams<double> exact = cfg.gnss;
-  exact.sigma_r_white_ned.setZero();
-  exact.sigma_v_white_ned.setZero();
-  if (exact.report_model_sigma) {
-    exact.report_model_sigma = false;
-    exact.reported_sigma_r_ned = cfg.gnss.sigma_r_white_ned;
-    exact.reported_sigma_v_ned = cfg.gnss.sigma_v_white_ned;
-  }
-  GnssSimulation<double> fixes;
-  const Status g = simulate_gnss(truth, cfg.filter.frame, exact, 0, 0, &fixes, what);
-  if (!is_ok(g)) return g;
-  ErrorStateFilter<double, Layout> f;
-  if (!is_ok(f.configure(cfg.filter, what))) return Status::bad_parameter;
-  if (!is_ok(f.initialize(truth.state(0)))) return fail("truth (its first state)", Status::bad_parameter);
   std::vector<M> S(m);
   for (std::size_t j = 0; j < m; ++j) S[j] = models[j].Sigma0;
-  const std::size_t N = truth.t.size();
-  const std::size_t n_out = (N - 1) / cfg.output_stride + 1;
+  const std::size_t n_out = (truth.t.size() - 1) / cfg.output_stride + 1;
   t_out->reserve(n_out);
   P_filter->reserve(n_out);
   Sigma->assign(m, {});
   for (auto& sj : *Sigma) sj.reserve(n_out);
-  auto output = [&](std::size_t k) {
+  using Filter = ErrorStateFilter<double, Layout>;
+  auto on_interval = [&](const Filter& f) {
+    const M& F = f.last_transition();
+    const auto& G = f.last_noise_input();
+    const double H = f.last_interval();
+    for (std::size_t j = 0; j < m; ++j) {
+      M Sn = F * S[j] * F.transpose();
+      Sn.template topLeftCorner<9, 9>() += G * (H * models[j].wn).asDiagonal() * G.transpose();
+      for (int i = 0; i < 3; ++i) {
+        Sn(Layout::gyro_bias + i, Layout::gyro_bias + i) += H * models[j].qg(i);
+        Sn(Layout::accel_bias + i, Layout::accel_bias + i) += H * models[j].qa(i);
+      }
+      S[j] = (0.5 * (Sn + Sn.transpose())).eval();
+    }
+  };
+  auto on_fix = [&](const Filter& f, const GnssFix<double>& fix) {
+    // R_true in B at the fix (the filter's R uses the reported σ; here the true white σ).
+    const Mat3<double> C_B_E = cfg.filter.frame.C_B_E(fix.t);
+    const Geodetic<double> geo = geodetic_from_ecef(fix.r_E);
+    const Mat3<double> C_B_N = C_B_E * ecef_from_ned_matrix(geo.lat, geo.lon);
+    const M& A = f.last_update_map();
+    const auto& K = f.last_gain();
+    for (std::size_t j = 0; j < m; ++j) {
+      Eigen::Matrix<double, 6, 6> Rt = Eigen::Matrix<double, 6, 6>::Zero();
+      int row = 0;
+      if (fix.has_position) {
+        Rt.template block<3, 3>(0, 0) = C_B_N * models[j].r2_ned.asDiagonal() * C_B_N.transpose();
+        row = 3;
+      }
+      if (fix.has_velocity)
+        Rt.template block<3, 3>(row, row) = C_B_N * models[j].v2_ned.asDiagonal() * C_B_N.transpose();
+      const M Sn = A * S[j] * A.transpose() + K * Rt * K.transpose();
+      S[j] = (0.5 * (Sn + Sn.transpose())).eval();
+    }
+    ++*fixes_applied;
+  };
+  auto on_output = [&](const Filter& f, std::size_t k) {
     t_out->push_back(truth.t[k]);
     P_filter->push_back(f.covariance());
     for (std::size_t j = 0; j < m; ++j) (*Sigma)[j].push_back(S[j]);
   };
-  output(0);
-  std::size_t next = 0;  // next fix to apply
-  for (std::size_t k = 1; k < N; ++k) {
-    const Status s = f.step_increment(truth.dtheta_S[k - 1], truth.dv_S[k - 1], truth.t[k] - truth.t[k - 1]);
-    if (!is_ok(s)) return fail("truth (a sample the mechanization refused)", s);
-    if (f.mechanization().pending_samples() == 0) {
-      const M& F = f.last_transition();
-      const auto& G = f.last_noise_input();
-      const double H = f.last_interval();
-      for (std::size_t j = 0; j < m; ++j) {
-        M Sn = F * S[j] * F.transpose();
-        Sn.template topLeftCorner<9, 9>() += G * (H * models[j].wn).asDiagonal() * G.transpose();
-        for (int i = 0; i < 3; ++i) {
-          Sn(Layout::gyro_bias + i, Layout::gyro_bias + i) += H * models[j].qg(i);
-          Sn(Layout::accel_bias + i, Layout::accel_bias + i) += H * models[j].qa(i);
-        }
-        S[j] = (0.5 * (Sn + Sn.transpose())).eval();
-      }
-      const double t_now = f.state().t;
-      while (next < fixes.size() && fixes.t_arrival[next] <= t_now + 1e-9 * (1.0 + t_now)) {
-        const GnssFix<double>& fix = fixes.fixes[next];
-        ++next;
-        const Status u = f.update_gnss(fix);
-        if (u == Status::out_of_sequence) continue;  // a fix whose arrival falls between updates
-        if (!is_ok(u)) return fail("the filter refused an exact fix", u);
-        // R_true in B at the fix (the filter's R uses the reported σ; here the true white σ).
-        const Mat3<double> C_B_E = cfg.filter.frame.C_B_E(fix.t);
-        const Geodetic<double> geo = geodetic_from_ecef(fix.r_E);
-        const Mat3<double> C_B_N = C_B_E * ecef_from_ned_matrix(geo.lat, geo.lon);
-        const M& A = f.last_update_map();
-        const auto& K = f.last_gain();
-        for (std::size_t j = 0; j < m; ++j) {
-          Eigen::Matrix<double, 6, 6> Rt = Eigen::Matrix<double, 6, 6>::Zero();
-          int row = 0;
-          if (fix.has_position) {
-            Rt.template block<3, 3>(0, 0) = C_B_N * models[j].r2_ned.asDiagonal() * C_B_N.transpose();
-            row = 3;
-          }
-          if (fix.has_velocity)
-            Rt.template block<3, 3>(row, row) = C_B_N * models[j].v2_ned.asDiagonal() * C_B_N.transpose();
-          const M Sn = A * S[j] * A.transpose() + K * Rt * K.transpose();
-          S[j] = (0.5 * (Sn + Sn.transpose())).eval();
-        }
-        ++*fixes_applied;
-      }
-    }
-    if (k % cfg.output_stride == 0) output(k);
-  }
-  return Status::ok;
+  return filter_along_truth<double, Layout>(truth, cfg.filter, cfg.gnss, false, cfg.output_stride, on_interval, on_fix,
+                                            on_output, what);
 }
 
 }  // namespace detail

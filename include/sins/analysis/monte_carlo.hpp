@@ -122,6 +122,7 @@ Status validate(const TruthTrajectory<double>& truth, const MonteCarloConfig<Sca
 }
 
 template <class S, int W> class LaneKernel;
+template <class S, class Layout> class AidedRealizationKernel;
 #if SINS_HAVE_LANES
 template <class S> SINS_TARGET_AVX2 Status lane_flight_avx2(LaneKernel<S, 4>& k, double* const* errors) noexcept;
 template <class S> SINS_TARGET_AVX512 Status lane_flight_avx512(LaneKernel<S, 8>& k, double* const* errors) noexcept;
@@ -244,6 +245,7 @@ class RealizationKernel {
 
  private:
   template <class, int> friend class LaneKernel;
+  template <class, class> friend class AidedRealizationKernel;
   // The pad alignment of this realization (pad_alignment.hpp): the window is the last n samples
   // of the pad segment before the flight's first one — increments n … 1 before it, or (rate
   // form) the rate samples n … 1 before it, the flight's own first sample being the lift-off one.
@@ -299,7 +301,10 @@ class RealizationKernel {
 
 /// Result of a (chunk of a) study: the moments of its tree root and, optionally, every curve.
 struct MonteCarloOutput {
-  ErrorMoments moments;
+  ErrorMoments moments;        ///< of the errors (error_components per output time)
+  /// Aided runs (aided_monte_carlo.hpp): the filter's consistency statistics per output time
+  /// (aided_consistency_components, AidedConsistency); empty for the free-inertial run.
+  ErrorMoments consistency;
   std::uint64_t first_run{0};  ///< realizations [first_run, first_run + moments.count)
   IsaPath isa{IsaPath::scalar}; ///< the instruction-set path that ran (isa.hpp)
   Status status{Status::ok};   ///< ok once a run succeeded (a failed run leaves the whole struct untouched)
@@ -313,41 +318,20 @@ using ProgressFn = std::function<bool(std::uint64_t, std::uint64_t)>;
 /// it to order events and to inject failures). It may throw: that is a worker failure.
 using RealizationHook = std::function<void(std::uint64_t)>;
 
-/// Runs the realizations of blocks [cfg.first_block, cfg.chunk_end()). `curves`, if not null,
-/// receives every realization's errors as [runs_in_chunk × n_out × error_components].
-///
-/// Threads: min(cfg.threads (0 = hardware threads), blocks in the chunk). A block is the unit of
-/// work a thread takes (its leaf moments are accumulated in realization order), so a chunk of B
-/// blocks keeps at most B threads busy (30 runs in blocks of 4: 8). block_size is part of the
-/// result's identity (it fixes the reduction tree): for more threads on few runs choose a smaller
-/// block_size, which gives a different, equally valid, bit-reproducible result.
-///
-/// Cancellation: a false answer from `progress` stops the workers at the next realization; a
-/// block already finished is never discarded. The status says whether the result is complete,
-/// not how the callback answered: `cancelled` if a realization of the chunk was left undone, `ok`
-/// with the full result if every realization had already finished when the answer came (in
-/// particular the answer to the final call, made after the join, cancels nothing).
-///
-/// Failures: a realization's non-ok status is returned (`what` = "realization"); an exception in
-/// a worker (std::bad_alloc, or anything thrown by `after_realization`) stops every worker and
-/// returns `worker_failed` (`what` = "worker (out of memory)" or "worker (exception)"), and so
-/// does a failure to start a thread (`what` = "threads"). An exception thrown by `progress`
-/// cancels the workers, is held until they are joined and is then rethrown. On any non-ok result
-/// `out` is left untouched and the content of `curves` is unspecified.
-template <class Scalar>
-Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloConfig<Scalar>& cfg,
-                       MonteCarloOutput& out, double* curves = nullptr, const ProgressFn& progress = {},
-                       const char** what = nullptr, const RealizationHook& after_realization = {}) {
-  const Status v = validate(truth, cfg, what);
-  if (!is_ok(v)) return v;
-  IsaPath path = IsaPath::scalar;
-  const Status vi = resolve_isa(cfg.isa, &path, what);
-  if (!is_ok(vi)) return vi;
-#if SINS_HAVE_LANES
-  if (!LaneKernel<Scalar, 4>::covers(cfg)) path = IsaPath::scalar;  // (header comment of monte_carlo_lanes.hpp)
-#else
-  path = IsaPath::scalar;
-#endif
+namespace detail {
+
+/// The engine of run_monte_carlo (its contract below: blocks, threads, the fixed-tree reduction,
+/// progress, cancellation, failures) for any scalar kernel: make_kernel() gives each worker its
+/// kernel, whose run(r, record) writes realization r's n_out × record_width values (the first
+/// error_components of each output time are the errors, which `curves` receives; an aided kernel
+/// appends its consistency statistics). The SIMD lanes (unaided only: with_lanes) when `path`
+/// names them. On success *root holds the moments of the chunk (record_width values per output
+/// time).
+template <class Scalar, bool with_lanes, class MakeKernel>
+Status monte_carlo_engine(const TruthTrajectory<double>& truth, const MonteCarloConfig<Scalar>& cfg, IsaPath path,
+                          int record_width, const MakeKernel& make_kernel, ErrorMoments* root, double* curves,
+                          const ProgressFn& progress, const char** what, const RealizationHook& after_realization) {
+  static_cast<void>(path);  // (read by the lane dispatch only)
   const std::size_t n_out = output_count(truth.size(), cfg.output_stride);
   const std::size_t b0 = cfg.first_block, b1 = cfg.chunk_end();
   const std::uint64_t run0 = std::uint64_t(b0) * cfg.block_size;
@@ -355,8 +339,9 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
   const std::uint64_t total = run1 - run0;
   if (curves != nullptr && curves_bytes(total, truth.size(), cfg.output_stride) > max_curves_bytes) {
     if (what) *what = "curves (keep_runs): above max_curves_bytes";
-    return out.status = Status::too_large;
+    return Status::too_large;
   }
+  const std::size_t w = std::size_t(record_width);
   unsigned threads = cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = unsigned(std::min<std::size_t>(threads, b1 - b0));
 
@@ -380,18 +365,22 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
   // One realization is recorded: its moments into its block's leaf, its curve, the hook.
   auto recorded = [&](std::uint64_t r, const double* errors, ErrorMoments& m) {
     m.add(errors);
-    if (curves) std::copy(errors, errors + n_out * error_components, curves + (r - run0) * n_out * error_components);
+    if (curves) {
+      double* c = curves + (r - run0) * n_out * error_components;
+      for (std::size_t j = 0; j < n_out; ++j)
+        std::copy(errors + j * w, errors + j * w + error_components, c + j * error_components);
+    }
     if (after_realization) after_realization(r);
     done.fetch_add(1);
   };
 
   auto scalar_worker = [&]() {
-    RealizationKernel<Scalar> kernel(truth, cfg);
-    std::vector<double> errors(n_out * error_components);
+    auto kernel = make_kernel();
+    std::vector<double> errors(n_out * w);
     while (!cancel.load()) {
       const std::size_t b = next_block.fetch_add(1);
       if (b >= b1) break;
-      ErrorMoments m(n_out);
+      ErrorMoments m(n_out, record_width);
       const std::uint64_t r_begin = std::uint64_t(b) * cfg.block_size;
       const std::uint64_t r_end = std::min<std::uint64_t>(cfg.runs, r_begin + cfg.block_size);
       bool complete = true;
@@ -480,15 +469,21 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
   auto worker = [&]() noexcept {
     try {
 #if SINS_HAVE_LANES
-      if (path == IsaPath::avx512)
-        lane_worker(std::integral_constant<int, 8>{},
-                    [](LaneKernel<Scalar, 8>& k, double* const* e) { return lane_flight_avx512<Scalar>(k, e); });
-      else if (path == IsaPath::avx2)
-        lane_worker(std::integral_constant<int, 4>{},
-                    [](LaneKernel<Scalar, 4>& k, double* const* e) { return lane_flight_avx2<Scalar>(k, e); });
-      else
-#endif
+      if constexpr (with_lanes) {
+        if (path == IsaPath::avx512)
+          lane_worker(std::integral_constant<int, 8>{},
+                      [](LaneKernel<Scalar, 8>& k, double* const* e) { return lane_flight_avx512<Scalar>(k, e); });
+        else if (path == IsaPath::avx2)
+          lane_worker(std::integral_constant<int, 4>{},
+                      [](LaneKernel<Scalar, 4>& k, double* const* e) { return lane_flight_avx2<Scalar>(k, e); });
+        else
+          scalar_worker();
+      } else {
         scalar_worker();
+      }
+#else
+      scalar_worker();
+#endif
     } catch (const std::bad_alloc&) {
       fail(Status::worker_failed, "worker (out of memory)");
     } catch (...) {
@@ -546,8 +541,57 @@ Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloCon
     return Status(failure.load());
   }
   if (!reducer.done()) return Status::cancelled;
-  out.moments = std::move(reducer.root());
-  out.first_run = run0;
+  *root = std::move(reducer.root());
+  return Status::ok;
+}
+
+
+}  // namespace detail
+
+/// Runs the realizations of blocks [cfg.first_block, cfg.chunk_end()). `curves`, if not null,
+/// receives every realization's errors as [runs_in_chunk × n_out × error_components].
+///
+/// Threads: min(cfg.threads (0 = hardware threads), blocks in the chunk). A block is the unit of
+/// work a thread takes (its leaf moments are accumulated in realization order), so a chunk of B
+/// blocks keeps at most B threads busy (30 runs in blocks of 4: 8). block_size is part of the
+/// result's identity (it fixes the reduction tree): for more threads on few runs choose a smaller
+/// block_size, which gives a different, equally valid, bit-reproducible result.
+///
+/// Cancellation: a false answer from `progress` stops the workers at the next realization; a
+/// block already finished is never discarded. The status says whether the result is complete,
+/// not how the callback answered: `cancelled` if a realization of the chunk was left undone, `ok`
+/// with the full result if every realization had already finished when the answer came (in
+/// particular the answer to the final call, made after the join, cancels nothing).
+///
+/// Failures: a realization's non-ok status is returned (`what` = "realization"); an exception in
+/// a worker (std::bad_alloc, or anything thrown by `after_realization`) stops every worker and
+/// returns `worker_failed` (`what` = "worker (out of memory)" or "worker (exception)"), and so
+/// does a failure to start a thread (`what` = "threads"). An exception thrown by `progress`
+/// cancels the workers, is held until they are joined and is then rethrown. On any non-ok result
+/// `out` is left untouched and the content of `curves` is unspecified.
+template <class Scalar>
+Status run_monte_carlo(const TruthTrajectory<double>& truth, const MonteCarloConfig<Scalar>& cfg,
+                       MonteCarloOutput& out, double* curves = nullptr, const ProgressFn& progress = {},
+                       const char** what = nullptr, const RealizationHook& after_realization = {}) {
+  const Status v = validate(truth, cfg, what);
+  if (!is_ok(v)) return v;
+  IsaPath path = IsaPath::scalar;
+  const Status vi = resolve_isa(cfg.isa, &path, what);
+  if (!is_ok(vi)) return vi;
+#if SINS_HAVE_LANES
+  if (!LaneKernel<Scalar, 4>::covers(cfg)) path = IsaPath::scalar;  // (header comment of monte_carlo_lanes.hpp)
+#else
+  path = IsaPath::scalar;
+#endif
+  ErrorMoments root;
+  const Status s = detail::monte_carlo_engine<Scalar, true>(
+      truth, cfg, path, error_components, [&] { return RealizationKernel<Scalar>(truth, cfg); }, &root, curves,
+      progress, what, after_realization);
+  if (s == Status::too_large) out.status = s;  // (as before the engine was shared)
+  if (!is_ok(s)) return s;
+  out.moments = std::move(root);
+  out.consistency = ErrorMoments{};
+  out.first_run = std::uint64_t(cfg.first_block) * cfg.block_size;
   out.isa = path;
   out.status = Status::ok;
   return Status::ok;

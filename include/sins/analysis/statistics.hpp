@@ -30,13 +30,15 @@ inline constexpr int error_components = 12;
 struct ErrorMoments {
   std::size_t n_out{0};
   std::uint64_t count{0};
-  std::vector<double> mean;  ///< n_out × error_components, row-major
+  std::vector<double> mean;  ///< n_out × components, row-major
   std::vector<double> m2;    ///< Σ (x − mean)², same layout
+  int components{error_components};  ///< values per output time (the errors: error_components)
 
   ErrorMoments() = default;
-  explicit ErrorMoments(std::size_t n) : n_out(n), mean(n * error_components, 0.0), m2(n * error_components, 0.0) {}
+  explicit ErrorMoments(std::size_t n, int c = error_components)
+      : n_out(n), mean(n * std::size_t(c), 0.0), m2(n * std::size_t(c), 0.0), components(c) {}
 
-  /// Welford update with one realization's errors x[n_out × error_components].
+  /// Welford update with one realization's values x[n_out × components].
   void add(const double* x) noexcept {
     ++count;
     const double inv = 1.0 / double(count);
@@ -45,6 +47,19 @@ struct ErrorMoments {
       mean[i] += d * inv;
       m2[i] += d * (x[i] - mean[i]);
     }
+  }
+
+  /// Components [first, first + c) of every output time as moments of their own (a Monte Carlo
+  /// that records more than the errors keeps them in one set and splits it at the end).
+  ErrorMoments columns(int first, int c) const {
+    ErrorMoments r(n_out, c);
+    r.count = count;
+    for (std::size_t j = 0; j < n_out; ++j)
+      for (int i = 0; i < c; ++i) {
+        r.mean[j * std::size_t(c) + std::size_t(i)] = mean[j * std::size_t(components) + std::size_t(first + i)];
+        r.m2[j * std::size_t(c) + std::size_t(i)] = m2[j * std::size_t(components) + std::size_t(first + i)];
+      }
+    return r;
   }
 
   /// Chan et al. merge of b into *this (b after *this in realization order).

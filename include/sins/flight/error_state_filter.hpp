@@ -44,6 +44,10 @@
 // can (docs §3.3).
 // Feedback and reset (docs §4): δx̂ = K·y is subtracted (mechanization correct(), b̂ −= δb̂, …), then
 // the attitude error's reset Jacobian, φ⁺ = (I + ½[φ̂×])·φ − φ̂, is applied to P.
+// Scheduled gains (docs §7.2): with propagate_covariance(false) the time update keeps only the
+// state's history, and update_gnss_scheduled takes K and S⁻¹ from another run of the filter
+// (last_scheduled_gain(): the Monte Carlo's filter run along the truth) — the same innovation,
+// gate and feedback, no Φ, no P.
 //
 // No heap, no exceptions, fixed-size Eigen; every call returns a Status and changes nothing on
 // failure. Scalar: the IMU samples (as Mechanization<Scalar>); the navigation state and, by default,
@@ -226,9 +230,17 @@ class ErrorStateFilter {
     const Vec dth_c = compensate(dtheta_S, b_g_, k_g_, Scalar(dt));
     const Vec dv_c = compensate(dv_S, b_a_, k_a_, Scalar(dt));
     const bool completes = mech_.pending_samples() + 1 >= cfg_.mechanization.coning_samples;
-    if (!completes) {
+    if (!completes || !propagate_P_) {  // (without P the interval's end cannot fail after the step)
       const Status s = mech_.step_increment(dth_c, dv_c, dt);  // unchanged on failure
-      if (is_ok(s)) accumulate(dth_c, dv_c, dt);
+      if (!is_ok(s)) return s;
+      accumulate(dth_c, dv_c, dt);
+      if (completes) {
+        omega_S_ = acc_dtheta_ / acc_H_;
+        push_history(mech_.state(), omega_S_, acc_dtheta_, acc_dv_, acc_H_);
+        acc_dtheta_.setZero();
+        acc_dv_.setZero();
+        acc_H_ = NavScalar(0);
+      }
       return s;
     }
     const Mechanization<Scalar> before = mech_;
@@ -279,6 +291,40 @@ class ErrorStateFilter {
     return update<3>(fix);
   }
 
+  /// A gain computed by another run of the filter (analysis/aided_monte_carlo.hpp: the filter run
+  /// along the truth gives every Monte Carlo realization its gains): the fix's time of validity,
+  /// its dimension, the gain K (n × dim, before the reset; first dim columns) and S⁻¹ for the gate.
+  struct ScheduledGain {
+    NavScalar t{0};
+    int dim{0};
+    Eigen::Matrix<CovScalar, n, 6> K{Eigen::Matrix<CovScalar, n, 6>::Zero()};
+    Eigen::Matrix<CovScalar, 6, 6> S_inv{Eigen::Matrix<CovScalar, 6, 6>::Zero()};
+    Eigen::Matrix<CovScalar, 6, 1> sigma{Eigen::Matrix<CovScalar, 6, 1>::Zero()};  ///< √diag(S)
+  };
+
+  /// Measurement update with a given gain instead of the filter's own (ScheduledGain): the
+  /// innovation y of this filter's navigated state at the fix's time (as update_gnss), NIS =
+  /// yᵀ·S⁻¹·y against the gate, δx̂ = K·y fed back; P is not touched (run with
+  /// propagate_covariance(false)). bad_parameter if the gain is for another fix (dimension, or a
+  /// time of validity off by more than 10⁻⁹·(1 + |t|)); otherwise as update_gnss.
+  [[nodiscard]] Status update_gnss_scheduled(const GnssFix<NavScalar>& fix, const ScheduledGain& g,
+                                             const char** what = nullptr) noexcept {
+    if (!initialized_) return Status::bad_parameter;
+    const Status v = fix.validate(what);
+    if (!is_ok(v)) return v;
+    const int d = fix.has_position && fix.has_velocity ? 6 : 3;
+    if (g.dim != d || !(std::abs(g.t - fix.t) <= NavScalar(1e-9) * (NavScalar(1) + std::abs(fix.t)))) {
+      if (what) *what = "gain (computed for another fix)";
+      return Status::bad_parameter;
+    }
+    if (d == 6) return update_scheduled<6>(fix, g);
+    return update_scheduled<3>(fix, g);
+  }
+
+  /// Off: the time update propagates only the state (no Φ, no P), for a filter that takes its
+  /// gains from a schedule (update_gnss_scheduled); P stays as it was. On by default.
+  void propagate_covariance(bool on) noexcept { propagate_P_ = on; }
+
   // ---- accessors ----
   const State& state() const noexcept { return mech_.state(); }
   const Mechanization<Scalar>& mechanization() const noexcept { return mech_; }
@@ -314,6 +360,8 @@ class ErrorStateFilter {
   NavScalar last_interval() const noexcept { return H_last_; }
   const Covariance& last_update_map() const noexcept { return IKH_last_; }            ///< G·(I − K·H)
   const Eigen::Matrix<CovScalar, n, 6>& last_gain() const noexcept { return K_last_; }  ///< G·K (first dim columns)
+  /// The last accepted update's gain as another filter takes it (update_gnss_scheduled).
+  const ScheduledGain& last_scheduled_gain() const noexcept { return gain_last_; }
   int last_update_dim() const noexcept { return dim_last_; }
   void mark_transition() noexcept { Phi_acc_.setIdentity(); }
   void accumulate_transition(bool on) noexcept {
@@ -405,6 +453,11 @@ class ErrorStateFilter {
   }
 
   Status time_update(const State& x0, const State& x1, const VecN& dth, const VecN& dv, NavScalar H) noexcept {
+    if (!propagate_P_) {  // scheduled gains: the state's history only
+      omega_S_ = dth / H;
+      push_history(x1, omega_S_, dth, dv, H);
+      return Status::ok;
+    }
     Eigen::Matrix<NavScalar, n, n> F;
     Eigen::Matrix<NavScalar, 9, 6> Gam;
     transition(x0.q_B_S, x0.R_B, x1.R_B, dth, dv, H, F, Gam);
@@ -473,10 +526,13 @@ class ErrorStateFilter {
     return hist_[std::size_t((hist_head_ - 1 - i + 2 * History) % History)];
   }
 
-  template <int d>
-  Status update(const GnssFix<NavScalar>& fix) noexcept {
+  /// What fix measures (header comment): y = ẑ − z of the navigated state at its time t_m, H_m at
+  /// t_m and R; with_lag also Φ(t_now, t_m) (*lagged: t_m before the last update interval's end).
+  template <int d, bool with_lag>
+  Status measurement(const GnssFix<NavScalar>& fix, Eigen::Matrix<CovScalar, d, 1>& y,
+                     Eigen::Matrix<CovScalar, d, n>& Hm, Eigen::Matrix<CovScalar, d, d>& Rm,
+                     Eigen::Matrix<CovScalar, n, n>& Phi, bool& lagged) const noexcept {
     using MatDN = Eigen::Matrix<CovScalar, d, n>;
-    using VecD = Eigen::Matrix<CovScalar, d, 1>;
     using MatDD = Eigen::Matrix<CovScalar, d, d>;
     const NavScalar t_now = mech_.state().t;
     const NavScalar tm = fix.t;
@@ -490,7 +546,8 @@ class ErrorStateFilter {
     const HistoryEntry& e0 = back(j);
     Quat<NavScalar> q = e0.q_B_S;
     VecN R = e0.R_B, V = e0.V_B, omega = e0.omega_S;
-    Eigen::Matrix<CovScalar, n, n> Phi = Eigen::Matrix<CovScalar, n, n>::Identity();  // Φ(t_now, t_m)
+    Phi.setIdentity();  // Φ(t_now, t_m)
+    lagged = j > 0;
     if (j > 0) {
       const HistoryEntry& e1 = back(j - 1);
       const NavScalar h = e1.H;
@@ -511,7 +568,7 @@ class ErrorStateFilter {
       // as I + (1 − s)(Φ_e1 − I) (first order in the fraction).
       Eigen::Matrix<NavScalar, n, n> F;
       Eigen::Matrix<NavScalar, 9, 6> Gam;
-      for (int i = j - 1; i >= 0; --i) {
+      for (int i = with_lag ? j - 1 : -1; i >= 0; --i) {
         const HistoryEntry& a = back(i + 1);
         const HistoryEntry& b = back(i);
         transition(a.q_B_S, a.R_B, b.R_B, b.dtheta, b.dv, b.H, F, Gam);
@@ -528,9 +585,8 @@ class ErrorStateFilter {
     // The fix's NED axes at its own geodetic position.
     const Geodetic<NavScalar> geo = geodetic_from_ecef(fix.r_E);
     const MatN C_B_N = C_B_E * ecef_from_ned_matrix(geo.lat, geo.lon);
-    MatDN Hm = MatDN::Zero();
-    VecD y;
-    MatDD Rm = MatDD::Zero();
+    Hm = MatDN::Zero();
+    Rm = MatDD::Zero();
     int row = 0;
     const VecN l = lever_S_;
     if (fix.has_position) {
@@ -557,61 +613,43 @@ class ErrorStateFilter {
       Rm.template block<3, 3>(row, row) =
           (C_B_N * fix.sigma_v_ned.cwiseAbs2().asDiagonal() * C_B_N.transpose()).template cast<CovScalar>();
     }
-    // Sensitivity to the error at t_now: H_now = H_m·Φ⁻¹ (solve Φᵀ·H_nowᵀ = H_mᵀ).
-    MatDN Hn = Hm;
-    if (j > 0) {
-      const Eigen::PartialPivLU<Eigen::Matrix<CovScalar, n, n>> lu(Phi.transpose());
-      Hn = lu.solve(Hm.transpose()).transpose();
-    }
-    if (!(y.allFinite() && Hn.allFinite() && Rm.allFinite())) return Status::non_finite_result;
-    const Eigen::Matrix<CovScalar, n, d> PHt = detail::lazy_product(P_, Hn.transpose());
-    MatDD S = detail::lazy_product(Hn, PHt) + Rm;
-    S = (CovScalar(0.5) * (S + S.transpose())).eval();
-    const Eigen::LLT<MatDD> llt(S);
-    if (llt.info() != Eigen::Success) return Status::not_positive_definite;
-    const CovScalar nis = y.dot(llt.solve(y));
+    return Status::ok;
+  }
+
+  /// Fills innovation_ and applies the gate; false (counted) if the fix is rejected.
+  template <int d>
+  bool gate(const Eigen::Matrix<CovScalar, d, 1>& y, const Eigen::Matrix<CovScalar, d, 1>& sigma, CovScalar nis,
+            NavScalar tm) noexcept {
     innovation_.dim = d;
     innovation_.y.setZero();
     innovation_.sigma.setZero();
     innovation_.y.template head<d>() = y;
-    innovation_.sigma.template head<d>() = S.diagonal().cwiseSqrt();
+    innovation_.sigma.template head<d>() = sigma;
     innovation_.nis = nis;
     innovation_.t = CovScalar(tm);
     innovation_.accepted = false;
     if (!(nis <= CovScalar(cfg_.chi2_gate[std::size_t(d - 1)]))) {
       ++rejected_;
       ++consecutive_rejections_;
-      return Status::measurement_rejected;
+      return false;
     }
-    const Eigen::Matrix<CovScalar, n, d> K = llt.solve(PHt.transpose()).transpose();
-    const Eigen::Matrix<CovScalar, n, n> IKH = Eigen::Matrix<CovScalar, n, n>::Identity() - detail::lazy_product(K, Hn);
-    Covariance Pp = detail::lazy_product(detail::lazy_product(IKH, P_), IKH.transpose()) +
-                    detail::lazy_product(detail::lazy_product(K, Rm), K.transpose());
-    const StateVector dx = K * y;
-    // Reset for the multiplicative attitude correction: φ⁺ = (I + ½[φ̂×])·φ − φ̂ (header comment).
-    const Vec3<CovScalar> phi_hat = dx.template segment<3>(Layout::attitude);
-    Eigen::Matrix<CovScalar, n, n> Gr = Eigen::Matrix<CovScalar, n, n>::Identity();
-    if (phi_hat.squaredNorm() > CovScalar(0)) {
-      Gr.template block<3, 3>(Layout::attitude, Layout::attitude) += CovScalar(0.5) * skew(phi_hat);
-      Pp = detail::lazy_product(detail::lazy_product(Gr, Pp), Gr.transpose());
-    }
-    Pp = (CovScalar(0.5) * (Pp + Pp.transpose())).eval();
-    if (!(Pp.allFinite() && dx.allFinite())) return Status::non_finite_result;
-    if (!positive_semidefinite(Pp)) return Status::not_positive_definite;
-    Mechanization<Scalar> m = mech_;
-    const Status c = m.correct(dx.template segment<3>(Layout::position).template cast<NavScalar>(),
-                               dx.template segment<3>(Layout::velocity).template cast<NavScalar>(),
-                               phi_hat.template cast<NavScalar>());
-    if (!is_ok(c)) return c;
+    return true;
+  }
+
+  /// The mechanization corrected by dx (a copy: *m), or its refusal.
+  Status corrected(const StateVector& dx, Mechanization<Scalar>* m) const noexcept {
+    *m = mech_;
+    return m->correct(dx.template segment<3>(Layout::position).template cast<NavScalar>(),
+                      dx.template segment<3>(Layout::velocity).template cast<NavScalar>(),
+                      dx.template segment<3>(Layout::attitude).template cast<NavScalar>());
+  }
+
+  /// Feedback of an accepted update (header comment): the corrected mechanization m, the sensor
+  /// and lever-arm estimates, the history restarted at the corrected state, the counters.
+  void commit(const Mechanization<Scalar>& m, const StateVector& dx) noexcept {
+    const NavScalar t_now = mech_.state().t;
     mech_ = m;
-    P_prior_ = P_;
     dx_last_ = dx;
-    IKH_last_ = detail::lazy_product(Gr, IKH);
-    K_last_.setZero();
-    K_last_.template leftCols<d>() = detail::lazy_product(Gr, K);
-    dim_last_ = d;
-    if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Gr, Phi_acc_);  // the reset is part of the error's map
-    P_ = Pp;
     b_g_ -= dx.template segment<3>(Layout::gyro_bias).template cast<NavScalar>();
     b_a_ -= dx.template segment<3>(Layout::accel_bias).template cast<NavScalar>();
     if constexpr (Layout::has_scale_factors) {
@@ -627,6 +665,89 @@ class ErrorStateFilter {
     innovation_.accepted = true;
     ++accepted_;
     consecutive_rejections_ = 0;
+  }
+
+  template <int d>
+  Status update(const GnssFix<NavScalar>& fix) noexcept {
+    using MatDN = Eigen::Matrix<CovScalar, d, n>;
+    using VecD = Eigen::Matrix<CovScalar, d, 1>;
+    using MatDD = Eigen::Matrix<CovScalar, d, d>;
+    VecD y;
+    MatDN Hm;
+    MatDD Rm;
+    Eigen::Matrix<CovScalar, n, n> Phi;
+    bool lagged = false;
+    const Status ms = measurement<d, true>(fix, y, Hm, Rm, Phi, lagged);
+    if (!is_ok(ms)) return ms;
+    // Sensitivity to the error at t_now: H_now = H_m·Φ⁻¹ (solve Φᵀ·H_nowᵀ = H_mᵀ).
+    MatDN Hn = Hm;
+    if (lagged) {
+      const Eigen::PartialPivLU<Eigen::Matrix<CovScalar, n, n>> lu(Phi.transpose());
+      Hn = lu.solve(Hm.transpose()).transpose();
+    }
+    if (!(y.allFinite() && Hn.allFinite() && Rm.allFinite())) return Status::non_finite_result;
+    const Eigen::Matrix<CovScalar, n, d> PHt = detail::lazy_product(P_, Hn.transpose());
+    MatDD S = detail::lazy_product(Hn, PHt) + Rm;
+    S = (CovScalar(0.5) * (S + S.transpose())).eval();
+    const Eigen::LLT<MatDD> llt(S);
+    if (llt.info() != Eigen::Success) return Status::not_positive_definite;
+    const CovScalar nis = y.dot(llt.solve(y));
+    if (!gate<d>(y, S.diagonal().cwiseSqrt(), nis, fix.t)) return Status::measurement_rejected;
+    const Eigen::Matrix<CovScalar, n, d> K = llt.solve(PHt.transpose()).transpose();
+    const Eigen::Matrix<CovScalar, n, n> IKH = Eigen::Matrix<CovScalar, n, n>::Identity() - detail::lazy_product(K, Hn);
+    Covariance Pp = detail::lazy_product(detail::lazy_product(IKH, P_), IKH.transpose()) +
+                    detail::lazy_product(detail::lazy_product(K, Rm), K.transpose());
+    const StateVector dx = K * y;
+    // Reset for the multiplicative attitude correction: φ⁺ = (I + ½[φ̂×])·φ − φ̂ (header comment).
+    const Vec3<CovScalar> phi_hat = dx.template segment<3>(Layout::attitude);
+    Eigen::Matrix<CovScalar, n, n> Gr = Eigen::Matrix<CovScalar, n, n>::Identity();
+    if (phi_hat.squaredNorm() > CovScalar(0)) {
+      Gr.template block<3, 3>(Layout::attitude, Layout::attitude) += CovScalar(0.5) * skew(phi_hat);
+      Pp = detail::lazy_product(detail::lazy_product(Gr, Pp), Gr.transpose());
+    }
+    Pp = (CovScalar(0.5) * (Pp + Pp.transpose())).eval();
+    if (!(Pp.allFinite() && dx.allFinite())) return Status::non_finite_result;
+    if (!positive_semidefinite(Pp)) return Status::not_positive_definite;
+    Mechanization<Scalar> m;
+    const Status c = corrected(dx, &m);
+    if (!is_ok(c)) return c;
+    P_prior_ = P_;
+    IKH_last_ = detail::lazy_product(Gr, IKH);
+    K_last_.setZero();
+    K_last_.template leftCols<d>() = detail::lazy_product(Gr, K);
+    dim_last_ = d;
+    gain_last_.t = fix.t;
+    gain_last_.dim = d;
+    gain_last_.K.setZero();
+    gain_last_.K.template leftCols<d>() = K;
+    gain_last_.S_inv.setZero();
+    gain_last_.S_inv.template topLeftCorner<d, d>() = llt.solve(MatDD::Identity());
+    gain_last_.sigma.setZero();
+    gain_last_.sigma.template head<d>() = S.diagonal().cwiseSqrt();
+    if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Gr, Phi_acc_);  // the reset is part of the error's map
+    P_ = Pp;
+    commit(m, dx);
+    return Status::ok;
+  }
+
+  template <int d>
+  Status update_scheduled(const GnssFix<NavScalar>& fix, const ScheduledGain& g) noexcept {
+    Eigen::Matrix<CovScalar, d, 1> y;
+    Eigen::Matrix<CovScalar, d, n> Hm;
+    Eigen::Matrix<CovScalar, d, d> Rm;
+    Eigen::Matrix<CovScalar, n, n> Phi;
+    bool lagged = false;
+    const Status ms = measurement<d, false>(fix, y, Hm, Rm, Phi, lagged);
+    if (!is_ok(ms)) return ms;
+    if (!y.allFinite()) return Status::non_finite_result;
+    const CovScalar nis = y.dot(g.S_inv.template topLeftCorner<d, d>() * y);
+    if (!gate<d>(y, g.sigma.template head<d>(), nis, fix.t)) return Status::measurement_rejected;
+    const StateVector dx = g.K.template leftCols<d>() * y;
+    if (!dx.allFinite()) return Status::non_finite_result;
+    Mechanization<Scalar> m;
+    const Status c = corrected(dx, &m);
+    if (!is_ok(c)) return c;
+    commit(m, dx);
     return Status::ok;
   }
 
@@ -652,7 +773,9 @@ class ErrorStateFilter {
   Covariance IKH_last_{Covariance::Identity()};
   Eigen::Matrix<CovScalar, n, 6> K_last_{Eigen::Matrix<CovScalar, n, 6>::Zero()};
   int dim_last_{0};
+  ScheduledGain gain_last_{};
   bool accumulate_phi_{false};
+  bool propagate_P_{true};
   bool configured_{false};
   bool initialized_{false};
 };

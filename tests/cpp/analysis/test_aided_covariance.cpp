@@ -1,7 +1,8 @@
 // Tests of sins/analysis/aided_covariance.hpp against a Monte Carlo of the aided system
-// (docs/aided_navigation.md §6–7): every realization corrupts the ascent's exact IMU with its own
-// sensor errors (imu/sensor_model.hpp), draws its own GNSS fixes (analysis/gnss_simulation.hpp)
-// and initial errors, and runs the filter (flight/error_state_filter.hpp) on them. The GNSS is
+// (docs/aided_navigation.md §6–7), the library's (analysis/aided_monte_carlo.hpp): every realization
+// corrupts the ascent's exact IMU with its own sensor errors (imu/sensor_model.hpp), draws its own
+// GNSS fixes (analysis/gnss_simulation.hpp) and initial errors, and runs the filter
+// (flight/error_state_filter.hpp) on them. The GNSS is
 // 1 Hz position + velocity with a 60 s outage, 200–260 s, on the first 360 s of the ascent.
 //  * Filter model = truth model: the Monte Carlo's error variances equal the filter's P inside
 //    the family-wise χ² band, per axis and output time; NEES and NIS inside theirs.
@@ -14,239 +15,63 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <thread>
 #include <vector>
 
-#include "launch_vehicle_fixture.hpp"
+#include "aided_case.hpp"
 #include "sins/analysis/aided_budget.hpp"
 #include "sins/analysis/aided_covariance.hpp"
-#include "sins/analysis/distributions.hpp"
-#include "sins/analysis/gnss_simulation.hpp"
-#include "sins/flight/error_state_filter.hpp"
-#include "sins/imu/random.hpp"
-#include "sins/imu/sensor_model.hpp"
 
-namespace aided_cov_test {
-
-using sins::Status;
-using sins::Vec3;
-using Cov = Eigen::Matrix<double, 15, 15>;
-
-constexpr std::size_t kSamples = 72001;  // 360 s at T0 = 5 ms
-constexpr std::size_t kStride = 2000;    // outputs every 10 s
-// Realizations: 48 (≈ 3 s a case on two cores, release); 8 under the sanitizers, which check the
-// memory of the same code path, not the statistics (the bands below follow N).
-#ifdef SINS_TEST_SANITIZED
-constexpr std::size_t kRealizations = 8;
-#else
-constexpr std::size_t kRealizations = 48;
-#endif
-
-/// The first kSamples samples of the default ascent.
-inline const sins::TruthTrajectory<double>& ascent_360() {
-  static const sins::TruthTrajectory<double> t = [] {
-    const auto& L = sins_test::default_launch();
-    sins::TruthTrajectory<double> c = L.truth;
-    c.resize(kSamples);
-    return c;
-  }();
-  return t;
-}
-
-/// A tactical-grade IMU (gyro bias 1°/h, ARW 0.01°/√h·…; accelerometer bias 0.5 mg, VRW
-/// 5e-4 m/s/√s, random walk 1e-5 m/s²/√s) in SI.
-inline sins::ImuErrorParams<double> tactical_imu() {
-  sins::ImuErrorParams<double> p;
-  p.gyro.bias_sigma = Vec3<double>::Constant(5e-6);
-  p.gyro.white_noise_density = Vec3<double>::Constant(3e-6);
-  p.accel.bias_sigma = Vec3<double>::Constant(5e-3);
-  p.accel.white_noise_density = Vec3<double>::Constant(5e-4);
-  p.accel.rate_random_walk = Vec3<double>::Constant(1e-5);
-  return p;
-}
-
-inline sins::AidedCovarianceConfig<> config(double filter_accel_bias_scale) {
-  const auto& L = sins_test::default_launch();
-  sins::AidedCovarianceConfig<> c;
-  c.filter.mechanization.gravity = L.params.gravity();
-  c.filter.frame = L.params.site.base_frame();
-  c.filter.imu = tactical_imu();
-  c.filter.imu.accel.bias_sigma *= filter_accel_bias_scale;
-  c.filter.sigma_position_B = Vec3<double>::Constant(5);
-  c.filter.sigma_velocity_B = Vec3<double>::Constant(0.05);
-  c.filter.sigma_attitude_B = Vec3<double>::Constant(5e-4);
-  c.filter.chi2_gate.fill(std::numeric_limits<double>::infinity());  // the statistics see every fix
-  c.truth_imu = tactical_imu();
-  c.truth_sigma_position_B = c.filter.sigma_position_B;
-  c.truth_sigma_velocity_B = c.filter.sigma_velocity_B;
-  c.truth_sigma_attitude_B = c.filter.sigma_attitude_B;
-  c.gnss.rate_hz = 1;
-  c.gnss.first_fix_t = 1;
-  c.gnss.sigma_r_white_ned = Vec3<double>::Constant(3);
-  c.gnss.sigma_v_white_ned = Vec3<double>::Constant(0.1);
-  c.gnss.with_velocity = true;
-  REQUIRE(c.gnss.add_outage(200, 260, "outage") == Status::ok);
-  c.output_stride = kStride;
-  return c;
-}
-
-// Catch2's assertions are not thread-safe: a realization records its first failure and the
-// main thread checks it.
-#define SINS_MC_REQUIRE(cond)             \
-  do {                                    \
-    if (!(cond)) {                        \
-      out.failure = #cond;                \
-      return out;                         \
-    }                                     \
-  } while (false)
-
-/// One realization's errors [δR, δV, φ] at the outputs, the filter's nav covariance there, and
-/// the NIS of each fix (6 dof).
-struct Realization {
-  std::vector<Eigen::Matrix<double, 9, 1>> e;
-  std::vector<Eigen::Matrix<double, 9, 9>> P;
-  std::vector<double> nis;
-  const char* failure{nullptr};
-};
-
-inline Realization run_one(const sins::AidedCovarianceConfig<>& c, std::uint64_t seed, std::uint64_t r) {
-  const auto& T = ascent_360();
-  Realization out;
-  sins::SensorErrorModel<double> gyro, accel;
-  SINS_MC_REQUIRE(gyro.configure(c.truth_imu.gyro, T.dt) == Status::ok);
-  SINS_MC_REQUIRE(accel.configure(c.truth_imu.accel, T.dt) == Status::ok);
-  gyro.start_run(seed, r, sins::SensorId::gyro);
-  accel.start_run(seed, r, sins::SensorId::accel);
-  sins::GnssSimulation<double> fixes;
-  SINS_MC_REQUIRE(sins::simulate_gnss(T, c.filter.frame, c.gnss, seed, r, &fixes) == Status::ok);
-  // Initial errors from their own streams: δx(0) ~ N(0, diag σ²); q̂ = exp(−φ)∘q so that
-  // attitude_error_B(q, q̂) = φ.
-  auto draw3 = [&](sins::ErrorTerm term, const Vec3<double>& s) {
-    sins::NormalStream z(sins::StreamKey{seed, r, sins::SensorId::initial, term});
-    Vec3<double> v;
-    for (int j = 0; j < 3; ++j) v(j) = s(j) * z.next<double>();
-    return v;
-  };
-  sins::NavState<double> x0 = T.state(0);
-  x0.R_B += draw3(sins::ErrorTerm::init_position, c.truth_sigma_position_B);
-  x0.V_B += draw3(sins::ErrorTerm::init_velocity, c.truth_sigma_velocity_B);
-  x0.q_B_S = sins::quat_from_rotation_vector(Vec3<double>(-draw3(sins::ErrorTerm::init_attitude, c.truth_sigma_attitude_B))) * x0.q_B_S;
-  sins::ErrorStateFilter<double> f;
-  SINS_MC_REQUIRE(f.configure(c.filter) == Status::ok);
-  SINS_MC_REQUIRE(f.initialize(x0) == Status::ok);
-  auto record = [&](std::size_t k) {
-    Eigen::Matrix<double, 9, 1> e;
-    e.segment<3>(0) = f.state().R_B - T.R_B[k];
-    e.segment<3>(3) = f.state().V_B - T.V_B[k];
-    e.segment<3>(6) = sins::attitude_error_B(T.q_B_S[k], f.state().q_B_S);
-    out.e.push_back(e);
-    out.P.push_back(f.covariance().topLeftCorner<9, 9>());
-  };
-  record(0);
-  std::size_t next = 0;
-  for (std::size_t k = 1; k < T.t.size(); ++k) {
-    SINS_MC_REQUIRE(f.step_increment(gyro.corrupt_increment(T.dtheta_S[k - 1]), accel.corrupt_increment(T.dv_S[k - 1]), T.dt) ==
-            Status::ok);
-    if (f.mechanization().pending_samples() == 0) {
-      const double t = f.state().t;
-      while (next < fixes.size() && fixes.t_arrival[next] <= t + 1e-9 * (1 + t)) {
-        SINS_MC_REQUIRE(f.update_gnss(fixes.fixes[next]) == Status::ok);
-        out.nis.push_back(f.innovation().nis);
-        ++next;
-      }
-    }
-    if (k % kStride == 0) record(k);
-  }
-  return out;
-}
-
-/// n realizations on two threads (each realization's draws depend on (seed, r) only).
-inline std::vector<Realization> run_monte_carlo(const sins::AidedCovarianceConfig<>& c, std::size_t n) {
-  std::vector<Realization> all(n);
-  auto work = [&](std::size_t first) {
-    for (std::size_t r = first; r < n; r += 2) all[r] = run_one(c, 20261224, r);
-  };
-  std::thread t1(work, 1);
-  work(0);
-  t1.join();
-  for (const auto& r : all) {
-    INFO(r.failure);
-    REQUIRE(r.failure == nullptr);
-  }
-  return all;
-}
-
-/// Bonferroni band of (1/N)·Σ z² for N standard normals, family-wise level alpha over m tests.
-inline std::pair<double, double> chi2_band(double N, double alpha, double m) {
-  const double a = alpha / m;
-  return {sins::chi2_quantile(0.5 * a, N) / N, sins::chi2_quantile(1 - 0.5 * a, N) / N};
-}
-
-/// The Monte Carlo's variance of each component at each output over the reference variance
-/// `ref` (a 15×15 per output), checked against the family-wise band; returns the ratios.
-inline std::vector<Eigen::Matrix<double, 9, 1>> check_variances(const std::vector<Realization>& mc,
-                                                                const std::vector<Cov>& ref, double alpha) {
-  const std::size_t N = mc.size(), m = ref.size();
-  const auto band = chi2_band(double(N), alpha, double(9 * m));
-  std::vector<Eigen::Matrix<double, 9, 1>> ratios(m);
-  int outside = 0;
-  for (std::size_t j = 0; j < m; ++j) {
-    for (int i = 0; i < 9; ++i) {
-      double s = 0;
-      for (const auto& r : mc) s += r.e[j](i) * r.e[j](i);
-      ratios[j](i) = s / (double(N) * ref[j](i, i));
-      if (!(ratios[j](i) >= band.first && ratios[j](i) <= band.second)) {
-        ++outside;
-        UNSCOPED_INFO("output " << j << " component " << i << ": ratio " << ratios[j](i) << " outside ["
-                                << band.first << ", " << band.second << "]");
-      }
-    }
-  }
-  CHECK(outside == 0);
-  return ratios;
-}
-
-}  // namespace aided_cov_test
 
 
 // Filter model = truth model. N = 48 realizations: the band of s²/σ² at family-wise 1e-3 over
 // 37 × 9 tests is [0.32, 2.26] (χ²_48, Bonferroni): it catches a σ off by a factor 1.8 at any
-// one (component, time); the NEES and NIS sums pool 9N = 432 and 6N = 288 degrees of freedom
-// and catch a covariance off by 30 % / 45 % at any output / fix (bands [0.74, 1.31] over 37
-// outputs and [0.66, 1.44] over the 300 fixes, family-wise 1e-3).
+// one (component, time); the NEES sums pool 9N = 432 degrees of freedom and catch a covariance off
+// by 30 % at any output (band [0.74, 1.31] over 37 outputs); the NIS sums pool the fixes of each
+// 10 s window, 6·10·N = 2880 dof, and catch an innovation covariance off by 11 % in any of the 31
+// windows that have fixes (band [0.89, 1.11] for a full window, family-wise 1e-3).
 TEST_CASE("aided Monte Carlo: filter model = truth model is consistent (variances, NEES, NIS)", "[aided]") {
   const auto c = aided_cov_test::config(1.0);
   sins::AidedCovarianceResult<15> cov;
   REQUIRE(sins::aided_covariance(aided_cov_test::ascent_360(), c, &cov) == sins::Status::ok);
   REQUIRE(cov.size() == 37);
-  const auto mc = aided_cov_test::run_monte_carlo(c, aided_cov_test::kRealizations);
+  // Both gain modes (analysis/aided_monte_carlo.hpp): each realization's own filter, and the gains
+  // of the filter run along the truth (NEES then against that run's P).
+  const auto gain = GENERATE(sins::AidedGain::per_realization, sins::AidedGain::scheduled);
+  CAPTURE(int(gain));
+  const auto mc = aided_cov_test::run_monte_carlo(c, aided_cov_test::kRealizations, gain);
   aided_cov_test::check_variances(mc, cov.P_filter, 1e-3);
-  // NEES over the nav states per output: Σ_r e_rᵀ P_r⁻¹ e_r ~ χ²_{9N}.
-  const double N = double(mc.size());
+  // NEES over the nav states per output, each realization against its own filter's P:
+  // N·mean(ε) = Σ_r e_rᵀ P_r⁻¹ e_r ~ χ²_{9N}.
+  const double N = double(mc.runs);
   const auto nees_band = aided_cov_test::chi2_band(9 * N, 1e-3, double(cov.size()));
   int nees_out = 0;
   for (std::size_t j = 0; j < cov.size(); ++j) {
-    double s = 0;
-    for (const auto& r : mc) s += r.e[j].dot(r.P[j].ldlt().solve(r.e[j]));
-    const double v = s / (9 * N);
+    const double v = mc.mean(j, sins::nees_nav) / 9;
     if (!(v >= nees_band.first && v <= nees_band.second)) {
       ++nees_out;
       UNSCOPED_INFO("NEES/9 at output " << j << " = " << v);
     }
   }
   CHECK(nees_out == 0);
-  // NIS per fix: Σ_r NIS_r ~ χ²_{6N}.
-  const std::size_t fixes = mc[0].nis.size();
-  REQUIRE(fixes == cov.fixes_applied);
-  const auto nis_band = aided_cov_test::chi2_band(6 * N, 1e-3, double(fixes));
+  // NIS pooled over the fixes of each output window (10 s): Σ_r Σ_fixes NIS ~ χ²_{Σ dim}. Every
+  // realization tests the same fixes (the gate is off), so the dimensions' mean is exact.
+  double fixes = 0;
+  int windows = 0;
+  for (std::size_t j = 1; j < cov.size(); ++j) {
+    fixes += mc.mean(j, sins::nis_dof) / 6;
+    if (mc.mean(j, sins::nis_dof) > 0) ++windows;
+  }
+  REQUIRE(fixes == double(cov.fixes_applied));
+  CHECK(windows == 31);  // 36 windows, five inside the outage 200–260 s
   int nis_out = 0;
-  for (std::size_t i = 0; i < fixes; ++i) {
-    double s = 0;
-    for (const auto& r : mc) s += r.nis[i];
-    const double v = s / (6 * N);
-    if (!(v >= nis_band.first && v <= nis_band.second)) {
+  for (std::size_t j = 1; j < cov.size(); ++j) {
+    const double dof = N * mc.mean(j, sins::nis_dof);
+    if (dof == 0) continue;  // the outage's windows
+    const auto band = aided_cov_test::chi2_band(dof, 1e-3, double(windows));
+    const double v = mc.mean(j, sins::nis_sum) / mc.mean(j, sins::nis_dof);
+    if (!(v >= band.first && v <= band.second)) {
       ++nis_out;
-      UNSCOPED_INFO("NIS/6 at fix " << i << " = " << v);
+      UNSCOPED_INFO("NIS per dof in window " << j << " = " << v << " outside [" << band.first << ", " << band.second << "]");
     }
   }
   CHECK(nis_out == 0);
@@ -274,7 +99,7 @@ TEST_CASE("aided covariance: a mismodelled filter's true covariance and its own 
       if (under > 2 * band.second) {  // 2×: the Monte Carlo's own scatter cannot pull it inside
         ++predicted;
         double s = 0;
-        for (const auto& r : mc) s += r.e[j](i) * r.e[j](i);
+        for (std::size_t r = 0; r < mc.runs; ++r) s += mc.e(r, j, i) * mc.e(r, j, i);
         if (s / (double(aided_cov_test::kRealizations) * cov.P_filter[j](i, i)) > band.second) ++shown;
       }
     }
@@ -389,13 +214,13 @@ TEST_CASE("aided budget: the terms add up to the true covariance, and one term m
   const std::size_t k = 5;  // accel_bias in `expected`
   REQUIRE(expected[k] == AidedTerm::accel_bias);
   const auto mc = aided_cov_test::run_monte_carlo(one, aided_cov_test::kRealizations);
-  const double N = double(mc.size());
+  const double N = double(mc.runs);
   const auto band = aided_cov_test::chi2_band(N, 1e-3, 9.0 * double(m - 1));
   int outside = 0;
   for (std::size_t j = 1; j < m; ++j)
     for (int i = 0; i < 9; ++i) {
       double s = 0;
-      for (const auto& r : mc) s += r.e[j](i) * r.e[j](i);
+      for (std::size_t r = 0; r < mc.runs; ++r) s += mc.e(r, j, i) * mc.e(r, j, i);
       const double ratio = s / (N * b.contribution[k][j](i, i));
       if (!(ratio >= band.first && ratio <= band.second)) {
         ++outside;
