@@ -18,6 +18,7 @@ void bind_replay(py::module_& m);         // analysis/bind_replay.cpp: replay of
 void bind_poses(py::module_& m);          // truth/bind_poses.cpp: truth from own poses / waypoints
 void bind_aided_replay(py::module_& m);   // analysis/bind_aided_replay.cpp: GNSS-aided replay of recorded logs
 void bind_gnss_simulation(py::module_& m);  // analysis/bind_gnss_simulation.cpp: GNSS fixes from a truth
+void bind_aided_covariance(py::module_& m);  // analysis/bind_aided_covariance.cpp: aided covariance and budget
 }  // namespace sins_py
 
 PYBIND11_MODULE(_core, m) {
@@ -37,4 +38,5 @@ PYBIND11_MODULE(_core, m) {
   sins_py::bind_poses(m);
   sins_py::bind_aided_replay(m);
   sins_py::bind_gnss_simulation(m);
+  sins_py::bind_aided_covariance(m);
 }

@@ -10,21 +10,10 @@
 
 #include "../truth/truth_arg.hpp"
 #include "bind_common.hpp"
+#include "gnss_arg.hpp"
 #include "sins/analysis/gnss_simulation.hpp"
 
 namespace sins_py {
-namespace {
-
-sins::Vec3<double> vec3_or_scalar(const py::object& o, const char* name) {
-  if (py::isinstance<py::float_>(o) || py::isinstance<py::int_>(o)) {
-    const double v = o.cast<double>();
-    return sins::Vec3<double>::Constant(v);
-  }
-  array_d a = checked(o, name, 3, -1);
-  return row3(a, 0);
-}
-
-}  // namespace
 
 void bind_gnss_simulation(py::module_& m) {
   m.def(
@@ -35,30 +24,10 @@ void bind_gnss_simulation(py::module_& m) {
          const py::object& rep_r, const py::object& rep_v, const py::object& outages, std::uint64_t seed,
          std::uint64_t realization) {
         const sins::TruthTrajectory<double> tr = truth_arg(truth_o);
-        sins::GnssErrorParams<double> p;
-        p.rate_hz = rate_hz;
-        p.first_fix_t = first_o.is_none() ? tr.t.front() : first_o.cast<double>();
-        p.sigma_r_white_ned = vec3_or_scalar(srw, "sigma_r_white_ned");
-        p.sigma_v_white_ned = vec3_or_scalar(svw, "sigma_v_white_ned");
-        p.sigma_r_gm_ned = vec3_or_scalar(srg, "sigma_r_gm_ned");
-        p.tau_r_gm = vec3_or_scalar(tau, "tau_r_gm");
-        p.latency = latency;
-        p.lever_arm_S = vec3_or_scalar(lever, "lever_arm_S");
-        p.with_position = with_position, p.with_velocity = with_velocity;
-        p.report_model_sigma = report_model_sigma;
-        p.reported_sigma_r_ned = vec3_or_scalar(rep_r, "reported_sigma_r_ned");
-        p.reported_sigma_v_ned = vec3_or_scalar(rep_v, "reported_sigma_v_ned");
         std::vector<std::string> names;
-        for (const py::handle& w : outages) {
-          const py::sequence s = py::reinterpret_borrow<py::sequence>(w);
-          if (s.size() != 2 && s.size() != 3)
-            throw py::value_error("outages: each window is (start, end) or (start, end, name)");
-          const std::string nm = s.size() == 3 ? s[2].cast<std::string>() : std::string();
-          const char* what = "";
-          if (!is_ok(p.add_outage(s[0].cast<double>(), s[1].cast<double>(), nm.c_str(), &what)))
-            throw py::value_error(std::string(what));
-          names.push_back(nm);
-        }
+        const sins::GnssErrorParams<double> p =
+            gnss_params(rate_hz, first_o, srw, svw, srg, tau, latency, lever, with_position, with_velocity,
+                        report_model_sigma, rep_r, rep_v, outages, tr.t.front(), &names);
         sins::GnssSimulation<double> sim;
         const char* what = "";
         sins::Status st;

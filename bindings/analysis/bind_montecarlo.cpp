@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "alignment_arg.hpp"
+#include "aiding_arg.hpp"
+#include "sins/analysis/aided_monte_carlo.hpp"
 #include "bind_common.hpp"
 #include "sins/analysis/monte_carlo.hpp"
 #include "truth/truth_arg.hpp"
@@ -19,7 +21,7 @@ namespace {
 
 py::dict moments_out(const sins::ErrorMoments& m) {
   const auto n_out = py::ssize_t(m.n_out);
-  array_d mean = new_array(n_out, sins::error_components), m2 = new_array(n_out, sins::error_components);
+  array_d mean = new_array(n_out, m.components), m2 = new_array(n_out, m.components);
   std::copy(m.mean.begin(), m.mean.end(), mean.mutable_data());
   std::copy(m.m2.begin(), m.m2.end(), m2.mutable_data());
   py::dict d;
@@ -31,9 +33,12 @@ py::dict moments_out(const sins::ErrorMoments& m) {
 
 sins::ErrorMoments moments_in(const py::handle& obj, const char* name) {
   py::dict d = py::reinterpret_borrow<py::dict>(obj);
-  array_d mean = checked(d["mean"], (std::string(name) + "['mean']").c_str(), -1, sins::error_components);
-  array_d m2 = checked(d["m2"], (std::string(name) + "['m2']").c_str(), mean.shape(0), sins::error_components);
-  sins::ErrorMoments m(std::size_t(mean.shape(0)));
+  const std::string mean_name = std::string(name) + "['mean']";
+  const array_d probe = require_float64(d["mean"], mean_name.c_str());
+  if (probe.ndim() != 2) throw py::value_error(mean_name + ": expected shape (n_out, components)");
+  array_d mean = checked(d["mean"], mean_name.c_str(), -1, probe.shape(1));
+  array_d m2 = checked(d["m2"], (std::string(name) + "['m2']").c_str(), mean.shape(0), mean.shape(1));
+  sins::ErrorMoments m(std::size_t(mean.shape(0)), int(mean.shape(1)));
   m.count = py::cast<std::uint64_t>(d["count"]);
   std::copy(mean.data(), mean.data() + mean.size(), m.mean.begin());
   std::copy(m2.data(), m2.data() + m2.size(), m.m2.begin());
@@ -46,7 +51,7 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
              std::size_t block_size, std::size_t first_block, std::size_t end_block, sins::ImuForm form, int coning,
              const sins::GravityModel<double>& gm, bool keep_runs, const py::object& progress,
              const sins::InitialErrorParams<double>& init, const sins::AlignmentConfig& alignment, sins::IsaPath isa,
-             const py::object& after_realization) {
+             const py::object& after_realization, const py::object& aided_obj) {
   sins::MonteCarloConfig<S> cfg;
   cfg.isa = isa;
   cfg.init = init;
@@ -66,6 +71,9 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
   const char* what = nullptr;
   const sins::Status v = sins::validate(truth, cfg, &what);
   if (!is_ok(v)) throw py::value_error(std::string(what) + ": " + sins::to_string(v));
+  const bool aided = !aided_obj.is_none();
+  sins::AidingConfig<S> aiding;
+  if (aided) aiding = aiding_arg<S>(aided_obj, truth, sins::masked(cfg.imu, mask));
   const std::size_t n_out = sins::output_count(truth.size(), stride);
   const std::uint64_t run0 = std::uint64_t(cfg.first_block) * block_size;
   const std::uint64_t run1 = std::min<std::uint64_t>(runs, std::uint64_t(cfg.chunk_end()) * block_size);
@@ -107,7 +115,8 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
   sins::Status s;
   {
     py::gil_scoped_release release;
-    s = sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what, hook);
+    s = aided ? sins::run_aided_monte_carlo(truth, cfg, aiding, out, curves_ptr, fn, &what, hook)
+              : sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what, hook);
   }
   if (interrupted) throw py::error_already_set();
   if (s == sins::Status::cancelled) {
@@ -126,6 +135,7 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
     return t;
   }();
   if (keep_runs) d["curves"] = curves;
+  if (aided) d["consistency"] = moments_out(out.consistency);
   return d;
 }
 
@@ -153,7 +163,8 @@ void bind_montecarlo(py::module_& m) {
          std::uint64_t seed, unsigned threads, std::size_t stride, std::size_t block_size, std::size_t first_block,
          std::size_t end_block, const std::string& form, int coning, const std::string& gravity_model, const py::object& spin_obj,
          const std::string& scalar, bool keep_runs, const py::object& progress, const py::object& init_obj,
-         const py::object& alignment_obj, const std::string& isa_name, const py::object& after_realization) {
+         const py::object& alignment_obj, const std::string& isa_name, const py::object& after_realization,
+         const py::object& aided_obj) {
         sins::IsaPath isa = sins::IsaPath::automatic;
         if (!sins::isa_path_from_string(isa_name.c_str(), &isa))
           throw py::value_error("isa: must be 'auto', 'scalar', 'avx2' or 'avx512', got '" + isa_name + "'");
@@ -176,19 +187,22 @@ void bind_montecarlo(py::module_& m) {
         const sins::AlignmentConfig alignment = alignment_arg(alignment_obj, truth, gm, &pad);
         if (scalar == "float")
           return run<float>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                            coning, gm, keep_runs, progress, init, alignment, isa, after_realization);
+                            coning, gm, keep_runs, progress, init, alignment, isa, after_realization, aided_obj);
         return run<double>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
-                           coning, gm, keep_runs, progress, init, alignment, isa, after_realization);
+                           coning, gm, keep_runs, progress, init, alignment, isa, after_realization, aided_obj);
       },
       py::arg("truth"), py::arg("gyro"), py::arg("accel"), py::arg("terms"), py::arg("runs"), py::arg("seed"),
       py::arg("threads") = 0, py::arg("output_stride") = 200, py::arg("block_size") = 4, py::arg("first_block") = 0,
       py::arg("end_block") = 0, py::arg("form") = "increments", py::arg("coning_samples") = 2, py::arg("gravity_model") = "central",
       py::arg("spin_axis_B") = py::none(), py::arg("scalar") = "double", py::arg("keep_runs") = false,
       py::arg("progress") = py::none(), py::arg("init") = py::none(), py::arg("alignment") = py::none(),
-      py::arg("isa") = "auto", py::arg("_after_realization") = py::none(),
+      py::arg("isa") = "auto", py::arg("_after_realization") = py::none(), py::arg("aided") = py::none(),
       "Low-level: run the realizations of blocks [first_block, end_block) and return their moments\n"
       "(count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S), t (n_out,) and the\n"
       "instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.\n"
+      "aided: None, or the dict sins.monte_carlo(gnss=...) builds: the GNSS-aided system\n"
+      "(analysis/aided_monte_carlo.hpp), and the result has 'consistency' (count, mean, m2 of shape\n"
+      "(n_out, 7): NEES nav/R/V/phi, NIS sum, NIS dof, fixes rejected).\n"
       "_after_realization: tests only, callable(r) run in the worker thread (GIL acquired) after\n"
       "realization r is recorded, to order events without timing; raising in it is a worker failure.");
 
@@ -216,7 +230,8 @@ void bind_montecarlo(py::module_& m) {
         ms.reserve(n);
         for (std::size_t i = 0; i < n; ++i) ms.push_back(moments_in(chunks[i], ("chunks[" + std::to_string(i) + "]").c_str()));
         for (std::size_t i = 1; i < n; ++i)
-          if (ms[i].n_out != ms[0].n_out) throw py::value_error("chunks: different numbers of output times");
+          if (ms[i].n_out != ms[0].n_out || ms[i].components != ms[0].components)
+            throw py::value_error("chunks: different numbers of output times or components");
         // Chunks are the nodes (L, c) of the canonical tree; above level L the tree over chunk
         // indices is the same tree, so reduce them with the same reducer.
         sins::TreeReducer red(0, n);

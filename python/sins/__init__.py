@@ -11,11 +11,13 @@ from .sensors import corrupt, imu_params, parse_quantity, sensor_params  # noqa:
 from .allan import model_adev, plot_allan, read_ieee_coefficients  # noqa: F401  (Allan deviation)
 from .montecarlo import PAPER_TERMS, MonteCarloResult, monte_carlo  # noqa: F401
 from .stats import rms_interval  # noqa: F401  (chi-square interval of an RMS)
-from .budget import covariance, error_budget  # noqa: F401  (linear covariance analysis, budgets)
+from .budget import aided_covariance, covariance, error_budget  # noqa: F401  (linear covariance, budgets; aided)
 from . import injection  # noqa: F401  (injection accuracy: orbit-element errors at cutoff)
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
 from . import study  # noqa: F401  (trade studies from one TOML file: python -m sins study)
-from .trajectory import launch_vehicle_params, launch_vehicle_trajectory, plot_trajectory, truth_gravity  # noqa: F401
+from .trajectory import (  # noqa: F401
+    launch_vehicle_params, launch_vehicle_trajectory, plot_trajectory, truth_base_frame, truth_gravity,
+)
 from .poses import (  # noqa: F401  (bring your own trajectory: poses, waypoints)
     read_poses, replay_initial_state, truth_from_poses, truth_from_waypoints, validation_report, write_imu_log,
 )
@@ -25,8 +27,8 @@ from .replay import (  # noqa: F401  (recorded IMU logs on the rotating Earth)
 
 __version__ = getattr(_core, "__version__", "0.0.0")
 __all__ = [n for n in dir(_core) if not n.startswith("_")] + [
-    "PAPER_TERMS", "MonteCarloResult", "monte_carlo", "rms_interval",
-    "truth_gravity", "replay", "read_imu_log", "stationary_alignment", "compare_reference", "circle_log",
+    "PAPER_TERMS", "MonteCarloResult", "monte_carlo", "rms_interval", "aided_covariance",
+    "truth_gravity", "truth_base_frame", "replay", "read_imu_log", "stationary_alignment", "compare_reference", "circle_log",
     "write_imu_csv", "write_reference_csv",
     "truth_from_poses", "truth_from_waypoints", "read_poses", "write_imu_log", "replay_initial_state",
     "validation_report",

@@ -953,6 +953,14 @@ class PoseSpline:
         """
         the position curve's sample (knot) times [s]
         """
+def _aided_covariance(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], init: typing.Any, aided: typing.Any, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, budget: bool = False) -> dict:
+    """
+    Low-level (GIL released): the aided covariance of the 15-state filter along the truth (truth model: the
+    sensors masked by terms, init's sigma of the init terms on, the GNSS of `aided`; filter model: `aided`, the
+    dict sins.aiding.aiding_config builds). Returns t (n,), P_filter and P_true (n, 15, 15) in the layout
+    dR_B, dV_B, phi_B, gyro bias, accel bias; fixes_applied; with budget also terms (names) and contribution
+    (one (n, 15, 15) per term). Use sins.aided_covariance() instead.
+    """
 def _aided_replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool, lat: typing.SupportsFloat | typing.SupportsIndex, lon: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, v_ned: typing.Any, rpy: typing.Any, mount: typing.Any, gravity: str, coning_samples: typing.SupportsInt | typing.SupportsIndex, max_dt: typing.SupportsFloat | typing.SupportsIndex, imu: ImuErrorParams, sigma_position: typing.Any, sigma_velocity: typing.Any, sigma_attitude: typing.Any, lever_arm: typing.Any, sigma_lever_arm: typing.Any, estimate_lever_arm: bool, fix_t: typing.Any, fix_r_E: typing.Any, fix_sigma_r_ned: typing.Any, fix_v_E: typing.Any, fix_sigma_v_ned: typing.Any, outages: typing.Any, output_stride: typing.SupportsInt | typing.SupportsIndex, max_rejections: typing.SupportsInt | typing.SupportsIndex, smooth: bool, chi2_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
     """
     Low-level aided replay (GIL released; analysis/aided_replay.hpp): the replay's log and initial state,
@@ -973,11 +981,14 @@ def _merge_moments_tree(chunks: list) -> dict:
     Merge the moments of consecutive aligned chunks (each 2^L blocks, in order) exactly as the
     single-process tree does, so a cluster reproduces a laptop bit for bit.
     """
-def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None, isa: str = 'auto', _after_realization: typing.Any = None) -> dict:
+def _monte_carlo_moments(truth: typing.Any, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], runs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0, output_stride: typing.SupportsInt | typing.SupportsIndex = 200, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, form: str = 'increments', coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, gravity_model: str = 'central', spin_axis_B: typing.Any = None, scalar: str = 'double', keep_runs: bool = False, progress: typing.Any = None, init: typing.Any = None, alignment: typing.Any = None, isa: str = 'auto', _after_realization: typing.Any = None, aided: typing.Any = None) -> dict:
     """
     Low-level: run the realizations of blocks [first_block, end_block) and return their moments
     (count, mean, m2 of shape (n_out, 12): dR_B, dV_B, phi_B, phi_S), t (n_out,) and the
     instruction-set path that ran (isa). GIL released. Use sins.monte_carlo() instead.
+    aided: None, or the dict sins.monte_carlo(gnss=...) builds: the GNSS-aided system
+    (analysis/aided_monte_carlo.hpp), and the result has 'consistency' (count, mean, m2 of shape
+    (n_out, 7): NEES nav/R/V/phi, NIS sum, NIS dof, fixes rejected).
     _after_realization: tests only, callable(r) run in the worker thread (GIL acquired) after
     realization r is recorded, to order events without timing; raising in it is a worker failure.
     """

@@ -18,6 +18,11 @@ Statistics per output time (SI units):
 
 The error budget computes each term alone (the terms are independent, so the covariances add)
 and their root-sum-square ``total``.
+
+:func:`aided_covariance` is the same analysis for the GNSS-aided system (docs/aided_navigation.md §6):
+the filter's own covariance P and the true error covariance Σ of a filter whose model may differ
+from the truth's, with the same ``gnss=`` / ``aided=`` settings as ``sins.monte_carlo``, and
+optionally each truth source's share of Σ.
 """
 from __future__ import annotations
 
@@ -31,7 +36,9 @@ import numpy as np
 
 from . import _core
 from .io import atomic_write, save_figure
+from .aiding import aiding_config, aiding_for_core
 from .montecarlo import PAPER_TERMS, default_sensor, plain_mapping, truth_output_stride
+from .trajectory import truth_gravity
 
 __all__ = [
     "PAPER_TERMS",
@@ -41,6 +48,8 @@ __all__ = [
     "covariance",
     "error_budget",
     "parse_terms",
+    "AidedCovarianceResult",
+    "aided_covariance",
 ]
 
 #: Every term the linear covariance analysis models (all but quantization), in budget order.
@@ -352,3 +361,77 @@ def error_budget(
     contributions = {n: CovarianceResult._from_core(r, (n,)) for n, r in zip(d["terms"], d["contributions"])}
     total = CovarianceResult._from_core(d["total"], terms)
     return ErrorBudget(terms, contributions, total, time.perf_counter() - t0)
+
+
+#: The aided error state's layout (flight/error_state_layout.hpp, 15 states): slices of P and Σ.
+AIDED_STATES = {"R_B": slice(0, 3), "V_B": slice(3, 6), "phi_B": slice(6, 9), "gyro_bias": slice(9, 12),
+                "accel_bias": slice(12, 15)}
+
+
+@dataclass
+class AidedCovarianceResult:
+    """P (the filter's) and Σ (the truth's) of the GNSS-aided system, (n_out, 15, 15) in the layout of
+    :data:`AIDED_STATES` (SI: m, m/s, rad, rad/s, m/s²). ``sigma_X`` (n_out, 3) is the true σ of
+    state X (``R_B``, ``V_B``, ``phi_B``, ``gyro_bias``, ``accel_bias``), ``sigma_X_filter`` the
+    filter's; with ``budget=True``, ``terms`` and ``contribution`` (term → (n_out, 15, 15), adding up
+    to ``P_true``) and ``sigma_term[term][X]`` (n_out, 3)."""
+
+    t: np.ndarray
+    P_filter: np.ndarray = field(repr=False)
+    P_true: np.ndarray = field(repr=False)
+    fixes_applied: int = 0
+    terms: tuple[str, ...] = ()
+    contribution: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        def diag_sigma(P: np.ndarray, sl: slice) -> np.ndarray:
+            return np.sqrt(np.clip(np.diagonal(P[:, sl, sl], axis1=1, axis2=2), 0.0, None))
+
+        for key, sl in AIDED_STATES.items():
+            setattr(self, f"sigma_{key}", diag_sigma(self.P_true, sl))
+            setattr(self, f"sigma_{key}_filter", diag_sigma(self.P_filter, sl))
+        self.sigma_term = {name: {key: diag_sigma(C, sl) for key, sl in AIDED_STATES.items()}
+                           for name, C in self.contribution.items()}
+
+
+def aided_covariance(
+    truth,
+    gnss,
+    gyro=None,
+    accel=None,
+    terms: str | Iterable[str] = PAPER_TERMS,
+    aided=None,
+    init=None,
+    output_every: float = 1.0,
+    coning_samples: int = 2,
+    budget: bool = False,
+) -> AidedCovarianceResult:
+    """Linear covariance of the GNSS-aided system along a truth (docs/aided_navigation.md §6): the
+    15-state filter run along the truth, its own P and the true Σ of its errors.
+
+    The truth model and the filter model are given exactly as to :func:`sins.monte_carlo` (whose
+    Monte Carlo of the same settings Σ predicts): ``gyro``, ``accel``, ``terms``, ``init`` the truth
+    (the sensors of the terms that are on, the σ of the init terms that are on), ``gnss`` the fixes
+    (schedule, outages, latency, their white σ), ``aided`` the filter (default: the truth's model).
+    The gravity model is the truth's (:func:`sins.trajectory.truth_gravity`). Not modelled (refused,
+    ValueError naming the field): a Gauss–Markov GNSS error, a lever arm, scale-factor or
+    misalignment terms in the truth (the 15-state filter has no state for them), init.azimuth.
+
+    ``budget=True`` adds each truth source's share of Σ (``terms``, ``contribution``): the initial
+    errors, each sensor term, the GNSS position and velocity noise, adding up to Σ.
+    """
+    terms = parse_terms(terms)
+    gyro = default_sensor("gyro") if gyro is None else gyro
+    accel = default_sensor("accel") if accel is None else accel
+    aid = aiding_config(truth, gnss, aided, terms, init)
+    if aid is None:
+        raise ValueError("gnss: the aided covariance needs the GNSS (a dict of simulate_gnss's keywords)")
+    g = truth_gravity(truth)
+    d = _core._aided_covariance(truth, gyro, accel, list(terms), plain_mapping(init, "init"), aiding_for_core(aid),
+                                output_stride=truth_output_stride(truth, output_every),
+                                coning_samples=int(coning_samples), gravity_model=g["gravity_model"],
+                                spin_axis_B=g["spin_axis_B"], budget=bool(budget))
+    contribution = dict(zip(d["terms"], d["contribution"])) if budget else {}
+    return AidedCovarianceResult(t=d["t"], P_filter=d["P_filter"], P_true=d["P_true"],
+                                 fixes_applied=int(d["fixes_applied"]), terms=tuple(d.get("terms", ())),
+                                 contribution=contribution)

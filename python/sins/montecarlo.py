@@ -16,6 +16,12 @@ Statistics per output time (arrays of shape (n_out, 3) per axis, (n_out,) pooled
 ``mean_X_B``; ``rms_X_B`` RMS about zero √(mean² + M2/n); ``std_X_B`` sample std (ddof = 1);
 ``rms_X`` pooled per-axis RMS √(Σ_axes rms²/3); ``rms3d_X`` 3-D RMS √(Σ_axes rms²) = √E|δX|²,
 for X in R, V, phi (and ``*_phi_S`` for the body-frame attitude error).
+
+GNSS-aided runs (``gnss=``, docs/aided_navigation.md §7): every realization also runs the
+error-state filter on its own GNSS fixes, and the result has the filter's consistency per output
+time: ``nees`` (mean of eᵀP⁻¹e over [δR, δV, φ_B], 9 dof; ``nees_R``, ``nees_V``, ``nees_phi`` per
+triad, 3 dof), ``nis`` (Σ NIS / Σ dim of the fixes since the previous output, NaN where there were
+none: 1 for a consistent filter) and ``fixes_rejected`` (by the χ² gate, per realization).
 """
 from __future__ import annotations
 
@@ -28,10 +34,12 @@ import numpy as np
 from . import _core
 from .data import seed_paper
 from .io import check_output_file, save_npz
+from .sensors import PARAM_FIELDS, params_from_state, params_state
+from .aiding import CONSISTENCY_FIELDS, aiding_config, aiding_for_core, aiding_npz_config, plain_mapping
 
 __all__ = ["MonteCarloResult", "monte_carlo", "PAPER_TERMS", "PAPER_T0", "PARAM_FIELDS", "output_stride",
            "truth_output_stride", "truth_dt", "default_sensor", "plain_mapping", "FORMS", "SCALARS", "ISAS",
-           "parse_terms"]
+           "parse_terms", "CONSISTENCY_FIELDS"]
 
 #: The seed paper's six experiments (Tables 2-3), one term at a time.
 PAPER_TERMS = (
@@ -44,19 +52,6 @@ PAPER_TERMS = (
 )
 
 _TRUTH_KEYS = ("t", "R_B", "V_B", "q_B_S", "omega_S", "f_S", "dtheta_S", "dv_S")
-PARAM_FIELDS = (
-    "bias_sigma",
-    "white_noise_density",
-    "rate_random_walk",
-    "bias_instability_sigma",
-    "bias_instability_time",
-    "quantization",
-    "range",
-    "scale_factor",
-    "misalignment",
-    "scale_factor_sigma",
-    "misalignment_sigma",
-)
 _SLICES = {"R_B": slice(0, 3), "V_B": slice(3, 6), "phi_B": slice(6, 9), "phi_S": slice(9, 12)}
 
 
@@ -77,6 +72,9 @@ class MonteCarloResult:
     #: What reproduces the study besides runs/seed/terms: dt, output_every, form, scalar,
     #: coning_samples, gravity_model, and the gyro/accel SensorErrorParams fields (SI). Stored in the .npz.
     config: dict = field(default_factory=dict, repr=False)
+    #: GNSS-aided runs: the mean over the realizations of the filter's consistency statistics,
+    #: (n_out, 7) in the order of CONSISTENCY_FIELDS (module docstring); None for a free-inertial run.
+    consistency: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         n = float(self.runs)
@@ -95,12 +93,20 @@ class MonteCarloResult:
         if self.curves is not None:
             for key, sl in _SLICES.items():
                 setattr(self, f"runs_{key}", self.curves[:, :, sl])
+        if self.consistency is not None:
+            c = self.consistency
+            for name, j in (("nees", 0), ("nees_R", 1), ("nees_V", 2), ("nees_phi", 3), ("fixes_rejected", 6)):
+                setattr(self, name, c[:, j].copy())
+            with np.errstate(invalid="ignore", divide="ignore"):
+                self.nis = np.where(c[:, 5] > 0, c[:, 4] / np.where(c[:, 5] > 0, c[:, 5], 1.0), np.nan)
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """Every statistic as a flat dict of numpy arrays (the .npz layout, keys documented in
         the README): t, runs, seed, terms, the config (dt, output_every, form, scalar,
         coning_samples, gravity_model, ``gyro.*`` and ``accel.*`` sensor parameters), and mean_/rms_/std_ of R_B, V_B, phi_B, phi_S, the
-        pooled rms_R, rms_V, rms_phi, std_R, std_V, std_phi and rms3d_R, rms3d_V, rms3d_phi."""
+        pooled rms_R, rms_V, rms_phi, std_R, std_V, std_phi and rms3d_R, rms3d_V, rms3d_phi; aided runs
+        also nees, nees_R, nees_V, nees_phi, nis, fixes_rejected and the config's ``gnss.*`` and
+        ``aided.*``."""
         out: dict[str, np.ndarray] = {
             "t": self.t,
             "runs": np.array(self.runs),
@@ -122,6 +128,9 @@ class MonteCarloResult:
         if self.curves is not None:
             for key in _SLICES:
                 out[f"runs_{key}"] = getattr(self, f"runs_{key}")
+        if self.consistency is not None:
+            for name in ("nees", "nees_R", "nees_V", "nees_phi", "nis", "fixes_rejected"):
+                out[name] = getattr(self, name)
         return out
 
     def to_npz(self, path):
@@ -209,23 +218,6 @@ def output_stride(dt: float, output_every: float, n_samples: int | None = None) 
     return stride
 
 
-def _params_state(p) -> dict:
-    if p is None:
-        return {}
-    if isinstance(p, dict):
-        return dict(p)
-    return {f: np.array(getattr(p, f)) for f in PARAM_FIELDS if hasattr(p, f)}
-
-
-def _params_from_state(state: dict):
-    p = _core.SensorErrorParams()
-    for k, v in state.items():
-        if not hasattr(p, k):
-            raise ValueError(f"sensor parameters: unknown field {k!r}")
-        setattr(p, k, float(v) if np.ndim(v) == 0 else np.asarray(v, dtype=float))
-    return p
-
-
 def parse_terms(terms) -> tuple[str, ...]:
     if terms is None:
         return ()
@@ -249,10 +241,11 @@ def parse_terms(terms) -> tuple[str, ...]:
 
 def _run_chunk(truth, gyro_state, accel_state, terms, runs, seed, first_block, end_block, kw):
     """Executor task: the moments of blocks [first_block, end_block). Module-level so it pickles."""
+    kw = {**kw, "aided": aiding_for_core(kw.get("aided"))}
     return _core._monte_carlo_moments(
         truth,
-        _params_from_state(gyro_state),
-        _params_from_state(accel_state),
+        params_from_state(gyro_state),
+        params_from_state(accel_state),
         list(terms),
         runs,
         seed,
@@ -295,10 +288,6 @@ def _collect_chunks(futures, starts, chunk_blocks, block_size, runs, bar, callba
     return [f.result() for f in futures]
 
 
-#: The seed paper's sample period: Table 1's per-sample σ_WN and eq. (10)'s σ* refer to it.
-PAPER_T0 = 0.005
-
-
 #: The seed paper's sample period: Table 1's per-sample σ_WN and eq. (10)'s σ* refer to it
 #: (python/sins/data/seed_paper.json, ``scenario.T0_s``).
 PAPER_T0 = float(seed_paper()["scenario"]["T0_s"])
@@ -306,15 +295,6 @@ PAPER_T0 = float(seed_paper()["scenario"]["T0_s"])
 FORMS = ("increments", "rates")
 SCALARS = ("double", "float")
 ISAS = ("auto", "scalar", "avx2", "avx512")
-
-
-def plain_mapping(obj, name: str):
-    """None, or a plain dict copy of a mapping (picklable for executors); TypeError naming ``name``."""
-    if obj is None:
-        return None
-    if not hasattr(obj, "items"):
-        raise TypeError(f"{name}: expected a dict or None, got {type(obj).__name__}")
-    return dict(obj)
 
 
 def default_sensor(kind: str):
@@ -347,6 +327,8 @@ def monte_carlo(
     init=None,
     alignment=None,
     isa: str = "auto",
+    gnss=None,
+    aided=None,
 ) -> MonteCarloResult | None:
     """Monte Carlo of the SINS errors along a truth trajectory, one call for a whole study.
 
@@ -401,6 +383,25 @@ def monte_carlo(
         the same bits; a path the CPU lacks raises ValueError. The lanes cover the increment form
         with central or j2 gravity; other configurations run the scalar kernel. The path that ran
         is ``result.isa``.
+    gnss : GNSS aiding (docs/aided_navigation.md §7), None (free inertial) or a dict of the
+        keywords of ``sins._core.simulate_gnss`` — ``rate_hz``, ``first_fix_t``,
+        ``sigma_r_white_ned`` [m], ``sigma_v_white_ned`` [m/s], ``sigma_r_gm_ned`` [m], ``tau_r_gm``
+        [s], ``latency`` [s], ``lever_arm_S`` [m], ``with_position``, ``with_velocity``,
+        ``report_model_sigma``, ``reported_sigma_r_ned``, ``reported_sigma_v_ned``, ``outages``
+        ((start, end[, name]) [s]): the fixes' truth, drawn per realization from its own streams.
+        Every realization then runs the error-state filter on them (the SIMD lanes do not cover it:
+        ``result.isa`` is 'scalar') and the result has ``nees``, ``nees_R``, ``nees_V``,
+        ``nees_phi``, ``nis`` and ``fixes_rejected`` per output time (module docstring).
+    aided : the filter's model with ``gnss``, a dict (every key optional): ``gyro``, ``accel``
+        (SensorErrorParams; default the truth's sensors with the terms that are on: filter model =
+        truth model), ``sigma_position_B`` [m], ``sigma_velocity_B`` [m/s], ``sigma_attitude_B`` [rad]
+        (its initial σ; default ``init``'s σ of each init term that is on, else 10 m, 0.1 m/s,
+        1e-3 rad), ``lever_arm_S`` [m] (default the GNSS's), ``chi2_gate`` (six NIS thresholds by
+        dimension; default χ²_d at 1 − 1e-4; ``float('inf')`` switches it off), ``gain``
+        (``"per_realization"``: every realization's filter computes its own gains, default;
+        ``"scheduled"``: the gains of one filter run along the truth, 1.6× the free-inertial scalar
+        kernel's cost instead of 15×, the errors within 2 % of σ of the other: docs §7.2), ``base``
+        (the truth's ``BaseFrame``; default from the truth's site, :func:`sins.trajectory.truth_base_frame`).
 
     Returns
     -------
@@ -429,6 +430,7 @@ def monte_carlo(
     if isinstance(coning_samples, bool) or not isinstance(coning_samples, (int, np.integer)) \
             or not 1 <= coning_samples <= 4:
         raise ValueError(f"coning_samples: must be an integer in 1..4, got {coning_samples!r}")
+    aided_arg = aiding_config(truth, gnss, aided, terms, init)
     arrays = _truth_arrays(truth)
     stride = truth_output_stride(arrays, output_every)
     gyro = default_sensor("gyro") if gyro is None else gyro
@@ -446,6 +448,7 @@ def monte_carlo(
         init=plain_mapping(init, "init"),
         alignment=plain_mapping(alignment, "alignment"),
         isa=isa,
+        aided=aided_arg,
     )
     if keep_runs:  # the whole study's curves, refused before any chunk runs (C++ sins::max_curves_bytes)
         need = _core.curves_bytes(int(runs), int(np.asarray(arrays["t"]).reshape(-1).shape[0]), stride)
@@ -472,19 +475,21 @@ def monte_carlo(
                     return False
                 return True
 
-            d = _core._monte_carlo_moments(arrays, gyro, accel, list(terms), runs, seed, progress=report, **kw)
+            d = _core._monte_carlo_moments(arrays, gyro, accel, list(terms), runs, seed, progress=report,
+                                           **{**kw, "aided": aiding_for_core(aided_arg)})
             if d.get("cancelled"):
                 return None
             mean, m2, t_out = d["mean"], d["m2"], d["t"]
             curves = d.get("curves")
             isa_ran = d["isa"]
+            consistency = d["consistency"]["mean"] if aided_arg is not None else None
         else:
             n_blocks = -(-runs // block_size)
             if chunk_blocks is None:
                 chunk_blocks = 1 << max(0, math.ceil(math.log2(max(1, n_blocks / 16))))
             if chunk_blocks < 1 or chunk_blocks & (chunk_blocks - 1):
                 raise ValueError(f"chunk_blocks: must be a power of two, got {chunk_blocks}")
-            gs, as_ = _params_state(gyro), _params_state(accel)
+            gs, as_ = params_state(gyro), params_state(accel)
             ckw = {**kw, "threads": 1 if threads == 0 else threads}
             starts = list(range(0, n_blocks, chunk_blocks))
             futures = [
@@ -497,19 +502,22 @@ def monte_carlo(
             merged = _core._merge_moments_tree(parts)
             mean, m2, t_out = merged["mean"], merged["m2"], parts[0]["t"]
             isa_ran = parts[0]["isa"]
+            consistency = (_core._merge_moments_tree([p["consistency"] for p in parts])["mean"]
+                           if aided_arg is not None else None)
             curves = np.concatenate([p["curves"] for p in parts]) if keep_runs else None
     finally:
         if bar is not None:
             bar.close()
     return MonteCarloResult(
         t=t_out, runs=int(runs), seed=int(seed), terms=terms, mean=mean, m2=m2, curves=curves,
-        wall_time=time.perf_counter() - t_start, isa=isa_ran,
+        wall_time=time.perf_counter() - t_start, isa=isa_ran, consistency=consistency,
         config={"dt": truth_dt(arrays), "output_every": float(output_every), "form": form, "scalar": scalar,
                 "coning_samples": int(coning_samples), "gravity_model": str(gravity_model),
                 **({} if spin_axis_B is None else {"spin_axis_B": np.asarray(spin_axis_B, dtype=float)}),
-                "gyro": {k: np.asarray(v, dtype=float) for k, v in _params_state(gyro).items()},
-                "accel": {k: np.asarray(v, dtype=float) for k, v in _params_state(accel).items()},
+                "gyro": {k: np.asarray(v, dtype=float) for k, v in params_state(gyro).items()},
+                "accel": {k: np.asarray(v, dtype=float) for k, v in params_state(accel).items()},
                 **({} if init is None else {"init": {k: np.asarray(v, dtype=float) for k, v in init.items()}}),
                 **({} if alignment is None else {"alignment": {k: v if isinstance(v, str) else np.asarray(v, dtype=float)
-                                                               for k, v in alignment.items()}})},
+                                                               for k, v in alignment.items()}}),
+                **({} if aided_arg is None else aiding_npz_config(aided_arg))},
     )

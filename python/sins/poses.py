@@ -36,6 +36,7 @@ import numpy as np
 from . import _core
 from .io import atomic_write, check_output_dir, check_output_file, make_output_dir, read_table, save_figure
 from .replay import INCREMENT_COLUMNS, RATE_COLUMNS
+from .trajectory import truth_base_frame
 
 __all__ = [
     "POSE_LAYOUTS",
@@ -331,8 +332,7 @@ def replay_initial_state(truth: Mapping[str, Any], k: int = 0) -> dict[str, Any]
     if "site_lat_deg" not in par:
         raise ValueError("truth: has no Earth-referenced base frame (params site_lat_deg/site_lon_deg/azimuth_deg/"
                          "epoch: geodetic input only)")
-    frame = _core.BaseFrame.at_site(math.radians(par["site_lat_deg"]), math.radians(par["site_lon_deg"]),
-                                    math.radians(par["azimuth_deg"]), float(par["epoch"]))
+    frame = truth_base_frame(truth)
     n = int(np.asarray(truth["t"]).size)
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -n <= k < n:
         raise ValueError(f"k: must be a sample index in [-{n}, {n}), got {k!r}")

@@ -54,7 +54,44 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["sensor_params", "field_si", "field_dimension", "field_names", "normalise_unit", "imu_params", "corrupt", "parse_quantity", "UNITS"]
+__all__ = ["sensor_params", "field_si", "field_dimension", "field_names", "normalise_unit", "imu_params", "corrupt", "parse_quantity", "UNITS",
+           "PARAM_FIELDS", "params_state", "params_from_state"]
+
+#: The fields of a SensorErrorParams (SI), in the order the .npz files and study tables list them.
+PARAM_FIELDS = (
+    "bias_sigma",
+    "white_noise_density",
+    "rate_random_walk",
+    "bias_instability_sigma",
+    "bias_instability_time",
+    "quantization",
+    "range",
+    "scale_factor",
+    "misalignment",
+    "scale_factor_sigma",
+    "misalignment_sigma",
+)
+
+
+def params_state(p) -> dict:
+    """A SensorErrorParams as a plain dict of numpy arrays (picklable: executors, the .npz); a dict
+    is copied, None gives {}."""
+    if p is None:
+        return {}
+    if isinstance(p, dict):
+        return dict(p)
+    return {f: np.array(getattr(p, f)) for f in PARAM_FIELDS if hasattr(p, f)}
+
+
+def params_from_state(state: dict):
+    """The SensorErrorParams of a :func:`params_state` dict; ValueError naming an unknown field."""
+    p = _core.SensorErrorParams()
+    for k, v in state.items():
+        if not hasattr(p, k):
+            raise ValueError(f"sensor parameters: unknown field {k!r}")
+        setattr(p, k, float(v) if np.ndim(v) == 0 else np.asarray(v, dtype=float))
+    return p
+
 
 _DEG = math.pi / 180.0
 _G0 = 9.80665

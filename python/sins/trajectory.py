@@ -35,6 +35,7 @@ __all__ = [
     "launch_vehicle_trajectory",
     "save_npz",
     "truth_gravity",
+    "truth_base_frame",
     "load_npz",
     "plot_trajectory",
     "plot_trajectory_png",
@@ -180,6 +181,23 @@ def truth_gravity(truth: Any) -> dict[str, Any]:
     if name != "central" and spin is None:
         raise ValueError(f"truth: uses gravity model {name!r} but gives no spin_axis_B for the SINS gravity model")
     return {"gravity_model": name, "spin_axis_B": None if spin is None else np.asarray(spin, dtype=np.float64)}
+
+
+def truth_base_frame(truth: Any) -> "_core.BaseFrame":
+    """The Earth frame of a truth's base frame B (``BaseFrame``: ECEF ↔ B, for GNSS fixes): from the
+    launch site of ``launch_vehicle_trajectory`` (``params`` site_latitude, site_longitude,
+    site_azimuth [rad], epoch 0) or the geodetic input of ``truth_from_poses`` (``params``
+    site_lat_deg, site_lon_deg, azimuth_deg, epoch). ValueError if the truth has neither."""
+    params = truth.get("params", {}) if isinstance(truth, dict) else getattr(truth, "params", {})
+    params = params or {}
+    if "site_latitude" in params and "site_azimuth" in params:
+        return _core.BaseFrame.at_site(float(params["site_latitude"]), float(params["site_longitude"]),
+                                       float(params["site_azimuth"]), 0.0)
+    if "site_lat_deg" in params:
+        return _core.BaseFrame.at_site(math.radians(params["site_lat_deg"]), math.radians(params["site_lon_deg"]),
+                                       math.radians(params["azimuth_deg"]), float(params["epoch"]))
+    raise ValueError("truth: has no Earth-referenced base frame (params of launch_vehicle_trajectory's site, or "
+                     "truth_from_poses' site_lat_deg/site_lon_deg/azimuth_deg/epoch)")
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:

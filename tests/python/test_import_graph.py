@@ -55,6 +55,7 @@ LAYERS: dict[str, int] = {
     "sins.replay": 2,
     "sins.gnss": 2,
     "sins.aided": 2,
+    "sins.aiding": 2,
     "sins.montecarlo": 2,
     "sins.budget": 2,
     "sins.injection": 2,

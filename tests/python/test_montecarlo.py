@@ -297,7 +297,7 @@ def test_negative_or_nan_sigma_is_refused_with_its_name():
         g.white_noise_density = np.array([np.nan, 0.0, 0.0])
     # The executor path rebuilds parameters from plain dicts: validated the same way.
     with pytest.raises(ValueError, match="rate_random_walk"):
-        sins.montecarlo._params_from_state({"rate_random_walk": np.array([0.0, -1.0, 0.0])})
+        sins.sensors.params_from_state({"rate_random_walk": np.array([0.0, -1.0, 0.0])})
 
 
 def test_cli_writes_documented_npz(tmp_path):

@@ -54,7 +54,7 @@ __all__ = [
     "ArgumentError", "Parser", "int_at_least", "nonneg_int", "number", "nonneg_float", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "handle_errors", "add_truth_argument", "load_truth_argument",
     "check_default_scenario_output", "add_alignment_arguments", "validate_alignment", "alignment_options",
-    "FORM_HELP", "SCALAR_HELP",
+    "FORM_HELP", "SCALAR_HELP", "time_window",
 ]
 
 
@@ -114,6 +114,17 @@ def positive_float(text: str) -> float:
     if not (math.isfinite(v) and v > 0):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
     return v
+
+
+def time_window(text: str) -> tuple[float, float]:
+    """``type=`` for a window ``START,END`` [s] with START < END, both finite (GNSS outages)."""
+    try:
+        w = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START,END [s], got {text!r}") from None
+    if len(w) != 2 or not (math.isfinite(w[0]) and math.isfinite(w[1]) and w[0] < w[1]):
+        raise argparse.ArgumentTypeError(f"expected START,END [s] with START < END, got {text!r}")
+    return w
 
 
 def nonneg_float(text: str) -> float:

@@ -24,7 +24,8 @@ from ..replay import (GAP_FACTOR, OUTPUT_KEYS, compare_reference, plot_errors, r
 from ..io import check_output_file, save_npz, write_csv
 from ..study.schema import DEFAULT_SAMPLE_PERIOD, SET_KEYS, SET_PRESETS, StudyError, check_keys, load, table_of
 from ..study.units import quantity, resolve_sensor
-from .common import ArgumentError, input_file, int_at_least, nonneg_float, number, output_file, positive_float
+from .common import (ArgumentError, input_file, int_at_least, nonneg_float, number, output_file, positive_float,
+                     time_window)
 
 
 def _latitude(text: str) -> float:
@@ -86,7 +87,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--lever-arm", default="0,0,0", dest="lever_arm", help="antenna from the IMU, body axes X,Y,Z [m]")
     g.add_argument("--sigma-lever-arm", type=nonneg_float, default=0.0, dest="sigma_lever_arm",
                    help="initial 1σ of the lever arm [m]; > 0 estimates it (default 0: taken as known)")
-    g.add_argument("--outage", action="append", default=[], help="START,END [s]: fixes inside are held out "
+    g.add_argument("--outage", action="append", default=[], type=time_window, help="START,END [s]: fixes inside are held out "
                    "(repeatable)")
     g.add_argument("--smooth", action="store_true", help="also the fixed-interval RTS smoothed solution")
     g.add_argument("--sigma-attitude", type=nonneg_float, default=1.0, dest="sigma_attitude",
@@ -157,16 +158,6 @@ def _sensor_set(text: str) -> dict[str, Any]:
             "accel": resolve_sensor("accel", raw.get("accel"), preset, period, f"{where}.accel")}
 
 
-def _window(text: str) -> tuple[float, float]:
-    try:
-        w = tuple(float(x) for x in text.split(","))
-    except ValueError:
-        raise ArgumentError("--outage", f"expected START,END [s], got {text!r}") from None
-    if len(w) != 2 or not (math.isfinite(w[0]) and math.isfinite(w[1]) and w[0] < w[1]):
-        raise ArgumentError("--outage", f"expected START,END [s] with START < END, got {text!r}")
-    return w
-
-
 def run_aided(args: argparse.Namespace, rpy: Any) -> dict[str, Any]:
     """The --gnss job: every output path checked, then the library, then the writes."""
     out = Path(args.out)
@@ -175,7 +166,7 @@ def run_aided(args: argparse.Namespace, rpy: Any) -> dict[str, Any]:
     if args.smooth:
         paths["smoothed"] = check_output_file(out.with_name(out.stem + "_smoothed.csv"), "smoothed")
     model = _sensor_set(args.imu_model)
-    outages = [_window(w) for w in args.outage]
+    outages = list(args.outage)
     gs = None
     if args.gnss_sigma is not None:
         try:

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from ..montecarlo import PARAM_FIELDS
+from ..sensors import PARAM_FIELDS
 from ..sensors import field_dimension, field_names, field_si, parse_quantity
 from .schema import SENSOR_PRESETS, SET_PRESETS, StudyError, as_bool, as_int, as_str, show, table_of, unknown_key
 
