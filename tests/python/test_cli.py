@@ -30,6 +30,13 @@ BAD_INPUTS = [
     ("montecarlo --runs two --out {tmp}/x.npz", "--runs"),
     ("montecarlo --threads -1 --out {tmp}/x.npz", "--threads"),
     ("montecarlo --dt 0 --out {tmp}/x.npz", "--dt"),
+    ("montecarlo --gain scheduled --out {tmp}/x.npz", "--gain"),
+    ("montecarlo --gnss-outage 10,20 --out {tmp}/x.npz", "--gnss-outage"),
+    ("montecarlo --gnss-rate 1 --gnss-outage 20,10 --out {tmp}/x.npz", "--gnss-outage"),
+    ("montecarlo --gnss-rate 0 --out {tmp}/x.npz", "--gnss-rate"),
+    ("montecarlo --gnss-rate 1 --gnss-sigma 3 --out {tmp}/x.npz", "--gnss-sigma"),
+    ("montecarlo --gnss-rate 1 --gnss-sigma 3,-1 --out {tmp}/x.npz", "--gnss-sigma"),
+    ("montecarlo --gnss-rate 1 --gain shared --out {tmp}/x.npz", "--gain"),
     ("montecarlo --dt 0.007 --out {tmp}/x.npz", "--dt"),
     ("montecarlo --output-every 7 --out {tmp}/x.npz", "--output-every"),
     ("montecarlo --output-every 1000 --out {tmp}/x.npz", "--output-every"),
@@ -238,6 +245,23 @@ def test_atomic_write_keeps_the_old_file_on_failure(tmp_path):
         fh.write("new")
     assert path.read_text() == "new"
     assert [p.name for p in tmp_path.iterdir()] == ["result.txt"]
+
+
+def test_montecarlo_gnss_aided_writes_the_filter_consistency(tmp_path, capsys):
+    """--gnss-rate runs the aided Monte Carlo: the file holds NEES and NIS and the GNSS settings, the
+    line reports them; the fixes of the outage window are absent (their windows' NIS is NaN)."""
+    rc = main(["montecarlo", "--runs", "4", "--dt", "0.05", "--output-every", "5", "--terms", "gyro.bias,accel.bias",
+               "--gnss-rate", "1", "--gnss-sigma", "5,0.2", "--gnss-outage", "100,150", "--gain", "scheduled",
+               "--out", str(tmp_path / "aided")])
+    out, _err = capsys.readouterr()
+    assert rc == 0 and "GNSS-aided (scheduled gain): NEES/9" in out
+    with np.load(tmp_path / "aided.npz") as z:
+        assert z["nees"].shape == z["t"].shape == (101,)
+        assert float(z["gnss.rate_hz"]) == 1.0 and z["gnss.sigma_r_white_ned"].tolist() == 5.0
+        assert z["gnss.outages"].tolist() == [[100.0, 150.0]] and str(z["aided.gain"]) == "scheduled"
+        t, nis = z["t"], z["nis"]
+        inside = (t > 100) & (t <= 150)  # windows (t - 5, t] entirely in [100, 150)
+        assert np.isnan(nis[inside & (t < 150)]).all() and np.isfinite(nis[~inside & (t > 0)]).all()
 
 
 def test_montecarlo_prints_the_path_written_and_stores_what_reproduces_it(tmp_path, capsys):
