@@ -4,7 +4,8 @@
 //
 // The filter's gains K_k and maps Φ_k, G_k do not depend on the truth's noise (aided_covariance.hpp:
 // the filter runs along the truth on exact fixes), so the true error is a fixed linear map of the
-// truth's independent sources (initial errors, each sensor term, the GNSS white errors) and
+// truth's independent sources (initial errors, each sensor term, the GNSS white and Gauss–Markov
+// errors, the lever-arm error: its cross moments with the zero-mean others vanish) and
 //   Σ(t) = Σ_term Σ_term(t),   Σ_term = Σ of a truth reduced to that term
 // (its initial σ's, its noise, its share of Σ(0)). One run of the filter serves the total and every
 // term (detail::aided_covariance_runs): each Σ is propagated with the same Φ, Γ, gains and reset.
@@ -39,14 +40,17 @@ enum class AidedTerm : std::uint8_t {
   accel_scale_factor,
   gnss_position_white,     ///< gnss.sigma_r_white_ned (R_true of the position fixes)
   gnss_velocity_white,     ///< gnss.sigma_v_white_ned
+  gnss_position_gm,        ///< gnss.sigma_r_gm_ned (the Gauss–Markov position error, a truth state)
+  lever_arm,               ///< gnss.lever_arm_S − filter.lever_arm_S (the lever arm the filter is wrong by)
 };
-inline constexpr int aided_term_count = 15;
+inline constexpr int aided_term_count = 17;
 
 inline const char* to_string(AidedTerm t) noexcept {
   constexpr const char* names[aided_term_count] = {
-      "init.position", "init.velocity", "init.attitude", "gyro.bias", "gyro.white", "gyro.random_walk",
-      "gyro.bias_instability", "gyro.scale_factor", "accel.bias", "accel.white", "accel.random_walk",
-      "accel.bias_instability", "accel.scale_factor", "gnss.position_white", "gnss.velocity_white"};
+      "init.position", "init.velocity", "init.attitude", "gyro.bias", "gyro.white_noise", "gyro.random_walk",
+      "gyro.bias_instability", "gyro.scale_factor", "accel.bias", "accel.white_noise", "accel.random_walk",
+      "accel.bias_instability", "accel.scale_factor", "gnss.position_white", "gnss.velocity_white",
+      "gnss.position_gm", "lever_arm"};
   return names[static_cast<int>(t)];
 }
 
@@ -71,6 +75,8 @@ bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term,
   c.truth_sigma_attitude_B.setZero();
   c.gnss.sigma_r_white_ned.setZero();
   c.gnss.sigma_v_white_ned.setZero();
+  c.gnss.sigma_r_gm_ned.setZero();
+  c.gnss.lever_arm_S = cfg.filter.lever_arm_S;  // no lever-arm error
   // The sensor terms, in AidedTerm's order from gyro_bias (3) and accel_bias (8).
   using P = SensorErrorParams<double>;
   constexpr Vec3<double> P::*fields[5] = {&P::bias_sigma, &P::white_noise_density, &P::rate_random_walk,
@@ -94,6 +100,12 @@ bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term,
       case AidedTerm::init_attitude: src = cfg.truth_sigma_attitude_B; dst = &c.truth_sigma_attitude_B; break;
       case AidedTerm::gnss_position_white: src = cfg.gnss.sigma_r_white_ned; dst = &c.gnss.sigma_r_white_ned; break;
       case AidedTerm::gnss_velocity_white: src = cfg.gnss.sigma_v_white_ned; dst = &c.gnss.sigma_v_white_ned; break;
+      case AidedTerm::gnss_position_gm: src = cfg.gnss.sigma_r_gm_ned; dst = &c.gnss.sigma_r_gm_ned; break;
+      case AidedTerm::lever_arm:  // its source is the error l_filter − l_truth; the truth's arm is restored
+        if ((cfg.gnss.lever_arm_S - cfg.filter.lever_arm_S).isZero(0.0)) return false;
+        c.gnss.lever_arm_S = cfg.gnss.lever_arm_S;
+        *one = c;
+        return true;
       default: break;  // the sensor terms, above
     }
   }

@@ -1,6 +1,7 @@
 // sins/analysis/aided_covariance.hpp — linear covariance analysis of the GNSS-aided system along a
 // truth trajectory (docs/aided_navigation.md §6): the filter's own covariance P(t) and the TRUE
-// error covariance Σ(t) when the filter's model differs from the truth's in its noise levels.
+// error covariance Σ(t) when the filter's model differs from the truth's: in its noise levels, or by
+// truth terms it has no state for.
 //
 // The filter (flight/error_state_filter.hpp) is run along the truth with exact IMU increments and
 // exact fixes (GNSS errors zero, the fixes' reported σ the filter's R), so its navigated state stays
@@ -15,11 +16,26 @@
 // attitude reset. Σ(0) from the truth's initial-error σ's and sensor σ's. With filter model =
 // truth model Σ = P (to round-off); the Monte Carlo of the same system (tests) checks both.
 // What it covers: mismodelled noise levels and initial σ's (a bias σ half the truth's, a white
-// noise or a random walk mistuned, a GNSS σ claimed too small). Not yet: terms the filter has no
-// state for (an unmodelled scale factor, a Gauss–Markov GNSS error, a lever arm left out), which
-// need the truth's extra states augmented — refused with bad_parameter naming the field.
+// noise or a random walk mistuned, a GNSS σ claimed too small), and truth terms the filter has no
+// state for, as truth states s appended to the filter's (docs §6.2):
+//   scale factors (6: the truth's scale_factor_sigma in a layout without them), random constants
+//     entering the time update through Φ's scale-factor columns B = [−Γ_θ·diag(Δθ), −Γ_a·diag(Δv)];
+//   the GNSS Gauss–Markov position error g (3, NED at each fix), stepped at every scheduled fix
+//     time t_i as the simulation steps it, g ← φ⊙g + w (φ = exp(−Δt/τ), E[w²] = σ²(1 − φ²)),
+//     entering each accepted position fix as y = H·e − C_B_N·g − v;
+//   the lever arm left out or wrong, d = l_filter − l_truth (3, a constant: its second moment d·dᵀ,
+//     so Σ is the mean-square error about zero, as a Monte Carlo's RMS), entering each fix as
+//     y = H·e + [C; C·[ω×]]·d − v with the truth's attitude C and rate ω at the fix.
+// With S the extra states' covariance block and E the cross block:
+//   time:   Σ ← FΣFᵀ + F·E·Bᵀ + B·Eᵀ·Fᵀ + B·S·Bᵀ + Q,   E ← F·E + B·S
+//   fix:    Σ ← AΣAᵀ + A·E·Cᵀ + C·Eᵀ·Aᵀ + C·S·Cᵀ + GK·R·(GK)ᵀ,   E ← A·E + C·S
+// with A = G(I − KH) and C the coupling: GK_r·C_B_N for g, −GK·[C; C·[ω×]] for d. Refused, naming the
+// field: a fixed scale factor or misalignment, a misalignment σ, quantization (not modelled), and a
+// latency of 1/rate or more with a Gauss–Markov error (its step would pass the fix).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <utility>
 #include <vector>
@@ -42,8 +58,9 @@ struct AidedCovarianceConfig {
   Vec3<double> truth_sigma_velocity_B{Vec3<double>::Constant(0.1)};  ///< of δV_B [m/s]
   Vec3<double> truth_sigma_attitude_B{Vec3<double>::Constant(1e-3)}; ///< of φ_B [rad]
   /// The GNSS: schedule (rate, first fix, latency, outages), what the fixes report (the filter's
-  /// R: reported_sigma_* with report_model_sigma = false, else the model's σ) and the true white
-  /// errors (sigma_*_white_ned: R_true). No Gauss–Markov error, no lever arm (not yet modelled).
+  /// R: reported_sigma_* with report_model_sigma = false, else the model's σ), the true white errors
+  /// (sigma_*_white_ned: R_true), the Gauss–Markov position error and the true lever arm (the
+  /// filter's is filter.lever_arm_S).
   GnssErrorParams<double> gnss{};
   std::size_t output_stride{200};  ///< IMU samples between outputs (k = 0, s, 2s, …)
 
@@ -61,12 +78,22 @@ struct AidedCovarianceConfig {
     if (!nonneg(truth_sigma_position_B)) return fail("truth_sigma_position_B");
     if (!nonneg(truth_sigma_velocity_B)) return fail("truth_sigma_velocity_B");
     if (!nonneg(truth_sigma_attitude_B)) return fail("truth_sigma_attitude_B");
-    if (!gnss.sigma_r_gm_ned.isZero(0.0)) return fail("gnss.sigma_r_gm_ned (not modelled by the aided covariance yet)");
-    if (!gnss.lever_arm_S.isZero(0.0) || !filter.lever_arm_S.isZero(0.0))
-      return fail("gnss.lever_arm_S (not modelled by the aided covariance yet)");
-    if (!Layout::has_scale_factors &&
-        !(truth_imu.gyro.scale_factor_sigma.isZero(0.0) && truth_imu.accel.scale_factor_sigma.isZero(0.0)))
-      return fail("truth_imu.*.scale_factor_sigma (no scale-factor state in this layout)");
+    for (const SensorErrorParams<double>* p : {&truth_imu.gyro, &truth_imu.accel}) {
+      const bool gyro = p == &truth_imu.gyro;
+      if (!p->scale_factor.isZero(0.0))
+        return fail(gyro ? "truth_imu.gyro.scale_factor (fixed: not modelled by the aided covariance)"
+                         : "truth_imu.accel.scale_factor (fixed: not modelled by the aided covariance)");
+      if (!p->misalignment.isZero(0.0) || p->misalignment_sigma != 0.0)
+        return fail(gyro ? "truth_imu.gyro.misalignment (not modelled by the aided covariance)"
+                         : "truth_imu.accel.misalignment (not modelled by the aided covariance)");
+      if (!p->quantization.isZero(0.0))
+        return fail(gyro ? "truth_imu.gyro.quantization (not modelled by the aided covariance)"
+                         : "truth_imu.accel.quantization (not modelled by the aided covariance)");
+    }
+    if (gnss.with_position && !gnss.sigma_r_gm_ned.isZero(0.0) && !(gnss.latency < gnss.period()))
+      return fail("gnss.latency (with a Gauss–Markov error: below 1/rate_hz)");
+    if (Layout::has_lever_arm && !(gnss.lever_arm_S - filter.lever_arm_S).isZero(0.0))
+      return fail("gnss.lever_arm_S (a layout that estimates the lever arm: not modelled yet)");
     if (output_stride < 1) return fail("output_stride");
     if (what) *what = "";
     return Status::ok;
@@ -93,6 +120,11 @@ struct AidedTruthModel {
   Eigen::Matrix<double, 6, 1> wn{Eigen::Matrix<double, 6, 1>::Zero()};
   Vec3<double> qg{Vec3<double>::Zero()}, qa{Vec3<double>::Zero()};
   Vec3<double> r2_ned{Vec3<double>::Zero()}, v2_ned{Vec3<double>::Zero()};
+  // The truth states the filter lacks (header comment), after its n: their offsets in the extra
+  // block (−1: absent), its size m and its initial second moment S0 (m × m).
+  int sf{-1}, gm{-1}, lever{-1}, m{0};
+  Eigen::MatrixXd S0{};
+  Vec3<double> gm_phi{Vec3<double>::Ones()}, gm_q{Vec3<double>::Zero()};  ///< g ← φ⊙g + w, E[w²] = q
 };
 
 template <class Layout>
@@ -117,14 +149,38 @@ AidedTruthModel<Layout::size> aided_truth_model(const AidedCovarianceConfig<Layo
   m.qa = ta.rate_random_walk.cwiseAbs2() + (2.0 / ta.bias_instability_time) * ta.bias_instability_sigma.cwiseAbs2();
   m.r2_ned = cfg.gnss.sigma_r_white_ned.cwiseAbs2();
   m.v2_ned = cfg.gnss.sigma_v_white_ned.cwiseAbs2();
+  // Extra truth states (header comment), present only with a non-zero source.
+  const Vec3<double> ksg = tg.scale_factor_sigma, ksa = ta.scale_factor_sigma;
+  const Vec3<double> sgm = cfg.gnss.sigma_r_gm_ned;
+  const Vec3<double> d = cfg.filter.lever_arm_S - cfg.gnss.lever_arm_S;
+  if (!Layout::has_scale_factors && !(ksg.isZero(0.0) && ksa.isZero(0.0))) m.sf = m.m, m.m += 6;
+  if (cfg.gnss.with_position && !sgm.isZero(0.0)) m.gm = m.m, m.m += 3;
+  if (!d.isZero(0.0)) m.lever = m.m, m.m += 3;
+  m.S0 = Eigen::MatrixXd::Zero(m.m, m.m);
+  for (int j = 0; j < 3; ++j) {
+    if (m.sf >= 0) {
+      m.S0(m.sf + j, m.sf + j) = ksg(j) * ksg(j);
+      m.S0(m.sf + 3 + j, m.sf + 3 + j) = ksa(j) * ksa(j);
+    }
+    if (m.gm >= 0) {
+      // The simulation's step (gnss_simulation.hpp): φ = exp(−Δt/τ), drive σ²·(1 − φ²); stationary start.
+      const double x = cfg.gnss.period() / cfg.gnss.tau_r_gm(j);
+      m.gm_phi(j) = std::exp(-x);
+      m.gm_q(j) = sgm(j) * sgm(j) * -std::expm1(-2.0 * x);
+      m.S0(m.gm + j, m.gm + j) = sgm(j) * sgm(j);
+    }
+  }
+  if (m.lever >= 0) m.S0.block(m.lever, m.lever, 3, 3) = d * d.transpose();
   return m;
 }
 
 /// The model's fix schedule with its errors removed, each fix reporting the σ the model's fixes
 /// report (√(σ_white² + σ_gm²) in position, σ_white in velocity, or the reported σ's): the
-/// filter's R of the model, on the truth.
-inline GnssErrorParams<double> exact_fixes(const GnssErrorParams<double>& g) noexcept {
+/// filter's R of the model, on the truth, at the antenna the filter assumes (lever_arm_S, the
+/// filter's).
+inline GnssErrorParams<double> exact_fixes(const GnssErrorParams<double>& g, const Vec3<double>& lever_arm_S) noexcept {
   GnssErrorParams<double> exact = g;
+  exact.lever_arm_S = lever_arm_S;  // at the antenna the filter assumes: its innovations are zero
   if (exact.report_model_sigma) {
     exact.report_model_sigma = false;
     exact.reported_sigma_r_ned = (g.sigma_r_white_ned.cwiseAbs2() + g.sigma_r_gm_ned.cwiseAbs2()).cwiseSqrt();
@@ -151,7 +207,8 @@ Status filter_along_truth(const TruthTrajectory<double>& truth, const ErrorState
     return s;
   };
   GnssSimulation<double> fixes;
-  const Status g = simulate_gnss(truth, fc.frame, exact_fixes(gnss), 0, 0, &fixes, what);
+  const Status g = simulate_gnss(truth, fc.frame, exact_fixes(gnss, fc.lever_arm_S.template cast<double>()), 0, 0,
+                                 &fixes, what);
   if (!is_ok(g)) return g;
   ErrorStateFilter<Scalar, Layout> f;
   if (!is_ok(f.configure(fc, what))) return Status::bad_parameter;
@@ -202,19 +259,60 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
   Sigma->assign(m, {});
   for (auto& sj : *Sigma) sj.reserve(n_out);
   using Filter = ErrorStateFilter<double, Layout>;
+  // The extra truth states (header comment): E[j] (n × m_j) and X[j] (m_j × m_j) of model j.
+  using Cross = Eigen::Matrix<double, n, Eigen::Dynamic>;
+  std::vector<Cross> E(m);
+  std::vector<Eigen::MatrixXd> X(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    E[j] = Cross::Zero(n, models[j].m);
+    X[j] = models[j].S0;
+  }
+  // The Gauss–Markov steps at the scheduled fix times t_i = t_first + i/rate (gnss_simulation.hpp).
+  std::size_t next_step = 0;
+  auto gm_steps = [&](double t_now) {
+    for (;;) {
+      const double t_i = cfg.gnss.first_fix_t + double(next_step) / cfg.gnss.rate_hz;
+      if (!(t_i <= t_now + 1e-9 * (1.0 + std::abs(t_now)))) return;
+      ++next_step;
+      for (std::size_t j = 0; j < m; ++j) {
+        const AidedTruthModel<n>& md = models[j];
+        if (md.gm < 0) continue;
+        for (int i = 0; i < 3; ++i) {
+          E[j].col(md.gm + i) *= md.gm_phi(i);
+          X[j].row(md.gm + i) *= md.gm_phi(i);
+          X[j].col(md.gm + i) *= md.gm_phi(i);
+          X[j](md.gm + i, md.gm + i) += md.gm_q(i);
+        }
+      }
+    }
+  };
   auto on_interval = [&](const Filter& f) {
     const M& F = f.last_transition();
     const auto& G = f.last_noise_input();
     const double H = f.last_interval();
     for (std::size_t j = 0; j < m; ++j) {
+      const AidedTruthModel<n>& md = models[j];
       M Sn = F * S[j] * F.transpose();
-      Sn.template topLeftCorner<9, 9>() += G * (H * models[j].wn).asDiagonal() * G.transpose();
+      Sn.template topLeftCorner<9, 9>() += G * (H * md.wn).asDiagonal() * G.transpose();
       for (int i = 0; i < 3; ++i) {
-        Sn(Layout::gyro_bias + i, Layout::gyro_bias + i) += H * models[j].qg(i);
-        Sn(Layout::accel_bias + i, Layout::accel_bias + i) += H * models[j].qa(i);
+        Sn(Layout::gyro_bias + i, Layout::gyro_bias + i) += H * md.qg(i);
+        Sn(Layout::accel_bias + i, Layout::accel_bias + i) += H * md.qa(i);
+      }
+      if (md.m > 0) {
+        Cross En = F * E[j];
+        if (md.sf >= 0) {  // B: the scale-factor columns of Φ the filter's layout lacks
+          Cross B = Cross::Zero(n, md.m);
+          B.block(0, md.sf, 9, 3) = -(G.template leftCols<3>() * f.last_dtheta().asDiagonal());
+          B.block(0, md.sf + 3, 9, 3) = -(G.template rightCols<3>() * f.last_dv().asDiagonal());
+          const Cross BX = B * X[j];
+          Sn += En * B.transpose() + B * En.transpose() + BX * B.transpose();
+          En += BX;
+        }
+        E[j] = En;
       }
       S[j] = (0.5 * (Sn + Sn.transpose())).eval();
     }
+    gm_steps(f.state().t);
   };
   auto on_fix = [&](const Filter& f, const GnssFix<double>& fix) {
     // R_true in B at the fix (the filter's R uses the reported σ; here the true white σ).
@@ -223,16 +321,34 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
     const Mat3<double> C_B_N = C_B_E * ecef_from_ned_matrix(geo.lat, geo.lon);
     const M& A = f.last_update_map();
     const auto& K = f.last_gain();
+    // The truth's attitude and rate at the fix (its nearest sample: the fixes of a schedule on the
+    // sample grid fall on one) for the lever-arm coupling.
+    const double kf = (fix.t - truth.t.front()) / truth.dt;
+    const std::size_t ks = std::size_t(std::min(double(truth.t.size() - 1), std::max(0.0, std::round(kf))));
     for (std::size_t j = 0; j < m; ++j) {
+      const AidedTruthModel<n>& md = models[j];
       Eigen::Matrix<double, 6, 6> Rt = Eigen::Matrix<double, 6, 6>::Zero();
       int row = 0;
       if (fix.has_position) {
-        Rt.template block<3, 3>(0, 0) = C_B_N * models[j].r2_ned.asDiagonal() * C_B_N.transpose();
+        Rt.template block<3, 3>(0, 0) = C_B_N * md.r2_ned.asDiagonal() * C_B_N.transpose();
         row = 3;
       }
       if (fix.has_velocity)
-        Rt.template block<3, 3>(row, row) = C_B_N * models[j].v2_ned.asDiagonal() * C_B_N.transpose();
-      const M Sn = A * S[j] * A.transpose() + K * Rt * K.transpose();
+        Rt.template block<3, 3>(row, row) = C_B_N * md.v2_ned.asDiagonal() * C_B_N.transpose();
+      M Sn = A * S[j] * A.transpose() + K * Rt * K.transpose();
+      if (md.m > 0) {
+        Cross Cs = Cross::Zero(n, md.m);
+        if (md.gm >= 0 && fix.has_position) Cs.middleCols(md.gm, 3) = K.template leftCols<3>() * C_B_N;
+        if (md.lever >= 0) {
+          const Mat3<double> C = truth.q_B_S[ks].toRotationMatrix();
+          if (fix.has_position) Cs.middleCols(md.lever, 3) -= K.template leftCols<3>() * C;
+          if (fix.has_velocity) Cs.middleCols(md.lever, 3) -= K.template middleCols<3>(row) * (C * skew(truth.omega_S[ks]));
+        }
+        const Cross AE = A * E[j];
+        const Cross CX = Cs * X[j];
+        Sn += AE * Cs.transpose() + Cs * AE.transpose() + CX * Cs.transpose();
+        E[j] = AE + CX;
+      }
       S[j] = (0.5 * (Sn + Sn.transpose())).eval();
     }
     ++*fixes_applied;

@@ -358,6 +358,10 @@ class ErrorStateFilter {
   const Covariance& last_transition() const noexcept { return Phi_last_; }
   const Eigen::Matrix<CovScalar, 9, 6>& last_noise_input() const noexcept { return Gam_last_; }
   NavScalar last_interval() const noexcept { return H_last_; }
+  /// That interval's summed compensated increments Δθ, Δv (the scale-factor columns of Φ are
+  /// −Γ·diag(Δθ), −Γ·diag(Δv): an analysis whose truth has scale factors this layout lacks).
+  const VecN& last_dtheta() const noexcept { return dth_last_; }
+  const VecN& last_dv() const noexcept { return dv_last_; }
   const Covariance& last_update_map() const noexcept { return IKH_last_; }            ///< G·(I − K·H)
   const Eigen::Matrix<CovScalar, n, 6>& last_gain() const noexcept { return K_last_; }  ///< G·K (first dim columns)
   /// The last accepted update's gain as another filter takes it (update_gnss_scheduled).
@@ -501,6 +505,8 @@ class ErrorStateFilter {
     Phi_last_ = Fs;
     Gam_last_ = Gs;
     H_last_ = H;
+    dth_last_ = dth;
+    dv_last_ = dv;
     if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Fs, Phi_acc_);
     omega_S_ = dth / H;
     push_history(x1, omega_S_, dth, dv, H);
@@ -770,6 +776,7 @@ class ErrorStateFilter {
   Covariance Phi_last_{Covariance::Identity()};
   Eigen::Matrix<CovScalar, 9, 6> Gam_last_{Eigen::Matrix<CovScalar, 9, 6>::Zero()};
   NavScalar H_last_{0};
+  VecN dth_last_{VecN::Zero()}, dv_last_{VecN::Zero()};
   Covariance IKH_last_{Covariance::Identity()};
   Eigen::Matrix<CovScalar, n, 6> K_last_{Eigen::Matrix<CovScalar, n, 6>::Zero()};
   int dim_last_{0};

@@ -10,11 +10,15 @@
 //    true covariance Σ inside the same band, and rejects the filter's own P where Σ/P is large.
 //  * The per-term budget (analysis/aided_budget.hpp) of that case: its terms add up to Σ, and a
 //    Monte Carlo of a truth with the accelerometer bias alone matches that term's Σ.
+//  * Truth terms the filter has no state for (an accelerometer scale factor, a Gauss–Markov GNSS
+//    error, a lever arm left out), appended to the analysis' truth: Σ matches the Monte Carlo, the
+//    filter's P does not, and the budget carries the term.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "aided_case.hpp"
@@ -228,4 +232,94 @@ TEST_CASE("aided budget: the terms add up to the true covariance, and one term m
       }
     }
   CHECK(outside == 0);
+}
+
+// Truth terms the 15-state filter has no state for, appended to the analysis' truth (header of
+// aided_covariance.hpp, docs §6.2), each against a Monte Carlo of the same truth (the scheduled
+// gain: the gains of the filter run along the truth, the system the analysis linearises; 48
+// realizations, the band [0.32, 2.26] of the cases above): an unmodelled accelerometer scale
+// factor (1000 ppm), a Gauss–Markov GNSS position error (2, 2, 4 m, τ = 100 s) the fixes report
+// as white, and a 1.5 m lever arm the filter is not told of. Each also makes the filter's own P
+// an under-estimate where the analysis says so (Σ/P beyond twice the band's top at ≥ 5 points):
+// the band could not be met there by Σ = P, i.e. by an analysis without the appended states.
+TEST_CASE("aided covariance: truth terms the filter lacks, appended as truth states, match the Monte Carlo", "[aided]") {
+  auto c = aided_cov_test::config(1.0);
+  const char* name = "";
+  SECTION("unmodelled accelerometer scale factor") {
+    name = "accel scale factor";
+    c.truth_imu.accel.scale_factor_sigma = sins::Vec3<double>::Constant(1e-3);
+  }
+  SECTION("Gauss-Markov GNSS position error reported as white") {
+    name = "GNSS Gauss-Markov";
+    c.gnss.sigma_r_gm_ned = sins::Vec3<double>(2, 2, 4);
+    c.gnss.tau_r_gm = sins::Vec3<double>::Constant(100);
+  }
+  SECTION("lever arm left out") {
+    name = "lever arm";
+    c.gnss.lever_arm_S = sins::Vec3<double>(0, 1.5, 0);
+  }
+  sins::AidedTerm term = sins::AidedTerm::accel_scale_factor;
+  if (c.gnss.sigma_r_gm_ned.any()) term = sins::AidedTerm::gnss_position_gm;
+  if (c.gnss.lever_arm_S.any()) term = sins::AidedTerm::lever_arm;
+  CAPTURE(name);
+  sins::AidedCovarianceResult<15> cov;
+  const char* what = "";
+  REQUIRE(sins::aided_covariance(aided_cov_test::ascent_360(), c, &cov, &what) == sins::Status::ok);
+  // The budget has the appended source as a term of its own, and its terms still add up to Σ
+  // (the sources are independent, the lever-arm error's cross moments with them zero).
+  sins::AidedBudget<> b;
+  REQUIRE(sins::aided_error_budget(aided_cov_test::ascent_360(), c, &b) == sins::Status::ok);
+  CHECK(std::count(b.terms.begin(), b.terms.end(), term) == 1);
+  double worst_sum = 0;
+  for (std::size_t j = 0; j < cov.size(); ++j) {
+    aided_cov_test::Cov sum = aided_cov_test::Cov::Zero();
+    for (const auto& t : b.contribution) sum += t[j];
+    for (int i = 0; i < 15; ++i)
+      for (int l = 0; l < 15; ++l) {
+        const double scale = std::sqrt(cov.P_true[j](i, i) * cov.P_true[j](l, l));
+        if (scale > 0) worst_sum = std::max(worst_sum, std::abs(sum(i, l) - cov.P_true[j](i, l)) / scale);
+      }
+  }
+  CAPTURE(worst_sum);
+  CHECK(worst_sum <= 1e-9);
+  const auto mc = aided_cov_test::run_monte_carlo(c, aided_cov_test::kRealizations, sins::AidedGain::scheduled);
+  aided_cov_test::check_variances(mc, cov.P_true, 1e-3);
+  const auto band = aided_cov_test::chi2_band(double(aided_cov_test::kRealizations), 1e-3, 9.0 * double(cov.size()));
+  int under = 0;
+  double worst = 1;
+  for (std::size_t j = 0; j < cov.size(); ++j)
+    for (int i = 0; i < 9; ++i) {
+      const double r = cov.P_true[j](i, i) / cov.P_filter[j](i, i);
+      worst = std::max(worst, r);
+      if (r > 2 * band.second) ++under;
+    }
+  CAPTURE(worst, under);
+  CHECK(under >= 5);
+}
+
+// What the analysis does not model is refused naming the field, the result untouched.
+TEST_CASE("aided covariance: unmodelled truth terms are refused by name, nothing written", "[aided]") {
+  const auto good = aided_cov_test::config(1.0);
+  auto expect = [&](const sins::AidedCovarianceConfig<>& c, const std::string& field) {
+    sins::AidedCovarianceResult<15> out;
+    out.fixes_applied = 7;  // a marker
+    const char* what = "";
+    CHECK(sins::aided_covariance(aided_cov_test::ascent_360(), c, &out, &what) == sins::Status::bad_parameter);
+    CHECK(std::string(what).rfind(field, 0) == 0);
+    CHECK(out.fixes_applied == 7);
+    CHECK(out.P_true.empty());
+  };
+  auto c = good;
+  c.truth_imu.accel.quantization = sins::Vec3<double>::Constant(1e-4);
+  expect(c, "truth_imu.accel.quantization");
+  c = good;
+  c.truth_imu.gyro.misalignment_sigma = 1e-4;
+  expect(c, "truth_imu.gyro.misalignment");
+  c = good;
+  c.truth_imu.accel.scale_factor = sins::Vec3<double>::Constant(1e-4);
+  expect(c, "truth_imu.accel.scale_factor (fixed");
+  c = good;
+  c.gnss.sigma_r_gm_ned = sins::Vec3<double>::Constant(1);
+  c.gnss.latency = 1.0;  // = 1/rate
+  expect(c, "gnss.latency");
 }
