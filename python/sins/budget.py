@@ -413,12 +413,16 @@ def aided_covariance(
     Monte Carlo of the same settings Σ predicts): ``gyro``, ``accel``, ``terms``, ``init`` the truth
     (the sensors of the terms that are on, the σ of the init terms that are on), ``gnss`` the fixes
     (schedule, outages, latency, their white σ), ``aided`` the filter (default: the truth's model).
-    The gravity model is the truth's (:func:`sins.trajectory.truth_gravity`). Not modelled (refused,
-    ValueError naming the field): a Gauss–Markov GNSS error, a lever arm, scale-factor or
-    misalignment terms in the truth (the 15-state filter has no state for them), init.azimuth.
+    The gravity model is the truth's (:func:`sins.trajectory.truth_gravity`). Truth terms the 15-state
+    filter has no state for — scale-factor σ's, a Gauss–Markov GNSS position error, a lever arm the
+    filter is wrong about (``aided={"lever_arm_S": ...}`` differing from ``gnss["lever_arm_S"]``) —
+    are appended to the truth as states of their own (docs/aided_navigation.md §6.2). Not modelled
+    (refused, ValueError naming the field): fixed scale factors, misalignments, quantization,
+    init.azimuth.
 
     ``budget=True`` adds each truth source's share of Σ (``terms``, ``contribution``): the initial
-    errors, each sensor term, the GNSS position and velocity noise, adding up to Σ.
+    errors, each sensor term, the GNSS position and velocity noise, the GNSS Gauss–Markov error, the
+    lever-arm error, adding up to Σ.
     """
     terms = parse_terms(terms)
     gyro = default_sensor("gyro") if gyro is None else gyro

@@ -515,7 +515,9 @@ def report_markdown(job: Any, figures: dict[str, str]) -> str:
           f"(about 5 % are expected outside by chance).", ""]
     if job.injection:
         L += _injection_lines(job, figures)
-    L += ["## 10. Files", "",
+    if getattr(job, "aided", None):
+        L += _aided_lines(job)
+    L += ["## 11. Files", "",
           "- `table2.csv`, `table3.csv` — the tables, every column (see docs/paper_reproduction.md);",
           "- `table2.md`, `table3.md` — the same, readable;",
           "- `paper_results.npz` — every statistic behind the tables and figures (SI units: m, m/s, rad);",
@@ -525,6 +527,62 @@ def report_markdown(job: Any, figures: dict[str, str]) -> str:
         L.append(f"- `{name}`")
     L += [""]
     return "\n".join(L)
+
+
+def aided_rows(job: Any) -> list[dict[str, Any]]:
+    """Per source of the GNSS-aided experiment (sins.seed_paper.aided_experiment): the 3-D σ of the
+    position and velocity errors at cutoff and the injection σ of h_perigee and i, free-inertial
+    (the Tables' covariance, the paper terms only) and with GNSS (its share of the true Σ), then the
+    aided total."""
+    a = job.aided
+    cov, inj = a["cov"], a["injection"]
+    rows = []
+    for term in list(cov.terms) + ["total"]:
+        P = cov.P_true[-1] if term == "total" else cov.contribution[term][-1]
+        row = {"term": term,
+               "aided_R_m": float(np.sqrt(np.trace(P[0:3, 0:3]))), "aided_V_mps": float(np.sqrt(np.trace(P[3:6, 3:6]))),
+               "aided_h_perigee_m": inj[term].rms["h_perigee"], "aided_i_deg": math.degrees(inj[term].rms["i"])}
+        if term in a["free_sigma3d"]:
+            row["free_R_m"], row["free_V_mps"] = a["free_sigma3d"][term]
+            row["free_h_perigee_m"] = job.injection[term]["cov"].rms["h_perigee"]
+            row["free_i_deg"] = math.degrees(job.injection[term]["cov"].rms["i"])
+        rows.append(row)
+    return rows
+
+
+def _aided_lines(job: Any) -> list[str]:
+    a = job.aided
+    g, f = a["gnss"], a["filter"]
+    rows = aided_rows(job)
+    L = ["## 10. With GNSS aiding (beyond the paper)", "",
+         f"The same IMU (all six terms of Tables 2-3 together) with a GNSS-aided 15-state error-state filter "
+         f"(docs/aided_navigation.md): position + velocity fixes at {g['rate_hz']:g} Hz from t = {g['first_fix_t']:g} s, "
+         f"white σ {g['sigma_r_white_ned']:g} m and {g['sigma_v_white_ned']:g} m/s per N/E/D axis, the filter tuned "
+         f"to the sensors (filter model = truth model), its initial σ {f['sigma_position_B']:g} m, "
+         f"{f['sigma_velocity_B']:g} m/s, {f['sigma_attitude_B']:g} rad. Linear covariance (sins.aided_covariance): "
+         f"each source's share of the true error at cutoff (t = {job.t[-1]:g} s) beside the free-inertial "
+         "covariance of the same term (3-D σ of δR and δV; injection σ of the perigee height and the inclination "
+         "when guidance steers the navigated state, §9).", "",
+         "| source | σ_R free, m | σ_R aided, m | σ_V free, m/s | σ_V aided, m/s | σ_h_perigee free → aided, m "
+         "| σ_i free → aided, ° |",
+         "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        free = "free_R_m" in r
+        name = "**total (aided)**" if r["term"] == "total" else f"`{r['term']}`"
+        L.append(f"| {name} | {_g(r['free_R_m']) if free else '–'} | {_g(r['aided_R_m'])} | "
+                 f"{_g(r['free_V_mps']) if free else '–'} | {_g(r['aided_V_mps'])} | "
+                 f"{(_g(r['free_h_perigee_m']) + ' → ') if free else ''}{_g(r['aided_h_perigee_m'])} | "
+                 f"{(_g(r['free_i_deg']) + ' → ') if free else ''}{_g(r['aided_i_deg'])} |")
+    terms = [r for r in rows if "free_R_m" in r]
+    worst = max(terms, key=lambda r: r["aided_h_perigee_m"])
+    ab = next(r for r in terms if r["term"] == "accel.bias")
+    tot = rows[-1]
+    L += ["", f"- With GNSS the accelerometer bias, which dominates the free-inertial injection error, gives "
+          f"{_g(ab['free_h_perigee_m'])} m → {_g(ab['aided_h_perigee_m'])} m of perigee-height σ "
+          f"(×{ab['free_h_perigee_m'] / ab['aided_h_perigee_m']:.2g} less); the largest sensor share with GNSS is "
+          f"`{worst['term']}`'s, and the aided total is σ_h_perigee {_g(tot['aided_h_perigee_m'])} m, "
+          f"σ_i {_g(tot['aided_i_deg'])}° (the GNSS noise's own share included).", ""]
+    return L
 
 
 def _injection_rows(job: Any) -> list[dict[str, Any]]:

@@ -12,11 +12,13 @@ import dataclasses
 import math
 import os
 import platform
+import time
 from typing import Any
 
 import numpy as np
 
 from . import _core
+from . import budget as _budget
 from . import injection as _injection
 from . import stats as _stats
 from . import trajectory as _trajectory
@@ -117,6 +119,8 @@ class PaperJob:
     #: term -> {"cov": sins.injection.InjectionAccuracy, "mc": sins.injection.MonteCarloInjection}
     #: at cutoff (the last output): the orbit-element errors when guidance steers the navigated state.
     injection: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
+    #: The same IMU with GNSS aiding (beyond the paper, :func:`aided_experiment`).
+    aided: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
 # ---- small adapters over the engine's result objects --------------------------------------------
@@ -367,6 +371,29 @@ def paper_study_problem(res: dict[str, Any]) -> str | None:
     return None
 
 
+#: Not in the paper: the GNSS of the aided experiment (report §10) — a loosely coupled receiver
+#: solution at 1 Hz from t = 1 s, white position σ 3 m and velocity σ 0.1 m/s per N/E/D axis.
+PAPER_GNSS = {"rate_hz": 1.0, "first_fix_t": 1.0, "sigma_r_white_ned": 3.0, "sigma_v_white_ned": 0.1}
+#: The aided filter's initial σ (position [m], velocity [m/s], attitude [rad]); the paper's
+#: experiments start from the exact state, so the truth's are zero.
+PAPER_AIDED_FILTER = {"sigma_position_B": 1.0, "sigma_velocity_B": 0.01, "sigma_attitude_B": 1e-4}
+
+
+def aided_experiment(traj: Any, gyro: Any, accel: Any, output_every: float, coning_samples: int,
+                     k_eq: np.ndarray, x0_eq: np.ndarray) -> dict[str, Any]:
+    """The paper's IMU with GNSS aiding (docs/aided_navigation.md §6): the 15-state filter tuned to the
+    six terms of Tables 2-3 together, :data:`PAPER_GNSS` fixes, its true covariance and per-term
+    budget along the ascent (``cov``, :func:`sins.aided_covariance`) and the injection accuracy at
+    cutoff of each term's share and of the whole (``injection``: term or "total" ->
+    InjectionAccuracy). Linear covariance only: about a second."""
+    cov = _budget.aided_covariance(traj, PAPER_GNSS, gyro=gyro, accel=accel, terms=TERMS, aided=PAPER_AIDED_FILTER,
+                                   output_every=output_every, coning_samples=coning_samples, budget=True)
+    R, V = np.asarray(traj["R_B"])[-1], np.asarray(traj["V_B"])[-1]
+    inj = {term: _injection.injection_accuracy(C[-1][:9, :9], R, V, k_eq, x0_eq) for term, C in cov.contribution.items()}
+    inj["total"] = _injection.injection_accuracy(cov.P_true[-1][:9, :9], R, V, k_eq, x0_eq)
+    return {"cov": cov, "injection": inj, "gnss": dict(PAPER_GNSS), "filter": dict(PAPER_AIDED_FILTER)}
+
+
 def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | None = None) -> PaperJob:
     """The paper job (the ideal mode, the eq. (12) check, injection accuracy, the experiments of
     Tables 2-3) from a study run (:func:`sins.study.run_plan`) of a study that passes
@@ -404,6 +431,11 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
     timings["eq. (12) check"] = x12.seconds
 
     gyro, accel = r.plan.sensors[PAPER_SET]
+    t_aided = time.perf_counter()
+    aided = aided_experiment(traj, gyro, accel, float(sim["output_every"]), int(sim["coning_samples"]), k_eq, x0_eq)
+    aided["free_sigma3d"] = {term: (float(single[term].cov.sigma3d_R[-1]), float(single[term].cov.sigma3d_V[-1]))
+                             for term in TERMS}
+    timings["GNSS-aided covariance"] = time.perf_counter() - t_aided
     k_table = table_index(t_out)
     refs = first_order_references(traj, _sensor_numbers(gyro), _sensor_numbers(accel), float(t_out[k_table]))
     e0 = single[TERMS[0]].experiment
@@ -426,7 +458,7 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
     return PaperJob(params=params, t=t_out, k_table=k_table, solution=_solution_dict(traj),
                     trajectory=_decimated_truth(traj, t_out), experiments=experiments, ideal=ideal,
                     eq12=eq12, references=refs, scenario_text=_trajectory.summary(traj), timings=timings,
-                    inference=inference(), injection=inj)
+                    inference=inference(), injection=inj, aided=aided)
 
 
 def experiment_of(term: str, x: Any) -> Experiment:

@@ -174,8 +174,8 @@ def test_budget_terms_add_up_to_the_true_covariance(ascent):
     g, a = tactical()
     cov = sins.aided_covariance(ascent, GNSS, gyro=g, accel=a, terms=TERMS, init=INIT, output_every=5.0,
                                 coning_samples=1, budget=True)
-    assert cov.terms == ("init.position", "init.velocity", "init.attitude", "gyro.bias", "gyro.white", "accel.bias",
-                         "accel.white", "accel.random_walk", "gnss.position_white", "gnss.velocity_white")
+    assert cov.terms == ("init.position", "init.velocity", "init.attitude", "gyro.bias", "gyro.white_noise", "accel.bias",
+                         "accel.white_noise", "accel.random_walk", "gnss.position_white", "gnss.velocity_white")
     total = sum(cov.contribution.values())
     scale = np.sqrt(np.einsum("nii,njj->nij", cov.P_true, cov.P_true))
     assert np.max(np.abs(total - cov.P_true) / np.where(scale > 0, scale, 1.0)) <= 1e-9
@@ -183,17 +183,30 @@ def test_budget_terms_add_up_to_the_true_covariance(ascent):
 
 
 @pytest.mark.parametrize("kw, match", [
-    ({"terms": TERMS + ("accel.scale_factor",)}, "scale_factor_sigma"),
-    ({"gnss": dict(GNSS, sigma_r_gm_ned=1.0)}, "gnss.sigma_r_gm_ned"),
-    ({"gnss": dict(GNSS, lever_arm_S=[0.0, 1.0, 0.0])}, "lever_arm_S"),
+    ({"terms": TERMS + ("accel.misalignment",)}, "truth_imu.accel.misalignment"),
+    ({"terms": TERMS + ("accel.quantization",)}, "accel.quantization. is not modelled"),
+    ({"gnss": dict(GNSS, sigma_r_gm_ned=1.0, latency=1.0)}, "gnss.latency"),
     ({"gnss": None}, "gnss: the aided covariance needs the GNSS"),
     ({"terms": ("init.azimuth",)}, "init.azimuth"),
 ])
 def test_aided_covariance_refuses_what_it_does_not_model(ascent, kw, match):
     g, a = tactical()
-    a.scale_factor_sigma = np.full(3, 1e-4)
+    a.misalignment_sigma = 1e-4
+    a.quantization = np.full(3, 1e-3)
     args = dict(gnss=GNSS, gyro=g, accel=a, terms=TERMS, init=INIT, output_every=5.0)
     args.update(kw)
     gnss = args.pop("gnss")
     with pytest.raises(ValueError, match=match):
         sins.aided_covariance(ascent, gnss, **args)
+
+
+def test_a_lever_arm_left_out_is_a_budget_term(ascent):
+    """The fixes' antenna 1.5 m off the IMU, the filter told 0: the budget has the lever-arm term,
+    and the true position σ at the end of the outage exceeds the filter's."""
+    g, a = tactical()
+    gnss = dict(GNSS, lever_arm_S=[0.0, 1.5, 0.0])
+    cov = sins.aided_covariance(ascent, gnss, gyro=g, accel=a, terms=TERMS, init=INIT, output_every=5.0,
+                                coning_samples=1, aided={"lever_arm_S": 0.0}, budget=True)
+    assert "lever_arm" in cov.terms
+    j = int(np.flatnonzero(cov.t == 90.0)[0])
+    assert np.all(cov.sigma_R_B[j] >= cov.sigma_R_B_filter[j])

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import sins
-from sins import paper, stats
+from sins import paper, seed_paper, stats
 from sins import reports as report
 
 # --------------------------------------------------------------------------------------------------
@@ -526,3 +526,24 @@ def test_default_ideal_mode_round_off(paper_job):
     assert r < 0.01 * min(x["R_axis_m"] for x in rows)
     assert v < 0.01 * min(x["V_axis_mps"] for x in rows)
     assert phi_deg < 0.01 * min(x["theta_axis_deg"] for x in job.tables["table2"])
+
+
+def test_default_gnss_aided_section(paper_job):
+    """Report §10, the paper's IMU with 1 Hz GNSS (sins.seed_paper.aided_experiment). With filter
+    model = truth model Σ = P, and right after a fix P⁺ = (P⁻⁻¹ + HᵀR⁻¹H)⁻¹ is at most R in the
+    measured directions: the aided position and velocity σ at cutoff (a fix at 500 s) are bounded
+    by the fixes' own, √3·3 m and √3·0.1 m/s (3-D), a bound the free-inertial numbers exceed by
+    orders of magnitude (a fix not applied, or a wrong R, fails it). Every sensor term's share
+    with GNSS is below its free-inertial σ; the report prints the rows the library computed."""
+    job, out = paper_job
+    rows = {r["term"]: r for r in report.aided_rows(job)}
+    total = rows["total"]
+    assert total["aided_R_m"] <= math.sqrt(3) * 3.0
+    assert total["aided_V_mps"] <= math.sqrt(3) * 0.1
+    for term in seed_paper.TERMS:
+        assert rows[term]["aided_R_m"] < rows[term]["free_R_m"], term
+        assert rows[term]["aided_V_mps"] < rows[term]["free_V_mps"], term
+    assert set(rows) == set(seed_paper.TERMS) | {"gnss.position_white", "gnss.velocity_white", "total"}
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert "## 10. With GNSS aiding (beyond the paper)" in text and "## 11. Files" in text
+    assert f"| **total (aided)** | – | {report._g(total['aided_R_m'])} |" in text
