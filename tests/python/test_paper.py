@@ -544,6 +544,11 @@ def test_default_gnss_aided_section(paper_job):
         assert rows[term]["aided_R_m"] < rows[term]["free_R_m"], term
         assert rows[term]["aided_V_mps"] < rows[term]["free_V_mps"], term
     assert set(rows) == set(seed_paper.TERMS) | {"gnss.position_white", "gnss.velocity_white", "total"}
+    # README ("GNSS-aided navigation") quotes these at its rounding: the accelerometer bias's
+    # perigee-height share 72 km → 3 cm, the aided total 38 m.
+    assert 71.5e3 <= rows["accel.bias"]["free_h_perigee_m"] < 72.5e3
+    assert 0.025 <= rows["accel.bias"]["aided_h_perigee_m"] < 0.035
+    assert 37.5 <= total["aided_h_perigee_m"] < 38.5
     text = (out / "report.md").read_text(encoding="utf-8")
     assert "## 10. With GNSS aiding (beyond the paper)" in text and "## 11. Files" in text
     assert f"| **total (aided)** | – | {report._g(total['aided_R_m'])} |" in text
