@@ -1,6 +1,6 @@
 // Tests of sins/analysis/aided_monte_carlo.hpp beyond its statistics against the aided covariance
 // (test_aided_covariance.cpp): the scheduled gain against the per-realization gain, the result's
-// independence of the thread count, and the refusal of bad input.
+// independence of the thread count, the refusal of bad input, and the rate form's consistency.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -152,4 +152,32 @@ TEST_CASE("aided Monte Carlo: bad input is refused naming the field, nothing wri
   auto m = mc;
   m.runs = 1;
   expect(good, m, sins::Status::bad_parameter, "runs");
+}
+
+// The rate form (ω, f samples through ErrorStateFilter::step_rates, the gain schedule's run too):
+// filter model = truth model is consistent, NEES/9 per output inside the χ²_{9N} band (N = 24,
+// family-wise 1e-3 over the 7 outputs of the first 60 s: [0.67, 1.41]); both gains.
+TEST_CASE("aided Monte Carlo: the rate form is consistent (NEES), both gains", "[aided]") {
+  auto c = aided_cov_test::config(1.0);
+  c.filter.mechanization.coning_samples = 1;
+  sins::MonteCarloConfig<double> mc;
+  sins::AidingConfig<double> aiding;
+  aided_cov_test::monte_carlo_config(c, 24, &mc, &aiding);
+  mc.form = sins::ImuForm::rates;
+  sins::TruthTrajectory<double> T = aided_cov_test::ascent_360();
+  T.resize(12001);  // 60 s
+  const std::size_t n_out = sins::output_count(T.size(), mc.output_stride);
+  const auto band = aided_cov_test::chi2_band(9.0 * 24, 1e-3, double(n_out));
+  for (auto gain : {sins::AidedGain::per_realization, sins::AidedGain::scheduled}) {
+    CAPTURE(int(gain));
+    aiding.gain = gain;
+    sins::MonteCarloOutput out;
+    REQUIRE(sins::run_aided_monte_carlo(T, mc, aiding, out) == sins::Status::ok);
+    for (std::size_t j = 0; j < n_out; ++j) {
+      const double v = out.consistency.mean[j * sins::aided_consistency_components + sins::nees_nav] / 9;
+      CAPTURE(j, v);
+      CHECK(v >= band.first);
+      CHECK(v <= band.second);
+    }
+  }
 }
