@@ -259,7 +259,9 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
   Sigma->assign(m, {});
   for (auto& sj : *Sigma) sj.reserve(n_out);
   using Filter = ErrorStateFilter<double, Layout>;
-  // The extra truth states (header comment): E[j] (n × m_j) and X[j] (m_j × m_j) of model j.
+  // The extra truth states (header comment): E[j] (n × m_j) and X[j] (m_j × m_j) of model j. Their
+  // products are coefficient-based (lazyProduct): dynamic-size GEMM instantiations cost ~1 min of
+  // compile time per translation unit for blocks of at most 12 columns.
   using Cross = Eigen::Matrix<double, n, Eigen::Dynamic>;
   std::vector<Cross> E(m);
   std::vector<Eigen::MatrixXd> X(m);
@@ -299,13 +301,13 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
         Sn(Layout::accel_bias + i, Layout::accel_bias + i) += H * md.qa(i);
       }
       if (md.m > 0) {
-        Cross En = F * E[j];
+        Cross En = F.lazyProduct(E[j]);
         if (md.sf >= 0) {  // B: the scale-factor columns of Φ the filter's layout lacks
           Cross B = Cross::Zero(n, md.m);
           B.block(0, md.sf, 9, 3) = -(G.template leftCols<3>() * f.last_dtheta().asDiagonal());
           B.block(0, md.sf + 3, 9, 3) = -(G.template rightCols<3>() * f.last_dv().asDiagonal());
-          const Cross BX = B * X[j];
-          Sn += En * B.transpose() + B * En.transpose() + BX * B.transpose();
+          const Cross BX = B.lazyProduct(X[j]);
+          Sn += En.lazyProduct(B.transpose()) + B.lazyProduct(En.transpose()) + BX.lazyProduct(B.transpose());
           En += BX;
         }
         E[j] = En;
@@ -344,9 +346,9 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
           if (fix.has_position) Cs.middleCols(md.lever, 3) -= K.template leftCols<3>() * C;
           if (fix.has_velocity) Cs.middleCols(md.lever, 3) -= K.template middleCols<3>(row) * (C * skew(truth.omega_S[ks]));
         }
-        const Cross AE = A * E[j];
-        const Cross CX = Cs * X[j];
-        Sn += AE * Cs.transpose() + Cs * AE.transpose() + CX * Cs.transpose();
+        const Cross AE = A.lazyProduct(E[j]);
+        const Cross CX = Cs.lazyProduct(X[j]);
+        Sn += AE.lazyProduct(Cs.transpose()) + Cs.lazyProduct(AE.transpose()) + CX.lazyProduct(Cs.transpose());
         E[j] = AE + CX;
       }
       S[j] = (0.5 * (Sn + Sn.transpose())).eval();

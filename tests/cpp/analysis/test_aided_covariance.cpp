@@ -294,7 +294,9 @@ TEST_CASE("aided covariance: truth terms the filter lacks, appended as truth sta
       if (r > 2 * band.second) ++under;
     }
   CAPTURE(worst, under);
+#ifndef SINS_TEST_SANITIZED  // 8 realizations: a band too wide for the under-estimate to stand out
   CHECK(under >= 5);
+#endif
 }
 
 // What the analysis does not model is refused naming the field, the result untouched.
