@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "alignment_arg.hpp"
@@ -71,9 +72,14 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
   const char* what = nullptr;
   const sins::Status v = sins::validate(truth, cfg, &what);
   if (!is_ok(v)) throw py::value_error(std::string(what) + ": " + sins::to_string(v));
+  // The aided Monte Carlo is bound for double only (the dispatcher refuses float): its float
+  // instantiation (the filter in float on the engine) doubled the module's compile for a mode the
+  // aided replay does not offer either.
   const bool aided = !aided_obj.is_none();
-  sins::AidingConfig<S> aiding;
-  if (aided) aiding = aiding_arg<S>(aided_obj, truth, sins::masked(cfg.imu, mask));
+  sins::AidingConfig<double> aiding;
+  if constexpr (std::is_same<S, double>::value) {
+    if (aided) aiding = aiding_arg<double>(aided_obj, truth, sins::masked(cfg.imu, mask));
+  }
   const std::size_t n_out = sins::output_count(truth.size(), stride);
   const std::uint64_t run0 = std::uint64_t(cfg.first_block) * block_size;
   const std::uint64_t run1 = std::min<std::uint64_t>(runs, std::uint64_t(cfg.chunk_end()) * block_size);
@@ -115,8 +121,12 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
   sins::Status s;
   {
     py::gil_scoped_release release;
-    s = aided ? sins::run_aided_monte_carlo(truth, cfg, aiding, out, curves_ptr, fn, &what, hook)
-              : sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what, hook);
+    if constexpr (std::is_same<S, double>::value) {
+      s = aided ? sins::run_aided_monte_carlo(truth, cfg, aiding, out, curves_ptr, fn, &what, hook)
+                : sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what, hook);
+    } else {
+      s = sins::run_monte_carlo(truth, cfg, out, curves_ptr, fn, &what, hook);
+    }
   }
   if (interrupted) throw py::error_already_set();
   if (s == sins::Status::cancelled) {
@@ -185,6 +195,8 @@ void bind_montecarlo(py::module_& m) {
         const sins::InitialErrorParams<double> init = init_arg(init_obj);
         sins::TruthTrajectory<double> pad;  // outlives the run
         const sins::AlignmentConfig alignment = alignment_arg(alignment_obj, truth, gm, &pad);
+        if (scalar == "float" && !aided_obj.is_none())
+          throw py::value_error("scalar: the GNSS-aided Monte Carlo (gnss=) runs in double; got 'float'");
         if (scalar == "float")
           return run<float>(truth, imu, mask, runs, seed, threads, stride, block_size, first_block, end_block, f,
                             coning, gm, keep_runs, progress, init, alignment, isa, after_realization, aided_obj);

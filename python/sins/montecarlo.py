@@ -389,8 +389,8 @@ def monte_carlo(
         [s], ``latency`` [s], ``lever_arm_S`` [m], ``with_position``, ``with_velocity``,
         ``report_model_sigma``, ``reported_sigma_r_ned``, ``reported_sigma_v_ned``, ``outages``
         ((start, end[, name]) [s]): the fixes' truth, drawn per realization from its own streams.
-        Every realization then runs the error-state filter on them (the SIMD lanes do not cover it:
-        ``result.isa`` is 'scalar') and the result has ``nees``, ``nees_R``, ``nees_V``,
+        Every realization then runs the error-state filter on them (in double: ``scalar='float'`` is
+        refused; the SIMD lanes do not cover it: ``result.isa`` is 'scalar') and the result has ``nees``, ``nees_R``, ``nees_V``,
         ``nees_phi``, ``nis`` and ``fixes_rejected`` per output time (module docstring).
     aided : the filter's model with ``gnss``, a dict (every key optional): ``gyro``, ``accel``
         (SensorErrorParams; default the truth's sensors with the terms that are on: filter model =

@@ -128,6 +128,7 @@ def test_executor_bit_identical_and_npz(ascent, tmp_path):
     ({"aided": {"chi2_gate": [1.0, 2.0]}}, ValueError, "aided.chi2_gate"),
     ({"aided": {"base": 3}}, TypeError, "aided.base"),
     ({"gnss": {"first_fix_t": -5.0}}, ValueError, "gnss.first_fix_t"),
+    ({"scalar": "float"}, ValueError, "scalar: the GNSS-aided Monte Carlo"),
 ])
 def test_bad_input_names_the_key(ascent, kw, exc, match):
     with pytest.raises(exc, match=match):

@@ -69,7 +69,11 @@ inline double gain_difference(const sins::AidedCovarianceConfig<>& c, std::size_
 // only) at the end of the outage; docs/aided_navigation.md §7.2.
 TEST_CASE("aided Monte Carlo: the scheduled gain differs from the per-realization gain at second order", "[aided]") {
   const auto c = aided_cov_test::config(1.0);
+#ifdef SINS_TEST_SANITIZED
+  const std::size_t N = 4;  // the sanitizers check the memory of the same path; the ratio holds for any subset
+#else
   const std::size_t N = 16;
+#endif
   double phi1 = 0, phi2 = 0;
   const double d1 = aided_mc_test::gain_difference(c, N, &phi1);
   const double d2 = aided_mc_test::gain_difference(aided_mc_test::scaled(c, 2.0), N, &phi2);
@@ -162,12 +166,17 @@ TEST_CASE("aided Monte Carlo: the rate form is consistent (NEES), both gains", "
   c.filter.mechanization.coning_samples = 1;
   sins::MonteCarloConfig<double> mc;
   sins::AidingConfig<double> aiding;
-  aided_cov_test::monte_carlo_config(c, 24, &mc, &aiding);
+#ifdef SINS_TEST_SANITIZED
+  const std::size_t runs = 8;  // the band follows N
+#else
+  const std::size_t runs = 24;
+#endif
+  aided_cov_test::monte_carlo_config(c, runs, &mc, &aiding);
   mc.form = sins::ImuForm::rates;
   sins::TruthTrajectory<double> T = aided_cov_test::ascent_360();
   T.resize(12001);  // 60 s
   const std::size_t n_out = sins::output_count(T.size(), mc.output_stride);
-  const auto band = aided_cov_test::chi2_band(9.0 * 24, 1e-3, double(n_out));
+  const auto band = aided_cov_test::chi2_band(9.0 * double(runs), 1e-3, double(n_out));
   for (auto gain : {sins::AidedGain::per_realization, sins::AidedGain::scheduled}) {
     CAPTURE(int(gain));
     aiding.gain = gain;
