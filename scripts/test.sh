@@ -38,12 +38,13 @@ PY=$PWD/.venv/bin/python
 JOBS=${JOBS:-$(nproc)}
 
 # The release build leaves the Python module to stage 3 (pip builds it there for the tests that
-# use it; building it here too cost ≈ 5.5 CPU-min) and the in-tree C++ example to ctest's
-# install:consumer, which builds and runs the same file against the installed package. Python is
-# still given, for cmake:missing_pybind11_is_named.
+# use it; building it here too cost ≈ 5.5 CPU-min), the in-tree C++ example to ctest's
+# install:consumer, which builds and runs the same file against the installed package, and the
+# benchmarks (never run here) to ctest's bench:compiles:* (clang -fsyntax-only with our warnings:
+# 0.5 CPU-min against 2 for building them). Python is still given, for cmake:missing_pybind11_is_named.
 release_build() {
   cmake -S . -B build/ci-release -G Ninja -DCMAKE_BUILD_TYPE=Release -DSINS_BUILD_PYTHON=OFF \
-    -DSINS_BUILD_EXAMPLES=OFF -DSINS_UNITY_TESTS=ON -DPython_EXECUTABLE="$PY" -DSINS_WERROR=ON >/dev/null
+    -DSINS_BUILD_BENCHMARKS=OFF -DSINS_BUILD_EXAMPLES=OFF -DSINS_UNITY_TESTS=ON -DPython_EXECUTABLE="$PY" -DSINS_WERROR=ON >/dev/null
   cmake --build build/ci-release -j"$JOBS"
 }
 release_ctest() {

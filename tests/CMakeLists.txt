@@ -203,6 +203,26 @@ foreach(_control ALLOC THROW THREAD)
 endforeach()
 endif()
 
+# ---- benchmarks (not run in CI): a build without them (scripts/test.sh's release build) still
+# checks that every benchmarks/bench_*.cpp compiles, with clang's front end and our warnings
+# (-fsyntax-only: 31 s of CPU for the six against ~120 s for GCC's -O3 build of them).
+if(NOT SINS_BUILD_BENCHMARKS AND NOT SINS_SANITIZE)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    set(_bench_cxx ${CMAKE_CXX_COMPILER})
+  else()
+    set(_bench_cxx ${SINS_CLANGXX})
+  endif()
+  if(_bench_cxx)
+    file(GLOB _bench_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/benchmarks/bench_*.cpp)
+    foreach(_src IN LISTS _bench_sources)
+      get_filename_component(_bench ${_src} NAME_WE)
+      add_test(NAME bench:compiles:${_bench}
+        COMMAND ${_bench_cxx} -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror
+                -I${PROJECT_SOURCE_DIR}/include "-isystem$<JOIN:${_eigen_inc},;-isystem>" ${_src})
+    endforeach()
+  endif()
+endif()
+
 # ---- fuzz regression corpus (issue 12 item 4) ---------------------------------------------------
 # Each libFuzzer harness of tests/fuzz/ linked with a plain main that replays its corpus
 # (tests/fuzz/corpus/<harness>/: crash inputs found by scripts/fuzz.sh plus seeds); under

@@ -83,10 +83,12 @@ namespace sins {
 namespace detail {
 /// A·B evaluated coefficient by coefficient into a plain matrix (Eigen's lazyProduct, so no
 /// aliasing either). The filter's products are fixed-size with dimensions 3…24; Eigen sends those
-/// of 8 and more through its blocked GEMM path, whose instantiation is costly to compile. Used in
-/// the measurement update (once per fix) and the opt-in Φ accumulation: ErrorStateFilter<double>
-/// compiles in 10.1 s instead of 13.1 s (GCC 12 front end), the GNSS update takes 6.0 µs instead
-/// of 5.5 (benchmarks/bench_aided).
+/// of 8 and more through its blocked GEMM path, whose instantiation is costly to compile and, at
+/// these sizes, slower to run. Used by the time update (lazyProduct on its blocks), the
+/// measurement update and the opt-in Φ accumulation. Against the GEMM products (and the update
+/// compiled once per fix dimension): ErrorStateFilter<double> compiles in 7.6 s instead of 12.8 s
+/// (GCC 12 front end), the time path takes 0.64 µs per sample instead of 0.82 and a GNSS update
+/// 7.4 µs instead of 7.7 (benchmarks/bench_aided, the same host; docs/aided_navigation.md §8).
 template <class A, class B>
 auto lazy_product(const A& a, const B& b) noexcept {
   return a.lazyProduct(b).eval();
@@ -287,8 +289,7 @@ class ErrorStateFilter {
     if (!initialized_) return Status::bad_parameter;
     const Status v = fix.validate(what);
     if (!is_ok(v)) return v;
-    if (fix.has_position && fix.has_velocity) return update<6>(fix);
-    return update<3>(fix);
+    return update(fix);
   }
 
   /// A gain computed by another run of the filter (analysis/aided_monte_carlo.hpp: the filter run
@@ -317,8 +318,7 @@ class ErrorStateFilter {
       if (what) *what = "gain (computed for another fix)";
       return Status::bad_parameter;
     }
-    if (d == 6) return update_scheduled<6>(fix, g);
-    return update_scheduled<3>(fix, g);
+    return update_scheduled(fix, g);
   }
 
   /// Off: the time update propagates only the state (no Φ, no P), for a filter that takes its
@@ -473,11 +473,11 @@ class ErrorStateFilter {
     const auto A = Fs.template topLeftCorner<9, 9>();
     const auto B = Fs.template topRightCorner<9, k>();
     const Eigen::Matrix<CovScalar, 9, k> X =
-        A * P_.template topRightCorner<9, k>() + B * P_.template bottomRightCorner<k, k>();
+        A.lazyProduct(P_.template topRightCorner<9, k>()) + B.lazyProduct(P_.template bottomRightCorner<k, k>());
     const Eigen::Matrix<CovScalar, 9, 9> Y =
-        A * P_.template topLeftCorner<9, 9>() + B * P_.template bottomLeftCorner<k, 9>();
+        A.lazyProduct(P_.template topLeftCorner<9, 9>()) + B.lazyProduct(P_.template bottomLeftCorner<k, 9>());
     Covariance Pn;
-    Pn.template topLeftCorner<9, 9>() = Y * A.transpose() + X * B.transpose();
+    Pn.template topLeftCorner<9, 9>() = Y.lazyProduct(A.transpose()) + X.lazyProduct(B.transpose());
     Pn.template topRightCorner<9, k>() = X;
     Pn.template bottomLeftCorner<k, 9>() = X.transpose();
     Pn.template bottomRightCorner<k, k>() = P_.template bottomRightCorner<k, k>();
@@ -488,7 +488,7 @@ class ErrorStateFilter {
     wn << g.white_noise_density.cwiseAbs2().template cast<CovScalar>(),
         ac.white_noise_density.cwiseAbs2().template cast<CovScalar>();
     const Eigen::Matrix<CovScalar, 9, 6> Gs = Gam.template cast<CovScalar>();
-    Pn.template topLeftCorner<9, 9>() += Gs * (CovScalar(H) * wn).asDiagonal() * Gs.transpose();
+    Pn.template topLeftCorner<9, 9>() += (Gs * (CovScalar(H) * wn).asDiagonal()).eval().lazyProduct(Gs.transpose());
     const Vec3<CovScalar> qg = (g.rate_random_walk.cwiseAbs2() +
                                 (Scalar(2) / g.bias_instability_time) * g.bias_instability_sigma.cwiseAbs2())
                                    .template cast<CovScalar>();
@@ -532,14 +532,18 @@ class ErrorStateFilter {
     return hist_[std::size_t((hist_head_ - 1 - i + 2 * History) % History)];
   }
 
+  using Vec6C = Eigen::Matrix<CovScalar, 6, 1>;
+  using Mat6N = Eigen::Matrix<CovScalar, 6, n>;
+  using Mat6C = Eigen::Matrix<CovScalar, 6, 6>;
+
   /// What fix measures (header comment): y = ẑ − z of the navigated state at its time t_m, H_m at
-  /// t_m and R; with_lag also Φ(t_now, t_m) (*lagged: t_m before the last update interval's end).
-  template <int d, bool with_lag>
-  Status measurement(const GnssFix<NavScalar>& fix, Eigen::Matrix<CovScalar, d, 1>& y,
-                     Eigen::Matrix<CovScalar, d, n>& Hm, Eigen::Matrix<CovScalar, d, d>& Rm,
-                     Eigen::Matrix<CovScalar, n, n>& Phi, bool& lagged) const noexcept {
-    using MatDN = Eigen::Matrix<CovScalar, d, n>;
-    using MatDD = Eigen::Matrix<CovScalar, d, d>;
+  /// t_m and R, in the first *dim = 3 or 6 rows (position before velocity). The rows after *dim
+  /// are zero in y and H_m and the identity in R, so that one 6-row update serves both dimensions:
+  /// their blocks of S are the identity and of H·P·Hᵀ, K, K·H and K·R·Kᵀ exact zeros (and one
+  /// instantiation of the update, not two, is compiled). with_lag: also Φ(t_now, t_m) (*lagged:
+  /// t_m before the last update interval's end).
+  Status measurement(const GnssFix<NavScalar>& fix, bool with_lag, Vec6C& y, Mat6N& Hm, Mat6C& Rm,
+                     Eigen::Matrix<CovScalar, n, n>& Phi, bool& lagged, int* dim) const noexcept {
     const NavScalar t_now = mech_.state().t;
     const NavScalar tm = fix.t;
     const NavScalar tol = NavScalar(1e-9) * (NavScalar(1) + std::abs(t_now));
@@ -591,8 +595,9 @@ class ErrorStateFilter {
     // The fix's NED axes at its own geodetic position.
     const Geodetic<NavScalar> geo = geodetic_from_ecef(fix.r_E);
     const MatN C_B_N = C_B_E * ecef_from_ned_matrix(geo.lat, geo.lon);
-    Hm = MatDN::Zero();
-    Rm = MatDD::Zero();
+    y.setZero();
+    Hm.setZero();
+    Rm.setIdentity();
     int row = 0;
     const VecN l = lever_S_;
     if (fix.has_position) {
@@ -618,19 +623,22 @@ class ErrorStateFilter {
         Hm.template block<3, 3>(row, Layout::lever_arm) = (C * skew(omega)).template cast<CovScalar>();
       Rm.template block<3, 3>(row, row) =
           (C_B_N * fix.sigma_v_ned.cwiseAbs2().asDiagonal() * C_B_N.transpose()).template cast<CovScalar>();
+      row += 3;
     }
+    *dim = row;
     return Status::ok;
   }
 
-  /// Fills innovation_ and applies the gate; false (counted) if the fix is rejected.
-  template <int d>
-  bool gate(const Eigen::Matrix<CovScalar, d, 1>& y, const Eigen::Matrix<CovScalar, d, 1>& sigma, CovScalar nis,
-            NavScalar tm) noexcept {
+  /// Fills innovation_ (the first d entries of y and sigma) and applies the gate; false (counted)
+  /// if the fix is rejected.
+  bool gate(const Vec6C& y, const Vec6C& sigma, CovScalar nis, int d, NavScalar tm) noexcept {
     innovation_.dim = d;
     innovation_.y.setZero();
     innovation_.sigma.setZero();
-    innovation_.y.template head<d>() = y;
-    innovation_.sigma.template head<d>() = sigma;
+    for (int i = 0; i < d; ++i) {
+      innovation_.y(i) = y(i);
+      innovation_.sigma(i) = sigma(i);
+    }
     innovation_.nis = nis;
     innovation_.t = CovScalar(tm);
     innovation_.accepted = false;
@@ -673,33 +681,33 @@ class ErrorStateFilter {
     consecutive_rejections_ = 0;
   }
 
-  template <int d>
+  /// The update of update_gnss (header comment), for a fix of d = 3 or 6 dimensions held in the
+  /// 6-row form of measurement().
   Status update(const GnssFix<NavScalar>& fix) noexcept {
-    using MatDN = Eigen::Matrix<CovScalar, d, n>;
-    using VecD = Eigen::Matrix<CovScalar, d, 1>;
-    using MatDD = Eigen::Matrix<CovScalar, d, d>;
-    VecD y;
-    MatDN Hm;
-    MatDD Rm;
+    Vec6C y;
+    Mat6N Hm;
+    Mat6C Rm;
     Eigen::Matrix<CovScalar, n, n> Phi;
     bool lagged = false;
-    const Status ms = measurement<d, true>(fix, y, Hm, Rm, Phi, lagged);
+    int d = 0;
+    const Status ms = measurement(fix, true, y, Hm, Rm, Phi, lagged, &d);
     if (!is_ok(ms)) return ms;
     // Sensitivity to the error at t_now: H_now = H_m·Φ⁻¹ (solve Φᵀ·H_nowᵀ = H_mᵀ).
-    MatDN Hn = Hm;
+    Mat6N Hn = Hm;
     if (lagged) {
       const Eigen::PartialPivLU<Eigen::Matrix<CovScalar, n, n>> lu(Phi.transpose());
       Hn = lu.solve(Hm.transpose()).transpose();
     }
     if (!(y.allFinite() && Hn.allFinite() && Rm.allFinite())) return Status::non_finite_result;
-    const Eigen::Matrix<CovScalar, n, d> PHt = detail::lazy_product(P_, Hn.transpose());
-    MatDD S = detail::lazy_product(Hn, PHt) + Rm;
+    const Eigen::Matrix<CovScalar, n, 6> PHt = detail::lazy_product(P_, Hn.transpose());
+    Mat6C S = detail::lazy_product(Hn, PHt) + Rm;
     S = (CovScalar(0.5) * (S + S.transpose())).eval();
-    const Eigen::LLT<MatDD> llt(S);
+    const Eigen::LLT<Mat6C> llt(S);
     if (llt.info() != Eigen::Success) return Status::not_positive_definite;
     const CovScalar nis = y.dot(llt.solve(y));
-    if (!gate<d>(y, S.diagonal().cwiseSqrt(), nis, fix.t)) return Status::measurement_rejected;
-    const Eigen::Matrix<CovScalar, n, d> K = llt.solve(PHt.transpose()).transpose();
+    const Vec6C sigma = S.diagonal().cwiseSqrt();
+    if (!gate(y, sigma, nis, d, fix.t)) return Status::measurement_rejected;
+    const Eigen::Matrix<CovScalar, n, 6> K = llt.solve(PHt.transpose()).transpose();
     const Eigen::Matrix<CovScalar, n, n> IKH = Eigen::Matrix<CovScalar, n, n>::Identity() - detail::lazy_product(K, Hn);
     Covariance Pp = detail::lazy_product(detail::lazy_product(IKH, P_), IKH.transpose()) +
                     detail::lazy_product(detail::lazy_product(K, Rm), K.transpose());
@@ -719,36 +727,37 @@ class ErrorStateFilter {
     if (!is_ok(c)) return c;
     P_prior_ = P_;
     IKH_last_ = detail::lazy_product(Gr, IKH);
-    K_last_.setZero();
-    K_last_.template leftCols<d>() = detail::lazy_product(Gr, K);
+    K_last_ = detail::lazy_product(Gr, K);  // the columns after d are zero (measurement())
     dim_last_ = d;
     gain_last_.t = fix.t;
     gain_last_.dim = d;
-    gain_last_.K.setZero();
-    gain_last_.K.template leftCols<d>() = K;
-    gain_last_.S_inv.setZero();
-    gain_last_.S_inv.template topLeftCorner<d, d>() = llt.solve(MatDD::Identity());
-    gain_last_.sigma.setZero();
-    gain_last_.sigma.template head<d>() = S.diagonal().cwiseSqrt();
+    gain_last_.K = K;
+    gain_last_.S_inv = llt.solve(Mat6C::Identity());
+    gain_last_.sigma = sigma;
+    for (int i = d; i < 6; ++i) {  // the rows after d: S's identity block, not the fix's
+      gain_last_.S_inv.row(i).setZero();
+      gain_last_.S_inv.col(i).setZero();
+      gain_last_.sigma(i) = CovScalar(0);
+    }
     if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Gr, Phi_acc_);  // the reset is part of the error's map
     P_ = Pp;
     commit(m, dx);
     return Status::ok;
   }
 
-  template <int d>
   Status update_scheduled(const GnssFix<NavScalar>& fix, const ScheduledGain& g) noexcept {
-    Eigen::Matrix<CovScalar, d, 1> y;
-    Eigen::Matrix<CovScalar, d, n> Hm;
-    Eigen::Matrix<CovScalar, d, d> Rm;
+    Vec6C y;
+    Mat6N Hm;
+    Mat6C Rm;
     Eigen::Matrix<CovScalar, n, n> Phi;
     bool lagged = false;
-    const Status ms = measurement<d, false>(fix, y, Hm, Rm, Phi, lagged);
+    int d = 0;
+    const Status ms = measurement(fix, false, y, Hm, Rm, Phi, lagged, &d);
     if (!is_ok(ms)) return ms;
     if (!y.allFinite()) return Status::non_finite_result;
-    const CovScalar nis = y.dot(g.S_inv.template topLeftCorner<d, d>() * y);
-    if (!gate<d>(y, g.sigma.template head<d>(), nis, fix.t)) return Status::measurement_rejected;
-    const StateVector dx = g.K.template leftCols<d>() * y;
+    const CovScalar nis = y.dot(g.S_inv * y);  // S⁻¹ and K are zero after the first d rows/columns
+    if (!gate(y, g.sigma, nis, d, fix.t)) return Status::measurement_rejected;
+    const StateVector dx = g.K * y;
     if (!dx.allFinite()) return Status::non_finite_result;
     Mechanization<Scalar> m;
     const Status c = corrected(dx, &m);
