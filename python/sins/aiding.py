@@ -11,7 +11,7 @@ from . import _core
 from .sensors import params_from_state, params_state
 from .trajectory import truth_base_frame
 
-__all__ = ["AIDED_KEYS", "CONSISTENCY_FIELDS", "aiding_config", "aiding_for_core", "aiding_npz_config", "plain_mapping"]
+__all__ = ["AIDED_KEYS", "CONSISTENCY_FIELDS", "GAINS", "gnss_settings", "aiding_config", "aiding_for_core", "aiding_npz_config", "plain_mapping"]
 
 
 def plain_mapping(obj, name: str):
@@ -27,6 +27,23 @@ AIDED_KEYS = ("base", "gyro", "accel", "sigma_position_B", "sigma_velocity_B", "
                "chi2_gate", "gain")
 #: The columns of MonteCarloResult.consistency (C++ AidedConsistency, aided_monte_carlo.hpp).
 CONSISTENCY_FIELDS = ("nees", "nees_R", "nees_V", "nees_phi", "nis_sum", "nis_dof", "fixes_rejected")
+
+
+#: The filter's gain modes (``aided={"gain": ...}``; docs/aided_navigation.md §7.2), the default first.
+GAINS = ("per_realization", "scheduled")
+
+
+def gnss_settings(rate_hz: float, sigma_position: float, sigma_velocity: float, latency: float = 0.0,
+                  outages=()) -> dict:
+    """The ``gnss=`` dict of :func:`sins.monte_carlo` / :func:`sins.aided_covariance` for the common
+    case: fixes at ``rate_hz`` [Hz] with a white error of ``sigma_position`` [m] and
+    ``sigma_velocity`` [m/s] per NED axis (what the fixes also report to the filter), arriving
+    ``latency`` [s] after their time of validity, none inside the ``outages`` windows
+    ((start, end) [s], start ≤ t < end). The values are checked where they are used (the bindings
+    name ``gnss.rate_hz`` …); the command line and the study files build their settings here."""
+    return {"rate_hz": float(rate_hz), "sigma_r_white_ned": float(sigma_position),
+            "sigma_v_white_ned": float(sigma_velocity), "latency": float(latency),
+            "outages": [(float(w[0]), float(w[1])) for w in outages]}
 
 
 def aiding_config(truth, gnss, aided, terms, init) -> dict | None:
@@ -53,8 +70,8 @@ def aiding_config(truth, gnss, aided, terms, init) -> dict | None:
             return a[key]
         return init[init_key] if term in terms and init_key in init else default
 
-    gain = a.get("gain", "per_realization")
-    if gain not in ("per_realization", "scheduled"):
+    gain = a.get("gain", GAINS[0])
+    if gain not in GAINS:
         raise ValueError(f"aided.gain: must be 'per_realization' or 'scheduled', got {gain!r}")
     return {
         "base": {"C_B_E0": np.asarray(base.C_B_E0, dtype=float), "epoch": float(base.epoch)},

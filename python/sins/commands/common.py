@@ -45,6 +45,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..aiding import GAINS, gnss_settings
 from ..alignment import ARCSEC, DEFAULT_ALIGN_TIME, DEFAULT_AZIMUTH_SIGMA_ARCSEC, DEFAULT_INIT
 from ..io import check_output_dir, check_output_file
 from ..montecarlo import output_stride
@@ -54,7 +55,7 @@ __all__ = [
     "ArgumentError", "Parser", "int_at_least", "nonneg_int", "number", "nonneg_float", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "handle_errors", "add_truth_argument", "load_truth_argument",
     "check_default_scenario_output", "add_alignment_arguments", "validate_alignment", "alignment_options",
-    "FORM_HELP", "SCALAR_HELP", "time_window",
+    "FORM_HELP", "SCALAR_HELP", "time_window", "add_gnss_arguments", "gnss_options", "GNSS_SIGMA",
 ]
 
 
@@ -276,6 +277,51 @@ def alignment_options(args: argparse.Namespace) -> dict[str, Any]:
         alignment = {"time": float(args.align_time), "azimuth": args.alignment,
                      "azimuth_sigma": args.azimuth_sigma_arcsec * ARCSEC}
     return {"init": init, "alignment": alignment}
+
+
+# ---- the GNSS aiding options (montecarlo, budget) ------------------------------------------------
+#: Default of --gnss-sigma: POSITION,VELOCITY [m, m/s].
+GNSS_SIGMA = "3,0.1"
+
+
+def add_gnss_arguments(p: argparse.ArgumentParser, what: str, gain: bool = False) -> None:
+    """``--gnss-rate HZ [--gnss-sigma R,V] [--gnss-latency S] [--gnss-outage S,E ...]`` (and
+    ``--gain`` when ``gain``): the GNSS-aided system (docs/aided_navigation.md); ``what`` says what
+    --gnss-rate switches to, for its help. :func:`gnss_options` checks them and builds ``gnss=``."""
+    g = p.add_argument_group("GNSS-aided (--gnss-rate)")
+    g.add_argument("--gnss-rate", type=positive_float, default=None, dest="gnss_rate",
+                   help=f"GNSS fix rate [Hz]: {what}")
+    g.add_argument("--gnss-sigma", default=GNSS_SIGMA, dest="gnss_sigma",
+                   help=f"white 1σ of the fixes per N/E/D axis: POSITION,VELOCITY [m, m/s] (default {GNSS_SIGMA})")
+    g.add_argument("--gnss-latency", type=nonneg_float, default=0.0, dest="gnss_latency",
+                   help="arrival minus time of validity of each fix [s] (default 0)")
+    g.add_argument("--gnss-outage", action="append", default=[], type=time_window, dest="gnss_outage",
+                   help="START,END [s]: no fixes inside (repeatable)")
+    if gain:
+        g.add_argument("--gain", choices=GAINS, default=GAINS[0],
+                       help="the filter's gains: each realization's own (default) or those of one filter run along "
+                            "the truth, ~10x faster (docs/aided_navigation.md §7.2)")
+
+
+def gnss_options(args: argparse.Namespace) -> dict[str, Any] | None:
+    """The ``gnss=`` dict of the options of :func:`add_gnss_arguments` (:func:`sins.aiding.gnss_settings`),
+    or None without --gnss-rate, when any other of them given is an ArgumentError naming it."""
+    if args.gnss_rate is None:
+        given = [("--gnss-sigma", args.gnss_sigma, GNSS_SIGMA), ("--gnss-latency", args.gnss_latency, 0.0),
+                 ("--gnss-outage", args.gnss_outage, [])]
+        if hasattr(args, "gain"):
+            given.append(("--gain", args.gain, GAINS[0]))
+        for name, v, default in given:
+            if v != default:
+                raise ArgumentError(name, "applies with --gnss-rate only")
+        return None
+    try:
+        sr, sv = (float(x) for x in args.gnss_sigma.split(","))
+    except ValueError:
+        raise ArgumentError("--gnss-sigma", f"expected POSITION,VELOCITY [m, m/s], got {args.gnss_sigma!r}") from None
+    if not (np.isfinite([sr, sv]).all() and sr > 0 and sv > 0):
+        raise ArgumentError("--gnss-sigma", f"expected two finite numbers > 0, got {args.gnss_sigma!r}")
+    return gnss_settings(args.gnss_rate, sr, sv, args.gnss_latency, args.gnss_outage)
 
 
 # ---- the one error handler ----------------------------------------------------------------------

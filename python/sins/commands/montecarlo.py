@@ -10,11 +10,9 @@ import numpy as np
 
 from .. import injection, montecarlo, trajectory
 from ..io import save_npz
-from .common import (FORM_HELP, SCALAR_HELP, ArgumentError, add_alignment_arguments, add_truth_argument,
-                     alignment_options, check_default_scenario_output, int_at_least, load_truth_argument, nonneg_float,
-                     nonneg_int, output_file, positive_float, terms_list, time_window, validate_alignment)
-
-_GNSS_SIGMA = "3,0.1"
+from .common import (FORM_HELP, SCALAR_HELP, add_alignment_arguments, add_gnss_arguments, add_truth_argument,
+                     alignment_options, check_default_scenario_output, gnss_options, int_at_least, load_truth_argument,
+                     nonneg_int, output_file, positive_float, terms_list, validate_alignment)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -37,19 +35,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="output .npz file (the suffix is added when missing)")
     add_truth_argument(p)
     add_alignment_arguments(p)
-    g = p.add_argument_group("GNSS-aided (--gnss-rate)")
-    g.add_argument("--gnss-rate", type=positive_float, default=None, dest="gnss_rate",
-                   help="GNSS fix rate [Hz]: every realization runs the GNSS-aided filter on its own simulated "
-                        "position + velocity fixes (the filter tuned to the sensors of --terms)")
-    g.add_argument("--gnss-sigma", default=_GNSS_SIGMA, dest="gnss_sigma",
-                   help=f"white 1σ of the fixes per N/E/D axis: POSITION,VELOCITY [m, m/s] (default {_GNSS_SIGMA})")
-    g.add_argument("--gnss-latency", type=nonneg_float, default=0.0, dest="gnss_latency",
-                   help="arrival minus time of validity of each fix [s] (default 0)")
-    g.add_argument("--gnss-outage", action="append", default=[], type=time_window, dest="gnss_outage",
-                   help="START,END [s]: no fixes inside (repeatable)")
-    g.add_argument("--gain", choices=("per_realization", "scheduled"), default="per_realization",
-                   help="the filter's gains: each realization's own (default) or those of one filter run along "
-                        "the truth, ~10x faster (docs/aided_navigation.md §7.2)")
+    add_gnss_arguments(p, "every realization runs the GNSS-aided filter on its own simulated position + velocity "
+                          "fixes (the filter tuned to the sensors of --terms)", gain=True)
 
 
 def validate(args: argparse.Namespace) -> None:
@@ -59,21 +46,7 @@ def validate(args: argparse.Namespace) -> None:
     if args.truth_data is None:
         check_default_scenario_output(args.dt, args.output_every)
     validate_alignment(args, args.dt if args.truth_data is None else montecarlo.truth_dt(args.truth_data))
-    if args.gnss_rate is None:
-        for name, v, default in (("--gnss-sigma", args.gnss_sigma, _GNSS_SIGMA), ("--gnss-latency", args.gnss_latency, 0.0),
-                                 ("--gnss-outage", args.gnss_outage, []), ("--gain", args.gain, "per_realization")):
-            if v != default:
-                raise ArgumentError(name, "applies with --gnss-rate only")
-        args.gnss = None
-        return
-    try:
-        sr, sv = (float(x) for x in args.gnss_sigma.split(","))
-    except ValueError:
-        raise ArgumentError("--gnss-sigma", f"expected POSITION,VELOCITY [m, m/s], got {args.gnss_sigma!r}") from None
-    if not (np.isfinite([sr, sv]).all() and sr > 0 and sv > 0):
-        raise ArgumentError("--gnss-sigma", f"expected two finite numbers > 0, got {args.gnss_sigma!r}")
-    args.gnss = {"rate_hz": args.gnss_rate, "sigma_r_white_ned": sr, "sigma_v_white_ned": sv,
-                 "latency": args.gnss_latency, "outages": [tuple(w) for w in args.gnss_outage]}
+    args.gnss = gnss_options(args)
 
 
 def run(args: argparse.Namespace) -> int:
