@@ -50,6 +50,8 @@ __all__ = [
     "parse_terms",
     "AidedCovarianceResult",
     "aided_covariance",
+    "AIDED_STATES",
+    "AIDED_UNITS",
 ]
 
 #: Every term the linear covariance analysis models (all but quantization), in budget order.
@@ -222,12 +224,7 @@ class ErrorBudget:
 
     def index_at(self, t: float) -> int:
         """Index of the output time nearest to ``t`` [s] (ValueError if beyond half a period)."""
-        tt = self.total.t
-        i = int(np.argmin(np.abs(tt - t)))
-        step = tt[1] - tt[0] if tt.size > 1 else 0.0
-        if abs(tt[i] - t) > 0.5 * step + 1e-9:
-            raise ValueError(f"t: {t} s is outside the output times [{tt[0]}, {tt[-1]}] s")
-        return i
+        return _nearest_output(self.total.t, t)
 
     def table(self, t: float = 500.0) -> list[dict]:
         """Budget rows at time ``t`` [s]: one per term, then the RSS.
@@ -368,13 +365,34 @@ AIDED_STATES = {"R_B": slice(0, 3), "V_B": slice(3, 6), "phi_B": slice(6, 9), "g
                 "accel_bias": slice(12, 15)}
 
 
+#: Table units of the aided states: state -> (unit, column suffix, factor SI -> unit).
+AIDED_UNITS = {"R_B": ("m", "m", 1.0), "V_B": ("m/s", "mps", 1.0), "phi_B": ("°", "deg", _RAD2DEG),
+               "gyro_bias": ("°/h", "deg_h", 1.0 / float(_core.deg_per_hour(1.0))),
+               "accel_bias": ("µg", "ug", 1.0 / float(_core.micro_g(1.0)))}
+
+
+def _nearest_output(tt: np.ndarray, t: float) -> int:
+    """Index of the output time nearest to ``t`` [s] (ValueError naming t if beyond half a period)."""
+    i = int(np.argmin(np.abs(tt - t)))
+    step = tt[1] - tt[0] if tt.size > 1 else 0.0
+    if abs(tt[i] - t) > 0.5 * step + 1e-9:
+        raise ValueError(f"t: {t} s is outside the output times [{tt[0]}, {tt[-1]}] s")
+    return i
+
+
 @dataclass
 class AidedCovarianceResult:
     """P (the filter's) and Σ (the truth's) of the GNSS-aided system, (n_out, 15, 15) in the layout of
     :data:`AIDED_STATES` (SI: m, m/s, rad, rad/s, m/s²). ``sigma_X`` (n_out, 3) is the true σ of
     state X (``R_B``, ``V_B``, ``phi_B``, ``gyro_bias``, ``accel_bias``), ``sigma_X_filter`` the
     filter's; with ``budget=True``, ``terms`` and ``contribution`` (term → (n_out, 15, 15), adding up
-    to ``P_true``) and ``sigma_term[term][X]`` (n_out, 3)."""
+    to ``P_true``) and ``sigma_term[term][X]`` (n_out, 3).
+
+    ``rms_R_B``, ``rms_V_B``, ``rms_phi_B`` (n_out, 3) are the true per-axis RMS about zero, what a
+    Monte Carlo's ``rms_*`` estimates (the names of :class:`CovarianceResult`): Σ is the mean square
+    about zero (the aided covariance models no fixed, deterministic error), so they equal
+    ``sigma_R_B`` …. :meth:`table`, :meth:`write_csv`, :meth:`markdown` give the per-term budget as
+    :class:`ErrorBudget` does, one column group per aided state."""
 
     t: np.ndarray
     P_filter: np.ndarray = field(repr=False)
@@ -390,8 +408,74 @@ class AidedCovarianceResult:
         for key, sl in AIDED_STATES.items():
             setattr(self, f"sigma_{key}", diag_sigma(self.P_true, sl))
             setattr(self, f"sigma_{key}_filter", diag_sigma(self.P_filter, sl))
+        for key in ("R_B", "V_B", "phi_B"):
+            setattr(self, f"rms_{key}", getattr(self, f"sigma_{key}"))
         self.sigma_term = {name: {key: diag_sigma(C, sl) for key, sl in AIDED_STATES.items()}
                            for name, C in self.contribution.items()}
+
+    def index_at(self, t: float) -> int:
+        """Index of the output time nearest to ``t`` [s] (ValueError if beyond half a period)."""
+        return _nearest_output(self.t, t)
+
+    def table(self, t: float | None = None) -> list[dict]:
+        """Budget rows at time ``t`` [s] (default the last output): one per term of the budget
+        (``budget=True``; none without), then ``RSS`` (Σ itself, the terms' sum).
+
+        Columns: ``term``, ``t_s``; per aided state X of :data:`AIDED_STATES` with its unit suffix u
+        of :data:`AIDED_UNITS` (m, mps, deg, deg_h, ug): ``X_axis_u`` (pooled per-axis σ,
+        √(Σ_axes σ²/3)), ``X_3d_u`` (√(Σ_axes σ²)) and ``X_share_pct`` (the term's share of Σ's
+        variance of X, %, summing to 100), e.g. ``R_B_axis_m``, ``gyro_bias_3d_deg_h``."""
+        i = len(self.t) - 1 if t is None else self.index_at(t)
+        total = {key: float(np.sum(getattr(self, f"sigma_{key}")[i] ** 2)) for key in AIDED_STATES}
+        rows = []
+        for name, sig in list(self.sigma_term.items()) + [("RSS", {k: getattr(self, f"sigma_{k}") for k in AIDED_STATES})]:
+            row: dict = {"term": name, "t_s": float(self.t[i])}
+            for key, (_unit, suffix, f) in AIDED_UNITS.items():
+                v = float(np.sum(sig[key][i] ** 2))
+                row[f"{key}_axis_{suffix}"] = math.sqrt(v / 3.0) * f
+                row[f"{key}_3d_{suffix}"] = math.sqrt(v) * f
+                row[f"{key}_share_pct"] = 100.0 * v / total[key] if total[key] > 0 else 0.0
+            rows.append(row)
+        return rows
+
+    def write_csv(self, path, t: float | None = None) -> None:
+        """The table at ``t`` as CSV into ``path`` (written atomically) or an open text file."""
+        rows = self.table(t)
+        if hasattr(path, "write"):
+            w = csv.DictWriter(path, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+            return
+        with atomic_write(path, "w") as fh:
+            self.write_csv(fh, t)
+
+    def markdown(self, t: float | None = None) -> str:
+        """The table at ``t`` as Markdown: the 3-D σ and the share of each aided state per term."""
+        rows = self.table(t)
+        head = " | ".join(f"σ_{k} 3-D, {u} | share" for k, (u, _s, _f) in AIDED_UNITS.items())
+        lines = [f"Aided error budget at t = {rows[0]['t_s']:g} s (GNSS-aided linear covariance: the true error "
+                 f"covariance Σ split by source; 3-D as √(Σσ²); share = the source's part of Σ's variance; "
+                 f"{self.fixes_applied} fixes applied).", "",
+                 f"| term | {head} |", "|---|" + "---|---|" * len(AIDED_UNITS)]
+        for r in rows:
+            name = f"**{r['term']}**" if r["term"] == "RSS" else f"`{r['term']}`"
+            cells = [f"{r[f'{k}_3d_{s}']:.4g} | {r[f'{k}_share_pct']:.1f} %" for k, (_u, s, _f) in AIDED_UNITS.items()]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        return "\n".join(lines) + "\n"
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """All arrays as a flat dict (for ``np.savez``): t, P_filter, P_true, fixes_applied, terms,
+        sigma_X and sigma_X_filter per aided state, and per budget term ``TERM.P`` and ``TERM.sigma_X``."""
+        out = {"t": self.t, "P_filter": self.P_filter, "P_true": self.P_true,
+               "fixes_applied": np.array(self.fixes_applied), "terms": np.array(",".join(self.terms))}
+        for key in AIDED_STATES:
+            out[f"sigma_{key}"] = getattr(self, f"sigma_{key}")
+            out[f"sigma_{key}_filter"] = getattr(self, f"sigma_{key}_filter")
+        for name, C in self.contribution.items():
+            out[f"{name}.P"] = C
+            out.update({f"{name}.sigma_{key}": v for key, v in self.sigma_term[name].items()})
+        return out
 
 
 def aided_covariance(

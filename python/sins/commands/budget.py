@@ -1,7 +1,9 @@
 """``python -m sins budget --out DIR``: the linear covariance error budget
 (:func:`sins.budget.error_budget`) as CSV, Markdown, a figure and ``.npz``; with the built-in
 launch vehicle also the injection accuracy at cutoff and (``--require``) the sensor requirements
-that meet given injection requirements (:mod:`sins.injection`)."""
+that meet given injection requirements (:mod:`sins.injection`). With ``--gnss-rate HZ`` the budget
+of the GNSS-aided system instead (:func:`sins.budget.aided_covariance` with ``budget=True``: the
+true error covariance split by source, one column group per aided state) as CSV, Markdown and ``.npz``."""
 from __future__ import annotations
 
 import argparse
@@ -11,9 +13,9 @@ import numpy as np
 
 from .. import budget, injection, montecarlo, trajectory
 from ..io import atomic_write, make_output_dir, save_npz, write_csv
-from .common import (SCALAR_HELP, ArgumentError, add_alignment_arguments, add_truth_argument, alignment_options,
-                     check_default_scenario_output, load_truth_argument, output_dir, positive_float, terms_list,
-                     validate_alignment)
+from .common import (SCALAR_HELP, ArgumentError, add_alignment_arguments, add_gnss_arguments, add_truth_argument,
+                     alignment_options, check_default_scenario_output, gnss_options, load_truth_argument, output_dir,
+                     positive_float, terms_list, validate_alignment)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,6 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the --require values are this many σ (default 1; e.g. 3 for 3σ figures)")
     add_truth_argument(parser)
     add_alignment_arguments(parser)
+    add_gnss_arguments(parser, "the budget of the GNSS-aided system instead (sins.aided_covariance(..., budget=True): "
+                               "the 15-state filter, tuned to the sensors of --terms, run along the truth on fixes at "
+                               "this rate; its true error covariance split by source into budget.csv/.md/.npz)")
 
 
 def validate(args: argparse.Namespace) -> None:
@@ -55,6 +60,14 @@ def validate(args: argparse.Namespace) -> None:
         args.t_table = t_end
     if args.t_table > t_end:
         raise ArgumentError("--t-table", f"must lie within the flight (<= {t_end:g} s), got {args.t_table:g}")
+    args.gnss = gnss_options(args)
+    if args.gnss is not None:
+        for name, given, why in (("--scalar", args.scalar != "double", "the aided covariance runs in double only"),
+                                 ("--alignment", args.alignment != "off", "the aided covariance models no pad alignment"),
+                                 ("--require", args.require is not None,
+                                  "injection requirements are allocated on the free-inertial budget")):
+            if given:
+                raise ArgumentError(name, f"not with --gnss-rate: {why}")
     args.requirements = None
     if args.require is not None:
         try:
@@ -70,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
     # The default launch-vehicle scenario (sins.trajectory), sampled every dt, unless --truth.
     truth = trajectory.launch_vehicle_trajectory(dt=args.dt) if own is None else own
     t_truth = time.perf_counter() - t0
+    if args.gnss is not None:
+        return _run_aided(args, truth, t_truth)
     # The SINS configured with the gravity model the truth was generated with (the ideal mode).
     b = budget.error_budget(truth, terms=args.terms, output_every=args.output_every, scalar=args.scalar,
                             store_covariance=True, **trajectory.truth_gravity(truth), **alignment_options(args))
@@ -117,5 +132,34 @@ def run(args: argparse.Namespace) -> int:
         print(req_md)
         written += ["requirements.csv", "requirements.md"]
     print(f"budget: {len(b.terms)} terms over {b.total.t[-1]:g} s in {b.wall_time:.3f} s; wrote "
+          + ", ".join(str(out / n) for n in written))
+    return 0
+
+
+def _run_aided(args: argparse.Namespace, truth, t_truth: float) -> int:
+    """``--gnss-rate``: the aided per-term budget into budget.csv, budget.md, budget.npz."""
+    t0 = time.perf_counter()
+    cov = budget.aided_covariance(truth, args.gnss, terms=args.terms, init=alignment_options(args)["init"],
+                                  output_every=args.output_every, budget=True)
+    wall = time.perf_counter() - t0
+    md = cov.markdown(args.t_table)
+    out = make_output_dir(args.out, "--out")
+    with atomic_write(out / "budget.csv", "w") as fh:
+        cov.write_csv(fh, args.t_table)
+    g = args.gnss
+    scenario = (f"Default launch-vehicle scenario, T0 = {args.dt} s" if args.truth is None else
+                f"Truth {args.truth} (T0 = {float(truth['dt']):g} s)")
+    outages = ", ".join(f"[{a:g}, {b:g}) s" for a, b in g["outages"]) or "none"
+    with atomic_write(out / "budget.md", "w") as fh:
+        fh.write("# GNSS-aided error budget\n\n")
+        fh.write(f"{scenario}, seed paper Table 1 sensors (gyro ОИУС1000ММ, accelerometer ЦЕ1940), the filter tuned "
+                 f"to them; GNSS fixes at {g['rate_hz']:g} Hz, white σ {g['sigma_r_white_ned']:g} m and "
+                 f"{g['sigma_v_white_ned']:g} m/s per NED axis, latency {g['latency']:g} s, outages {outages}. "
+                 f"Computed in {wall:.3f} s (truth {t_truth:.2f} s).\n\n")
+        fh.write(md)
+    save_npz(out / "budget.npz", **cov.as_dict())
+    print(md)
+    written = ["budget.csv", "budget.md", "budget.npz"]
+    print(f"budget: GNSS-aided, {len(cov.terms)} sources over {cov.t[-1]:g} s in {wall:.3f} s; wrote "
           + ", ".join(str(out / n) for n in written))
     return 0
