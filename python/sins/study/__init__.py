@@ -32,8 +32,8 @@ Each stage imports only the ones before it (tests/python/test_import_graph.py). 
 """
 from __future__ import annotations
 
-from .schema import (DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GRAVITY, MODES, ORBIT_KEYS,
-                     OUTPUT_KEYS, SENSOR_PRESETS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS,
+from .schema import (DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GNSS_KEYS, GRAVITY, MODES,
+                     ORBIT_KEYS, OUTPUT_KEYS, SENSOR_PRESETS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS,
                      TRUTH_ARRAYS, TRUTH_KEYS, StudyError, apply_set, bundled, load, loads, to_toml)
 from .resolution import prepare, resolve, truth_duration
 from .planning import Experiment, Plan, calibrate, plan

@@ -22,8 +22,8 @@ from .resolution import truth_duration
 from .running import StudyResult, run_plan
 from .schema import to_toml
 
-__all__ = ["QUANTITIES", "UNIT_SUFFIX", "experiment_rows", "comparison_rows", "experiments_markdown",
-           "comparison_markdown", "figure_sigma", "figure_comparison", "write", "report_markdown", "execute"]
+__all__ = ["QUANTITIES", "UNIT_SUFFIX", "experiment_rows", "consistency_columns", "comparison_rows",
+           "experiments_markdown", "comparison_markdown", "figure_sigma", "figure_comparison", "write", "report_markdown", "execute"]
 
 #: Quantity key -> (table unit, factor SI -> unit, symbol), as in the paper job's tables.
 QUANTITIES = {"R": ("m", 1.0, "σ_R"), "V": ("m/s", 1.0, "σ_V"), "theta": ("deg", 180.0 / math.pi, "σ_θ")}
@@ -53,8 +53,22 @@ def experiment_rows(r: StudyResult) -> list[dict[str, Any]]:
             row[f"{q}_3d_{u}"] = float(st["rms3d"][-1]) * scale
             row[f"{q}_cov_axis_{u}"] = float(x.cov_axis[q][-1]) * scale if x.cov_axis is not None else math.nan
             row[f"{q}_cov_3d_{u}"] = math.sqrt(3.0) * row[f"{q}_cov_axis_{u}"]
+        if x.mc.consistency is not None:  # [gnss]: the aided filter's consistency (docs/studies.md)
+            row.update(consistency_columns(x.mc))
         rows.append(row)
     return rows
+
+
+def consistency_columns(mc: Any) -> dict[str, Any]:
+    """The aided Monte Carlo's consistency at cutoff: ``nees_per_dof`` (mean NEES / 9 at the last
+    output: 1 for a consistent filter), ``nis_per_dof`` (Σ NIS / Σ dim of the fixes of the last
+    output window; NaN when it had none), ``nis_per_dof_flight`` (the same over the whole flight) and
+    ``fixes_rejected`` (by the χ² gate, over the flight and every run)."""
+    c = mc.consistency
+    dof = float(np.sum(c[:, 5]))
+    return {"nees_per_dof": float(mc.nees[-1]) / 9.0, "nis_per_dof": float(mc.nis[-1]),
+            "nis_per_dof_flight": float(np.sum(c[:, 4])) / dof if dof > 0 else math.nan,
+            "fixes_rejected": int(round(float(np.sum(mc.fixes_rejected)) * mc.runs))}
 
 
 def comparison_rows(r: StudyResult) -> list[dict[str, Any]]:
@@ -89,8 +103,10 @@ def _g(v: float, digits: int = 4) -> str:
 
 
 def experiments_markdown(rows: list[dict[str, Any]]) -> str:
+    aided = bool(rows) and "nees_per_dof" in rows[0]
     lines = ["| experiment | sensors | runs | σ_R per-axis [m] (95 % CI) | cov | σ_V per-axis [m/s] (95 % CI) | cov "
-             "| σ_θ per-axis [deg] (95 % CI) | cov |", "|---|---|---|---|---|---|---|---|---|"]
+             "| σ_θ per-axis [deg] (95 % CI) | cov |" + (" NEES/9 | NIS/dof | rejected |" if aided else ""),
+             "|---|---|---|---|---|---|---|---|---|" + ("---|---|---|" if aided else "")]
     for r in rows:
         cells = [f"`{r['experiment']}`", r["sensors"], str(r["runs"])]
         for q in QUANTITIES:
@@ -98,6 +114,8 @@ def experiments_markdown(rows: list[dict[str, Any]]) -> str:
             ci = ("(same in every run)" if r[f"{q}_deterministic"] else
                   f"[{_g(r[f'{q}_axis_lo_{u}'], 3)}, {_g(r[f'{q}_axis_hi_{u}'], 3)}]")
             cells += [f"{_g(r[f'{q}_axis_{u}'])} {ci}", _g(r[f"{q}_cov_axis_{u}"])]
+        if aided:
+            cells += [_g(r["nees_per_dof"], 3), _g(r["nis_per_dof"], 3), str(r["fixes_rejected"])]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -203,6 +221,9 @@ def _npz_payload(r: StudyResult) -> dict[str, np.ndarray]:
                 d[f"{name}.{q}.{s}"] = np.asarray(arr)
             if x.cov_axis is not None:
                 d[f"{name}.{q}.cov_axis"] = x.cov_axis[q]
+        if x.mc.consistency is not None:
+            for k in ("nees", "nis", "fixes_rejected"):
+                d[f"{name}.{k}"] = np.asarray(getattr(x.mc, k))
     for s, b in r.plan.budgets.items():
         d[f"budget.{s}.t"] = np.asarray(b.total.t)
         for t, c in list(b.contributions.items()) + [("total", b.total)]:
@@ -274,6 +295,14 @@ def report_markdown(r: StudyResult, rows: list[dict[str, Any]], comp: list[dict[
             f"h = {sol['orbit_altitude'] / 1e3:.3f} km, e = {sol['orbit_eccentricity']:.2e}, inclination "
             f"{sol['orbit_inclination_deg']:.3f}°, payload {sol['payload_mass']:.1f} kg, lift-off mass "
             f"{sol['liftoff_mass'] / 1e3:.2f} t, max axial load {sol['max_axial_load_g']:.2f} g;"]
+    if "gnss" in res:
+        g = res["gnss"]
+        outages = ", ".join(f"[{a:g}, {b:g}) s" for a, b in g["outages"]) or "none"
+        scenario.append(f"- GNSS-aided: fixes at {g['rate']:g} Hz, white σ {g['sigma_position']:g} m and "
+                        f"{g['sigma_velocity']:g} m/s per NED axis, latency {g['latency']:g} s, outages {outages}, "
+                        f"{g['gain'].replace('_', ' ')} gains; the filter tuned to each experiment's sensor terms; "
+                        "`cov` is the aided covariance's true σ, NEES/9 and NIS/dof the filter's consistency at "
+                        "cutoff (1 when consistent), `rejected` the fixes its χ² gate refused;")
     L = [f"# {res['title'] or 'Study'}", ""]
     if res["description"]:
         L += [res["description"], ""]

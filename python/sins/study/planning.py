@@ -13,15 +13,17 @@ from typing import Any
 import numpy as np
 
 from .. import trajectory as _trajectory
-from ..budget import MODELLED_TERMS, covariance, error_budget
+from ..aiding import gnss_settings
+from ..budget import MODELLED_TERMS, aided_covariance, covariance, error_budget
 from ..montecarlo import monte_carlo
 from ..sensors import sensor_params
-from ..trajectory import truth_gravity
+from ..trajectory import truth_base_frame, truth_gravity
 from .resolution import launch_overrides, load_truth, truth_duration
 from .schema import StudyError, sensor_term_names
 from .units import ELSEWHERE, vehicle_fields
 
-__all__ = ["Experiment", "Plan", "plan", "calibrate", "modelled_terms", "sensor_objects"]
+__all__ = ["Experiment", "Plan", "plan", "calibrate", "modelled_terms", "sensor_objects", "gnss_arguments",
+           "SourceSigma", "AidedBudget", "aided_budget"]
 
 
 @dataclasses.dataclass
@@ -106,6 +108,50 @@ class Plan:
         return list(dict.fromkeys(e.sensors for e in self.experiments if e.terms))
 
 
+def gnss_arguments(res: dict[str, Any]) -> tuple[dict[str, Any] | None, dict[str, Any] | None]:
+    """The ``gnss=`` and ``aided=`` arguments of :func:`sins.monte_carlo` for a resolved study's
+    [gnss] table (:func:`sins.aiding.gnss_settings`; the filter model = the truth model, the library's
+    default), or (None, None) without it."""
+    g = res.get("gnss")
+    if g is None:
+        return None, None
+    return (gnss_settings(g["rate"], g["sigma_position"], g["sigma_velocity"], g["latency"], g["outages"]),
+            {"gain": g["gain"]})
+
+
+@dataclasses.dataclass
+class SourceSigma:
+    """One source's true per-axis RMS of an aided budget (n_out, 3) [m, m/s, rad], named as
+    :class:`sins.budget.CovarianceResult`'s so that the study's tables read either."""
+
+    t: np.ndarray
+    rms_R_B: np.ndarray
+    rms_V_B: np.ndarray
+    rms_phi_B: np.ndarray
+
+
+@dataclasses.dataclass
+class AidedBudget:
+    """A sensor set's aided error budget in the shape of :class:`sins.budget.ErrorBudget` that the
+    comparison table reads (``terms``, ``contributions``, ``total``): the sources of
+    :func:`sins.aided_covariance` ``(..., budget=True)`` (its sensor terms and the GNSS noise), the
+    total being Σ (``result``, the :class:`sins.budget.AidedCovarianceResult`)."""
+
+    terms: tuple[str, ...]
+    contributions: dict[str, SourceSigma]
+    total: Any
+    result: Any
+
+
+def aided_budget(truth, gnss: dict[str, Any], gyro, accel, terms: tuple[str, ...], output_every: float,
+                 coning_samples: int) -> AidedBudget:
+    """The aided budget of ``terms`` (modelled ones only) of one sensor set (filter model = truth model)."""
+    r = aided_covariance(truth, gnss, gyro=gyro, accel=accel, terms=modelled_terms(terms), output_every=output_every,
+                         coning_samples=coning_samples, budget=True)
+    contributions = {name: SourceSigma(r.t, sig["R_B"], sig["V_B"], sig["phi_B"]) for name, sig in r.sigma_term.items()}
+    return AidedBudget(tuple(r.terms), contributions, r, r)
+
+
 def modelled_terms(terms: tuple[str, ...]) -> tuple[str, ...]:
     """The subset of ``terms`` the linear covariance analysis models (sins.budget.MODELLED_TERMS)."""
     return tuple(t for t in terms if t in MODELLED_TERMS)
@@ -166,6 +212,11 @@ def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:
                 if p is not None and hasattr(p, kind) and np.any(np.asarray(getattr(p, kind)) != 0):
                     act.append(t)
         active[s] = tuple(act)
+    gnss, _aided = gnss_arguments(res)
+    if gnss is not None and wants_comparison:  # the comparison of the aided system: its own budget
+        for s in budgets:
+            g, a = sensors[s]
+            budgets[s] = aided_budget(truth, gnss, g, a, active[s], sim["output_every"], sim["coning_samples"])
     seconds["budgets"] = time.perf_counter() - t0
     exps: list[Experiment] = []
     for e in res["experiment"]:
@@ -202,17 +253,29 @@ def calibrate(p: Plan, runs: int = 8) -> dict[str, float]:
     g, a = next(iter(p.sensors.values()))
     t_span = float(cut["t"][-1] - cut["t"][0])
     all_terms = sensor_term_names()
+    gnss, aided = gnss_arguments(p.resolved)
+    if gnss is not None:  # the aided runs: the fixes of the cut's span (its outages are the study's, cut to it)
+        t_cut = float(cut["t"][-1])
+        gnss = {**gnss, "outages": [(s0, min(e0, t_cut)) for s0, e0 in gnss["outages"] if s0 < t_cut]}
+        aided = {**aided, "base": truth_base_frame(p.truth)}  # the cut has no site of its own
+        # every term the aided covariance models with "all" (the study refuses the others by key)
+        all_terms = tuple(t for t in all_terms if t in MODELLED_TERMS)
     per = {}
     for label, terms in (("one", all_terms[:1]), ("all", all_terms)):
         best = math.inf
         for _ in range(2):  # the faster of two: the first call of a process pays for its warm-up
             t0 = time.perf_counter()
             monte_carlo(cut, gyro=g, accel=a, terms=terms, runs=runs, seed=0, threads=sim["threads"],
-                        output_every=t_span, coning_samples=sim["coning_samples"], progress=False, **grav)
+                        output_every=t_span, coning_samples=sim["coning_samples"], progress=False, gnss=gnss,
+                        aided=aided, **grav)
             best = min(best, time.perf_counter() - t0)
         per[label] = best / (runs * k)
     t0 = time.perf_counter()
-    covariance(p.truth, gyro=g, accel=a, terms=all_terms[:1], output_every=sim["output_every"], **grav)
+    if gnss is None:
+        covariance(p.truth, gyro=g, accel=a, terms=all_terms[:1], output_every=sim["output_every"], **grav)
+    else:
+        aided_covariance(p.truth, gnss_arguments(p.resolved)[0], gyro=g, accel=a, terms=all_terms[:1],
+                         output_every=sim["output_every"], coning_samples=sim["coning_samples"])
     cov = time.perf_counter() - t0
     p.calibration = {"runs": runs, "threads": sim["threads"] or (os.cpu_count() or 1),
                      "seconds_per_run_step": per["one"], "seconds_per_run_step_all": per["all"],

@@ -13,15 +13,17 @@ from typing import Any
 import numpy as np
 
 from .. import _core
+from ..aiding import GAINS
 from ..seed_paper import paper_study_problem
-from ..trajectory import load_npz, truth_gravity
-from .schema import (DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GRAVITY, MODES, ORBIT_KEYS,
-                     OUTPUT_KEYS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS, TRUTH_ARRAYS,
+from ..trajectory import load_npz, truth_base_frame, truth_gravity
+from .schema import (DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GNSS_DEFAULTS, GNSS_KEYS, GRAVITY,
+                     MODES, ORBIT_KEYS, OUTPUT_KEYS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS, TRUTH_ARRAYS,
                      TRUTH_KEYS, StudyError, apply_set, as_bool, as_int, as_str, check_keys, choice_list, load,
                      sensor_term_names, show, table_of)
 from .units import ELSEWHERE, quantity, resolve_sensor, vehicle_fields, vehicle_value
 
-__all__ = ["resolve", "prepare", "load_truth", "truth_duration", "launch_overrides", "launch_params"]
+__all__ = ["resolve", "prepare", "load_truth", "truth_duration", "launch_overrides", "launch_params", "resolve_gnss",
+           "aided_unmodelled"]
 
 
 def load_truth(raw: Any, base: Path) -> tuple[str, dict[str, Any]]:
@@ -92,7 +94,12 @@ def _resolve_on_truth(raw: dict[str, Any], res: dict[str, Any], base: Path) -> d
             if given != have:
                 raise StudyError(f"simulation.{key}", f"the truth file fixes it: {have!r}, got {show(mraw[key])}")
     raw = {**raw, "simulation": {**mraw, "dt": dt, "gravity": gravity}}
-    _resolve_rest(raw, res, truth_duration(truth), paper_allowed=False)
+    _resolve_rest(raw, res, truth_duration(truth), paper_allowed=False, t_start=float(t[0]))
+    if "gnss" in res:
+        try:
+            truth_base_frame(truth)
+        except ValueError as exc:
+            raise StudyError("gnss", f"the fixes need the truth's Earth-referenced base frame: {exc}") from None
     return res
 
 
@@ -175,8 +182,10 @@ def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[s
     return res
 
 
-def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper_allowed: bool) -> None:
-    """[simulation], [sensors.*], [[experiment]], [output] into ``res`` (flight time ``cutoff`` [s])."""
+def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper_allowed: bool,
+                  t_start: float = 0.0) -> None:
+    """[simulation], [gnss], [sensors.*], [[experiment]], [output] into ``res`` (flight time ``cutoff``
+    [s] from the truth's first time ``t_start`` [s])."""
     defaults = _core.LaunchVehicleParams().to_dict()
     # [simulation]
     mraw = table_of(raw.get("simulation", {}), "simulation")
@@ -295,6 +304,96 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
     if out["paper"] and not paper_allowed:
         raise StudyError("output.paper", "the paper's outputs are made of the launch-vehicle scenario, not of "
                          "truth.file")
+
+    # [gnss]: after the experiments, whose terms the aided covariance must model
+    if "gnss" in raw:
+        res["gnss"] = resolve_gnss(raw["gnss"], t_start, cutoff)
+        if out["paper"]:
+            raise StudyError("output.paper", "the paper's outputs are free-inertial: not with [gnss]")
+        for i, e in enumerate(exps):
+            terms = sensor_term_names() if e["terms"] == "all" else e["terms"]
+            for j, t in enumerate(terms):
+                why = aided_unmodelled(t, sets[e["sensors"]], f"sensors.{e['sensors']}")
+                if why:
+                    path = f"experiment[{i}].terms" + ("" if e["terms"] == "all" else f"[{j}]")
+                    raise StudyError(path, f"experiment {e['name']!r}: the term {t!r} ({why}) is not modelled by the "
+                                     "aided covariance of [gnss] (sins.aided_covariance); leave it out of the terms")
+
+
+def resolve_gnss(raw: Any, t_start: float, duration: float) -> dict[str, Any]:
+    """The [gnss] table in SI: ``rate`` [Hz], ``sigma_position`` [m], ``sigma_velocity`` [m/s],
+    ``latency`` [s], ``outages`` ([start, end] [s] inside the truth's span [t_start, t_start +
+    duration], start < end, sorted and not overlapping), ``gain``. StudyError naming the key."""
+    g = table_of(raw, "gnss")
+    check_keys(g, "gnss", GNSS_KEYS)
+    if "rate" not in g:
+        raise StudyError("gnss.rate", 'missing: the fix rate, e.g. rate = "1 Hz"')
+
+    def positive(key: str, dim: str, words: str) -> float:
+        v = g.get(key, GNSS_DEFAULTS.get(key))
+        try:
+            x = quantity(v, dim, f"gnss.{key}")
+        except StudyError:
+            raise StudyError(f"gnss.{key}", f"expected {words}, got {show(v)}") from None
+        if not x > 0:
+            raise StudyError(f"gnss.{key}", f"expected {words} > 0, got {show(v)}")
+        return x
+
+    out = {"rate": positive("rate", "frequency", 'a frequency like "1 Hz"'),
+           "sigma_position": positive("sigma_position", "length", 'a length like "3 m"'),
+           "sigma_velocity": positive("sigma_velocity", "accel_quantum", 'a velocity like "0.1 m/s"')}
+    if out["rate"] * duration >= 1e7:
+        raise StudyError("gnss.rate", f"more than 1e7 fixes over the {duration:g} s flight, got {show(g['rate'])}")
+    lat = g.get("latency", GNSS_DEFAULTS["latency"])
+    try:
+        out["latency"] = quantity(lat, "time", "gnss.latency")
+    except StudyError:
+        raise StudyError("gnss.latency", f'expected a time like "0.2 s", got {show(lat)}') from None
+    if out["latency"] < 0:
+        raise StudyError("gnss.latency", f"expected a time >= 0, got {show(lat)}")
+    t_end = t_start + duration
+    windows_raw = g.get("outages", [])
+    if not isinstance(windows_raw, list):
+        raise StudyError("gnss.outages", f'expected a list of [start, end] times like [["100 s", "160 s"]], '
+                         f"got {show(windows_raw)}")
+    if len(windows_raw) > 16:
+        raise StudyError("gnss.outages", f"at most 16 windows (the library's GnssErrorParams), got {len(windows_raw)}")
+    windows: list[list[float]] = []
+    for k, w in enumerate(windows_raw):
+        path = f"gnss.outages[{k}]"
+        if not isinstance(w, list) or len(w) != 2:
+            raise StudyError(path, f'expected [start, end] like ["100 s", "160 s"], got {show(w)}')
+        a, b = (quantity(x, "time", f"{path}[{m}]") for m, x in enumerate(w))
+        if not a < b:
+            raise StudyError(path, f"expected start < end, got {show(w)}")
+        if a < t_start or b > t_end:
+            raise StudyError(path, f"must lie inside the truth's span [{t_start:g} s, {t_end:g} s], got {show(w)}")
+        if windows and a < windows[-1][1]:
+            raise StudyError(path, f"the windows must be sorted and not overlap: starts at {a:g} s, before the end "
+                             f"{windows[-1][1]:g} s of gnss.outages[{k - 1}]")
+        windows.append([a, b])
+    out["outages"] = windows
+    out["gain"] = as_str(g.get("gain", GAINS[0]), "gnss.gain", GAINS)
+    return out
+
+
+#: Sensor fields a term switches on that the aided covariance does not model (refused when not zero).
+_AIDED_UNMODELLED = {"quantization": ("quantization",), "misalignment": ("misalignment", "misalignment_sigma"),
+                     "scale_factor": ("scale_factor",)}
+
+
+def aided_unmodelled(term: str, sensors: dict[str, Any], path: str) -> str:
+    """Why the aided covariance cannot model ``term`` of a resolved sensor set (its non-zero field,
+    ``path.gyro.misalignment_sigma = ...``), or "" when it can (sins.aided_covariance: no fixed scale
+    factors, misalignments or quantization)."""
+    sensor, _, kind = term.partition(".")
+    if sensor not in ("gyro", "accel"):
+        return ""
+    for f in _AIDED_UNMODELLED.get(kind, ()):
+        v = sensors[sensor][f]
+        if np.any(np.asarray(v, dtype=float) != 0):
+            return f"{path}.{sensor}.{f} = {show(v)}"
+    return ""
 
 
 def launch_overrides(res: dict[str, Any]) -> dict[str, Any]:

@@ -1,5 +1,7 @@
 """Stage 4 of a study, run (:func:`run_plan`): each experiment's Monte Carlo beside its linear
-covariance, and each sensor set's covariance error budget."""
+covariance, and each sensor set's covariance error budget. With [gnss], the Monte Carlo of the
+GNSS-aided system (``sins.monte_carlo(..., gnss=, aided=)``) beside its aided covariance
+(``sins.aided_covariance``, filter model = truth model)."""
 from __future__ import annotations
 
 import dataclasses
@@ -10,10 +12,10 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import stats as _stats
-from ..budget import covariance, error_budget
+from ..budget import aided_covariance, covariance, error_budget
 from ..montecarlo import monte_carlo
 from ..trajectory import truth_gravity
-from .planning import Experiment, Plan, modelled_terms
+from .planning import Experiment, Plan, gnss_arguments, modelled_terms
 
 __all__ = ["ExperimentResult", "StudyResult", "run_plan"]
 
@@ -30,6 +32,7 @@ class ExperimentResult:
     runs_x: dict[str, np.ndarray]                  # quantity -> (runs, n_out, 3)
     mc: Any                                        # sins.MonteCarloResult
     cov: Any | None                                # sins.budget.CovarianceResult of the modelled terms
+    #                                                (with [gnss]: sins.budget.AidedCovarianceResult)
     cov_axis: dict[str, np.ndarray] | None         # quantity -> pooled per-axis covariance RMS (n_out,)
     seconds: float
 
@@ -59,6 +62,7 @@ def run_plan(p: Plan, progress: bool = True,
 
     sim = p.resolved["simulation"]
     grav = truth_gravity(p.truth)
+    gnss, aided = gnss_arguments(p.resolved)
     # The covariance of an experiment of one modelled term is that term's contribution to an error
     # budget (the terms are independent): one budget per sensor set serves all its one-term
     # experiments in one pass (sins.error_budget, the windowed route of docs/covariance.md §3.2),
@@ -73,6 +77,9 @@ def run_plan(p: Plan, progress: bool = True,
 
     def experiment_covariance(e: Experiment, mod: tuple[str, ...]) -> Any:
         g, a = p.sensors[e.sensors]
+        if gnss is not None:  # the aided system: the GNSS noise alone without sensor terms (ideal mode)
+            return aided_covariance(p.truth, gnss, gyro=g, accel=a, terms=mod, output_every=sim["output_every"],
+                                    coning_samples=sim["coning_samples"])
         if len(mod) != 1:
             return covariance(p.truth, gyro=g, accel=a, terms=mod, output_every=sim["output_every"],
                               store_covariance=True, **grav)
@@ -103,12 +110,12 @@ def run_plan(p: Plan, progress: bool = True,
             res = monte_carlo(p.truth, gyro=g, accel=a, terms=e.terms, runs=e.runs, seed=e.seed,
                               threads=sim["threads"], output_every=sim["output_every"], keep_runs=True,
                               progress=False, coning_samples=sim["coning_samples"],
-                              callback=tick if progress else None, **grav)
+                              callback=tick if progress else None, gnss=gnss, aided=aided, **grav)
             runs_x = {q: np.asarray(getattr(res, attr), dtype=float) for q, attr in _MC_ATTR.items()}
             st = {q: _stats.vector_error_statistics(x, sim["level"]) for q, x in runs_x.items()}
             mod = modelled_terms(e.terms)
             cov = cov_axis = None
-            if mod:
+            if mod or gnss is not None:
                 cov = experiment_covariance(e, mod)
                 cov_axis = _cov_axis(cov)
             out[e.name] = ExperimentResult(e, np.asarray(res.t, dtype=float), st, runs_x, res, cov, cov_axis,

@@ -23,7 +23,7 @@ __all__ = [
     "StudyError", "bundled", "load", "loads", "apply_set", "to_toml", "sensor_term_names", "show", "unknown_key",
     "table_of", "check_keys", "as_bool", "as_int", "as_str", "choice_list",
     "TOP_KEYS", "TRUTH_KEYS", "TRUTH_ARRAYS", "SITE_KEYS", "ORBIT_KEYS", "SIM_KEYS", "GRAVITY", "SET_KEYS",
-    "SET_PRESETS", "SENSOR_PRESETS", "EXPERIMENT_KEYS", "MODES", "OUTPUT_KEYS", "TABLES", "FIGURES",
+    "SET_PRESETS", "SENSOR_PRESETS", "EXPERIMENT_KEYS", "MODES", "GNSS_KEYS", "GNSS_DEFAULTS", "OUTPUT_KEYS", "TABLES", "FIGURES",
     "DEFAULT_RUNS", "DEFAULT_SAMPLE_PERIOD",
 ]
 
@@ -109,7 +109,7 @@ def choice_list(v: Any, path: str, choices: tuple[str, ...]) -> list[str]:
 
 
 # ---- the keys of a study file ----------------------------------------------------------------
-TOP_KEYS = ["title", "description", "truth", "vehicle", "site", "orbit", "simulation", "sensors", "experiment",
+TOP_KEYS = ["title", "description", "truth", "vehicle", "site", "orbit", "simulation", "gnss", "sensors", "experiment",
             "output"]
 TRUTH_KEYS = ["file"]
 #: What a truth file must hold (the layout of `python -m sins trajectory` and `python -m sins truth`).
@@ -124,6 +124,10 @@ SET_PRESETS = {"paper_table1": ("oius1000mm", "ce1940"), "tactical_mems": ("tact
 SENSOR_PRESETS = {"gyro": ("none", "oius1000mm", "tactical_mems"), "accel": ("none", "ce1940", "tactical_mems")}
 EXPERIMENT_KEYS = ["name", "sensors", "terms", "mode", "runs", "seed"]
 MODES = ("together", "each", "each_then_all")
+#: The optional [gnss] table: with it every experiment runs GNSS-aided (docs/studies.md).
+GNSS_KEYS = ["rate", "sigma_position", "sigma_velocity", "latency", "outages", "gain"]
+#: Defaults of [gnss] (SI): the fixes' white σ per NED axis, their latency (the `montecarlo` command's).
+GNSS_DEFAULTS = {"sigma_position": 3.0, "sigma_velocity": 0.1, "latency": 0.0}
 OUTPUT_KEYS = ["directory", "tables", "figures", "paper"]
 TABLES = ("experiments", "comparison")
 FIGURES = ("trajectory", "sigma", "comparison")
