@@ -32,6 +32,8 @@ BAD_INPUTS = [
     ("montecarlo --dt 0 --out {tmp}/x.npz", "--dt"),
     ("montecarlo --gain scheduled --out {tmp}/x.npz", "--gain"),
     ("montecarlo --gnss-outage 10,20 --out {tmp}/x.npz", "--gnss-outage"),
+    ("montecarlo --gnss-latency 0.5 --out {tmp}/x.npz", "--gnss-latency"),
+    ("montecarlo --gnss-sigma 5,0.2 --out {tmp}/x.npz", "--gnss-sigma"),
     ("montecarlo --gnss-rate 1 --gnss-outage 20,10 --out {tmp}/x.npz", "--gnss-outage"),
     ("montecarlo --gnss-rate 0 --out {tmp}/x.npz", "--gnss-rate"),
     ("montecarlo --gnss-rate 1 --gnss-sigma 3 --out {tmp}/x.npz", "--gnss-sigma"),
@@ -63,6 +65,16 @@ BAD_INPUTS = [
     ("budget --out {tmp}/b --require hp=5km", "--require"),
     ("budget --out {tmp}/b --require h_perigee=5kg", "--require"),
     ("budget --out {tmp}/b --require i=0.05deg --require-sigma 0", "--require-sigma"),
+    ("budget --out {tmp}/b --gnss-outage 10,20", "--gnss-outage"),
+    ("budget --out {tmp}/b --gnss-latency 0.5", "--gnss-latency"),
+    ("budget --out {tmp}/b --gnss-sigma 5,0.2", "--gnss-sigma"),
+    ("budget --out {tmp}/b --gnss-rate 0", "--gnss-rate"),
+    ("budget --out {tmp}/b --gnss-rate 1 --gnss-sigma 3", "--gnss-sigma"),
+    ("budget --out {tmp}/b --gnss-rate 1 --gnss-outage 20,10", "--gnss-outage"),
+    ("budget --out {tmp}/b --gnss-rate 1 --gain scheduled", "--gain"),
+    ("budget --out {tmp}/b --gnss-rate 1 --scalar float", "--scalar"),
+    ("budget --out {tmp}/b --gnss-rate 1 --alignment optical", "--alignment"),
+    ("budget --out {tmp}/b --gnss-rate 1 --require i=0.05deg", "--require"),
     ("trajectory --out {tmp}/nonexistent/t.npz", "--out"),
     ("trajectory --out {tmp}/t.npz --dt -1", "--dt"),
     ("trajectory --out {tmp}/t.npz --plot {tmp}/t.jpg", "--plot"),
@@ -262,6 +274,27 @@ def test_montecarlo_gnss_aided_writes_the_filter_consistency(tmp_path, capsys):
         t, nis = z["t"], z["nis"]
         inside = (t > 100) & (t <= 150)  # windows (t - 5, t] entirely in [100, 150)
         assert np.isnan(nis[inside & (t < 150)]).all() and np.isfinite(nis[~inside & (t > 0)]).all()
+
+
+#: The GNSS options montecarlo and budget share (sins.commands.common.add_gnss_arguments, gnss_options).
+SHARED_GNSS_BAD = ["--gnss-outage 10,20", "--gnss-latency 0.5", "--gnss-sigma 5,0.2", "--gnss-rate 0",
+                   "--gnss-rate=-1", "--gnss-rate 1 --gnss-sigma 3", "--gnss-rate 1 --gnss-sigma 3,0",
+                   "--gnss-rate 1 --gnss-sigma a,b", "--gnss-rate 1 --gnss-outage 20,10",
+                   "--gnss-rate 1 --gnss-outage 1,2,3", "--gnss-rate 1 --gnss-latency -1"]
+
+
+@pytest.mark.parametrize("options", SHARED_GNSS_BAD)
+def test_montecarlo_and_budget_refuse_the_gnss_options_alike(options, tmp_path, capsys, no_work):
+    """One definition, one check: the same bad --gnss-* option gives the same message from both."""
+    msgs = {}
+    for command, out in (("montecarlo", "x.npz"), ("budget", "b")):
+        rc = main([command, *options.split(), "--out", str(tmp_path / out)])
+        err = capsys.readouterr().err.strip()
+        assert rc == 2 and len(err.splitlines()) == 1, err
+        msgs[command] = err.removeprefix(f"sins {command}: error: ")
+    named = [w.split("=")[0] for w in options.split() if w.startswith("--")][-1]  # the option at fault
+    assert msgs["montecarlo"] == msgs["budget"] and msgs["budget"].startswith(named), msgs
+    assert sorted(tmp_path.iterdir()) == []
 
 
 def test_montecarlo_prints_the_path_written_and_stores_what_reproduces_it(tmp_path, capsys):

@@ -178,6 +178,51 @@ def test_budget_table_shares_and_cli(tmp_path, lv_coarse):
         assert z["total.sigma_R_B"].shape == (101, 3)
 
 
+def test_budget_gnss_rows_are_the_aided_budget_and_differ_from_free_inertial(tmp_path, lv_coarse, capsys):
+    """``budget --gnss-rate``: budget.csv's rows are sins.aided_covariance(..., budget=True) called
+    directly (the gnss= dict written out by hand), each cell from the per-source σ of its Σ by hand
+    (pooled per axis, 3-D, share of the variance; °/h and µg from their definitions), to the CSV's 10
+    digits; and they are not the free-inertial budget's: the accelerometer bias, 12.2 km of σ_R 3-D
+    free-inertial, is 2.5 mm with the fixes (measured; asked: > 1 km, < 0.1 m), and the fixes' own
+    noise is 95 % of σ_R's variance (1.57 m 3-D; asked: > 50 %)."""
+    from sins.__main__ import main
+
+    out = tmp_path / "aided"
+    assert main(["budget", "--out", str(out), "--dt", "0.05", "--output-every", "5", "--gnss-rate", "1",
+                 "--gnss-sigma", "5,0.2", "--gnss-outage", "100,160"]) == 0
+    capsys.readouterr()
+    assert sorted(p.name for p in out.iterdir()) == ["budget.csv", "budget.md", "budget.npz"]
+    with open(out / "budget.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    gyro, accel = paper_sensors()
+    gnss = {"rate_hz": 1.0, "sigma_r_white_ned": 5.0, "sigma_v_white_ned": 0.2, "latency": 0.0,
+            "outages": [(100.0, 160.0)]}
+    cov = sins.aided_covariance(lv_coarse, gnss, gyro=gyro, accel=accel, terms=PAPER, output_every=5.0, budget=True)
+    assert [r["term"] for r in rows] == list(PAPER) + ["gnss.position_white", "gnss.velocity_white", "RSS"]
+    units = {"R_B": ("m", 1.0), "V_B": ("mps", 1.0), "phi_B": ("deg", 180 / math.pi),
+             "gyro_bias": ("deg_h", 180 / math.pi * 3600), "accel_bias": ("ug", 1e6 / 9.80665)}
+    slices = {"R_B": slice(0, 3), "V_B": slice(3, 6), "phi_B": slice(6, 9), "gyro_bias": slice(9, 12),
+              "accel_bias": slice(12, 15)}
+    for r in rows:
+        P = cov.P_true[-1] if r["term"] == "RSS" else cov.contribution[r["term"]][-1]
+        assert float(r["t_s"]) == 500.0
+        for key, sl in slices.items():
+            u, f = units[key]
+            var = float(np.trace(P[sl, sl]))
+            total = float(np.trace(cov.P_true[-1][sl, sl]))
+            assert float(r[f"{key}_3d_{u}"]) == pytest.approx(math.sqrt(var) * f, rel=1e-9)
+            assert float(r[f"{key}_axis_{u}"]) == pytest.approx(math.sqrt(var / 3) * f, rel=1e-9)
+            assert float(r[f"{key}_share_pct"]) == pytest.approx(100 * var / total, rel=1e-9, abs=1e-9)
+    free = {r["term"]: r for r in sins.error_budget(lv_coarse, gyro=gyro, accel=accel, terms="paper",
+                                                    output_every=5.0).table(500.0)}
+    by = {r["term"]: r for r in rows}
+    assert float(free["accel.bias"]["R_3d_m"]) > 1e3 and float(by["accel.bias"]["R_B_3d_m"]) < 0.1
+    assert float(by["gnss.position_white"]["R_B_share_pct"]) + float(by["gnss.velocity_white"]["R_B_share_pct"]) > 50
+    assert "# GNSS-aided error budget" in (out / "budget.md").read_text()
+    with np.load(out / "budget.npz") as z:
+        assert np.array_equal(z["P_true"], cov.P_true) and str(z["terms"]).split(",")[-1] == "gnss.velocity_white"
+
+
 def test_bad_arguments_raise_naming_the_argument():
     tr = static_truth(201)  # 1 s: the default output_every = 1 s gives the outputs t = 0 and 1 s
     with pytest.raises(ValueError, match="terms: unknown error term 'gyro.bogus'"):
