@@ -13,6 +13,8 @@ from .montecarlo import PAPER_TERMS, MonteCarloResult, monte_carlo  # noqa: F401
 from .stats import rms_interval  # noqa: F401  (chi-square interval of an RMS)
 from .budget import aided_covariance, covariance, error_budget  # noqa: F401  (linear covariance, budgets; aided)
 from . import injection  # noqa: F401  (injection accuracy: orbit-element errors at cutoff)
+from . import calibration  # noqa: F401  (multi-position and rate-table calibration: sins.calibration)
+from .calibration import calibrated  # noqa: F401  (the residual sensor set after a calibration plan)
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)
 from . import study  # noqa: F401  (trade studies from one TOML file: python -m sins study)
 from .trajectory import (  # noqa: F401
@@ -31,5 +33,5 @@ __all__ = [n for n in dir(_core) if not n.startswith("_")] + [
     "truth_gravity", "truth_base_frame", "replay", "read_imu_log", "stationary_alignment", "compare_reference", "circle_log",
     "write_imu_csv", "write_reference_csv",
     "truth_from_poses", "truth_from_waypoints", "read_poses", "write_imu_log", "replay_initial_state",
-    "validation_report",
+    "validation_report", "calibrated",
 ]

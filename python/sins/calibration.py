@@ -1,0 +1,658 @@
+"""Calibrate before you fly: static multi-position and rate-table plans, their exact IMU truth, the
+least-squares estimators with their observability check and residual covariance, and the
+calibrated sensor set that the flight analyses take like any preset (docs/calibration.md).
+
+Conventions (the simulation's, include/sins/imu/sensor_model.hpp): one triad measures
+``x̃ = A·x + b + noise`` with ``A = I + diag(k) + M``, ``k`` the relative scale-factor errors and
+``M`` the misalignment, a general matrix with a zero diagonal whose element ``M[i, j]`` is the
+sensitivity of sensor axis ``i`` to the true component along body axis ``j`` (not skew-symmetric:
+non-orthogonality and misalignment together). The 12 parameters of a triad, in this order
+(:data:`PARAMETER_NAMES`): ``bias[x|y|z]`` [unit], ``scale_factor[x|y|z]`` [-] and the six
+``misalignment[i,j]`` [rad] in row-major order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1) — the
+order in which the C++ model draws them.
+
+Frames: NED (N) at the site, body = IMU axes (S); ``C_N_S`` takes S vectors to N. At rest on the
+rotating Earth ``f_S = C_S_N·f_N`` with ``f_N = −(g_N + Ω×(Ω×r))`` the WGS84 normal specific force
+(``sins.stationary_specific_force_ned``) and ``ω_S = C_S_N·ω_ie_N``, ``ω_ie_N = Ω_E·(cos L, 0, −sin L)``.
+A rate-table segment turns the IMU about a table axis ``u_N`` at rate Ω:
+``C_N_S(t) = R(u_N, Ωt)·C_N_S0``, so ``ω_S = C_S_N(t)·ω_ie_N + Ω·u_S`` (``u_S = C_S_N0·u_N``, the IMU at
+the table's centre: no lever arm).
+
+The library layer: everything here computes and returns; nothing parses arguments or writes files.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from . import _core
+
+__all__ = [
+    "PARAMETER_NAMES", "PARAMETER_GROUPS", "FIXTURE_TERMS", "Site", "Segment", "Plan", "Fixture", "FixtureErrors",
+    "static_plan", "six_position", "twelve_position", "eighteen_position", "rate_table", "plan_truth",
+    "segment_means", "nominal_means", "six_position_closed_form", "rate_table_closed_form", "TriadEstimate",
+    "estimate", "ResidualCovariance", "residual_covariance", "calibrated",
+]
+
+_AXES = "xyz"
+#: Off-diagonal (i, j) of M in the C++ model's draw order.
+_OFF = ((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))
+#: The 12 parameters of one triad, in the order of every vector and covariance of this module.
+PARAMETER_NAMES = tuple([f"bias[{a}]" for a in _AXES] + [f"scale_factor[{a}]" for a in _AXES]
+                        + [f"misalignment[{_AXES[i]},{_AXES[j]}]" for i, j in _OFF])
+#: The parameter groups a caller may choose to estimate, with their slices of PARAMETER_NAMES.
+PARAMETER_GROUPS = {"bias": slice(0, 3), "scale_factor": slice(3, 6), "misalignment": slice(6, 12)}
+#: The fixture's error sources (one value per plan): tilts of the table about N and E [rad], its
+#: azimuth about D [rad], the relative error of the table rate [-].
+FIXTURE_TERMS = ("tilt_north", "tilt_east", "azimuth", "rate_scale")
+_UP_N = np.array([0.0, 0.0, -1.0])
+
+
+# ---- the site -----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Site:
+    """The calibration site: geodetic latitude, longitude [rad], height [m] (WGS84)."""
+
+    latitude: float = math.radians(45.0)
+    height: float = 0.0
+    longitude: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("latitude", "height", "longitude"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v):
+                raise ValueError(f"{name}: expected a finite number, got {v!r}")
+        if abs(self.latitude) > math.pi / 2:
+            raise ValueError(f"latitude: must be within ±π/2 rad, got {self.latitude!r}")
+
+    @property
+    def f_N(self) -> np.ndarray:
+        """Specific force at rest [m/s²] (3,), NED: the library's WGS84 normal gravity and centrifugal term."""
+        return np.asarray(_core.stationary_specific_force_ned(self.latitude, self.longitude, self.height, "wgs84"))
+
+    @property
+    def gravity(self) -> float:
+        """|f_N| [m/s²]: the local normal gravity the closed forms use."""
+        return float(np.linalg.norm(self.f_N))
+
+    @property
+    def omega_ie_N(self) -> np.ndarray:
+        """Earth rate in NED [rad/s] (3,): Ω_E·(cos L, 0, −sin L), Ω_E = wgs84['omega']."""
+        w = float(_core.wgs84["omega"])
+        return w * np.array([math.cos(self.latitude), 0.0, -math.sin(self.latitude)])
+
+
+# ---- plans --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment of a plan: the IMU at attitude ``C_N_S`` (3, 3) for ``duration`` [s], at rest
+    (``rate`` = 0) or turning about the table axis ``axis_N`` (unit, NED; default up) at ``rate``
+    [rad/s] from ``C_N_S`` on; ``name`` labels it in tables."""
+
+    C_N_S: np.ndarray
+    duration: float
+    rate: float = 0.0
+    axis_N: np.ndarray = field(default_factory=lambda: _UP_N.copy())
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A calibration plan: segments flown back to back (the IMU stays powered; the turns between
+    static positions are taken as instantaneous and their data are not used)."""
+
+    segments: tuple
+    name: str = "plan"
+
+    def __add__(self, other: "Plan") -> "Plan":
+        if not isinstance(other, Plan):
+            return NotImplemented
+        return Plan(self.segments + other.segments, f"{self.name} + {other.name}")
+
+    @property
+    def duration(self) -> float:
+        """Total time [s]."""
+        return float(sum(s.duration for s in self.segments))
+
+    def __len__(self) -> int:
+        return len(self.segments)
+
+
+def _rotations(orientations, name: str) -> np.ndarray:
+    """(P, 3, 3) rotation matrices C_N_S from matrices (P, 3, 3) or quaternions q_N_S (P, 4) w, x, y, z;
+    ValueError naming the argument and index of one that is not a rotation."""
+    if isinstance(orientations, (str, bytes)) or orientations is None:
+        raise TypeError(f"{name}: expected (P, 3, 3) rotation matrices or (P, 4) quaternions, got {orientations!r}")
+    a = np.asarray(orientations)
+    if a.dtype.kind not in "fiu":
+        raise TypeError(f"{name}: expected real numbers, got dtype {a.dtype}")
+    a = a.astype(float)
+    if a.ndim == 2 and a.shape == (3, 3):
+        a = a[None]
+    if a.ndim == 1 and a.shape == (4,):
+        a = a[None]
+    if a.ndim == 2 and a.shape[1] == 4:
+        for p, q in enumerate(a):
+            if not np.all(np.isfinite(q)) or abs(np.linalg.norm(q) - 1.0) > 1e-9:
+                raise ValueError(f"{name}[{p}]: not a unit quaternion (|q| = {np.linalg.norm(q)!r})")
+        return Rotation.from_quat(a[:, [1, 2, 3, 0]]).as_matrix()
+    if a.ndim != 3 or a.shape[1:] != (3, 3) or a.shape[0] == 0:
+        raise ValueError(f"{name}: expected (P, 3, 3) rotation matrices or (P, 4) quaternions, got shape {a.shape}")
+    for p, C in enumerate(a):
+        err = np.max(np.abs(C.T @ C - np.eye(3))) if np.all(np.isfinite(C)) else np.inf
+        if not err <= 1e-9 or not np.linalg.det(C) > 0:
+            raise ValueError(f"{name}[{p}]: not a rotation matrix (|CᵀC − I| = {err:.3g}, det = {np.linalg.det(C):.3g})")
+    return a
+
+
+def _positive(value, name: str, n: int) -> np.ndarray:
+    if isinstance(value, (bool, str)) or value is None:
+        raise TypeError(f"{name}: expected a number of seconds or one per position, got {value!r}")
+    v = np.asarray(value, dtype=float)
+    v = np.full(n, float(v)) if v.ndim == 0 else v
+    if v.shape != (n,):
+        raise ValueError(f"{name}: expected a scalar or {n} values, got shape {v.shape}")
+    for p, x in enumerate(v):
+        if not (math.isfinite(x) and x > 0):
+            raise ValueError(f"{name}[{p}]: must be finite and > 0, got {x!r}")
+    return v
+
+
+def static_plan(orientations, dwell_s, name: str = "static", labels: Sequence[str] | None = None) -> Plan:
+    """A static multi-position plan: ``orientations`` (P, 3, 3) C_N_S or (P, 4) quaternions q_N_S
+    (w, x, y, z), each held ``dwell_s`` [s] (a scalar or (P,)). ValueError naming the argument and
+    index of a rotation that is not one or of a dwell ≤ 0."""
+    C = _rotations(orientations, "orientations")
+    T = _positive(dwell_s, "dwell_s", len(C))
+    labels = list(labels) if labels is not None else [f"{name}[{p}]" for p in range(len(C))]
+    return Plan(tuple(Segment(C[p].copy(), float(T[p]), name=labels[p]) for p in range(len(C))), name)
+
+
+def _axis_up(j: int, down: bool = False) -> np.ndarray:
+    """C_N_S with sensor axis j pointing up (reads +g) or down; docs/calibration.md §1 lists them."""
+    N, E, D = np.eye(3)
+    cols = {(0, False): (-D, E, N), (0, True): (D, E, -N), (1, False): (N, -D, E), (1, True): (N, D, -E),
+            (2, False): (N, -E, -D), (2, True): (N, E, D)}[(j, down)]
+    return np.column_stack(cols)
+
+
+def six_position(dwell_s: float) -> Plan:
+    """The 6-position test: x up, x down, y up, y down, z up, z down, ``dwell_s`` each ("up": the
+    axis along −D, its accelerometer reads +g)."""
+    C = [_axis_up(j, d) for j in range(3) for d in (False, True)]
+    return static_plan(C, dwell_s, "6-position", [f"{a} {'down' if d else 'up'}" for a in _AXES for d in (False, True)])
+
+
+def _tumble(dwell_s: float, extra_deg: Sequence[float], name: str) -> Plan:
+    """The 6 positions, each followed by the same position turned about the vertical by each angle of
+    ``extra_deg`` (a tumble test in azimuth: the Earth rate and any tilt then seen in other axes)."""
+    C, labels = [], []
+    for j in range(3):
+        for d in (False, True):
+            base = _axis_up(j, d)
+            for a in (0.0, *extra_deg):
+                C.append(Rotation.from_rotvec(math.radians(a) * _UP_N).as_matrix() @ base)
+                labels.append(f"{_AXES[j]} {'down' if d else 'up'} @{a:g}°")
+    return static_plan(C, dwell_s, name, labels)
+
+
+def twelve_position(dwell_s: float) -> Plan:
+    """A 12-position tumble: each of the 6 positions at azimuths 0° and 90°."""
+    return _tumble(dwell_s, (90.0,), "12-position")
+
+
+def eighteen_position(dwell_s: float) -> Plan:
+    """An 18-position tumble: each of the 6 positions at azimuths 0°, 120° and 240°."""
+    return _tumble(dwell_s, (120.0, 240.0), "18-position")
+
+
+def rate_table(rate: float, turns: int, name: str = "rate table") -> Plan:
+    """A rate-table plan: each sensor axis in turn along the (vertical, upward) table axis, turning
+    +``rate`` then −``rate`` [rad/s] for ``turns`` whole turns each (6 segments of 2π·turns/rate s)."""
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate: must be a finite number > 0 [rad/s], got {rate!r}")
+    if isinstance(turns, bool) or not isinstance(turns, (int, np.integer)) or turns < 1:
+        raise ValueError(f"turns: must be an integer ≥ 1, got {turns!r}")
+    T = 2.0 * math.pi * int(turns) / float(rate)
+    segs = [Segment(_axis_up(j), T, s * float(rate), _UP_N.copy(), f"{_AXES[j]} up {'+' if s > 0 else '−'}Ω")
+            for j in range(3) for s in (1.0, -1.0)]
+    return Plan(tuple(segs), name)
+
+
+# ---- fixture errors ------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Fixture:
+    """Actual fixture errors of one plan run (to simulate): tilts of the table about N and E and its
+    azimuth error about D [rad] (the whole assembly rotated by that small rotation, table axis
+    included), and the relative error of the table rate (true rate = (1 + rate_scale)·nominal)."""
+
+    tilt_north: float = 0.0
+    tilt_east: float = 0.0
+    azimuth: float = 0.0
+    rate_scale: float = 0.0
+
+    def vector(self) -> np.ndarray:
+        return np.array([self.tilt_north, self.tilt_east, self.azimuth, self.rate_scale], dtype=float)
+
+
+@dataclass(frozen=True)
+class FixtureErrors:
+    """σ of the fixture's error sources (:data:`FIXTURE_TERMS`), zero-mean, one draw per plan:
+    ``tilt_sigma`` [rad] per horizontal axis, ``azimuth_sigma`` [rad], ``rate_sigma`` [-]."""
+
+    tilt_sigma: float = 0.0
+    azimuth_sigma: float = 0.0
+    rate_sigma: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("tilt_sigma", "azimuth_sigma", "rate_sigma"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: must be a finite number ≥ 0, got {v!r}")
+
+    def variances(self) -> np.ndarray:
+        return np.array([self.tilt_sigma, self.tilt_sigma, self.azimuth_sigma, self.rate_sigma]) ** 2
+
+
+# ---- truth ---------------------------------------------------------------------------------------
+
+def _check_plan(plan) -> Plan:
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan: expected a sins.calibration.Plan, got {type(plan).__name__}")
+    return plan
+
+
+def _check_dt(dt, plan: Plan) -> list[int]:
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: must be a finite number > 0 [s], got {dt!r}")
+    counts = []
+    for p, s in enumerate(plan.segments):
+        n = round(s.duration / dt)
+        if n < 1 or abs(n * dt - s.duration) > 1e-6 * dt:
+            raise ValueError(f"dt: segment {p} ({s.name}) lasts {s.duration!r} s, not a whole number of samples of {dt!r} s")
+        counts.append(int(n))
+    return counts
+
+
+def _integral(seg: Segment, v_N: np.ndarray, t0: np.ndarray, t1: np.ndarray, eps: np.ndarray, scale: float):
+    """∫_{t0}^{t1} C_S_N(t)·v_N dt (n, 3) in closed form for a segment (t from its start), with the
+    fixture rotation exp(eps×) and rate (1 + scale)·rate: C_S_N(t) = C_S_N0·R(u_N, −Ωt)·exp(eps×)ᵀ."""
+    v = Rotation.from_rotvec(eps).as_matrix().T @ v_N
+    C_S_N0 = seg.C_N_S.T
+    W = seg.rate * (1.0 + scale)
+    if W == 0.0:
+        return np.outer(t1 - t0, C_S_N0 @ v)
+    u = np.asarray(seg.axis_N, dtype=float)
+    par = u * (u @ v)
+    # R(u, β)v = par + (v − par) cos β + (u × v) sin β, β = −W t; integrals by the half-angle forms.
+    b0, b1 = -W * t0, -W * t1
+    ds = 2.0 * np.cos(0.5 * (b0 + b1)) * np.sin(0.5 * (b1 - b0))      # sin β1 − sin β0
+    dc = -2.0 * np.sin(0.5 * (b0 + b1)) * np.sin(0.5 * (b1 - b0))     # cos β1 − cos β0
+    I_N = np.outer(t1 - t0, par) + (np.outer(ds, v - par) - np.outer(dc, np.cross(u, v))) / (-W)
+    return I_N @ C_S_N0.T
+
+
+def plan_truth(plan: Plan, site: Site, dt: float, fixture: Fixture | None = None) -> dict:
+    """The exact IMU truth of a plan at sample period ``dt`` [s]: dict ``t`` (n,) sample start
+    times [s], ``dtheta_S``, ``dv_S`` (n, 3) exact increments over (t_k, t_k + dt] [rad, m/s],
+    ``omega_S``, ``f_S`` (n, 3) rates at t_k [rad/s, m/s²], ``segment`` (n,) the segment index,
+    ``counts`` (P,) samples per segment. ``fixture`` (:class:`Fixture`) perturbs the true attitude and
+    table rate (the estimators keep the nominal plan). Every duration must be a whole number of samples."""
+    plan = _check_plan(plan)
+    if not isinstance(site, Site):
+        raise TypeError(f"site: expected a sins.calibration.Site, got {type(site).__name__}")
+    if fixture is not None and not isinstance(fixture, Fixture):
+        raise TypeError(f"fixture: expected a sins.calibration.Fixture, got {type(fixture).__name__}")
+    counts = _check_dt(dt, plan)
+    fx = (fixture or Fixture()).vector()
+    eps, scale = fx[:3], fx[3]
+    f_N, w_N = site.f_N, site.omega_ie_N
+    out = {k: [] for k in ("t", "dtheta_S", "dv_S", "omega_S", "f_S", "segment")}
+    start = 0.0
+    for p, (seg, n) in enumerate(zip(plan.segments, counts)):
+        tk = np.arange(n) * dt
+        u_S = seg.C_N_S.T @ np.asarray(seg.axis_N, dtype=float)
+        spin = seg.rate * (1.0 + scale) * u_S
+        out["dtheta_S"].append(_integral(seg, w_N, tk, tk + dt, eps, scale) + np.outer(np.full(n, dt), spin))
+        out["dv_S"].append(_integral(seg, f_N, tk, tk + dt, eps, scale))
+        # rates at t_k: the derivative of the integral from 0, evaluated by the same rotation
+        R = Rotation.from_rotvec(np.outer(-seg.rate * (1.0 + scale) * tk, seg.axis_N)).as_matrix()
+        Re = Rotation.from_rotvec(eps).as_matrix().T
+        C = np.einsum("ij,njk->nik", seg.C_N_S.T, R @ Re)
+        out["omega_S"].append(C @ w_N + spin)
+        out["f_S"].append(C @ f_N)
+        out["t"].append(start + tk)
+        out["segment"].append(np.full(n, p))
+        start += n * dt
+    res = {k: np.concatenate(v) for k, v in out.items()}
+    res["counts"] = np.array(counts)
+    return res
+
+
+def segment_means(plan: Plan, samples, dt: float, form: str = "increment") -> np.ndarray:
+    """Per-segment mean rate (P, 3) [unit] of measured (or true) ``samples`` (n, 3): increments
+    [unit·s] summed over the segment and divided by its duration (``form='increment'``), or rates
+    averaged (``form='rate'``)."""
+    plan = _check_plan(plan)
+    counts = _check_dt(dt, plan)
+    if form not in ("increment", "rate"):
+        raise ValueError(f"form: must be 'increment' or 'rate', got {form!r}")
+    x = np.asarray(samples, dtype=float)
+    if x.ndim != 2 or x.shape[1] != 3 or x.shape[0] != sum(counts):
+        raise ValueError(f"samples: expected shape ({sum(counts)}, 3) for this plan at dt = {dt}, got {x.shape}")
+    edges = np.concatenate([[0], np.cumsum(counts)])
+    means = np.array([x[a:b].sum(axis=0) / (b - a) for a, b in zip(edges[:-1], edges[1:])])
+    return means / dt if form == "increment" else means
+
+
+def nominal_means(plan: Plan, site: Site, sensor: str, fixture: Fixture | None = None) -> np.ndarray:
+    """The exact mean true rate (P, 3) of every segment [rad/s for 'gyro', m/s² for 'accel'], closed
+    form over the whole segment (the regressors of the estimators)."""
+    plan = _check_plan(plan)
+    if sensor not in ("gyro", "accel"):
+        raise ValueError(f"sensor: must be 'gyro' or 'accel', got {sensor!r}")
+    fx = (fixture or Fixture()).vector()
+    rows = []
+    for seg in plan.segments:
+        T = np.array([seg.duration])
+        if sensor == "accel":
+            rows.append(_integral(seg, site.f_N, np.zeros(1), T, fx[:3], fx[3])[0] / seg.duration)
+        else:
+            u_S = seg.C_N_S.T @ np.asarray(seg.axis_N, dtype=float)
+            rows.append(_integral(seg, site.omega_ie_N, np.zeros(1), T, fx[:3], fx[3])[0] / seg.duration
+                        + seg.rate * (1.0 + fx[3]) * u_S)
+    return np.array(rows)
+
+
+# ---- closed forms --------------------------------------------------------------------------------
+
+def _unpack(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    M = np.zeros((3, 3))
+    for v, (i, j) in zip(theta[6:], _OFF):
+        M[i, j] = v
+    return theta[:3].copy(), theta[3:6].copy(), M
+
+
+def six_position_closed_form(means, g: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Classic 6-position estimates from the (6, 3) accelerometer means of :func:`six_position`
+    (rows x up, x down, y up, y down, z up, z down): per axis i, b_i = (f_up + f_down)/2,
+    k_i = (f_up − f_down − 2g)/(2g); and M[i, j] = (f_i(j up) − f_i(j down))/(2g). Returns (bias (3,),
+    scale_factor (3,), misalignment (3, 3))."""
+    m = np.asarray(means, dtype=float)
+    if m.shape != (6, 3):
+        raise ValueError(f"means: expected shape (6, 3) (the rows of six_position), got {m.shape}")
+    up, down = m[0::2], m[1::2]          # up[j] = means with axis j up
+    b = np.array([(up[i, i] + down[i, i]) / 2 for i in range(3)])
+    k = np.array([(up[i, i] - down[i, i] - 2 * g) / (2 * g) for i in range(3)])
+    M = np.zeros((3, 3))
+    for i, j in _OFF:
+        M[i, j] = (up[j, i] - down[j, i]) / (2 * g)
+    return b, k, M
+
+
+def rate_table_closed_form(means, rate: float, site: Site) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Classic ±Ω estimates from the (6, 3) gyro means of :func:`rate_table` (rows x +Ω, x −Ω, y +Ω,
+    …; whole turns, axis j up): with w = Ω_E·sin L the Earth rate along the upward table axis,
+    k_j = (ω₊ − ω₋)/(2Ω) − 1, b_j = (ω₊ + ω₋)/2 − (1 + k_j)·w, and M[i, j] = (ω_i(+) − ω_i(−))/(2Ω)."""
+    m = np.asarray(means, dtype=float)
+    if m.shape != (6, 3):
+        raise ValueError(f"means: expected shape (6, 3) (the rows of rate_table), got {m.shape}")
+    w = float(-site.omega_ie_N[2])
+    plus, minus = m[0::2], m[1::2]
+    k = np.array([(plus[j, j] - minus[j, j]) / (2 * rate) - 1 for j in range(3)])
+    b = np.array([(plus[j, j] + minus[j, j]) / 2 - (1 + k[j]) * w for j in range(3)])
+    M = np.zeros((3, 3))
+    for i, j in _OFF:
+        M[i, j] = (plus[j, i] - minus[j, i]) / (2 * rate)
+    return b, k, M
+
+
+# ---- the general least squares --------------------------------------------------------------------
+
+def _columns(parameters) -> np.ndarray:
+    if isinstance(parameters, str):
+        parameters = (parameters,)
+    try:
+        groups = tuple(parameters)
+    except TypeError:
+        raise TypeError(f"parameters: expected names of {tuple(PARAMETER_GROUPS)}, got {parameters!r}") from None
+    for g in groups:
+        if g not in PARAMETER_GROUPS:
+            raise ValueError(f"parameters: unknown group {g!r}; known: {', '.join(PARAMETER_GROUPS)}")
+    if not groups:
+        raise ValueError("parameters: nothing to estimate")
+    return np.array(sorted(i for g in groups for i in range(12)[PARAMETER_GROUPS[g]]))
+
+
+def _design(x_means: np.ndarray) -> np.ndarray:
+    """(3P, 12) Jacobian of the stacked means y[p, i] − x[p, i] = b_i + k_i·x[p, i] + Σ_j M[i, j]·x[p, j]
+    w.r.t. the 12 parameters (rows p-major, axis-minor)."""
+    P = x_means.shape[0]
+    H = np.zeros((3 * P, 12))
+    for p in range(P):
+        for i in range(3):
+            r = 3 * p + i
+            H[r, i] = 1.0
+            H[r, 3 + i] = x_means[p, i]
+            for c, (a, j) in enumerate(_OFF):
+                if a == i:
+                    H[r, 6 + c] = x_means[p, j]
+    return H
+
+
+def _gain(plan: Plan, x_means: np.ndarray, cols: np.ndarray, sensor: str) -> np.ndarray:
+    """G (n_cols, 3P): θ̂ = G·(ȳ − x̄), the weighted least squares with weights ∝ the dwell times (the
+    white-noise GLS); refuses a plan that cannot separate the parameters, naming them."""
+    H = _design(x_means)[:, cols]
+    w = np.repeat([s.duration for s in plan.segments], 3)
+    Hw = H * np.sqrt(w)[:, None]
+    norms = np.linalg.norm(Hw, axis=0)
+    dead = norms == 0
+    Hn = Hw / np.where(dead, 1.0, norms)
+    _, s, Vt = np.linalg.svd(Hn, full_matrices=True)
+    s = np.concatenate([s, np.zeros(Hn.shape[1] - len(s))])
+    null = Vt[s <= 1e-9 * max(s.max(), 1e-300)]
+    bad = dead | (np.sum(null ** 2, axis=0) > 1e-12 if len(null) else dead)
+    if np.any(bad):
+        names = [PARAMETER_NAMES[c] for c, b in zip(cols, bad) if b]
+        raise ValueError(f"plan: {plan.name!r} cannot separate the {sensor} parameters {', '.join(names)} "
+                         f"(rank {int(np.sum(s > 1e-9 * s.max()))} of {len(cols)}); add positions that excite them "
+                         f"(e.g. the inverted positions) or estimate fewer (parameters=...)")
+    return np.linalg.solve(Hw.T @ Hw, Hw.T * np.sqrt(w))
+
+
+@dataclass
+class TriadEstimate:
+    """Estimated errors of one triad: ``bias`` (3,) [unit], ``scale_factor`` (3,) [-],
+    ``misalignment`` (3, 3) [rad] (zero where not estimated), ``theta`` (12,) in
+    :data:`PARAMETER_NAMES` order, ``estimated`` (12,) bool, and the fit's ``residuals`` (P, 3)."""
+
+    sensor: str
+    bias: np.ndarray
+    scale_factor: np.ndarray
+    misalignment: np.ndarray
+    theta: np.ndarray
+    estimated: np.ndarray
+    residuals: np.ndarray
+
+    def sensor_matrix(self) -> np.ndarray:
+        """I + diag(k) + M."""
+        return np.eye(3) + np.diag(self.scale_factor) + self.misalignment
+
+    def compensate(self, x) -> np.ndarray:
+        """Measured rates or increments (n, 3) corrected: A⁻¹(x̃ − b) (increments: give b·dt yourself)."""
+        return (np.asarray(x, dtype=float) - self.bias) @ np.linalg.inv(self.sensor_matrix()).T
+
+
+def estimate(plan: Plan, site: Site, means, sensor: str, parameters=("bias", "scale_factor", "misalignment"),
+             fixture: Fixture | None = None) -> TriadEstimate:
+    """The general linear least squares of one triad's errors from the measured segment ``means``
+    (P, 3) (:func:`segment_means`) of ``plan`` at ``site``; ``parameters`` picks the groups of
+    :data:`PARAMETER_GROUPS` (the others taken as zero). The regressors are the nominal plan's exact
+    mean rates (``fixture`` only to test an estimator that knows it). ValueError naming the
+    parameters a plan cannot separate."""
+    plan = _check_plan(plan)
+    x = nominal_means(plan, site, sensor, fixture)
+    y = np.asarray(means, dtype=float)
+    if y.shape != x.shape:
+        raise ValueError(f"means: expected shape {x.shape} (one row per segment), got {y.shape}")
+    cols = _columns(parameters)
+    G = _gain(plan, x, cols, sensor)
+    theta = np.zeros(12)
+    theta[cols] = G @ (y - x).ravel()
+    est = np.zeros(12, dtype=bool)
+    est[cols] = True
+    fit = x + (_design(x) @ theta).reshape(x.shape)
+    b, k, M = _unpack(theta)
+    return TriadEstimate(sensor, b, k, M, theta, est, y - fit)
+
+
+# ---- residual covariance ----------------------------------------------------------------------------
+
+@dataclass
+class ResidualCovariance:
+    """The analytic covariance of one triad's estimation errors θ̂ − θ (12, 12) in
+    :data:`PARAMETER_NAMES` order (zero rows/columns for parameters not estimated), and its parts:
+    ``white`` (white noise), ``random_walk`` (the rate random walk during the plan), ``fixture``
+    (the fixture errors mapped through the observation equations)."""
+
+    sensor: str
+    covariance: np.ndarray
+    white: np.ndarray
+    random_walk: np.ndarray
+    fixture: np.ndarray
+    estimated: np.ndarray
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """(12,) residual σ."""
+        return np.sqrt(np.diag(self.covariance))
+
+    def as_dict(self) -> dict[str, float]:
+        return {n: float(s) for n, s, e in zip(PARAMETER_NAMES, self.sigma, self.estimated) if e}
+
+
+def _rw_covariance(counts: Sequence[int], dt: float) -> np.ndarray:
+    """(P, P) covariance /K² of the segment means of the model's discrete random walk
+    ε[k] = ε[k−1] + K√T0·w (ε[−1] = 0, updated before use): Cov(ε[k], ε[l]) = K²·T0·(min(k, l) + 1),
+    averaged over the sample ranges of the segments (exact sums, docs/calibration.md §4)."""
+    s = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(float)
+    n = np.asarray(counts, dtype=float)
+    P = len(n)
+    C = np.empty((P, P))
+    for p in range(P):
+        for q in range(P):
+            if p == q:
+                C[p, p] = s[p] + 1 + (n[p] - 1) * (2 * n[p] - 1) / (6 * n[p])
+            else:
+                a = min(p, q)
+                C[p, q] = s[a] + (n[a] - 1) / 2 + 1
+    return dt * C
+
+
+def _fixture_jacobian(plan: Plan, site: Site, sensor: str, h: float = 1e-6) -> np.ndarray:
+    """(3P, 4) ∂x̄/∂(tilt_north, tilt_east, azimuth, rate_scale) of the exact segment means, by central
+    differences of step h (truncation O(h²) relative: the means are smooth in the fixture errors)."""
+    J = np.zeros((3 * len(plan), 4))
+    for c, term in enumerate(FIXTURE_TERMS):
+        plus = nominal_means(plan, site, sensor, Fixture(**{term: h}))
+        minus = nominal_means(plan, site, sensor, Fixture(**{term: -h}))
+        J[:, c] = ((plus - minus) / (2 * h)).ravel()
+    return J
+
+
+def residual_covariance(plan: Plan, site: Site, params, sensor: str, dt: float,
+                        parameters=("bias", "scale_factor", "misalignment"),
+                        fixture_errors: FixtureErrors | None = None) -> ResidualCovariance:
+    """The covariance of :func:`estimate`'s errors for a triad with error parameters ``params``
+    (SensorErrorParams, SI) sampled at ``dt`` [s]: θ̂ − θ = G·(n̄ + J·φ) to first order, with n̄ the
+    segment means of the noise (white: N_i²/T_p on the diagonal; rate random walk K_i²: the exact
+    covariance of the means of the model's discrete walk) and φ the fixture errors (σ from
+    ``fixture_errors``), J their Jacobian. Not modelled: the Gauss–Markov bias instability, the
+    quantisation, the saturation, and the second-order effect of the errors themselves on the fixture
+    terms (docs/calibration.md §4)."""
+    plan = _check_plan(plan)
+    if not isinstance(params, _core.SensorErrorParams):
+        raise TypeError(f"params: expected a SensorErrorParams, got {type(params).__name__}")
+    if fixture_errors is not None and not isinstance(fixture_errors, FixtureErrors):
+        raise TypeError(f"fixture_errors: expected a sins.calibration.FixtureErrors, got {type(fixture_errors).__name__}")
+    counts = _check_dt(dt, plan)
+    x = nominal_means(plan, site, sensor)
+    cols = _columns(parameters)
+    G = _gain(plan, x, cols, sensor)
+    P = len(plan)
+    T = np.array([n * dt for n in counts])
+    N2 = np.asarray(params.white_noise_density, dtype=float) ** 2
+    K2 = np.asarray(params.rate_random_walk, dtype=float) ** 2
+    Rw = np.zeros((3 * P, 3 * P))
+    Rk = np.zeros((3 * P, 3 * P))
+    C = _rw_covariance(counts, dt)
+    for i in range(3):
+        idx = np.arange(P) * 3 + i
+        Rw[idx, idx] = N2[i] / T
+        Rk[np.ix_(idx, idx)] = K2[i] * C
+    fe = fixture_errors or FixtureErrors()
+    J = _fixture_jacobian(plan, site, sensor) if np.any(fe.variances() > 0) else np.zeros((3 * P, 4))
+    Rf = J @ np.diag(fe.variances()) @ J.T
+    full = lambda R: _embed(G @ R @ G.T, cols)  # noqa: E731
+    w, k, f = full(Rw), full(Rk), full(Rf)
+    est = np.zeros(12, dtype=bool)
+    est[cols] = True
+    return ResidualCovariance(sensor, w + k + f, w, k, f, est)
+
+
+def _embed(S: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    out = np.zeros((12, 12))
+    out[np.ix_(cols, cols)] = S
+    return out
+
+
+# ---- residuals → a sensor set -------------------------------------------------------------------------
+
+def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.005,
+               fixture_errors: FixtureErrors | None = None,
+               gyro_parameters=("bias", "scale_factor", "misalignment"),
+               accel_parameters=("bias", "scale_factor", "misalignment")):
+    """The sensor set after calibrating ``gyro`` and ``accel`` (SensorErrorParams, SI) with ``plan``
+    at ``site`` (default 45° N, 0 m) sampled at ``dt`` [s]: a (gyro, accel) pair of copies whose
+    estimated groups carry the calibration's residual σ — ``bias_sigma`` (3,), ``scale_factor_sigma``
+    (3,), ``misalignment_sigma`` — with the fixed parts (``scale_factor``, ``misalignment``) zeroed:
+    after calibration the systematic error is what the estimator leaves. Groups not estimated
+    (``gyro_parameters`` / ``accel_parameters``) and the noise terms (white noise, random walk, bias
+    instability, quantisation, range) are copied unchanged.
+
+    ``misalignment_sigma`` is one σ for the six off-diagonals (the C++ model draws each with it):
+    it is the RMS of the six residual σ, so the summed variance of the six is kept while their
+    spread is not (docs/calibration.md §5 lists both). The residuals of different parameters are
+    correlated (and, through a fixture error, across the triads); a SensorErrorParams holds
+    independent σ only, so those correlations are dropped. The calibrated bias is the turn-on bias
+    of the run flown (a calibration in the same power-on, or a bias that repeats between turn-ons).
+    """
+    site = Site() if site is None else site
+    out = []
+    for name, p, groups in (("gyro", gyro, gyro_parameters), ("accel", accel, accel_parameters)):
+        if not isinstance(p, _core.SensorErrorParams):
+            raise TypeError(f"{name}: expected a SensorErrorParams, got {type(p).__name__}")
+        q = p.copy()
+        if groups:
+            r = residual_covariance(plan, site, p, name, dt, groups, fixture_errors)
+            s = r.sigma
+            cols = set(_columns(groups))
+            if 0 in cols:
+                q.bias_sigma = s[0:3]
+            if 3 in cols:
+                q.scale_factor_sigma = s[3:6]
+                q.scale_factor = np.zeros(3)
+            if 6 in cols:
+                q.misalignment_sigma = float(np.sqrt(np.mean(s[6:12] ** 2)))
+                q.misalignment = np.zeros((3, 3))
+        out.append(q)
+    return tuple(out)
+
