@@ -600,9 +600,9 @@ def residual_covariance(plan: Plan, site: Site, params, sensor: str, dt: float,
         Rk[np.ix_(idx, idx)] = K2[i] * C
     fe = fixture_errors or FixtureErrors()
     J = _fixture_jacobian(plan, site, sensor) if np.any(fe.variances() > 0) else np.zeros((3 * P, 4))
-    Rf = J @ np.diag(fe.variances()) @ J.T
+    F = G @ J * np.sqrt(fe.variances())          # the fixture part as F·Fᵀ: PSD by construction
     full = lambda R: _embed(G @ R @ G.T, cols)  # noqa: E731
-    w, k, f = full(Rw), full(Rk), full(Rf)
+    w, k, f = full(Rw), full(Rk), _embed(F @ F.T, cols)
     est = np.zeros(12, dtype=bool)
     est[cols] = True
     return ResidualCovariance(sensor, w + k + f, w, k, f, est)
