@@ -22,20 +22,31 @@ The library layer: everything here computes and returns; nothing parses argument
 """
 from __future__ import annotations
 
+import json
 import math
+import os
+import sys
 from dataclasses import dataclass, field
-from typing import Sequence
+from pathlib import Path
+from typing import Any, Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import _core
+from .sensors import parse_quantity
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib
 
 __all__ = [
     "PARAMETER_NAMES", "PARAMETER_GROUPS", "FIXTURE_TERMS", "Site", "Segment", "Plan", "Fixture", "FixtureErrors",
     "static_plan", "six_position", "twelve_position", "eighteen_position", "rate_table", "plan_truth",
     "segment_means", "nominal_means", "six_position_closed_form", "rate_table_closed_form", "TriadEstimate",
-    "estimate", "ResidualCovariance", "residual_covariance", "calibrated",
+    "estimate", "ResidualCovariance", "residual_covariance", "calibrated", "PLAN_KEYS", "POSITION_KEYS", "SITE_KEYS",
+    "FIXTURE_KEYS", "PlanFile", "plan_from_toml", "load_plan", "plan_to_toml",
 ]
 
 _AXES = "xyz"
@@ -656,3 +667,164 @@ def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.
         out.append(q)
     return tuple(out)
 
+
+
+# ---- plan files (TOML) ---------------------------------------------------------------------------------
+
+#: Keys of a plan file: its top level, each ``[[positions]]`` entry, ``[site]`` and ``[fixture]``.
+PLAN_KEYS = ("name", "dwell", "positions", "site", "fixture")
+POSITION_KEYS = ("name", "euler_deg", "matrix", "dwell")
+SITE_KEYS = ("latitude", "height", "longitude")
+FIXTURE_KEYS = ("tilt_sigma", "azimuth_sigma", "rate_sigma")
+
+
+@dataclass(frozen=True)
+class PlanFile:
+    """A plan file read: the static ``plan``, its ``site`` and ``fixture_errors`` (the defaults
+    where the file has no ``[site]`` / ``[fixture]``)."""
+
+    plan: Plan
+    site: Site
+    fixture_errors: FixtureErrors
+
+
+def _where(source: str, key: str) -> str:
+    return f"{source}: {key}" if source else key
+
+
+def _check_keys(d: Any, known: Sequence[str], source: str, path: str) -> dict:
+    if not isinstance(d, dict):
+        raise ValueError(_where(source, f"{path}: expected a table, got {d!r}"))
+    for k in d:
+        if k not in known:
+            key = f"{path}.{k}" if path else k
+            raise ValueError(_where(source, f"{key}: unknown key; expected one of: {', '.join(known)}"))
+    return d
+
+
+def _quantity(v: Any, dim: str, source: str, key: str, what: str) -> float:
+    """A number (SI) or a '<value> <unit>' string of dimension ``dim`` (sins.sensors.UNITS)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise ValueError(_where(source, f"{key}: expected {what}, got {v!r}"))
+    try:
+        x = float(parse_quantity(v, dim, key))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(_where(source, f"{key}: expected {what} ({str(exc).split(': ', 1)[-1]})")) from None
+    return x
+
+
+def _numbers(v: Any, shape: tuple, source: str, key: str) -> np.ndarray:
+    ok = isinstance(v, list) and all(not isinstance(x, bool) for x in np.ravel(np.asarray(v, dtype=object)))
+    try:
+        a = np.asarray(v, dtype=float) if ok else None
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != shape or not np.all(np.isfinite(a)):
+        raise ValueError(_where(source, f"{key}: expected {'×'.join(map(str, shape))} finite numbers, got {v!r}"))
+    return a
+
+
+def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> PlanFile:
+    """A static plan from TOML text (docs/calibration.md §7): ``[[positions]]`` entries, each with
+    an orientation — ``euler_deg = [roll, pitch, yaw]`` (C_N_S = R_z(yaw)·R_y(pitch)·R_x(roll)) or
+    ``matrix`` (3×3 C_N_S, rows) — and a ``dwell`` (seconds, or a time such as ``"60 s"``; default the
+    file's top-level ``dwell``, else ``dwell``); optional ``name``, ``[site]`` (latitude, longitude
+    as angles, e.g. ``"45 deg"``; height as a length) and ``[fixture]`` (``tilt_sigma``,
+    ``azimuth_sigma`` angles, ``rate_sigma`` relative). ``source`` (the file name) prefixes every
+    error; an error names the key path (``positions[2].matrix``), or line and column for bad TOML."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(_where(source, f"not valid TOML: {exc}")) from None
+    _check_keys(doc, PLAN_KEYS, source, "")
+    default = dwell
+    if "dwell" in doc:
+        default = _quantity(doc["dwell"], "time", source, "dwell", "a time > 0 (seconds, or e.g. \"60 s\")")
+        if not default > 0:
+            raise ValueError(_where(source, f"dwell: must be > 0, got {doc['dwell']!r}"))
+    positions = doc.get("positions")
+    if not isinstance(positions, list) or not positions:
+        raise ValueError(_where(source, "positions: expected one or more [[positions]] tables"))
+    C, T, labels = [], [], []
+    for p, pos in enumerate(positions):
+        key = f"positions[{p}]"
+        _check_keys(pos, POSITION_KEYS, source, key)
+        given = [k for k in ("euler_deg", "matrix") if k in pos]
+        if len(given) != 1:
+            raise ValueError(_where(source, f"{key}: give exactly one of euler_deg, matrix (got {len(given)})"))
+        if given[0] == "euler_deg":
+            e = _numbers(pos["euler_deg"], (3,), source, f"{key}.euler_deg")
+            m = Rotation.from_euler("ZYX", np.radians(e[::-1])).as_matrix()
+        else:
+            m = _numbers(pos["matrix"], (3, 3), source, f"{key}.matrix")
+            err = float(np.max(np.abs(m.T @ m - np.eye(3))))
+            if not (err <= 1e-9 and np.linalg.det(m) > 0):
+                raise ValueError(_where(source, f"{key}.matrix: not a rotation matrix (|CᵀC − I| = {err:.3g}, "
+                                                f"det = {np.linalg.det(m):.3g})"))
+        if "dwell" in pos:
+            d = _quantity(pos["dwell"], "time", source, f"{key}.dwell", "a time > 0 (seconds, or e.g. \"60 s\")")
+        elif default is not None:
+            d = float(default)
+        else:
+            raise ValueError(_where(source, f"{key}.dwell: missing (and no top-level dwell or --dwell given)"))
+        if not (math.isfinite(d) and d > 0):
+            raise ValueError(_where(source, f"{key}.dwell: must be > 0, got {pos.get('dwell', d)!r}"))
+        name = pos.get("name", f"position {p}")
+        if not isinstance(name, str):
+            raise ValueError(_where(source, f"{key}.name: expected a string, got {name!r}"))
+        C.append(m)
+        T.append(d)
+        labels.append(name)
+    name = doc.get("name", Path(source).stem if source else "plan file")
+    if not isinstance(name, str):
+        raise ValueError(_where(source, f"name: expected a string, got {name!r}"))
+    site = Site()
+    if "site" in doc:
+        s = _check_keys(doc["site"], SITE_KEYS, source, "site")
+        kw = {k: _quantity(v, "length" if k == "height" else "angle", source, f"site.{k}",
+                           "a length (e.g. \"120 m\")" if k == "height" else "an angle (e.g. \"45 deg\")")
+              for k, v in s.items()}
+        try:
+            site = Site(**kw)
+        except ValueError as exc:
+            raise ValueError(_where(source, f"site.{exc}")) from None
+    fe = FixtureErrors()
+    if "fixture" in doc:
+        f = _check_keys(doc["fixture"], FIXTURE_KEYS, source, "fixture")
+        kw = {k: _quantity(v, "relative" if k == "rate_sigma" else "angle", source, f"fixture.{k}",
+                           "a relative σ (e.g. \"10 ppm\")" if k == "rate_sigma" else "an angle (e.g. \"10 arcsec\")")
+              for k, v in f.items()}
+        try:
+            fe = FixtureErrors(**kw)
+        except ValueError as exc:
+            raise ValueError(_where(source, f"fixture.{exc}")) from None
+    return PlanFile(static_plan(np.array(C), np.array(T), name, labels), site, fe)
+
+
+def load_plan(path: str | os.PathLike, dwell: float | None = None) -> PlanFile:
+    """:func:`plan_from_toml` of the file at ``path`` (its name prefixes every error)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"{os.fspath(path)}: cannot read the plan file: {exc.strerror or exc}") from None
+    return plan_from_toml(text, os.fspath(path), dwell)
+
+
+def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureErrors | None = None) -> str:
+    """A static plan as plan-file TOML (:func:`plan_from_toml` reads it back to the same matrices,
+    dwells and names, bit for bit: floats in their shortest round-trip form, angles and lengths SI)."""
+    plan = _check_plan(plan)
+    q = lambda v: json.dumps(v, ensure_ascii=False)  # noqa: E731  (a TOML basic string: JSON's escaping is valid TOML)
+    lines = [f"name = {q(plan.name)}", ""]
+    if site is not None:
+        lines += ["[site]", f"latitude = {site.latitude!r}", f"longitude = {site.longitude!r}",
+                  f"height = {site.height!r}", ""]
+    if fixture_errors is not None:
+        lines += ["[fixture]", f"tilt_sigma = {fixture_errors.tilt_sigma!r}",
+                  f"azimuth_sigma = {fixture_errors.azimuth_sigma!r}", f"rate_sigma = {fixture_errors.rate_sigma!r}", ""]
+    for seg in plan.segments:
+        if seg.rate != 0.0:
+            raise ValueError(f"plan: segment {seg.name!r} turns at {seg.rate!r} rad/s; a plan file holds static positions only")
+        rows = ", ".join("[" + ", ".join(repr(float(x)) for x in r) + "]" for r in seg.C_N_S)
+        lines += ["[[positions]]", f"name = {q(seg.name)}", f"matrix = [{rows}]", f"dwell = {float(seg.duration)!r}", ""]
+    return "\n".join(lines)

@@ -62,6 +62,7 @@ LAYERS: dict[str, int] = {
     "sins.alignment": 2,
     "sins.seed_paper": 2,
     "sins.calibration": 2,
+    "sins.calibration_flight": 2,
     # 3 figures: the report's figures and the figure worker pool
     "sins.figures": 3,
     # 4 reports: the paper job's tables, Markdown, report.md and the files of a run
