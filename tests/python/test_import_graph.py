@@ -87,6 +87,7 @@ LAYERS: dict[str, int] = {
     "sins.commands.budget": 7,
     "sins.commands.truth": 7,
     "sins.commands.replay": 7,
+    "sins.commands.calibrate": 7,
     # 8 the façade: the public names of ``import sins``
     "sins": 8,
     # 9 the entry point ``python -m sins``

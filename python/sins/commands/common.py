@@ -49,13 +49,15 @@ from ..aiding import GAINS, gnss_settings
 from ..alignment import ARCSEC, DEFAULT_ALIGN_TIME, DEFAULT_AZIMUTH_SIGMA_ARCSEC, DEFAULT_INIT
 from ..io import check_output_dir, check_output_file
 from ..montecarlo import output_stride
+from ..study.schema import DEFAULT_SAMPLE_PERIOD, SET_KEYS, SET_PRESETS, StudyError, check_keys, load, table_of
+from ..study.units import quantity, resolve_sensor
 from ..trajectory import launch_vehicle_params, load_npz, truth_gravity
 
 __all__ = [
     "ArgumentError", "Parser", "int_at_least", "nonneg_int", "number", "nonneg_float", "positive_float", "output_file",
     "output_dir", "input_file", "terms_list", "handle_errors", "add_truth_argument", "load_truth_argument",
     "check_default_scenario_output", "add_alignment_arguments", "validate_alignment", "alignment_options",
-    "FORM_HELP", "SCALAR_HELP", "time_window", "add_gnss_arguments", "gnss_options", "GNSS_SIGMA",
+    "FORM_HELP", "SCALAR_HELP", "time_window", "add_gnss_arguments", "gnss_options", "GNSS_SIGMA", "sensor_set",
 ]
 
 
@@ -322,6 +324,46 @@ def gnss_options(args: argparse.Namespace) -> dict[str, Any] | None:
     if not (np.isfinite([sr, sv]).all() and sr > 0 and sv > 0):
         raise ArgumentError("--gnss-sigma", f"expected two finite numbers > 0, got {args.gnss_sigma!r}")
     return gnss_settings(args.gnss_rate, sr, sv, args.gnss_latency, args.gnss_outage)
+
+
+def sensor_set(text: str, option: str) -> dict[str, Any]:
+    """A sensor-set argument (``replay --imu-model``, ``calibrate --imu``): a set preset, or a TOML
+    sensor set resolved as a study resolves ``[sensors.NAME]`` (a study file with one set, or
+    ``FILE.toml:NAME``, or a bare set: ``preset``, ``sample_period``, ``[gyro]``, ``[accel]``).
+    Returns {"gyro": fields, "accel": fields} in SI; ArgumentError naming ``option``, StudyError
+    naming the key path."""
+    if text in SET_PRESETS:
+        raw, where = {"preset": text}, f"{option} {text}"
+    else:
+        name = None
+        path = text
+        if not Path(text).is_file() and ":" in text:
+            path, name = text.rsplit(":", 1)
+        if not Path(path).is_file():
+            raise ArgumentError(option, f"expected a set preset ({', '.join(SET_PRESETS)}) or a TOML file, "
+                                f"got {text!r}")
+        doc = load(path)
+        if "sensors" in doc:
+            sets = table_of(doc["sensors"], "sensors")
+            if name is None:
+                if len(sets) != 1:
+                    raise ArgumentError(option, f"{path} has {len(sets)} sensor sets "
+                                        f"({', '.join(sets)}): name one as {path}:NAME")
+                name = next(iter(sets))
+            if name not in sets:
+                raise ArgumentError(option, f"{path} has no [sensors.{name}] (it has {', '.join(sets)})")
+            raw, where = table_of(sets[name], f"sensors.{name}"), f"sensors.{name}"
+        else:
+            raw, where = doc, "set"
+        check_keys(raw, where, SET_KEYS)
+    preset = raw.get("preset")
+    if preset is not None and preset not in SET_PRESETS:
+        raise StudyError(f"{where}.preset", f"expected one of {', '.join(SET_PRESETS)}, got {preset!r}")
+    period = quantity(raw.get("sample_period", DEFAULT_SAMPLE_PERIOD), "time", f"{where}.sample_period")
+    if not period > 0:
+        raise StudyError(f"{where}.sample_period", "expected a time > 0")
+    return {"gyro": resolve_sensor("gyro", raw.get("gyro"), preset, period, f"{where}.gyro"),
+            "accel": resolve_sensor("accel", raw.get("accel"), preset, period, f"{where}.accel")}
 
 
 # ---- the one error handler ----------------------------------------------------------------------

@@ -22,10 +22,9 @@ from ..aided import aided_replay, innovation_rows, plot_aided, solution_rows
 from ..replay import (GAP_FACTOR, OUTPUT_KEYS, compare_reference, plot_errors, replay, stationary_alignment,
                       vector3)
 from ..io import check_output_file, save_npz, write_csv
-from ..study.schema import DEFAULT_SAMPLE_PERIOD, SET_KEYS, SET_PRESETS, StudyError, check_keys, load, table_of
-from ..study.units import quantity, resolve_sensor
+from ..study.schema import SET_PRESETS
 from .common import (ArgumentError, input_file, int_at_least, nonneg_float, number, output_file, positive_float,
-                     time_window)
+                     sensor_set, time_window)
 
 
 def _latitude(text: str) -> float:
@@ -122,42 +121,6 @@ def validate(args: argparse.Namespace) -> None:
         raise ArgumentError("--reference", "not with --gnss (compare the written solution CSV instead)")
 
 
-def _sensor_set(text: str) -> dict[str, Any]:
-    """--imu-model: a set preset, or a TOML sensor set resolved as a study resolves [sensors.NAME]."""
-    if text in SET_PRESETS:
-        raw, where = {"preset": text}, f"--imu-model {text}"
-    else:
-        name = None
-        path = text
-        if not Path(text).is_file() and ":" in text:
-            path, name = text.rsplit(":", 1)
-        if not Path(path).is_file():
-            raise ArgumentError("--imu-model", f"expected a set preset ({', '.join(SET_PRESETS)}) or a TOML file, "
-                                f"got {text!r}")
-        doc = load(path)
-        if "sensors" in doc:
-            sets = table_of(doc["sensors"], "sensors")
-            if name is None:
-                if len(sets) != 1:
-                    raise ArgumentError("--imu-model", f"{path} has {len(sets)} sensor sets "
-                                        f"({', '.join(sets)}): name one as {path}:NAME")
-                name = next(iter(sets))
-            if name not in sets:
-                raise ArgumentError("--imu-model", f"{path} has no [sensors.{name}] (it has {', '.join(sets)})")
-            raw, where = table_of(sets[name], f"sensors.{name}"), f"sensors.{name}"
-        else:
-            raw, where = doc, "set"
-        check_keys(raw, where, SET_KEYS)
-    preset = raw.get("preset")
-    if preset is not None and preset not in SET_PRESETS:
-        raise StudyError(f"{where}.preset", f"expected one of {', '.join(SET_PRESETS)}, got {preset!r}")
-    period = quantity(raw.get("sample_period", DEFAULT_SAMPLE_PERIOD), "time", f"{where}.sample_period")
-    if not period > 0:
-        raise StudyError(f"{where}.sample_period", "expected a time > 0")
-    return {"gyro": resolve_sensor("gyro", raw.get("gyro"), preset, period, f"{where}.gyro"),
-            "accel": resolve_sensor("accel", raw.get("accel"), preset, period, f"{where}.accel")}
-
-
 def run_aided(args: argparse.Namespace, rpy: Any) -> dict[str, Any]:
     """The --gnss job: every output path checked, then the library, then the writes."""
     out = Path(args.out)
@@ -165,7 +128,7 @@ def run_aided(args: argparse.Namespace, rpy: Any) -> dict[str, Any]:
              (("solution", "_solution.csv"), ("innovations", "_innovations.csv"), ("figure", "_aided.png"))}
     if args.smooth:
         paths["smoothed"] = check_output_file(out.with_name(out.stem + "_smoothed.csv"), "smoothed")
-    model = _sensor_set(args.imu_model)
+    model = sensor_set(args.imu_model, "--imu-model")
     outages = list(args.outage)
     gs = None
     if args.gnss_sigma is not None:
