@@ -111,6 +111,36 @@ BAD_INPUTS = [
     ("study {tmp}/file.txt --out {tmp}/s", "file.txt: not valid TOML"),
     ("study {tmp}/file.txt --runs 1", "--runs"),
     ("study {tmp}/file.txt --out /proc/forbidden", "--out"),
+    ("calibrate --plan six --dwell 0 --out {tmp}/c", "--dwell"),
+    ("calibrate --plan six --dwell=-60 --out {tmp}/c", "--dwell"),
+    ("calibrate --plan six --dwell 0.0071 --out {tmp}/c", "--dwell"),
+    ("calibrate --plan seven --out {tmp}/c", "--plan"),
+    ("calibrate --out {tmp}/c", "--plan"),
+    ("calibrate --plan {tmp}/file.txt --out {tmp}/c", "file.txt: not valid TOML"),
+    ("calibrate --plan {tmp}/file.txt --require-perigee 15 --require-inclination 0.05 --out {tmp}/c", "--plan"),
+    ("calibrate --require-perigee 15 --out {tmp}/c", "--require-inclination"),
+    ("calibrate --require-perigee 0 --require-inclination 0.05 --out {tmp}/c", "--require-perigee"),
+    ("calibrate --require-perigee 15 --require-inclination 0.05 --dwell 1 --out {tmp}/c", "--dwell"),
+    ("calibrate --plan six --imu bogus --out {tmp}/c", "--imu"),
+    ("calibrate --plan six --runs 1 --out {tmp}/c", "--runs"),
+    ("calibrate --plan six --out /proc/forbidden", "--out"),
+    ("calibrate --plan six --out {tmp}/file.txt/sub", "--out"),
+]
+
+#: Plan files the calibrate command refuses (text, the key path the one line must name).
+BAD_PLAN_FILES = [
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 60\nroll = 3\n', "positions[0].roll: unknown key"),
+    ('title = "x"\n[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 60\n', "title: unknown key"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 60\n[[positions]]\ndwell = 60\n'
+     'matrix = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]\n', "positions[1].matrix: not a rotation matrix"),
+    ('[[positions]]\nmatrix = [[1, 0, 0], [0, 1, 0.1], [0, 0, 1]]\ndwell = 60\n', "positions[0].matrix: not a rotation"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 0\n', "positions[0].dwell: must be > 0"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = "-1 min"\n', "positions[0].dwell: must be > 0"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 0.0071\n', "positions[0].dwell"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\n', "positions[0].dwell: missing"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 60\n[site]\nlatitude = "95 deg"\n', "site.latitude"),
+    ('[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 60\n[fixture]\ntilt_sigma = "-1 arcsec"\n', "fixture.tilt_sigma"),
+    ("[[positions]]\neuler_deg = [0, 90, 0]\ndwell = 60 s\n", "line 3, column"),
 ]
 
 
@@ -145,6 +175,45 @@ def test_bad_input_one_line_exit_2_nothing_written(line, argument, tmp_path, cap
     assert "Traceback" not in err and out == ""
     assert _files_under(tmp_path) == before  # nothing written, no folder created
     assert not Path("/proc/forbidden").exists()
+
+
+@pytest.mark.parametrize("text,key", BAD_PLAN_FILES, ids=[k for _, k in BAD_PLAN_FILES])
+def test_calibrate_bad_plan_file_one_line_naming_the_key_exit_2_nothing_written(text, key, tmp_path, capsys, no_work):
+    plan = tmp_path / "plan.toml"
+    plan.write_text(text)
+    before = _files_under(tmp_path)
+    rc = main(["calibrate", "--plan", str(plan), "--out", str(tmp_path / "c")])
+    out, err = capsys.readouterr()
+    assert rc == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"sins calibrate: error: {plan}: "), err
+    assert key in lines[0], err
+    assert _files_under(tmp_path) == before
+
+
+def test_calibrate_writes_the_residuals_the_sensor_set_and_the_flight(tmp_path, capsys):
+    from sins import calibration as cal
+    from sins.commands.common import sensor_set
+    from sins.sensors import params_from_state
+
+    out = tmp_path / "c"
+    assert main(["calibrate", "--plan", "eighteen", "--dwell", "20", "--runs", "4", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["flight.csv", "flight.md", "plan.toml", "residual_sensors.toml",
+                                                     "residuals.csv", "residuals.md"]
+    g2, a2 = cal.calibrated(sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005), cal.eighteen_position(20.0),
+                            gyro_parameters=("bias",))
+    back = sensor_set(str(out / "residual_sensors.toml"), "--imu")
+    assert np.array_equal(params_from_state(back["accel"]).bias_sigma, a2.bias_sigma)
+    assert params_from_state(back["accel"]).misalignment_sigma == a2.misalignment_sigma
+    assert np.array_equal(params_from_state(back["gyro"]).bias_sigma, g2.bias_sigma)
+    rows = (out / "residuals.csv").read_text().splitlines()
+    assert rows[0].startswith("sensor,parameter,unit,before,sigma") and len(rows) == 1 + 3 + 12
+    flight = (out / "flight.csv").read_text()
+    assert "uncalibrated" in flight and "18-position, 360 s" in flight
+    # The plan file written reads back to the plan flown; run again from it, the same residuals.
+    assert main(["calibrate", "--plan", str(out / "plan.toml"), "--runs", "2", "--out", str(tmp_path / "again")]) == 0
+    assert (tmp_path / "again" / "residuals.csv").read_text() == (out / "residuals.csv").read_text()
+    capsys.readouterr()
 
 
 def test_every_registered_command_is_covered():
