@@ -399,13 +399,13 @@ def shortest_plan_markdown(result: ShortestPlan) -> str:
     else:
         lines.append(f"Shortest plan: **{result.layout}-position, {result.dwell:g} s per position, {result.total:g} s "
                      f"in all**: 3σ h_perigee {result.hp3 / 1e3:.4g} km, i {result.i3 * _RAD2DEG:.3g} deg, margin "
-                     f"×{result.margin:.3g}.")
+                     f"×{result.margin:.4g}.")
     lines += ["", "| layout | closed-route dwell [s] | grid dwell [s] | total [s] | 3σ h_p [km] | 3σ i [deg] "
               "| margin | one step shorter: dwell [s], 3σ h_p [km] |", "|---|---|---|---|---|---|---|---|"]
     for r in shortest_plan_rows(result):
         lines.append(f"| {r['layout']}{' (chosen)' if r['chosen'] else ''} | {_g(r['closed_dwell_s'])} | "
                      f"{_g(r['dwell_s'])} | {_g(r['total_s'])} | {_g(r['hp3_km'])} | {_g(r['i3_deg'], 3)} | "
-                     f"{_g(r['margin'], 3)} | {_g(r['shorter_dwell_s'])}, {_g(r['shorter_hp3_km'])} |")
+                     f"{_g(r['margin'], 4)} | {_g(r['shorter_dwell_s'])}, {_g(r['shorter_hp3_km'])} |")
     return "\n".join(lines) + "\n"
 
 

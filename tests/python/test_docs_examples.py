@@ -171,6 +171,8 @@ EXPECTED_OUTPUTS = {
         lambda p, ns: (len(ns["sins"].LaunchVehicleParams.fields()) > 10, ns["sins"].LaunchVehicleParams.fields()),
     ("launch_vehicle.md", 'sins.trajectory.plot_trajectory(tr, "traj.png")  # altitude, speed, angles, f_S, ω_S vs time'):
         lambda p, ns: (Path("traj.png").stat().st_size > 10_000, Path("traj.png").stat().st_size),
+    ("calibration.md", 'print(len(back), back.duration)   # prints 6 360.0'):
+        lambda p, ns: (p == [(6, 360.0)], p),
 }
 
 
