@@ -44,15 +44,26 @@ set(SINS_LANE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/analysis/test_monte_c
 list(REMOVE_ITEM SINS_TEST_SOURCES ${SINS_LANE_TEST_SOURCES})
 add_executable(sins_tests $<TARGET_OBJECTS:sins_catch_impl> $<TARGET_OBJECTS:sins_catch_main> ${SINS_TEST_SOURCES})
 target_compile_definitions(sins_tests PRIVATE SINS_NO_LANES)
-# SINS_UNITY_TESTS (scripts/test.sh sets it): the test files of sins_tests compiled as two unity
-# TUs (batches of 14, in file order) and the two of sins_lane_tests as one, so the templates they
-# share (Eigen, the mechanization, the Monte Carlo kernels for every ISA path) are instantiated and
-# optimised once per batch instead of once per file. Release build on an idle 2-core machine:
-# sins_tests 206 s of compile against 299 s one file at a time, the lane tests 75 s against 112 s
-# (docs/architecture.md, "CI time"). Off by default: editing one test file then recompiles one
-# file, not a batch.
+# SINS_UNITY_TESTS (scripts/test.sh sets it): the test files of sins_tests compiled as three unity
+# TUs grouped by the templates they share — the filter's (flight/test_error_state_filter and the
+# aided analysis), the other analysis tests' (covariance, Monte Carlo, replay), the rest (flight,
+# imu, truth) — and the two of sins_lane_tests as one, so that Eigen, the mechanization, the filter
+# and the Monte Carlo kernels are instantiated and optimised once per group instead of once per
+# file, and the two heavy groups build side by side on two cores (file order in batches of 14 put
+# both in one TU of 267–354 s, the build's long pole). Off by default: editing one test file then
+# recompiles one file, not a group (docs/architecture.md, "CI time").
 if(SINS_UNITY_TESTS)
-  set_target_properties(sins_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 14)
+  set_target_properties(sins_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  foreach(_src IN LISTS SINS_TEST_SOURCES)
+    if(_src MATCHES "/(flight/test_error_state_filter|analysis/test_aided_[a-z_]+|analysis/test_gnss_simulation)\\.cpp$")
+      set(_group filter)
+    elseif(_src MATCHES "/(analysis/test_[a-z_]+|flight/test_earth_frames|flight/test_float_flight)\\.cpp$")
+      set(_group analysis)
+    else()
+      set(_group core)
+    endif()
+    set_source_files_properties(${_src} PROPERTIES UNITY_GROUP ${_group})
+  endforeach()
 endif()
 # sins_lane_tests has its own main (cpp/lane_main.cpp: the --isa option, isa_selection.hpp),
 # third-party code like Catch2's main, so also without -Werror.
@@ -185,6 +196,12 @@ foreach(_pc IN LISTS _profile_compilers)
               "-DEIGEN=${_eigen_inc}" -DWORK=${CMAKE_BINARY_DIR}/profile/${_cname}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/profile/profile.cmake)
   endforeach()
+  # COST: about the seconds the slower compiler takes (2-core AMD EPYC), so that a fresh build's ctest, which has no
+  # timing history yet, starts the longest first instead of after the ~300 unit tests (ctest -j
+  # orders by COST; the analysis group's GCC compile is the stage's long pole).
+  set_tests_properties(profile:${_cname}:analysis PROPERTIES COST 200)
+  set_tests_properties(profile:${_cname}:flight PROPERTIES COST 60)
+  set_tests_properties(profile:${_cname}:truth PROPERTIES COST 20)
   # The per-step path references no allocation, exception or thread symbol (per_step.cmake).
   foreach(_opt -O0 -O2)
     add_test(NAME profile:${_cname}:per_step_no_heap_throw_thread${_opt}
@@ -219,6 +236,7 @@ if(NOT SINS_BUILD_BENCHMARKS AND NOT SINS_SANITIZE)
       add_test(NAME bench:compiles:${_bench}
         COMMAND ${_bench_cxx} -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror
                 -I${PROJECT_SOURCE_DIR}/include "-isystem$<JOIN:${_eigen_inc},;-isystem>" ${_src})
+      set_tests_properties(bench:compiles:${_bench} PROPERTIES COST 10)  # (profile's COST above)
     endforeach()
   endif()
 endif()
@@ -247,6 +265,7 @@ if(SINS_CLANG_TIDY AND NOT SINS_SANITIZE)
     COMMAND ${SINS_CLANG_TIDY} --quiet --config-file=${PROJECT_SOURCE_DIR}/.clang-tidy
             ${CMAKE_CURRENT_SOURCE_DIR}/profile/consumer_all.cpp --
             -std=c++17 -I${PROJECT_SOURCE_DIR}/include "-isystem$<JOIN:${_eigen_inc},;-isystem>")
+  set_tests_properties(tidy:include PROPERTIES COST 60)  # the longest first (profile's COST above)
 elseif(NOT SINS_SANITIZE)
   add_test(NAME tidy:clang_tidy_missing COMMAND ${CMAKE_COMMAND} -E false)
   message(WARNING "clang-tidy not found: install it (scripts/setup.sh puts requirements-dev.txt's in .venv); tidy:clang_tidy_missing will fail")

@@ -122,16 +122,8 @@ bool aided_single_term(const AidedCovarianceConfig<Layout>& cfg, AidedTerm term,
 template <class Layout = ErrorState15>
 inline Status aided_error_budget(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
                                  AidedBudget<Layout>* out, const char** what = nullptr) {
-  if (out == nullptr) {
-    if (what) *what = "out";
-    return Status::bad_parameter;
-  }
-  const Status v = cfg.validate(what);
+  const Status v = detail::check_aided_inputs(truth, cfg, out != nullptr, what);
   if (!is_ok(v)) return v;
-  if (!truth.consistent() || truth.t.size() < 2) {
-    if (what) *what = "truth";
-    return Status::size_mismatch;
-  }
   AidedBudget<Layout> b;
   std::vector<detail::AidedTruthModel<Layout::size>> models{detail::aided_truth_model(cfg)};  // [0]: the whole truth
   for (int i = 0; i < aided_term_count; ++i) {

@@ -364,14 +364,12 @@ Status aided_covariance_runs(const TruthTrajectory<double>& truth, const AidedCo
                                             on_output, what);
 }
 
-}  // namespace detail
-
-/// Runs the analysis (header comment). On failure returns its status (what names the field) and
-/// leaves *out untouched.
-template <class Layout = ErrorState15>
-inline Status aided_covariance(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
-                               AidedCovarianceResult<Layout::size>* out, const char** what = nullptr) {
-  if (out == nullptr) {
+/// The checks aided_covariance and aided_error_budget share: an output (has_out), a valid
+/// configuration, a consistent truth of two samples or more.
+template <class Layout>
+Status check_aided_inputs(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg, bool has_out,
+                          const char** what) {
+  if (!has_out) {
     if (what) *what = "out";
     return Status::bad_parameter;
   }
@@ -381,6 +379,18 @@ inline Status aided_covariance(const TruthTrajectory<double>& truth, const Aided
     if (what) *what = "truth";
     return Status::size_mismatch;
   }
+  return Status::ok;
+}
+
+}  // namespace detail
+
+/// Runs the analysis (header comment). On failure returns its status (what names the field) and
+/// leaves *out untouched.
+template <class Layout = ErrorState15>
+inline Status aided_covariance(const TruthTrajectory<double>& truth, const AidedCovarianceConfig<Layout>& cfg,
+                               AidedCovarianceResult<Layout::size>* out, const char** what = nullptr) {
+  const Status v = detail::check_aided_inputs(truth, cfg, out != nullptr, what);
+  if (!is_ok(v)) return v;
   const auto model = detail::aided_truth_model(cfg);
   AidedCovarianceResult<Layout::size> r;
   std::vector<std::vector<typename AidedCovarianceResult<Layout::size>::Matrix>> sigma;

@@ -118,7 +118,7 @@ class AidedRealizationKernel {
     NavState<NavScalar> x0;
     Status s = base_.start(r, &x0);
     if (!is_ok(s)) return s;
-    s = simulate_gnss(truth_, aiding_.filter.frame, aiding_.gnss, cfg_.seed, r, &fixes_);
+    s = detail::simulate_gnss_into(truth_, aiding_.filter.frame, aiding_.gnss, cfg_.seed, r, &fixes_, nullptr);
     if (!is_ok(s)) return s;
     s = filter_.initialize(x0);
     if (!is_ok(s)) return s;

@@ -13,13 +13,14 @@
 // Allocation happens here (analysis code, not the navigation step); errors return a Status.
 #pragma once
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "sins/analysis/distributions.hpp"
@@ -252,6 +253,38 @@ struct IeeeCoefficients {
   S avar_coefficients[5]{S(0), S(0), S(0), S(0), S(0)};
 };
 
+namespace detail {
+/// Solves the q×q system A·x = b (q ≤ 5; A row-major in a[5][5]) by Gaussian elimination with
+/// partial pivoting: the small normal equations of read_ieee_coefficients (Gram matrices of the
+/// fit's columns). False if a pivot is zero or not finite (a singular subset: the fit skips it,
+/// which leaves the minimum over subsets unchanged, the smaller subset spanning the same
+/// solutions). Plain loops: instantiating Eigen's ColPivHouseholderQR for the two solves took 4 s
+/// of clang 14's front end in every TU that reads coefficients (-ftime-trace, the analysis profile).
+inline bool solve_small_linear(double (&a)[5][5], double (&b)[5], int q, double (&x)[5]) noexcept {
+  for (int c = 0; c < q; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < q; ++r)
+      if (std::abs(a[r][c]) > std::abs(a[piv][c])) piv = r;
+    if (!(std::abs(a[piv][c]) > 0.0) || !std::isfinite(a[piv][c])) return false;
+    if (piv != c) {
+      for (int k = 0; k < q; ++k) std::swap(a[c][k], a[piv][k]);
+      std::swap(b[c], b[piv]);
+    }
+    for (int r = c + 1; r < q; ++r) {
+      const double f = a[r][c] / a[c][c];
+      for (int k = c; k < q; ++k) a[r][k] -= f * a[c][k];
+      b[r] -= f * b[c];
+    }
+  }
+  for (int r = q - 1; r >= 0; --r) {
+    double v = b[r];
+    for (int k = r + 1; k < q; ++k) v -= a[r][k] * x[k];
+    x[r] = v / a[r][r];
+  }
+  return true;
+}
+}  // namespace detail
+
 /// Reads Q, N, K, R (and B) off an Allan curve (tau ascending, adev > 0).
 ///  * Q, N, K, R: the non-negative weighted least-squares fit (relative residuals of σ², weights
 ///    edf_i — the inverse relative variance of σ̂², 2/edf — or 1 without edf; every subset of the
@@ -307,14 +340,15 @@ inline IeeeCoefficients<S> read_ieee_coefficients(const S* tau, const S* adev, s
     for (int j = 0; j < P; ++j)
       if (mask & (1 << j)) idx[q++] = j;
     if (static_cast<std::size_t>(q) > n) continue;
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, P, P> g(q, q);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, P, 1> hv(q);
+    double g[P][P], hv[P], c[P];
     for (int a = 0; a < q; ++a) {
       hv[a] = h[idx[a]];
-      for (int b = 0; b < q; ++b) g(a, b) = G(idx[a], idx[b]);
+      for (int b = 0; b < q; ++b) g[a][b] = G(idx[a], idx[b]);
     }
-    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, P, 1> c = g.colPivHouseholderQr().solve(hv);
-    if (!c.allFinite() || (c.array() < 0.0).any()) continue;
+    if (!detail::solve_small_linear(g, hv, q, c)) continue;
+    bool feasible = true;
+    for (int a = 0; a < q; ++a) feasible = feasible && std::isfinite(c[a]) && c[a] >= 0.0;
+    if (!feasible) continue;
     Vec5 full = Vec5::Zero();
     for (int a = 0; a < q; ++a) full[idx[a]] = c[a];
     double cost = 0;
@@ -340,20 +374,21 @@ inline IeeeCoefficients<S> read_ieee_coefficients(const S* tau, const S* adev, s
   std::vector<double> sv(n), sd(n), sc(n);
   std::vector<char> okv(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d y = Eigen::Vector3d::Zero();
+    double A[P][P] = {}, y[P] = {}, c[P] = {};
     int cnt = 0;
     for (std::size_t j = 0; j < n; ++j) {
       const double u = lt[j] - lt[i];
       if (std::abs(u) > half) continue;
-      const Eigen::Vector3d f(1.0, u, u * u);
-      A += wt[j] * f * f.transpose();
-      y += wt[j] * ls[j] * f;
+      const double f[3] = {1.0, u, u * u};
+      for (int r = 0; r < 3; ++r) {
+        for (int m = 0; m < 3; ++m) A[r][m] += wt[j] * f[r] * f[m];
+        y[r] += wt[j] * ls[j] * f[r];
+      }
       ++cnt;
     }
     if (cnt < 3) continue;
-    const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
-    if (!c.allFinite()) continue;
+    if (!detail::solve_small_linear(A, y, 3, c)) continue;
+    if (!(std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]))) continue;
     sv[i] = c[0];
     sd[i] = c[1];
     sc[i] = c[2];

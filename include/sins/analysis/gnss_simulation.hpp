@@ -226,17 +226,14 @@ inline Status gnss_antenna_truth(const TruthTrajectory<Scalar>& truth, const Bas
   return Status::ok;
 }
 
-/// Fixes of realization `realization` of the study `seed` from `truth` (header comment). On
-/// success *out is replaced; on failure it is untouched and `what` names the field:
-/// bad_parameter for a parameter (GnssErrorParams::validate), "base" (a non-orthonormal or
-/// non-finite C_B_E0 or epoch), "gnss.first_fix_t (before the truth's first sample)", "truth
-/// (too short: no fix time inside it)"; size_mismatch "truth" for an inconsistent truth;
-/// too_large "gnss.rate_hz" beyond 10⁷ scheduled fixes (refused before allocating); non_finite_input "truth" for a
-/// non-finite truth value at a fix time.
+namespace detail {
+/// simulate_gnss's work into *out, whose vectors are cleared and refilled (their capacity kept: the
+/// aided Monte Carlo's kernel draws every realization's fixes into the same one). On failure *out
+/// may be partly filled; simulate_gnss, which leaves its output untouched, runs it on a local.
 template <class Scalar>
-inline Status simulate_gnss(const TruthTrajectory<Scalar>& truth, const BaseFrame<Scalar>& base,
-                            const GnssErrorParams<Scalar>& p, std::uint64_t seed, std::uint64_t realization,
-                            GnssSimulation<Scalar>* out, const char** what = nullptr) {
+inline Status simulate_gnss_into(const TruthTrajectory<Scalar>& truth, const BaseFrame<Scalar>& base,
+                                 const GnssErrorParams<Scalar>& p, std::uint64_t seed, std::uint64_t realization,
+                                 GnssSimulation<Scalar>* out, const char** what) {
   auto fail = [&](const char* f, Status s) {
     if (what) *what = f;
     return s;
@@ -290,7 +287,13 @@ inline Status simulate_gnss(const TruthTrajectory<Scalar>& truth, const BaseFram
   if (!p.with_position) sig_r.setZero();
   if (!p.with_velocity) sig_v.setZero();
 
-  GnssSimulation<Scalar> sim;
+  GnssSimulation<Scalar>& sim = *out;  // refilled: its vectors keep their capacity
+  sim.fixes.clear();
+  sim.t_arrival.clear();
+  sim.index.clear();
+  sim.error_r_ned.clear();
+  sim.error_v_ned.clear();
+  sim.removed.fill(0);
   sim.scheduled = n_sched;
   sim.fixes.reserve(n_sched);
   sim.t_arrival.reserve(n_sched);
@@ -335,9 +338,30 @@ inline Status simulate_gnss(const TruthTrajectory<Scalar>& truth, const BaseFram
     sim.error_r_ned.push_back(dr);
     sim.error_v_ned.push_back(dv);
   }
-  *out = std::move(sim);
   if (what) *what = "";
   return Status::ok;
+}
+}  // namespace detail
+
+/// Fixes of realization `realization` of the study `seed` from `truth` (header comment). On
+/// success *out is replaced; on failure it is untouched and `what` names the field:
+/// bad_parameter for a parameter (GnssErrorParams::validate), "base" (a non-orthonormal or
+/// non-finite C_B_E0 or epoch), "gnss.first_fix_t (before the truth's first sample)", "truth
+/// (too short: no fix time inside it)"; size_mismatch "truth" for an inconsistent truth;
+/// too_large "gnss.rate_hz" beyond 10⁷ scheduled fixes (refused before allocating); non_finite_input "truth" for a
+/// non-finite truth value at a fix time.
+template <class Scalar>
+inline Status simulate_gnss(const TruthTrajectory<Scalar>& truth, const BaseFrame<Scalar>& base,
+                            const GnssErrorParams<Scalar>& p, std::uint64_t seed, std::uint64_t realization,
+                            GnssSimulation<Scalar>* out, const char** what = nullptr) {
+  if (out == nullptr) {
+    if (what) *what = "out";
+    return Status::bad_parameter;
+  }
+  GnssSimulation<Scalar> sim;
+  const Status s = detail::simulate_gnss_into(truth, base, p, seed, realization, &sim, what);
+  if (s == Status::ok) *out = std::move(sim);
+  return s;
 }
 
 }  // namespace sins

@@ -237,8 +237,7 @@ class ErrorStateFilter {
       if (!is_ok(s)) return s;
       accumulate(dth_c, dv_c, dt);
       if (completes) {
-        omega_S_ = acc_dtheta_ / acc_H_;
-        push_history(mech_.state(), omega_S_, acc_dtheta_, acc_dv_, acc_H_);
+        end_interval(mech_.state(), acc_dtheta_, acc_dv_, acc_H_);
         acc_dtheta_.setZero();
         acc_dv_.setZero();
         acc_H_ = NavScalar(0);
@@ -457,9 +456,8 @@ class ErrorStateFilter {
   }
 
   Status time_update(const State& x0, const State& x1, const VecN& dth, const VecN& dv, NavScalar H) noexcept {
-    if (!propagate_P_) {  // scheduled gains: the state's history only
-      omega_S_ = dth / H;
-      push_history(x1, omega_S_, dth, dv, H);
+    if (!propagate_P_) {  // scheduled gains: the state's history only (step_rates; step_increment's own)
+      end_interval(x1, dth, dv, H);
       return Status::ok;
     }
     Eigen::Matrix<NavScalar, n, n> F;
@@ -508,9 +506,15 @@ class ErrorStateFilter {
     dth_last_ = dth;
     dv_last_ = dv;
     if (accumulate_phi_) Phi_acc_ = detail::lazy_product(Fs, Phi_acc_);
+    end_interval(x1, dth, dv, H);
+    return Status::ok;
+  }
+
+  /// The end of an update interval in the state's history: x1 after it, its compensated
+  /// increments and length H (the rate ω_S = Δθ/H the lever arm's velocity uses).
+  void end_interval(const State& x1, const VecN& dth, const VecN& dv, NavScalar H) noexcept {
     omega_S_ = dth / H;
     push_history(x1, omega_S_, dth, dv, H);
-    return Status::ok;
   }
 
   void push_history(const State& x, const VecN& omega, const VecN& dth, const VecN& dv, NavScalar H) noexcept {
