@@ -63,6 +63,7 @@ LAYERS: dict[str, int] = {
     "sins.seed_paper": 2,
     "sins.calibration": 2,
     "sins.calibration_flight": 2,
+    "sins.hil": 2,
     # 3 figures: the report's figures and the figure worker pool
     "sins.figures": 3,
     # 4 reports: the paper job's tables, Markdown, report.md and the files of a run
@@ -88,6 +89,7 @@ LAYERS: dict[str, int] = {
     "sins.commands.truth": 7,
     "sins.commands.replay": 7,
     "sins.commands.calibrate": 7,
+    "sins.commands.emulate": 7,
     # 8 the façade: the public names of ``import sins``
     "sins": 8,
     # 9 the entry point ``python -m sins``

@@ -1,0 +1,152 @@
+"""``python -m sins emulate --to HOST:PORT``: stream one realization's corrupted IMU increments as
+``sins48`` frames over UDP, paced by the monotonic clock at the IMU rate, with faults injected
+(:mod:`sins.hil`; docs/hil.md).
+
+One frame per truth sample: ``--rate`` must equal the truth's sample rate 1/T0 (with the built-in
+launch vehicle, the truth is sampled at 1/``--rate``, so the rate must divide its flight time).
+"""
+from __future__ import annotations
+
+import argparse
+import errno
+import math
+import os
+
+import numpy as np
+
+from .. import hil, trajectory
+from ..io import write_csv
+from ..sensors import params_from_state
+from .common import ArgumentError, input_file, int_at_least, nonneg_int, output_file, positive_float, sensor_set
+
+
+def _address(text: str) -> tuple[str, int]:
+    host, sep, port = text.rpartition(":")
+    try:
+        p = int(port)
+    except ValueError:
+        p = -1
+    if not sep or not host or not 0 <= p <= 65535:
+        raise argparse.ArgumentTypeError(f"expected HOST:PORT with PORT in 0..65535, got {text!r}")
+    return host.strip("[]"), p
+
+
+def _fault(text: str) -> hil.Fault:
+    try:
+        return hil.parse_fault(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[1]) from None
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``python -m sins emulate``."""
+    p.add_argument("--to", required=True, type=_address, metavar="HOST:PORT",
+                   help="where the frames go (UDP), e.g. 127.0.0.1:5600 or the flight computer's address")
+    p.add_argument("--bind", type=_address, default=None, metavar="HOST:PORT",
+                   help="local address to send from (default: any, an ephemeral port)")
+    p.add_argument("--format", choices=hil.FORMATS, default=hil.FORMATS[0],
+                   help="frame format (docs/hil.md; default sins48: 48 bytes, fixed-point Δθ/Δv, CRC-32)")
+    p.add_argument("--rate", type=positive_float, default=200.0,
+                   help=f"IMU frame rate [Hz], {hil.RATE_RANGE[0]:g}-{hil.RATE_RANGE[1]:g}; one frame per truth sample "
+                        "(default 200)")
+    p.add_argument("--truth", type=input_file, default=None, metavar="FILE.npz",
+                   help="truth .npz (python -m sins trajectory / truth); default: the built-in launch vehicle at 1/--rate")
+    p.add_argument("--imu", default="paper_table1", metavar="PRESET|FILE.toml",
+                   help="sensor set: a preset (paper_table1, tactical_mems) or a TOML sensor set (default paper_table1)")
+    p.add_argument("--seed", type=nonneg_int, default=1, help="master seed (default 1)")
+    p.add_argument("--realization", type=nonneg_int, default=0, help="realization index (default 0)")
+    p.add_argument("--fault", action="append", default=[], type=_fault, metavar="KIND@FRAME[:VALUE]",
+                   help=f"inject a fault (repeatable): KIND one of {', '.join(hil.FAULT_KINDS)}; FRAME a frame number "
+                        "or a time like 2.5s; VALUE: late's delay [s] (default 0.002), freeze's length [frames] "
+                        "(default 10)")
+    p.add_argument("--frames", type=int_at_least(1), default=None, help="stop after this many frames")
+    p.add_argument("--duration", type=positive_float, default=None, help="stop after this many seconds of stream")
+    p.add_argument("--record", type=output_file(".csv"), default=None, metavar="FILE.csv",
+                   help="write what was sent: frame, counter, deadline and send time [ns from the start], fault")
+
+
+def validate(args: argparse.Namespace) -> None:
+    lo, hi = hil.RATE_RANGE
+    if not lo <= args.rate <= hi:
+        raise ArgumentError("--rate", f"must be in {lo:g}..{hi:g} Hz, got {args.rate:g}")
+    if args.frames is not None and args.duration is not None:
+        raise ArgumentError("--duration", "give --frames or --duration, not both")
+    imu = sensor_set(args.imu, "--imu")
+    args.gyro, args.accel = params_from_state(imu["gyro"]), params_from_state(imu["accel"])
+    dt = 1.0 / args.rate
+    args.truth_data = None
+    if args.truth is not None:
+        try:
+            truth = trajectory.load_npz(args.truth)
+        except Exception as exc:  # noqa: BLE001  (not an npz, truncated, ...)
+            raise ArgumentError("--truth", f"cannot read {os.fspath(args.truth)!r} as a truth .npz: {exc}") from None
+        missing = [k for k in ("t", "dtheta_S", "dv_S") if k not in truth]
+        if missing:
+            raise ArgumentError("--truth", f"{os.fspath(args.truth)!r} lacks the truth arrays {missing}")
+        truth_rate = 1.0 / float(truth["dt"])
+        if abs(truth_rate * dt - 1.0) > 1e-9:
+            raise ArgumentError("--rate", f"the truth is sampled at {truth_rate:g} Hz and emulate sends one frame per "
+                                f"sample, so --rate must be {truth_rate:g}, got {args.rate:g}")
+        args.truth_data = truth
+        available = int(np.asarray(truth["dtheta_S"]).shape[0])
+    else:
+        t_end = float(trajectory.launch_vehicle_params().cutoff_time)
+        steps = t_end * args.rate
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            raise ArgumentError("--rate", f"the built-in launch vehicle is sampled at 1/--rate, which must divide its "
+                                f"flight time {t_end:g} s; got {args.rate:g} Hz")
+        available = int(round(steps))
+    n = available
+    if args.frames is not None:
+        n = min(n, args.frames)
+    if args.duration is not None:
+        n = min(n, max(1, int(math.floor(args.duration * args.rate + 1e-9))))
+    args.n_frames = n
+    period = hil.frame_period_ns(dt)
+    seen: dict[int, str] = {}
+    for f in args.fault:
+        k = f.frame_index(period)
+        if not 0 <= k < n:
+            raise ArgumentError("--fault", f"{f.kind} at frame {k} is outside the stream's {n} frames")
+        if f.kind == "freeze" and k == 0:
+            raise ArgumentError("--fault", "freeze needs a frame before it (frame >= 1)")
+        if k in seen:
+            raise ArgumentError("--fault", f"frame {k} has two faults ({seen[k]}, {f.kind})")
+        seen[k] = f.kind
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the socket (before any work: a port in use is refused), build the frames, stream them,
+    write the record."""
+    try:
+        sock = hil.udp_sender(args.to[0], args.to[1], args.bind)
+    except OSError as exc:
+        which = "--bind" if args.bind is not None and exc.errno in (errno.EADDRINUSE, errno.EADDRNOTAVAIL, errno.EACCES) else "--to"
+        raise ArgumentError(which, f"cannot use {':'.join(map(str, args.bind if which == '--bind' else args.to))}: "
+                            f"{exc.strerror or exc}") from None
+    with sock:
+        truth = args.truth_data if args.truth_data is not None else trajectory.launch_vehicle_trajectory(1.0 / args.rate)
+        frames = hil.frames_from_realization(truth, args.gyro, args.accel, args.seed, args.realization,
+                                             count=args.n_frames)
+        period = hil.frame_period_ns(float(truth["dt"]))
+        sends = hil.schedule(frames, period, args.fault)
+        errors = []
+
+        def send(data: bytes) -> None:
+            try:
+                sock.send(data)
+            except ConnectionRefusedError:  # no listener yet (ICMP port unreachable): UDP goes on
+                errors.append(1)
+
+        sent = hil.pace(sends, send)
+    t0 = sent[0].deadline_ns if sent else 0
+    late = np.array([s.sent_ns - s.deadline_ns for s in sent], dtype=float) * 1e-3
+    if args.record is not None:
+        out = write_csv(args.record, [{"frame": s.index, "counter": s.index & 0xFFFFFFFF,
+                                       "deadline_ns": s.deadline_ns - t0, "sent_ns": s.sent_ns - t0,
+                                       "fault": s.fault} for s in sent])
+        print(f"record -> {out}")
+    print(f"{len(sent)} datagrams ({args.n_frames} frames, {len(args.fault)} faults) to {args.to[0]}:{args.to[1]} at "
+          f"{args.rate:g} Hz; send time after deadline p50 {np.percentile(late, 50):.0f} us, "
+          f"max {late.max():.0f} us" + (f"; {len(errors)} refused by the host" if errors else ""))
+    return 0

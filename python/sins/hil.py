@@ -1,0 +1,382 @@
+"""Hardware in the loop: the IMU frame that ``python -m sins emulate`` streams, the frames of one
+realization, fault injection as data, and the pacing loop (docs/hil.md, issue 29).
+
+Library layer (docs/architecture.md): nothing here parses arguments or prints; the one socket it
+opens is the UDP sender it is asked for (:func:`udp_sender`).
+
+The frame ``sins48`` (48 bytes, little-endian, no padding)
+---------------------------------------------------------
+
+======  ======  ========  ===========================================================================
+offset  size    type      field
+======  ======  ========  ===========================================================================
+0       4       uint32    sync word :data:`SYNC` = 0x4C485349 (the bytes ``"ISHL"`` on the wire)
+4       4       uint32    frame counter k (0 for the truth's first interval; wraps at 2³²)
+8       8       uint64    time tag [ns]: the end of the increment's interval, t_{k+1} − t_0 of the truth
+16      4       uint32    status word (:data:`STATUS_DTHETA_SATURATED`, :data:`STATUS_DV_SATURATED`)
+20      12      3×int32   Δθ_S x, y, z, LSB :data:`DTHETA_LSB` = 2⁻³¹ rad (range ±1 rad per frame)
+32      12      3×int32   Δv_S x, y, z, LSB :data:`DV_LSB` = 2⁻²⁶ m/s (range ±32 m/s per frame)
+44      4       uint32    CRC-32 of bytes 0–43 (IEEE 802.3: polynomial 0x04C11DB7 reflected, init and
+                          final XOR 0xFFFFFFFF; ``zlib.crc32``)
+======  ======  ========  ===========================================================================
+
+Quantisation and saturation. A word is n = clamp(⌊x / LSB + ½⌋, −2³¹, 2³¹ − 1) (round half up,
+the rounding of the library's own quantisation term), with no residual carried from frame to frame;
+the decoded value is n·LSB (exact in double: the LSBs are powers of two). So a decoded increment
+differs from the corrupted one by at most LSB/2 unless the word saturates, when the status bit of
+that triad is set. This is the transport resolution of the message and composes *after* the
+sensor error model: the library's range term (|x̃| ≤ range·T0) and quantisation term (step q with
+the residual carried, the IMU's own quantiser) act first, in ``sins.corrupt``; the frame then rounds
+the result to its LSB. Where q is set it should be a multiple of the LSB (then the second rounding
+changes the value by at most one ulp-level amount, far below the LSB).
+"""
+from __future__ import annotations
+
+import math
+import random
+import socket
+import struct
+import time
+import zlib
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from . import sensors
+
+__all__ = [
+    "FORMATS", "SYNC", "FRAME_SIZE", "DTHETA_LSB", "DV_LSB", "STATUS_DTHETA_SATURATED", "STATUS_DV_SATURATED",
+    "INT32_MIN", "INT32_MAX", "FAULT_KINDS", "Frame", "Fault", "Send", "Sent", "crc32", "encode_frame",
+    "decode_frame", "quantize", "frames_from_increments", "frames_from_realization", "realization_increments",
+    "parse_fault", "schedule", "frame_period_ns", "pace", "udp_sender", "RATE_RANGE", "random_overshoot_clock",
+]
+
+#: Frame formats known to :func:`encode_frame` (``python -m sins emulate --format``).
+FORMATS = ("sins48",)
+SYNC = 0x4C485349
+FRAME_SIZE = 48
+DTHETA_LSB = 2.0 ** -31  # rad
+DV_LSB = 2.0 ** -26      # m/s
+STATUS_DTHETA_SATURATED = 1 << 0
+STATUS_DV_SATURATED = 1 << 1
+INT32_MIN, INT32_MAX = -(2 ** 31), 2 ** 31 - 1
+#: The IMU rates the emulator paces [Hz].
+RATE_RANGE = (100.0, 2000.0)
+_BODY = struct.Struct("<IIQI3i3i")  # everything but the CRC
+_CRC = struct.Struct("<I")
+assert _BODY.size + _CRC.size == FRAME_SIZE
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One decoded frame: ``counter``, ``time_ns``, ``status`` and the raw words ``dtheta``,
+    ``dv`` (3 ints each; the increments are ``np.array(dtheta) * DTHETA_LSB`` [rad] and
+    ``np.array(dv) * DV_LSB`` [m/s], or :attr:`dtheta_S` / :attr:`dv_S`)."""
+
+    counter: int
+    time_ns: int
+    status: int
+    dtheta: tuple[int, int, int]
+    dv: tuple[int, int, int]
+
+    @property
+    def dtheta_S(self) -> np.ndarray:
+        return np.array(self.dtheta, dtype=float) * DTHETA_LSB
+
+    @property
+    def dv_S(self) -> np.ndarray:
+        return np.array(self.dv, dtype=float) * DV_LSB
+
+
+def crc32(data: bytes) -> int:
+    """CRC-32/IEEE 802.3 of ``data`` (``zlib.crc32``)."""
+    return zlib.crc32(data) & 0xFFFFFFFF
+
+
+def encode_frame(frame: Frame) -> bytes:
+    """The 48 bytes of ``frame`` (module docstring); ValueError naming a field out of its range."""
+    for name, v, lo, hi in (("counter", frame.counter, 0, 2 ** 32 - 1), ("time_ns", frame.time_ns, 0, 2 ** 64 - 1),
+                            ("status", frame.status, 0, 2 ** 32 - 1)):
+        if not isinstance(v, (int, np.integer)) or not lo <= int(v) <= hi:
+            raise ValueError(f"frame.{name}: expected an integer in [{lo}, {hi}], got {v!r}")
+    for name, words in (("dtheta", frame.dtheta), ("dv", frame.dv)):
+        if len(words) != 3 or not all(INT32_MIN <= int(w) <= INT32_MAX for w in words):
+            raise ValueError(f"frame.{name}: expected 3 int32 words, got {words!r}")
+    body = _BODY.pack(SYNC, int(frame.counter), int(frame.time_ns), int(frame.status),
+                      *(int(w) for w in frame.dtheta), *(int(w) for w in frame.dv))
+    return body + _CRC.pack(crc32(body))
+
+
+def decode_frame(data: bytes) -> Frame:
+    """The :class:`Frame` of 48 bytes; ValueError naming what is wrong (``size``, ``sync``, ``CRC``)."""
+    data = bytes(data)
+    if len(data) != FRAME_SIZE:
+        raise ValueError(f"frame: size {len(data)} bytes, expected {FRAME_SIZE}")
+    sync, counter, time_ns, status, *words = _BODY.unpack_from(data)
+    if sync != SYNC:
+        raise ValueError(f"frame: sync word 0x{sync:08X}, expected 0x{SYNC:08X}")
+    (crc,) = _CRC.unpack_from(data, _BODY.size)
+    computed = crc32(data[:_BODY.size])
+    if crc != computed:
+        raise ValueError(f"frame {counter}: CRC 0x{crc:08X} does not match the computed 0x{computed:08X}")
+    return Frame(counter, time_ns, status, tuple(words[:3]), tuple(words[3:]))  # type: ignore[arg-type]
+
+
+def quantize(x: Any, lsb: float) -> tuple[np.ndarray, np.ndarray]:
+    """Words n = clamp(⌊x/lsb + ½⌋, −2³¹, 2³¹ − 1) (int64 array, shape of ``x``) and the mask of the
+    saturated ones; non-finite input is a ValueError."""
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("increments: must be finite to be framed")
+    n = np.floor(x / lsb + 0.5)
+    sat = (n > INT32_MAX) | (n < INT32_MIN)
+    return np.clip(n, INT32_MIN, INT32_MAX).astype(np.int64), sat
+
+
+def frame_period_ns(dt: float) -> int:
+    """The frame period [ns] of a sample period ``dt`` [s] (rounded to the nanosecond)."""
+    return int(round(float(dt) * 1e9))
+
+
+def frames_from_increments(dtheta_S: Any, dv_S: Any, t: Any) -> list[Frame]:
+    """The frames of increments ``dtheta_S``, ``dv_S`` (N, 3) [rad, m/s] over the intervals of the
+    sample times ``t`` (N + 1,) [s]: frame k has counter k (mod 2³²), time tag round((t[k+1] − t[0])·1e9)."""
+    dtheta_S = np.asarray(dtheta_S, dtype=float)
+    dv_S = np.asarray(dv_S, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if dtheta_S.ndim != 2 or dtheta_S.shape[1] != 3 or dv_S.shape != dtheta_S.shape:
+        raise ValueError(f"increments: expected two (N, 3) arrays, got {dtheta_S.shape} and {dv_S.shape}")
+    if t.shape != (dtheta_S.shape[0] + 1,):
+        raise ValueError(f"t: expected shape ({dtheta_S.shape[0] + 1},), got {t.shape}")
+    nth, sth = quantize(dtheta_S, DTHETA_LSB)
+    nv, sv = quantize(dv_S, DV_LSB)
+    tags = np.rint((t[1:] - t[0]) * 1e9).astype(np.int64)
+    status = np.where(sth.any(axis=1), STATUS_DTHETA_SATURATED, 0) | np.where(sv.any(axis=1), STATUS_DV_SATURATED, 0)
+    return [Frame(k & 0xFFFFFFFF, int(tags[k]), int(status[k]), tuple(int(w) for w in nth[k]),  # type: ignore[arg-type]
+                  tuple(int(w) for w in nv[k])) for k in range(dtheta_S.shape[0])]
+
+
+def realization_increments(truth: Any, gyro: Any, accel: Any, seed: int = 0, realization: int = 0,
+                           count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """One realization's corrupted increments (Δθ̃_S, Δṽ_S), (N, 3) [rad, m/s]: the truth's
+    ``dtheta_S``/``dv_S`` through :func:`sins.sensors.corrupt` with ``sensor="gyro"``/``"accel"``,
+    ``seed`` and ``realization`` (the first ``count`` samples only, when given: the streams are
+    sequential, so they are the first ``count`` of the full run)."""
+    dt = float(truth["dt"])
+    dth = np.asarray(truth["dtheta_S"], dtype=float)
+    dv = np.asarray(truth["dv_S"], dtype=float)
+    if count is not None:
+        dth, dv = dth[:count], dv[:count]
+    g = sensors.corrupt(dth, gyro, dt, seed=seed, realization=realization, sensor="gyro") if gyro is not None else dth
+    a = sensors.corrupt(dv, accel, dt, seed=seed, realization=realization, sensor="accel") if accel is not None else dv
+    return np.asarray(g), np.asarray(a)
+
+
+def frames_from_realization(truth: Any, gyro: Any, accel: Any, seed: int = 0, realization: int = 0,
+                            count: int | None = None) -> list[Frame]:
+    """The frames of one realization (:func:`realization_increments`, quantised by
+    :func:`frames_from_increments`): what the offline Monte Carlo realization ``(seed,
+    realization)`` would see, after the frame's quantisation. ``gyro``/``accel``: SensorErrorParams,
+    a dict of datasheet fields, or None (exact increments). ``count``: the first frames only."""
+    g, a = realization_increments(truth, gyro, accel, seed, realization, count)
+    t = np.asarray(truth["t"], dtype=float)[:g.shape[0] + 1]
+    return frames_from_increments(g, a, t)
+
+
+# ---- faults, as data ---------------------------------------------------------------------------
+#: Fault kinds: drop (not sent), duplicate (sent twice, same bytes), late (sent ``value`` s after
+#: its slot), freeze (this and the next ``value`` − 1 frames carry the payload of the frame before,
+#: with their own counter, tag and a valid CRC), crc (one payload bit flipped after the CRC).
+FAULT_KINDS = ("drop", "duplicate", "late", "freeze", "crc")
+
+
+@dataclass(frozen=True)
+class Fault:
+    """A fault at frame ``frame`` (or at the frame whose interval contains ``time`` [s] since the
+    truth's start, when ``frame`` is None); ``value``: the delay [s] of ``late``, the length
+    [frames] of ``freeze``."""
+
+    kind: str
+    frame: int | None = None
+    time: float | None = None
+    value: float | None = None
+
+    def frame_index(self, period_ns: int) -> int:
+        if self.frame is not None:
+            return int(self.frame)
+        return int(math.floor(float(self.time) * 1e9 / period_ns))  # type: ignore[arg-type]
+
+
+_DEFAULT_VALUE = {"late": 0.002, "freeze": 10}
+
+
+def parse_fault(text: str) -> Fault:
+    """``KIND@FRAME[:VALUE]`` or ``KIND@TIMEs[:VALUE]`` → :class:`Fault`, e.g. ``drop@120``,
+    ``late@3.5s:0.004`` (4 ms late), ``freeze@200:50`` (50 frames). ValueError naming ``fault``."""
+    kind, at, rest = text.partition("@")
+    if not at or kind not in FAULT_KINDS:
+        raise ValueError(f"fault: expected KIND@FRAME[:VALUE] with KIND one of {', '.join(FAULT_KINDS)}, got {text!r}")
+    where, _, value_text = rest.partition(":")
+    frame = time_s = value = None
+    try:
+        if where.endswith("s"):
+            time_s = float(where[:-1])
+            if not (math.isfinite(time_s) and time_s >= 0):
+                raise ValueError
+        else:
+            frame = int(where)
+            if frame < 0:
+                raise ValueError
+    except ValueError:
+        raise ValueError(f"fault: expected a frame number >= 0 or a time like 1.5s after '@', got {text!r}") from None
+    if value_text:
+        if kind not in _DEFAULT_VALUE:
+            raise ValueError(f"fault: {kind} takes no :VALUE, got {text!r}")
+        try:
+            value = float(value_text)
+        except ValueError:
+            value = math.nan
+        ok = value > 0 and math.isfinite(value) and (kind != "freeze" or value == int(value))
+        if not ok:
+            raise ValueError(f"fault: {kind}'s :VALUE must be {'a whole number of frames' if kind == 'freeze' else 'a delay [s]'}"
+                             f" > 0, got {text!r}")
+    elif kind in _DEFAULT_VALUE:
+        value = float(_DEFAULT_VALUE[kind])
+    return Fault(kind, frame, time_s, value)
+
+
+@dataclass(frozen=True)
+class Send:
+    """One datagram of the schedule: frame ``index`` (its counter), ``offset_ns`` after the stream's
+    start, the ``data`` and the ``fault`` label ('' when clean)."""
+
+    index: int
+    offset_ns: int
+    data: bytes
+    fault: str = ""
+
+
+def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = ()) -> list[Send]:
+    """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at
+    offset k·``period_ns`` (a duplicate right after its original; a late frame at its offset plus
+    the delay, which may put it after later frames). ValueError naming ``fault`` for a frame
+    outside the stream or two faults on one frame."""
+    n = len(frames)
+    by_frame: dict[int, Fault] = {}
+    for f in faults:
+        k = f.frame_index(period_ns)
+        if not 0 <= k < n:
+            raise ValueError(f"fault: {f.kind} at frame {k} is outside the stream's {n} frames")
+        if f.kind == "freeze" and k == 0:
+            raise ValueError("fault: freeze needs a frame before it (frame >= 1)")
+        if k in by_frame:
+            raise ValueError(f"fault: frame {k} has two faults ({by_frame[k].kind}, {f.kind})")
+        by_frame[k] = f
+    frozen: dict[int, Frame] = {}
+    for k, f in by_frame.items():
+        if f.kind == "freeze":
+            src = frames[k - 1]
+            for j in range(k, min(n, k + int(f.value or 1))):
+                frozen[j] = src
+    out: list[tuple[int, int, Send]] = []
+    for k, fr in enumerate(frames):
+        f = by_frame.get(k)
+        label = ""
+        if k in frozen:
+            src = frozen[k]
+            fr = Frame(fr.counter, fr.time_ns, src.status, src.dtheta, src.dv)
+            label = "freeze"
+        data = encode_frame(fr)
+        offset = k * period_ns
+        if f is None or f.kind == "freeze":
+            out.append((offset, 0, Send(k, offset, data, label)))
+        elif f.kind == "drop":
+            continue
+        elif f.kind == "duplicate":
+            out.append((offset, 0, Send(k, offset, data, "duplicate")))
+            out.append((offset, 1, Send(k, offset, data, "duplicate")))
+        elif f.kind == "late":
+            late = offset + int(round(float(f.value) * 1e9))  # type: ignore[arg-type]
+            out.append((late, 0, Send(k, late, data, "late")))
+        elif f.kind == "crc":
+            bad = bytearray(data)
+            bad[20] ^= 0x01  # the lowest bit of Δθ_x: the CRC no longer matches
+            out.append((offset, 0, Send(k, offset, bytes(bad), "crc")))
+    out.sort(key=lambda e: (e[0], e[1]))
+    return [s for _, _, s in out]
+
+
+# ---- pacing ----------------------------------------------------------------------------------
+@dataclass
+class Sent:
+    """What :func:`pace` did for one datagram: the frame ``index``, its ``deadline_ns`` and the
+    clock's reading ``sent_ns`` just before the send (both on the injected clock), the ``fault``."""
+
+    index: int
+    deadline_ns: int
+    sent_ns: int
+    fault: str = ""
+
+
+def pace(sends: Sequence[Send], send: Callable[[bytes], Any], clock: Callable[[], int] = time.monotonic_ns,
+         sleep: Callable[[float], Any] = time.sleep, spin_ns: int = 200_000, lead_ns: int = 10_000_000,
+         stop: Callable[[], bool] | None = None) -> list[Sent]:
+    """Send each datagram at its absolute deadline t0 + ``offset_ns`` (t0 = the clock at the call
+    + ``lead_ns``): sleep until ``spin_ns`` before the deadline, then spin on the clock; a datagram
+    whose deadline has passed goes at once. Deadlines come from the schedule, never from the
+    previous send, so a late wake-up delays one datagram and never the ones after it (no drift).
+    ``clock`` returns integer ns (monotonic), ``sleep`` takes seconds, ``send`` takes the bytes;
+    ``stop`` (called before each datagram) ends the stream early. Returns one :class:`Sent` each."""
+    if spin_ns < 0 or lead_ns < 0:
+        raise ValueError(f"spin_ns, lead_ns: must be >= 0, got {spin_ns}, {lead_ns}")
+    t0 = int(clock()) + int(lead_ns)
+    out: list[Sent] = []
+    for s in sends:
+        if stop is not None and stop():
+            break
+        deadline = t0 + s.offset_ns
+        while True:
+            now = int(clock())
+            remaining = deadline - now
+            if remaining <= 0:
+                break
+            if remaining > spin_ns:
+                sleep((remaining - spin_ns) * 1e-9)
+        send(s.data)
+        out.append(Sent(s.index, deadline, now, s.fault))
+    return out
+
+
+def udp_sender(host: str, port: int, bind: tuple[str, int] | None = None) -> socket.socket:
+    """A UDP socket connected to ``host:port`` (bound first to ``bind`` when given); OSError
+    (e.g. ``EADDRINUSE`` for a bound port in use) is the caller's to report."""
+    infos = socket.getaddrinfo(host, port, type=socket.SOCK_DGRAM)
+    family, _, _, _, addr = infos[0]
+    sock = socket.socket(family, socket.SOCK_DGRAM)
+    try:
+        if bind is not None:
+            sock.bind(bind)
+        sock.connect(addr)
+    except OSError:
+        sock.close()
+        raise
+    return sock
+
+
+def random_overshoot_clock(seed: int, max_overshoot_ns: int, tick_ns: int = 1_000) -> tuple[Callable[[], int], Callable[[float], None]]:
+    """A fake (clock, sleep) pair for tests and dry runs: the clock advances ``tick_ns`` per
+    reading, and each sleep lasts the asked time plus a uniform random overshoot in
+    [0, ``max_overshoot_ns``] (seeded), as an OS scheduler's wake-up would."""
+    state = {"t": 0}
+    rng = random.Random(seed)
+
+    def clock() -> int:
+        state["t"] += tick_ns
+        return state["t"]
+
+    def sleep(seconds: float) -> None:
+        state["t"] += int(math.ceil(seconds * 1e9)) + rng.randint(0, max_overshoot_ns)
+
+    return clock, sleep
+
