@@ -7,3 +7,8 @@ if(NOT TARGET sins::sins)
 endif()
 add_executable(sins_example_ideal_mode ideal_mode.cpp)
 target_link_libraries(sins_example_ideal_mode PRIVATE sins::sins)
+# The reference flight loop for hardware in the loop (docs/hil.md): POSIX sockets.
+if(UNIX)
+  add_executable(sins_example_flight_loop flight_loop.cpp)
+  target_link_libraries(sins_example_flight_loop PRIVATE sins::sins)
+endif()

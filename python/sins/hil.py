@@ -258,10 +258,11 @@ class Send:
 
 
 def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = ()) -> list[Send]:
-    """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at
-    offset k·``period_ns`` (a duplicate right after its original; a late frame at its offset plus
-    the delay, which may put it after later frames). ValueError naming ``fault`` for a frame
-    outside the stream or two faults on one frame."""
+    """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at offset
+    tag_k − tag_0 (its time tag from the first frame's: k·T for a uniform truth, without rounding the
+    period to the nanosecond; ``period_ns`` only places a fault given by time) — a duplicate right
+    after its original, a late frame at its offset plus the delay, which may put it after later
+    frames. ValueError naming ``fault`` for a frame outside the stream or two faults on one frame."""
     n = len(frames)
     by_frame: dict[int, Fault] = {}
     for f in faults:
@@ -288,7 +289,7 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
             fr = Frame(fr.counter, fr.time_ns, src.status, src.dtheta, src.dv)
             label = "freeze"
         data = encode_frame(fr)
-        offset = k * period_ns
+        offset = int(fr.time_ns) - int(frames[0].time_ns)
         if f is None or f.kind == "freeze":
             out.append((offset, 0, Send(k, offset, data, label)))
         elif f.kind == "drop":

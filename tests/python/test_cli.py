@@ -125,6 +125,23 @@ BAD_INPUTS = [
     ("calibrate --plan six --runs 1 --out {tmp}/c", "--runs"),
     ("calibrate --plan six --out /proc/forbidden", "--out"),
     ("calibrate --plan six --out {tmp}/file.txt/sub", "--out"),
+    ("emulate --to 127.0.0.1:9 --format vn100", "--format"),
+    ("emulate --to 127.0.0.1:9 --rate 50", "--rate"),
+    ("emulate --to 127.0.0.1:9 --rate 333.333", "--rate"),
+    ("emulate --to 127.0.0.1", "--to"),
+    ("emulate --to 127.0.0.1:70000", "--to"),
+    ("emulate --rate 200", "--to"),
+    ("emulate --to 127.0.0.1:9 --bind localhost", "--bind"),
+    ("emulate --to 127.0.0.1:9 --fault bogus@3", "--fault"),
+    ("emulate --to 127.0.0.1:9 --fault freeze@3:0.5", "--fault"),
+    ("emulate --to 127.0.0.1:9 --fault drop@100000", "--fault"),
+    ("emulate --to 127.0.0.1:9 --frames 10 --fault drop@10", "--fault"),
+    ("emulate --to 127.0.0.1:9 --frames 0", "--frames"),
+    ("emulate --to 127.0.0.1:9 --frames 5 --duration 1", "--duration"),
+    ("emulate --to 127.0.0.1:9 --truth {tmp}/file.txt", "--truth"),
+    ("emulate --to 127.0.0.1:9 --imu bogus", "--imu"),
+    ("emulate --to 127.0.0.1:9 --record /proc/forbidden.csv", "--record"),
+    ("emulate --to 127.0.0.1:9 --record {tmp}/nonexistent/r.csv", "--record"),
 ]
 
 #: Plan files the calibrate command refuses (text, the key path the one line must name).
