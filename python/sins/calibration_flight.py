@@ -325,9 +325,12 @@ def shortest_plan(h_perigee_3sigma: float, inclination_3sigma: float, gyro=None,
             else:
                 parts[n] = (P, m)
         others_P = sum((p for p, _ in parts.values()), np.zeros((9, 9)))
+        others_m = sum((m for _, m in parts.values()), np.zeros(6))
         floor = injection_3sigma(_injection.injection_accuracy(others_P, R, V, k, x0))
-        parts["calibration"] = (cal_P, cal_m)
-        s = _injection.allocate_requirements(parts, requirements, R, V, k, x0)["calibration"]["with_others"]
+        # The others as one part: "with_others" of the calibration is the same (its base is their sum
+        # either way) and the allocation bisects for 2 parts, not one per term (5x less time).
+        two = {"others": (others_P, others_m), "calibration": (cal_P, cal_m)}
+        s = _injection.allocate_requirements(two, requirements, R, V, k, x0)["calibration"]["with_others"]
         return (t_ref / (s * s) if s > 0 else math.inf), floor
 
     candidates: dict[str, dict[str, Any]] = {}

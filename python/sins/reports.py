@@ -23,9 +23,10 @@ from . import seed_paper as p
 from . import stats as _stats
 from .alignment import DEFAULT_AZIMUTH_SIGMA_ARCSEC, DEFAULT_INIT, markdown as alignment_markdown, plot_comparison
 from .io import atomic_write, dumps_json, make_output_dir, save_npz, write_csv, write_text
+from .sensors import UNITS
 
 __all__ = ["table_columns", "table_rows", "add_tables", "write_all", "write_run_json", "write_alignment",
-           "console_summary", "markdown_table", "conclusions", "report_markdown"]
+           "console_summary", "markdown_table", "conclusions", "report_markdown", "aided_rows", "calibration_rows"]
 
 
 def table_columns() -> list[str]:
@@ -517,7 +518,9 @@ def report_markdown(job: Any, figures: dict[str, str]) -> str:
         L += _injection_lines(job, figures)
     if getattr(job, "aided", None):
         L += _aided_lines(job)
-    L += ["## 11. Files", "",
+    if getattr(job, "calibration", None):
+        L += _calibration_lines(job)
+    L += ["## 12. Files", "",
           "- `table2.csv`, `table3.csv` — the tables, every column (see docs/paper_reproduction.md);",
           "- `table2.md`, `table3.md` — the same, readable;",
           "- `paper_results.npz` — every statistic behind the tables and figures (SI units: m, m/s, rad);",
@@ -582,6 +585,82 @@ def _aided_lines(job: Any) -> list[str]:
           f"(×{ab['free_h_perigee_m'] / ab['aided_h_perigee_m']:.2g} less); the largest sensor share with GNSS is "
           f"`{worst['term']}`'s, and the aided total is σ_h_perigee {_g(tot['aided_h_perigee_m'])} m, "
           f"σ_i {_g(tot['aided_i_deg'])}° (the GNSS noise's own share included).", ""]
+    return L
+
+
+def calibration_rows(job: Any) -> list[dict[str, Any]]:
+    """The rows of report §11 (sins.seed_paper.calibration_experiment): per case (uncalibrated, then
+    after each plan) and bias term of Tables 2–3, the per-axis σ_R [m], σ_V [m/s], σ_θ [deg] at
+    cutoff and the 3σ h_perigee [m] and inclination [deg] of the term, from the covariance
+    (sins.calibration_flight.through_the_flight); for the uncalibrated case also the paper job's own
+    Monte Carlo of the term (its Tables' per-axis RMS and its injection RMS × 3). Then per case the
+    3σ of every active term together (``term`` = "RSS")."""
+    rows = []
+    for c in job.calibration["cases"]:
+        plan = c.plan
+        base = {"case": c.name, "positions": len(plan) if plan is not None else 0,
+                "plan_s": plan.duration if plan is not None else 0.0,
+                "accel_bias_sigma": float(np.max(c.accel.bias_sigma)), "gyro_bias_sigma": float(np.max(c.gyro.bias_sigma))}
+        for term, r in c.rows.items():
+            row = dict(base, term=term, R_cov_m=r["R_cov_axis"], V_cov_mps=r["V_cov_axis"], theta_cov_deg=r["theta_cov_axis"],
+                       hp3_cov_m=r["hp3_m"], i3_cov_deg=r["i3_deg"])
+            if plan is None and term in job.experiments:
+                t = next(x for rs in job.tables.values() for x in rs if x["term"] == term)
+                mc = job.injection[term]["mc"]
+                row.update(R_mc_m=t["R_axis_m"], V_mc_mps=t["V_axis_mps"], theta_mc_deg=t["theta_axis_deg"],
+                           hp3_mc_m=3.0 * float(mc.rms["h_perigee"]), i3_mc_deg=3.0 * math.degrees(float(mc.rms["i"])))
+            rows.append(row)
+        rows.append(dict(base, term="RSS", n_terms=len(c.terms), hp3_cov_m=c.hp3, i3_cov_deg=math.degrees(c.i3)))
+    return rows
+
+
+def _calibration_lines(job: Any) -> list[str]:
+    cal = job.calibration
+    st, sp = cal["settings"], cal["shortest"]
+    rows = calibration_rows(job)
+
+    def mc(r: dict[str, Any], k: str, digits: int = 4) -> str:
+        return f" / {_g(r[k], digits)}" if k in r else ""
+
+    L = ["## 11. After calibration (beyond the paper)", "",
+         f"The same IMU as it comes (Table 1) and after a {len(cal['cases'][1].plan)}-position and an "
+         f"{len(cal['cases'][2].plan)}-position calibration of {st['dwell_s']:g} s per position at {st['site_latitude_deg']:g}° N "
+         "(docs/calibration.md: the least-squares residual covariance, sins.calibration.calibrated; the "
+         "accelerometer in bias, scale factor and misalignment, the gyro in its bias), flown through the same "
+         f"scenario: the bias rows of Tables 2–3 at cutoff (t = {job.t[-1]:g} s, per-axis σ) and the 3σ injection "
+         "accuracy (3 × RMS) of the term, then of every active term together (after calibration that includes the "
+         "residual accelerometer scale factor and misalignment, which the Table 1 IMU has none of before). "
+         "Linear covariance (sins.calibration_flight.through_the_flight); beside the uncalibrated rows, after "
+         f"the slash, this job's own Monte Carlo ({job.params['runs']} runs, §5–§6 and §9). The Monte Carlo after "
+         "calibration is `python -m sins calibrate`'s (its `flight.md`) and docs/calibration.md §6's.", "",
+         "| case | term | σ_R, m | σ_V, m/s | σ_θ, ° | 3σ h_perigee, km | 3σ i, ° |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["term"] == "RSS":
+            L.append(f"| {r['case']} | RSS, {r['n_terms']} terms | | | | **{_g(r['hp3_cov_m'] / 1e3)}** | "
+                     f"**{_g(r['i3_cov_deg'], 3)}** |")
+            continue
+        theta = "0 (round-off)" if r["term"].startswith("accel") else f"{_g(r['theta_cov_deg'])}{mc(r, 'theta_mc_deg')}"
+        hp_mc = f" / {_g(r['hp3_mc_m'] / 1e3)}" if "hp3_mc_m" in r else ""
+        L.append(f"| {r['case']} | `{r['term']}` | {_g(r['R_cov_m'])}{mc(r, 'R_mc_m')} | "
+                 f"{_g(r['V_cov_mps'])}{mc(r, 'V_mc_mps')} | {theta} | {_g(r['hp3_cov_m'] / 1e3)}{hp_mc} | "
+                 f"{_g(r['i3_cov_deg'], 3)}{mc(r, 'i3_mc_deg', 3)} |")
+    un, six = rows[0], next(r for r in rows if r["case"] != rows[0]["case"])
+    req = f"3σ h_perigee ≤ {st['h_perigee_3sigma_m'] / 1e3:g} km and 3σ i ≤ {st['inclination_3sigma_deg']:g}°"
+    ug = UNITS["accel_rate"]["ug"]
+    L += ["", f"- The accelerometer bias σ goes from {_g(un['accel_bias_sigma'] / ug)} µg to "
+          f"{_g(six['accel_bias_sigma'] / ug)} µg after the {six['case']} plan; the covariance rows scale by "
+          "that ratio exactly (linear in the variance)."]
+    if sp.plan is None:
+        L.append(f"- Shortest plan meeting {req}: none — {sp.reason}.")
+    else:
+        L.append(f"- The shortest {len(sp.plan)}-position plan meeting {req} (sins.calibration_flight.shortest_plan, "
+                 f"every active term on): **{sp.dwell:g} s per position, {sp.total:g} s in all**, 3σ h_perigee "
+                 f"{_g(sp.hp3 / 1e3)} km, i {_g(math.degrees(sp.i3), 3)}° (margin ×{sp.margin:.4g}); one step "
+                 f"({sp.dwell - sp.shorter[0]:g} s) shorter gives {_g(sp.shorter[1] / 1e3)} km. The plan-independent "
+                 f"terms alone leave {_g(sp.floor[0] / 1e3)} km. A noise-model answer, not a laboratory procedure: the "
+                 "turns, settling and the bias's turn-on repeatability are left out (docs/calibration.md §6); the "
+                 "18-position search is the calibrate command's (`--require-perigee`).")
+    L += [""]
     return L
 
 

@@ -19,6 +19,8 @@ import numpy as np
 
 from . import _core
 from . import budget as _budget
+from . import calibration as _cal
+from . import calibration_flight as _calflight
 from . import injection as _injection
 from . import stats as _stats
 from . import trajectory as _trajectory
@@ -30,7 +32,8 @@ __all__ = [
     "EQ12_SIGMA_WN", "PAPER_RUNS", "T_TABLE", "FACTOR", "DOMINANCE", "LEVEL", "STATISTICS", "STUDY_FILE",
     "PAPER_SET", "IDEAL_EXPERIMENT", "EQ12_EXPERIMENT", "Experiment", "PaperJob", "first_order_references",
     "infer_paper_statistics", "compared_statistic", "paper_study_problem", "job_from_study", "experiment_of",
-    "ideal_errors", "eq12_check", "table_index", "inference", "tail_off_params",
+    "ideal_errors", "eq12_check", "table_index", "inference", "tail_off_params", "PAPER_CALIBRATION",
+    "calibration_experiment",
 ]
 
 # ---- the paper's numbers: one copy, python/sins/data/seed_paper.json ------------------------------
@@ -121,6 +124,9 @@ class PaperJob:
     injection: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
     #: The same IMU with GNSS aiding (beyond the paper, :func:`aided_experiment`).
     aided: dict[str, Any] = dataclasses.field(default_factory=dict)
+    #: The same IMU after a 6- and an 18-position calibration, and the shortest plan meeting
+    #: :data:`PAPER_CALIBRATION`'s requirement (beyond the paper, :func:`calibration_experiment`).
+    calibration: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
 # ---- small adapters over the engine's result objects --------------------------------------------
@@ -394,6 +400,30 @@ def aided_experiment(traj: Any, gyro: Any, accel: Any, output_every: float, coni
     return {"cov": cov, "injection": inj, "gnss": dict(PAPER_GNSS), "filter": dict(PAPER_AIDED_FILTER)}
 
 
+#: Not in the paper: the calibrations of report §11 (docs/calibration.md §6) — the 6- and 18-position
+#: plans with ``dwell_s`` per position, and the requirement of the shortest plan searched over
+#: ``layouts`` (3σ = 3 × RMS, every active term on).
+PAPER_CALIBRATION = {"dwell_s": 60.0, "plans": ("six", "eighteen"), "h_perigee_3sigma_m": 15e3,
+                     "inclination_3sigma_deg": 0.05, "layouts": ("six",)}
+
+
+def calibration_experiment(traj: Any, gyro: Any, accel: Any) -> dict[str, Any]:
+    """The paper's IMU after the calibrations of :data:`PAPER_CALIBRATION` (docs/calibration.md §6):
+    ``cases``, :func:`sins.calibration_flight.through_the_flight` of the plans on the job's truth,
+    covariance only (``runs=0``: the bias rows of Tables 2–3 and the injection 3σ, uncalibrated
+    first), and ``shortest``, :func:`sins.calibration_flight.shortest_plan` for the requirement over
+    the layouts (the 6-position one alone: about 2 s of the search's allocation; the 18-position
+    search gives a longer plan, docs/calibration.md §6). The flight's Monte Carlo after calibration is
+    ``python -m sins calibrate``'s (its ``flight.md``) and docs/calibration.md §6's."""
+    c = PAPER_CALIBRATION
+    plans = [_calflight.LAYOUTS[name](float(c["dwell_s"])) for name in c["plans"]]
+    cases = _calflight.through_the_flight(plans, gyro=gyro, accel=accel, truth=traj, runs=0)
+    shortest = _calflight.shortest_plan(float(c["h_perigee_3sigma_m"]), math.radians(float(c["inclination_3sigma_deg"])),
+                                        gyro=gyro, accel=accel, truth=traj, layouts=tuple(c["layouts"]))
+    return {"cases": cases, "shortest": shortest,
+            "settings": dict(c, site_latitude_deg=math.degrees(_cal.Site().latitude))}
+
+
 def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | None = None) -> PaperJob:
     """The paper job (the ideal mode, the eq. (12) check, injection accuracy, the experiments of
     Tables 2-3) from a study run (:func:`sins.study.run_plan`) of a study that passes
@@ -436,6 +466,9 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
     aided["free_sigma3d"] = {term: (float(single[term].cov.sigma3d_R[-1]), float(single[term].cov.sigma3d_V[-1]))
                              for term in TERMS}
     timings["GNSS-aided covariance"] = time.perf_counter() - t_aided
+    t_cal = time.perf_counter()
+    calibration = calibration_experiment(traj, gyro, accel)
+    timings["calibration covariance and shortest plan"] = time.perf_counter() - t_cal
     k_table = table_index(t_out)
     refs = first_order_references(traj, _sensor_numbers(gyro), _sensor_numbers(accel), float(t_out[k_table]))
     e0 = single[TERMS[0]].experiment
@@ -458,7 +491,8 @@ def job_from_study(r: Any, command: str | None = None, out: str | os.PathLike | 
     return PaperJob(params=params, t=t_out, k_table=k_table, solution=_solution_dict(traj),
                     trajectory=_decimated_truth(traj, t_out), experiments=experiments, ideal=ideal,
                     eq12=eq12, references=refs, scenario_text=_trajectory.summary(traj), timings=timings,
-                    inference=inference(), injection=inj, aided=aided)
+                    inference=inference(), injection=inj, aided=aided,
+                    calibration=calibration)
 
 
 def experiment_of(term: str, x: Any) -> Experiment:

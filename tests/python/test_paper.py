@@ -550,5 +550,66 @@ def test_default_gnss_aided_section(paper_job):
     assert 0.025 <= rows["accel.bias"]["aided_h_perigee_m"] < 0.035
     assert 37.5 <= total["aided_h_perigee_m"] < 38.5
     text = (out / "report.md").read_text(encoding="utf-8")
-    assert "## 10. With GNSS aiding (beyond the paper)" in text and "## 11. Files" in text
+    assert "## 10. With GNSS aiding (beyond the paper)" in text and "## 12. Files" in text
     assert f"| **total (aided)** | – | {report._g(total['aided_R_m'])} |" in text
+
+
+def test_default_calibration_section(paper_job):
+    """Report §11, the paper's IMU after a 6- and an 18-position calibration of 60 s per position
+    (sins.seed_paper.calibration_experiment, through sins.calibration_flight). Against routes the
+    section does not take: its bias rows against this job's own Tables 2–3 covariance column (the
+    study's covariance, not calibration_flight's budget) × σ_b,cal/σ_b with σ_b,cal from
+    sins.calibration.calibrated() called here (the covariance is linear in the bias variance), its
+    uncalibrated injection 3σ against the job's §9 covariance and its Monte Carlo cells against the
+    Tables' and §9's; the shortest plan re-evaluated from scratch (calibrated → error budget →
+    injection: it meets 3σ h_perigee ≤ 15 km and i ≤ 0.05°, one 5 ms step shorter does not)."""
+    from sins import budget, calibration as cal, injection, trajectory
+
+    job, out = paper_job
+    rows = report.calibration_rows(job)
+    table = {r["term"]: r for rs in job.tables.values() for r in rs}
+    g0, a0 = sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005)
+    by = {(r["positions"], r["term"]): r for r in rows}
+    for term in ("gyro.bias", "accel.bias"):
+        un = by[(0, term)]
+        # Uncalibrated: the calibration_flight budget equals the study's covariance of the Tables (two
+        # code paths), and the Monte Carlo cells are the Tables' and §9's own.
+        assert un["R_cov_m"] == pytest.approx(table[term]["R_cov_axis_m"], rel=1e-6)
+        assert un["V_cov_mps"] == pytest.approx(table[term]["V_cov_axis_mps"], rel=1e-6)
+        assert un["R_mc_m"] == table[term]["R_axis_m"] and un["V_mc_mps"] == table[term]["V_axis_mps"]
+        assert un["hp3_cov_m"] == pytest.approx(3 * job.injection[term]["cov"].rms["h_perigee"], rel=1e-6)
+        assert un["hp3_mc_m"] == pytest.approx(3 * job.injection[term]["mc"].rms["h_perigee"], rel=1e-12)
+    for plan in (cal.six_position(60.0), cal.eighteen_position(60.0)):
+        g2, a2 = cal.calibrated(g0, a0, plan, gyro_parameters=("bias",))
+        for term, s0, s1, qs in (("accel.bias", a0.bias_sigma, a2.bias_sigma, (("R", "R_cov_m"), ("V", "V_cov_mps"))),
+                                 ("gyro.bias", g0.bias_sigma, g2.bias_sigma,
+                                  (("R", "R_cov_m"), ("V", "V_cov_mps"), ("theta", "theta_cov_deg")))):
+            r = by[(len(plan), term)]
+            ratio = s1[0] / s0[0]
+            assert r["plan_s"] == plan.duration
+            for q, k in qs:
+                u = {"R": "m", "V": "mps", "theta": "deg"}[q]
+                assert r[k] == pytest.approx(ratio * table[term][f"{q}_cov_axis_{u}"], rel=1e-6), (plan.name, term, q)
+            assert "R_mc_m" not in r  # no Monte Carlo after calibration in the paper job (the section says whose it is)
+    # The shortest plan, evaluated here from scratch, meets the requirement and one step shorter fails.
+    sp = job.calibration["shortest"]
+    truth = sins.launch_vehicle_trajectory(dt=0.005)
+
+    def hp3_i3(dwell):
+        g2, a2 = cal.calibrated(g0, a0, cal.six_position(dwell), gyro_parameters=("bias",))
+        b = budget.error_budget(truth, g2, a2, terms=budget.MODELLED_TERMS, output_every=50.0, store_covariance=True,
+                                **trajectory.truth_gravity(truth))
+        acc = injection.budget_injection(b, truth)["RSS"]
+        return 3 * acc.rms["h_perigee"], 3 * math.degrees(acc.rms["i"])
+
+    hp, i = hp3_i3(sp.dwell)
+    assert hp <= 15e3 and i <= 0.05 and hp == pytest.approx(sp.hp3, rel=1e-9)
+    assert hp3_i3(sp.dwell - 0.005)[0] > 15e3
+    # Regression pin (not a check of correctness): the numbers README.md, docs/calibration.md §6 and
+    # docs/paper_reproduction.md quote from this job's report, at their rounding.
+    rss = {r["positions"]: r["hp3_cov_m"] for r in rows if r["term"] == "RSS"}
+    assert (round(rss[0] / 1e3, 1), round(rss[6] / 1e3, 3), round(rss[18] / 1e3, 3)) == (216.2, 1.555, 1.339)
+    assert (len(sp.plan), round(sp.dwell, 3), round(sp.total, 2)) == (6, 0.46, 2.76)
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert text.index("## 10. With GNSS") < text.index("## 11. After calibration (beyond the paper)") < text.index("## 12. Files")
+    assert "**0.46 s per position, 2.76 s in all**" in text and "| 6-position, 360 s | RSS, 8 terms | | | | **1.555** |" in text
