@@ -16,9 +16,8 @@ from .. import trajectory as _trajectory
 from ..aiding import gnss_settings
 from ..budget import MODELLED_TERMS, aided_covariance, covariance, error_budget
 from ..montecarlo import monte_carlo
-from ..sensors import sensor_params
 from ..trajectory import truth_base_frame, truth_gravity
-from .resolution import launch_overrides, load_truth, truth_duration
+from .resolution import launch_overrides, load_truth, set_objects, truth_duration
 from .schema import StudyError, sensor_term_names
 from .units import ELSEWHERE, vehicle_fields
 
@@ -158,7 +157,9 @@ def modelled_terms(terms: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def sensor_objects(d: dict[str, Any]):
-    return (sensor_params("gyro", **d["gyro"]), sensor_params("accel", **d["accel"]))
+    """A resolved sensor set as the (gyro, accel) it flies (calibrated if it names a calibration:
+    :func:`sins.study.resolution.set_objects`)."""
+    return set_objects(d)
 
 
 def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:

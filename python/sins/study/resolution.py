@@ -13,17 +13,20 @@ from typing import Any
 import numpy as np
 
 from .. import _core
+from .. import calibration as _cal
 from ..aiding import GAINS
-from ..seed_paper import paper_study_problem
+from ..calibration_flight import LAYOUTS
+from ..sensors import PARAM_FIELDS, sensor_params
+from ..seed_paper import PAPER_SET, paper_study_problem
 from ..trajectory import load_npz, truth_base_frame, truth_gravity
-from .schema import (DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GNSS_DEFAULTS, GNSS_KEYS, GRAVITY,
+from .schema import (CALIBRATION_DWELL, CALIBRATION_KEYS, CALIBRATION_LAYOUTS, DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GNSS_DEFAULTS, GNSS_KEYS, GRAVITY,
                      MODES, ORBIT_KEYS, OUTPUT_KEYS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS, TRUTH_ARRAYS,
                      TRUTH_KEYS, StudyError, apply_set, as_bool, as_int, as_str, check_keys, choice_list, load,
                      sensor_term_names, show, table_of)
 from .units import ELSEWHERE, quantity, resolve_sensor, vehicle_fields, vehicle_value
 
 __all__ = ["resolve", "prepare", "load_truth", "truth_duration", "launch_overrides", "launch_params", "resolve_gnss",
-           "aided_unmodelled"]
+           "aided_unmodelled", "resolve_calibration", "calibration_plan", "set_objects", "CALIBRATED_GROUPS"]
 
 
 def load_truth(raw: Any, base: Path) -> tuple[str, dict[str, Any]]:
@@ -68,7 +71,7 @@ def resolve(raw: dict[str, Any], base: str | os.PathLike | None = None) -> dict[
         res[k] = as_str(raw.get(k, ""), k)
     if "truth" in raw:
         return _resolve_on_truth(raw, res, Path(base) if base is not None else Path.cwd())
-    return _resolve_scenario(raw, res, defaults)
+    return _resolve_scenario(raw, res, defaults, Path(base) if base is not None else Path.cwd())
 
 
 def _resolve_on_truth(raw: dict[str, Any], res: dict[str, Any], base: Path) -> dict[str, Any]:
@@ -94,7 +97,7 @@ def _resolve_on_truth(raw: dict[str, Any], res: dict[str, Any], base: Path) -> d
             if given != have:
                 raise StudyError(f"simulation.{key}", f"the truth file fixes it: {have!r}, got {show(mraw[key])}")
     raw = {**raw, "simulation": {**mraw, "dt": dt, "gravity": gravity}}
-    _resolve_rest(raw, res, truth_duration(truth), paper_allowed=False, t_start=float(t[0]))
+    _resolve_rest(raw, res, truth_duration(truth), paper_allowed=False, t_start=float(t[0]), base=base)
     if "gnss" in res:
         try:
             truth_base_frame(truth)
@@ -103,7 +106,7 @@ def _resolve_on_truth(raw: dict[str, Any], res: dict[str, Any], base: Path) -> d
     return res
 
 
-def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
+def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[str, Any], base: Path) -> dict[str, Any]:
     """A study of the launch-vehicle scenario: [vehicle], [site], [orbit] solved by the launch solver."""
 
     # [vehicle]
@@ -161,7 +164,7 @@ def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[s
     if not cutoff > 0:
         raise StudyError("orbit.cutoff_time", f"expected a time > 0, got {show(oraw.get('cutoff_time'))}")
     res["orbit"] = {"altitude": altitude, "cutoff_time": cutoff}
-    _resolve_rest(raw, res, cutoff, paper_allowed=True)
+    _resolve_rest(raw, res, cutoff, paper_allowed=True, base=base)
 
     # The scenario as a whole: the C++ configuration-time validation, reported by key path.
     try:
@@ -183,9 +186,9 @@ def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[s
 
 
 def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper_allowed: bool,
-                  t_start: float = 0.0) -> None:
+                  t_start: float = 0.0, base: Path | None = None) -> None:
     """[simulation], [gnss], [sensors.*], [[experiment]], [output] into ``res`` (flight time ``cutoff``
-    [s] from the truth's first time ``t_start`` [s])."""
+    [s] from the truth's first time ``t_start`` [s]; a relative calibration plan file read from ``base``)."""
     defaults = _core.LaunchVehicleParams().to_dict()
     # [simulation]
     mraw = table_of(raw.get("simulation", {}), "simulation")
@@ -234,6 +237,10 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
         sets[name] = {"sample_period": period,
                       "gyro": resolve_sensor("gyro", s.get("gyro"), preset, period, f"{path}.gyro"),
                       "accel": resolve_sensor("accel", s.get("accel"), preset, period, f"{path}.accel")}
+        if "calibration" in s:
+            sets[name]["calibration"] = resolve_calibration(s["calibration"], f"{path}.calibration",
+                                                            base if base is not None else Path.cwd())
+            set_objects(sets[name], path)  # the calibration computed once now: its refusals by key path
     res["sensors"] = sets
 
     # [[experiment]]
@@ -304,20 +311,105 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
     if out["paper"] and not paper_allowed:
         raise StudyError("output.paper", "the paper's outputs are made of the launch-vehicle scenario, not of "
                          "truth.file")
+    if out["paper"] and "calibration" in sets.get(PAPER_SET, {}):
+        raise StudyError(f"sensors.{PAPER_SET}.calibration", "not with output.paper: the paper's Tables 2-3 are of the "
+                         "IMU as it comes (the paper report's §11 flies it calibrated)")
 
     # [gnss]: after the experiments, whose terms the aided covariance must model
     if "gnss" in raw:
         res["gnss"] = resolve_gnss(raw["gnss"], t_start, cutoff)
         if out["paper"]:
             raise StudyError("output.paper", "the paper's outputs are free-inertial: not with [gnss]")
+        flown = {n: _fields(set_objects(d, f"sensors.{n}")) for n, d in sets.items()}  # calibrated where asked
         for i, e in enumerate(exps):
             terms = sensor_term_names() if e["terms"] == "all" else e["terms"]
             for j, t in enumerate(terms):
-                why = aided_unmodelled(t, sets[e["sensors"]], f"sensors.{e['sensors']}")
+                why = aided_unmodelled(t, flown[e["sensors"]], f"sensors.{e['sensors']}")
                 if why:
                     path = f"experiment[{i}].terms" + ("" if e["terms"] == "all" else f"[{j}]")
                     raise StudyError(path, f"experiment {e['name']!r}: the term {t!r} ({why}) is not modelled by the "
                                      "aided covariance of [gnss] (sins.aided_covariance); leave it out of the terms")
+
+
+#: The parameter groups a study's calibration estimates, per triad: those of ``python -m sins calibrate``
+#: and sins.calibration_flight (the gyro bias alone: from the Earth rate a static plan would leave the
+#: gyro scale factor and misalignment at ~10³ ppm; the accelerometer in all three).
+CALIBRATED_GROUPS = {"gyro": ("bias",), "accel": ("bias", "scale_factor", "misalignment")}
+
+
+def resolve_calibration(raw: Any, path: str, base: Path) -> dict[str, Any]:
+    """[sensors.NAME.calibration] resolved: ``plan`` a layout (:data:`CALIBRATION_LAYOUTS`) or a plan
+    file (docs/calibration.md §7; relative to ``base``, kept as an absolute path) and ``dwell`` [s] per
+    position (a layout's: default :data:`CALIBRATION_DWELL`; a plan file's: the default of the positions
+    without their own, none if not given). The file is read now: its errors name ``path.plan``."""
+    c = table_of(raw, path)
+    check_keys(c, path, CALIBRATION_KEYS)
+    if "plan" not in c:
+        raise StudyError(f"{path}.plan", f"missing: one of {', '.join(map(repr, CALIBRATION_LAYOUTS))} or a plan "
+                         "file \"FILE.toml\"")
+    plan = as_str(c["plan"], f"{path}.plan")
+    out: dict[str, Any] = {}
+    if "dwell" in c:
+        d = c["dwell"]
+        try:
+            dwell = quantity(d, "time", f"{path}.dwell")
+        except StudyError:
+            raise StudyError(f"{path}.dwell", f'expected a time like "60 s", got {show(d)}') from None
+        if not (math.isfinite(dwell) and dwell > 0):
+            raise StudyError(f"{path}.dwell", f"expected a time > 0, got {show(d)}")
+    else:
+        dwell = None
+    if plan in CALIBRATION_LAYOUTS:
+        out["plan"] = plan
+        out["dwell"] = float(CALIBRATION_DWELL if dwell is None else dwell)
+        return out
+    if not plan.endswith(".toml"):
+        close = difflib.get_close_matches(plan, CALIBRATION_LAYOUTS, n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise StudyError(f"{path}.plan", f"expected one of {', '.join(map(repr, CALIBRATION_LAYOUTS))} or a plan file "
+                         f"\"FILE.toml\", got {show(plan)}{hint}")
+    out["plan"] = os.fspath((base / plan).resolve())
+    if dwell is not None:
+        out["dwell"] = float(dwell)
+    calibration_plan(out, path)  # read it now
+    return out
+
+
+def calibration_plan(cal: dict[str, Any], path: str = "calibration") -> _cal.PlanFile:
+    """The plan of a resolved calibration (:func:`resolve_calibration`) with its site and fixture
+    errors (a layout: the default site, no fixture errors). StudyError naming ``path.plan``."""
+    if cal["plan"] in CALIBRATION_LAYOUTS:
+        return _cal.PlanFile(LAYOUTS[cal["plan"]](float(cal["dwell"])), _cal.Site(), _cal.FixtureErrors())
+    try:
+        return _cal.load_plan(cal["plan"], cal.get("dwell"))
+    except ValueError as exc:
+        raise StudyError(f"{path}.plan", str(exc)) from None
+
+
+def set_objects(d: dict[str, Any], path: str = "sensors"):
+    """A resolved sensor set as the (gyro, accel) SensorErrorParams it flies: as given, or — with a
+    ``calibration`` — :func:`sins.calibration.calibrated` of them by its plan, sampled at the set's
+    ``sample_period``, estimating :data:`CALIBRATED_GROUPS` (the residual set ``python -m sins
+    calibrate`` writes). StudyError naming ``path.calibration.*``."""
+    g, a = sensor_params("gyro", **d["gyro"]), sensor_params("accel", **d["accel"])
+    if "calibration" not in d:
+        return g, a
+    cpath = f"{path}.calibration"
+    pf = calibration_plan(d["calibration"], cpath)
+    try:
+        return _cal.calibrated(g, a, pf.plan, pf.site, float(d["sample_period"]), pf.fixture_errors,
+                               CALIBRATED_GROUPS["gyro"], CALIBRATED_GROUPS["accel"])
+    except ValueError as exc:
+        msg = str(exc)
+        key = "dwell" if msg.startswith("dt:") else "plan"
+        raise StudyError(f"{cpath}.{key}", f"{msg.split(': ', 1)[-1]} (the set's sample_period)"
+                         if key == "dwell" else msg) from None
+
+
+def _fields(objects) -> dict[str, Any]:
+    """(gyro, accel) SensorErrorParams as the resolved field dicts aided_unmodelled reads."""
+    return {name: {f: np.asarray(getattr(p, f), dtype=float).tolist() for f in PARAM_FIELDS}
+            for name, p in zip(("gyro", "accel"), objects)}
 
 
 def resolve_gnss(raw: Any, t_start: float, duration: float) -> dict[str, Any]:

@@ -23,7 +23,7 @@ __all__ = [
     "StudyError", "bundled", "load", "loads", "apply_set", "to_toml", "sensor_term_names", "show", "unknown_key",
     "table_of", "check_keys", "as_bool", "as_int", "as_str", "choice_list",
     "TOP_KEYS", "TRUTH_KEYS", "TRUTH_ARRAYS", "SITE_KEYS", "ORBIT_KEYS", "SIM_KEYS", "GRAVITY", "SET_KEYS",
-    "SET_PRESETS", "SENSOR_PRESETS", "EXPERIMENT_KEYS", "MODES", "GNSS_KEYS", "GNSS_DEFAULTS", "OUTPUT_KEYS", "TABLES", "FIGURES",
+    "SET_PRESETS", "SENSOR_PRESETS", "CALIBRATION_KEYS", "CALIBRATION_LAYOUTS", "CALIBRATION_DWELL", "EXPERIMENT_KEYS", "MODES", "GNSS_KEYS", "GNSS_DEFAULTS", "OUTPUT_KEYS", "TABLES", "FIGURES",
     "DEFAULT_RUNS", "DEFAULT_SAMPLE_PERIOD",
 ]
 
@@ -118,7 +118,13 @@ SITE_KEYS = ["latitude", "longitude", "height", "azimuth", "geodetic"]
 ORBIT_KEYS = ["altitude", "perigee", "apogee", "cutoff_time"]
 SIM_KEYS = ["dt", "output_every", "coning_samples", "gravity", "threads", "level"]
 GRAVITY = ("central", "j2", "wgs84")
-SET_KEYS = ["preset", "sample_period", "gyro", "accel"]
+SET_KEYS = ["preset", "sample_period", "gyro", "accel", "calibration"]
+#: The optional [sensors.NAME.calibration] table: the set flies as calibrated by this plan (docs/studies.md).
+CALIBRATION_KEYS = ["plan", "dwell"]
+#: The plan layouts a calibration may name (sins.calibration_flight.LAYOUTS), besides a plan file.
+CALIBRATION_LAYOUTS = ("six", "twelve", "eighteen")
+#: The dwell per position of a layout without ``dwell`` [s] (the calibrate command's default).
+CALIBRATION_DWELL = 60.0
 #: Sensor-set presets -> (gyro preset, accel preset).
 SET_PRESETS = {"paper_table1": ("oius1000mm", "ce1940"), "tactical_mems": ("tactical_mems", "tactical_mems")}
 SENSOR_PRESETS = {"gyro": ("none", "oius1000mm", "tactical_mems"), "accel": ("none", "ce1940", "tactical_mems")}
