@@ -43,10 +43,10 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 
 __all__ = [
     "PARAMETER_NAMES", "PARAMETER_GROUPS", "FIXTURE_TERMS", "Site", "Segment", "Plan", "Fixture", "FixtureErrors",
-    "static_plan", "six_position", "twelve_position", "eighteen_position", "rate_table", "plan_truth",
+    "static_plan", "six_position", "twelve_position", "eighteen_position", "rate_table", "rate_table_of", "plan_truth",
     "segment_means", "nominal_means", "six_position_closed_form", "rate_table_closed_form", "TriadEstimate",
     "estimate", "ResidualCovariance", "residual_covariance", "calibrated", "PLAN_KEYS", "POSITION_KEYS", "SITE_KEYS",
-    "FIXTURE_KEYS", "PlanFile", "plan_from_toml", "load_plan", "plan_to_toml",
+    "FIXTURE_KEYS", "RATE_TABLE_KEYS", "PlanFile", "plan_from_toml", "load_plan", "plan_to_toml",
 ]
 
 _AXES = "xyz"
@@ -223,17 +223,46 @@ def eighteen_position(dwell_s: float) -> Plan:
     return _tumble(dwell_s, (120.0, 240.0), "18-position")
 
 
-def rate_table(rate: float, turns: int, name: str = "rate table") -> Plan:
-    """A rate-table plan: each sensor axis in turn along the (vertical, upward) table axis, turning
-    +``rate`` then −``rate`` [rad/s] for ``turns`` whole turns each (6 segments of 2π·turns/rate s)."""
+def rate_table(rate: float, turns: int, name: str = "rate table", axes: str = "xyz") -> Plan:
+    """A rate-table plan: each sensor axis of ``axes`` (a selection of "x", "y", "z", in that order)
+    in turn along the (vertical, upward) table axis, turning +``rate`` then −``rate`` [rad/s] for
+    ``turns`` whole turns each (2 segments of 2π·turns/rate s per axis)."""
     if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
         raise ValueError(f"rate: must be a finite number > 0 [rad/s], got {rate!r}")
     if isinstance(turns, bool) or not isinstance(turns, (int, np.integer)) or turns < 1:
         raise ValueError(f"turns: must be an integer ≥ 1, got {turns!r}")
+    if not isinstance(axes, str) or not axes or any(a not in _AXES for a in axes) or len(set(axes)) != len(axes) \
+            or sorted(axes) != list(axes):
+        raise ValueError(f"axes: expected one or more of 'x', 'y', 'z' in that order, each once, got {axes!r}")
     T = 2.0 * math.pi * int(turns) / float(rate)
     segs = [Segment(_axis_up(j), T, s * float(rate), _UP_N.copy(), f"{_AXES[j]} up {'+' if s > 0 else '−'}Ω")
-            for j in range(3) for s in (1.0, -1.0)]
+            for j in range(3) if _AXES[j] in axes for s in (1.0, -1.0)]
     return Plan(tuple(segs), name)
+
+
+def rate_table_of(plan: Plan) -> tuple[Plan, tuple[float, int, str] | None]:
+    """A plan split into its static positions (a Plan) and its rate table, read back as
+    ``(rate [rad/s], turns, axes)`` of :func:`rate_table` (None without turning segments). ValueError
+    naming ``plan`` when the turning segments are not such a table after the positions."""
+    plan = _check_plan(plan)
+    n_static = next((i for i, sg in enumerate(plan.segments) if sg.rate != 0.0), len(plan.segments))
+    static, turning = plan.segments[:n_static], plan.segments[n_static:]
+    if not turning:
+        return Plan(static, plan.name), None
+    rate = abs(float(turning[0].rate))
+    turns = round(turning[0].duration * rate / (2.0 * math.pi))
+    axes = "".join(_AXES[j] for j in range(3) if any(np.array_equal(sg.C_N_S, _axis_up(j)) for sg in turning[::2]))
+    if turns < 1 or len(turning) % 2 or not axes:
+        raise ValueError("plan: its turning segments are not a rate table (±rate pairs of whole turns about the "
+                         "vertical, each axis up, after the static positions)")
+    want = rate_table(rate, turns, "", axes).segments
+    same = len(want) == len(turning) and all(
+        a.duration == b.duration and a.rate == b.rate and a.name == b.name and np.array_equal(a.C_N_S, b.C_N_S)
+        and np.array_equal(a.axis_N, b.axis_N) for a, b in zip(want, turning))
+    if not same:
+        raise ValueError("plan: its turning segments are not a rate table (±rate pairs of whole turns about the "
+                         "vertical, each axis up, after the static positions)")
+    return Plan(static, plan.name), (rate, turns, axes)
 
 
 # ---- fixture errors ------------------------------------------------------------------------------
@@ -671,8 +700,9 @@ def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.
 
 # ---- plan files (TOML) ---------------------------------------------------------------------------------
 
-#: Keys of a plan file: its top level, each ``[[positions]]`` entry, ``[site]`` and ``[fixture]``.
-PLAN_KEYS = ("name", "dwell", "positions", "site", "fixture")
+#: Keys of a plan file: its top level, each ``[[positions]]`` entry, ``[rate_table]``, ``[site]`` and ``[fixture]``.
+PLAN_KEYS = ("name", "dwell", "positions", "rate_table", "site", "fixture")
+RATE_TABLE_KEYS = ("rate", "turns", "axes")
 POSITION_KEYS = ("name", "euler_deg", "matrix", "dwell")
 SITE_KEYS = ("latitude", "height", "longitude")
 FIXTURE_KEYS = ("tilt_sigma", "azimuth_sigma", "rate_sigma")
@@ -725,12 +755,15 @@ def _numbers(v: Any, shape: tuple, source: str, key: str) -> np.ndarray:
 
 
 def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> PlanFile:
-    """A static plan from TOML text (docs/calibration.md §7): ``[[positions]]`` entries, each with
+    """A plan from TOML text (docs/calibration.md §7): ``[[positions]]`` entries, each with
     an orientation — ``euler_deg = [roll, pitch, yaw]`` (C_N_S = R_z(yaw)·R_y(pitch)·R_x(roll)) or
     ``matrix`` (3×3 C_N_S, rows) — and a ``dwell`` (seconds, or a time such as ``"60 s"``; default the
     file's top-level ``dwell``, else ``dwell``); optional ``name``, ``[site]`` (latitude, longitude
     as angles, e.g. ``"45 deg"``; height as a length) and ``[fixture]`` (``tilt_sigma``,
-    ``azimuth_sigma`` angles, ``rate_sigma`` relative). ``source`` (the file name) prefixes every
+    ``azimuth_sigma`` angles, ``rate_sigma`` relative: the table rate error), and ``[rate_table]``
+    (``rate`` an angular rate such as ``"10 deg/s"``, ``turns`` ≥ 1 whole turns per direction, ``axes``
+    a list of ``"x"``, ``"y"``, ``"z"``, default all: :func:`rate_table`, flown after the positions;
+    with it the positions may be left out). ``source`` (the file name) prefixes every
     error; an error names the key path (``positions[2].matrix``), or line and column for bad TOML."""
     try:
         doc = tomllib.loads(text)
@@ -742,9 +775,9 @@ def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> P
         default = _quantity(doc["dwell"], "time", source, "dwell", "a time > 0 (seconds, or e.g. \"60 s\")")
         if not default > 0:
             raise ValueError(_where(source, f"dwell: must be > 0, got {doc['dwell']!r}"))
-    positions = doc.get("positions")
-    if not isinstance(positions, list) or not positions:
-        raise ValueError(_where(source, "positions: expected one or more [[positions]] tables"))
+    positions = doc.get("positions", [] if "rate_table" in doc else None)
+    if not isinstance(positions, list) or not (positions or "rate_table" in doc):
+        raise ValueError(_where(source, "positions: expected one or more [[positions]] tables (or a [rate_table])"))
     C, T, labels = [], [], []
     for p, pos in enumerate(positions):
         key = f"positions[{p}]"
@@ -798,7 +831,25 @@ def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> P
             fe = FixtureErrors(**kw)
         except ValueError as exc:
             raise ValueError(_where(source, f"fixture.{exc}")) from None
-    return PlanFile(static_plan(np.array(C), np.array(T), name, labels), site, fe)
+    segments = static_plan(np.array(C), np.array(T), name, labels).segments if C else ()
+    if "rate_table" in doc:
+        rt = _check_keys(doc["rate_table"], RATE_TABLE_KEYS, source, "rate_table")
+        if "rate" not in rt or "turns" not in rt:
+            raise ValueError(_where(source, f"rate_table.{'rate' if 'rate' not in rt else 'turns'}: missing"))
+        rate = _quantity(rt["rate"], "gyro_rate", source, "rate_table.rate", "an angular rate > 0 (e.g. \"10 deg/s\")")
+        if not (math.isfinite(rate) and rate > 0):
+            raise ValueError(_where(source, f"rate_table.rate: must be > 0, got {rt['rate']!r}"))
+        turns = rt["turns"]
+        if isinstance(turns, bool) or not isinstance(turns, int) or turns < 1:
+            raise ValueError(_where(source, f"rate_table.turns: expected an integer ≥ 1, got {turns!r}"))
+        axes = rt.get("axes", list(_AXES))
+        if not isinstance(axes, list) or not all(isinstance(a, str) for a in axes):
+            raise ValueError(_where(source, f"rate_table.axes: expected a list of \"x\", \"y\", \"z\", got {axes!r}"))
+        if not axes or sorted(set(axes)) != list(axes) or any(a not in _AXES for a in axes):
+            raise ValueError(_where(source, f"rate_table.axes: expected one or more of \"x\", \"y\", \"z\" in that "
+                                            f"order, each once, got {axes!r}"))
+        segments += rate_table(rate, turns, "", "".join(axes)).segments
+    return PlanFile(Plan(segments, name), site, fe)
 
 
 def load_plan(path: str | os.PathLike, dwell: float | None = None) -> PlanFile:
@@ -811,8 +862,10 @@ def load_plan(path: str | os.PathLike, dwell: float | None = None) -> PlanFile:
 
 
 def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureErrors | None = None) -> str:
-    """A static plan as plan-file TOML (:func:`plan_from_toml` reads it back to the same matrices,
-    dwells and names, bit for bit: floats in their shortest round-trip form, angles and lengths SI)."""
+    """A plan as plan-file TOML: its static positions as ``[[positions]]`` and a rate table after them
+    (:func:`rate_table_of`) as ``[rate_table]``; :func:`plan_from_toml` reads it back to the same
+    matrices, dwells, rates and names, bit for bit (floats in their shortest round-trip form, angles,
+    rates and lengths SI). ValueError naming ``plan`` for turning segments that are not a rate table."""
     plan = _check_plan(plan)
     q = lambda v: json.dumps(v, ensure_ascii=False)  # noqa: E731  (a TOML basic string: JSON's escaping is valid TOML)
     lines = [f"name = {q(plan.name)}", ""]
@@ -822,9 +875,12 @@ def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureEr
     if fixture_errors is not None:
         lines += ["[fixture]", f"tilt_sigma = {fixture_errors.tilt_sigma!r}",
                   f"azimuth_sigma = {fixture_errors.azimuth_sigma!r}", f"rate_sigma = {fixture_errors.rate_sigma!r}", ""]
-    for seg in plan.segments:
-        if seg.rate != 0.0:
-            raise ValueError(f"plan: segment {seg.name!r} turns at {seg.rate!r} rad/s; a plan file holds static positions only")
+    static, table = rate_table_of(plan)
+    if table is not None:
+        rate, turns, axes = table
+        lines += ["[rate_table]", f"rate = {rate!r}", f"turns = {turns}",
+                  "axes = [" + ", ".join(q(a) for a in axes) + "]", ""]
+    for seg in static.segments:
         rows = ", ".join("[" + ", ".join(repr(float(x)) for x in r) + "]" for r in seg.C_N_S)
         lines += ["[[positions]]", f"name = {q(seg.name)}", f"matrix = [{rows}]", f"dwell = {float(seg.duration)!r}", ""]
     return "\n".join(lines)

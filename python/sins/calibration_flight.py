@@ -37,7 +37,7 @@ from .sensors import PARAM_FIELDS, UNITS, normalise_unit
 __all__ = [
     "FLIGHT_TERMS", "LAYOUTS", "PLAN_TERMS", "FlightCase", "through_the_flight", "flight_rows", "flight_markdown",
     "injection_3sigma", "ShortestPlan", "shortest_plan", "shortest_plan_rows", "shortest_plan_markdown",
-    "residual_rows", "residual_markdown", "sensor_set_toml",
+    "residual_rows", "residual_markdown", "sensor_set_toml", "plan_parameters",
 ]
 
 #: The rows of Tables 2–3 a calibration changes: the systematic biases.
@@ -50,6 +50,19 @@ PLAN_TERMS = tuple(f"{s}.{k}" for s in ("gyro", "accel") for k in ("bias", "scal
 _ALL_GROUPS = ("bias", "scale_factor", "misalignment")
 _RAD2DEG = 180.0 / math.pi
 _QTY = (("R", "R_B", 1.0), ("V", "V_B", 1.0), ("theta", "phi_B", _RAD2DEG))
+
+
+def plan_parameters(plan: _cal.Plan) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The parameter groups (gyro, accel) a plan calibrates by default (the calibrate command's and a
+    study's): the gyro in bias alone from static positions (the Earth rate leaves its scale factor and
+    misalignment at ~10³ ppm), in all three groups when the plan has a rate table; the accelerometer
+    in all three when it has static positions, not at all from a rate table alone (its axes never
+    point down there: bias and scale factor not separable)."""
+    if not isinstance(plan, _cal.Plan):
+        raise TypeError(f"plan: expected a sins.calibration.Plan, got {type(plan).__name__}")
+    turning = any(s.rate != 0.0 for s in plan.segments)
+    static = any(s.rate == 0.0 for s in plan.segments)
+    return (_ALL_GROUPS if turning else ("bias",)), (_ALL_GROUPS if static else ())
 
 
 def _default_truth(truth):

@@ -146,6 +146,75 @@ def test_six_position_written_as_a_plan_file_reads_back_to_the_same_plan():
                           cal.residual_covariance(back.plan, back.site, g, "accel", DT).sigma)
 
 
+def test_rate_table_plan_file_round_trips_bit_for_bit():
+    # Static positions then a rate table (two of the three axes), with the table rate error as a fixture error.
+    plan = cal.Plan(cal.six_position(30.0).segments + cal.rate_table(math.radians(10.0), 2, axes="xz").segments,
+                    "six and a table")
+    site, fe = cal.Site(math.radians(52.3), 41.5), cal.FixtureErrors(rate_sigma=1e-5)
+    text = cal.plan_to_toml(plan, site, fe)
+    assert "[rate_table]" in text and 'axes = ["x", "z"]' in text and "turns = 2" in text
+    back = cal.plan_from_toml(text, "t.toml")
+    assert back.plan.name == plan.name and len(back.plan) == 6 + 4 and back.site == site and back.fixture_errors == fe
+    for a, b in zip(plan.segments, back.plan.segments):
+        assert (np.array_equal(a.C_N_S, b.C_N_S) and a.duration == b.duration and a.rate == b.rate
+                and np.array_equal(a.axis_N, b.axis_N) and a.name == b.name)
+    assert cal.plan_to_toml(back.plan, back.site, back.fixture_errors) == text
+    # A rate table alone, in datasheet units: 6 segments of 2π/Ω = 36 s.
+    alone = cal.plan_from_toml(RT).plan
+    assert [s.duration for s in alone.segments] == [2 * math.pi / math.radians(10.0)] * 6
+    # Turning segments that are not a rate table after the positions are refused naming the plan.
+    with pytest.raises(ValueError, match=r"^plan: its turning segments are not a rate table"):
+        cal.plan_to_toml(cal.rate_table(math.radians(10.0), 1) + cal.six_position(1.0))
+
+
+def test_calibrate_runs_a_rate_table_plan_file(tmp_path, capsys):
+    """The calibrate command on a plan file with positions and a rate table: the gyro scale factor and
+    misalignment are estimated from the table. Its residual scale factor against the ±Ω closed form
+    (docs/calibration.md §3): white noise σ_S = N/(Ω·√(2T)) per axis (the two means of T = 2π·turns/Ω
+    each, difference over 2Ω), and the table rate error aliasing one for one, σ = rate_sigma."""
+    import csv
+    from sins.__main__ import main
+
+    W, turns, rate_sigma = math.radians(10.0), 1, 1e-5
+    plan_text = ('dwell = "60 s"\n[fixture]\nrate_sigma = "10 ppm"\n[rate_table]\nrate = "10 deg/s"\nturns = 1\n'
+                 + "".join(f"[[positions]]\neuler_deg = {e}\n" for e in ("[0, 90, 0]", "[0, -90, 0]", "[-90, 0, 0]",
+                                                                          "[90, 0, 0]", "[180, 0, 0]", "[0, 0, 0]")))
+    (tmp_path / "rt.toml").write_text(plan_text)
+    rc = main(["calibrate", "--plan", str(tmp_path / "rt.toml"), "--runs", "2", "--threads", "2",
+               "--out", str(tmp_path / "out")])
+    assert rc == 0, capsys.readouterr().err[-2000:]
+    with open(tmp_path / "out" / "residuals.csv", newline="", encoding="utf-8") as f:
+        rows = {(r["sensor"], r["parameter"]): r for r in csv.DictReader(f)}
+    N = sins.gyro_oius1000mm(DT).white_noise_density[0]
+    T = 2 * math.pi * turns / W
+    for a in "xyz":
+        r = rows[("gyro", f"scale_factor[{a}]")]
+        assert r["unit"] == "ppm"
+        assert float(r["white"]) == pytest.approx(N / (W * math.sqrt(2 * T)) / 1e-6, rel=1e-3)
+        assert float(r["fixture"]) == pytest.approx(rate_sigma / 1e-6, rel=1e-3)
+    assert ("gyro", "misalignment[x,y]") in rows and ("accel", "scale_factor[x]") in rows
+    g2 = params_from_state(sensor_set(str(tmp_path / "out" / "residual_sensors.toml"), "--imu")["gyro"])
+    assert g2.scale_factor_sigma[0] == pytest.approx(float(rows[("gyro", "scale_factor[x]")]["sigma"]) * 1e-6, rel=1e-9)
+    # The plan written back is the plan read.
+    back = cal.load_plan(tmp_path / "out" / "plan.toml").plan
+    assert len(back) == 12 and back.duration == cal.load_plan(tmp_path / "rt.toml").plan.duration
+
+
+@pytest.mark.parametrize("text,where", [
+    ('[rate_table]\nrate = "10 deg/s"\nturns = 1\naxes = ["z"]\n', "cannot separate the gyro parameters"),
+    ('[rate_table]\nrate = "7 deg/s"\nturns = 1\n', "rate_table (2π·turns/rate): 51.4286 s is not a whole number"),
+])
+def test_calibrate_refuses_a_rate_table_it_cannot_use(text, where, tmp_path, capsys):
+    from sins.__main__ import main
+
+    (tmp_path / "p.toml").write_text(text)
+    capsys.readouterr()
+    rc = main(["calibrate", "--plan", str(tmp_path / "p.toml"), "--runs", "2", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2 and where in err and err.strip().count("\n") == 0, err
+    assert not (tmp_path / "out").exists()
+
+
 def test_plan_file_euler_angles_give_the_six_position_matrices():
     # x up = pitch +90°; z up = roll 180°; z down = level (NED): C_N_S = R_z(yaw)·R_y(pitch)·R_x(roll).
     text = """
@@ -179,6 +248,21 @@ BAD_PLANS = [
     ('[[positions]]\neuler_deg = [0, 0, 0]\ndwell = 1\n[site]\nlatitude = "45 kg"\n', "site.latitude"),
     ('[[positions]]\neuler_deg = [0, 0, 0]\ndwell = 1\n[fixture]\ntilt = 1\n', "fixture.tilt"),
     ('[[positions]\neuler_deg = [0, 0, 0]\n', "line 1, column"),
+]
+
+
+RT = '[rate_table]\nrate = "10 deg/s"\nturns = 1\n'
+BAD_PLANS += [
+    ('[rate_table]\nrate = "10 deg/s"\n', "rate_table.turns: missing"),
+    ('[rate_table]\nturns = 1\n', "rate_table.rate: missing"),
+    ('[rate_table]\nrate = "10 m"\nturns = 1\n', "rate_table.rate: expected an angular rate"),
+    ('[rate_table]\nrate = "-10 deg/s"\nturns = 1\n', "rate_table.rate: must be > 0"),
+    ('[rate_table]\nrate = "10 deg/s"\nturns = 1.5\n', "rate_table.turns: expected an integer"),
+    ('[rate_table]\nrate = "10 deg/s"\nturns = 0\n', "rate_table.turns: expected an integer"),
+    (RT + 'axes = ["z", "x"]\n', "rate_table.axes: expected one or more"),
+    (RT + 'axes = ["w"]\n', "rate_table.axes: expected one or more"),
+    (RT + 'speed = 1\n', "rate_table.speed: unknown key"),
+    ('name = "empty"\n', "positions: expected one or more [[positions]] tables (or a [rate_table])"),
 ]
 
 

@@ -98,8 +98,14 @@ def _same_numbers(ra, rb) -> None:
             assert np.array_equal(xa.runs_x[q], xb.runs_x[q]), (name, q)
 
 
-def test_plan_file_calibration_equals_the_calibrate_commands_residual_set(tmp_path, capsys):
-    (tmp_path / "plan.toml").write_text(PLAN_FILE)
+#: The same positions and a rate table after them (the gyro then calibrated in all three groups).
+PLAN_FILE_RT = PLAN_FILE.replace("[fixture]\n", '[fixture]\nrate_sigma = "10 ppm"\n') + \
+    '[rate_table]\nrate = "10 deg/s"\nturns = 1\n'
+
+
+@pytest.mark.parametrize("plan_text", [PLAN_FILE, PLAN_FILE_RT], ids=["positions", "positions+rate_table"])
+def test_plan_file_calibration_equals_the_calibrate_commands_residual_set(plan_text, tmp_path, capsys):
+    (tmp_path / "plan.toml").write_text(plan_text)
     rc, _out, err = _run_cli(capsys, "calibrate", "--plan", tmp_path / "plan.toml", "--runs", "2", "--threads", "2",
                              "--out", tmp_path / "cal")
     assert rc == 0, err[-2000:]
@@ -112,6 +118,10 @@ def test_plan_file_calibration_equals_the_calibrate_commands_residual_set(tmp_pa
     # Not a no-op: the residual accelerometer bias is far below Table 1's, its misalignment switched on.
     assert np.all(rb.plan.sensors["s"][1].bias_sigma < 1e-2 * sins.accel_ce1940(0.005).bias_sigma)
     assert ra.experiments["s:accel.misalignment"].cov_axis["R"][-1] > 0
+    # With the rate table the gyro scale factor is estimated (its residual σ set, the table rate error's
+    # 10 ppm and the white noise), without it left as Table 1 has it (none).
+    sf = ra.plan.sensors["s"][0].scale_factor_sigma
+    assert (np.all((sf > 1e-5) & (sf < 1.1e-5)) if "rate_table" in plan_text else np.all(sf == 0)), sf
 
 
 def test_layout_calibration_equals_the_residual_set_written_out(tmp_path):

@@ -53,7 +53,8 @@ def _check_whole_samples(plan, dt: float, file: Path | None) -> None:
     for p, seg in enumerate(plan.segments):
         n = seg.duration / dt
         if abs(n - round(n)) > 1e-6 or round(n) < 1:
-            where = f"{file}: positions[{p}].dwell" if file is not None else "--dwell"
+            where = (f"{file}: rate_table (2π·turns/rate)" if seg.rate != 0.0 else f"{file}: positions[{p}].dwell") \
+                if file is not None else "--dwell"
             raise ArgumentError(where, f"{seg.duration:g} s is not a whole number of the {dt:g} s sample period")
 
 
@@ -80,6 +81,7 @@ def validate(args: argparse.Namespace) -> None:
     if args.plan in PLAN_PRESETS:
         args.plan_obj = calibration_flight.LAYOUTS[args.plan](DEFAULT_DWELL if args.dwell is None else args.dwell)
         _check_whole_samples(args.plan_obj, dt, None)
+        args.gyro_parameters, args.accel_parameters = calibration_flight.plan_parameters(args.plan_obj)
         return
     path = Path(args.plan).expanduser()
     if not path.is_file():
@@ -87,6 +89,12 @@ def validate(args: argparse.Namespace) -> None:
     pf = calibration.load_plan(path, args.dwell)
     _check_whole_samples(pf.plan, dt, path)
     args.plan_obj, args.site, args.fixture_errors = pf.plan, pf.site, pf.fixture_errors
+    args.gyro_parameters, args.accel_parameters = calibration_flight.plan_parameters(pf.plan)
+    try:  # what the plan cannot separate, refused now (cheap: the least squares' gain only)
+        calibration.calibrated(args.gyro, args.accel, pf.plan, pf.site, dt, pf.fixture_errors,
+                               args.gyro_parameters, args.accel_parameters)
+    except ValueError as exc:
+        raise ArgumentError("--plan", f"{path}: {exc}") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -108,10 +116,11 @@ def run(args: argparse.Namespace) -> int:
         print("calibrate: wrote " + ", ".join(str(out / n) for n in written))
         return 0
     plan = args.plan_obj
-    rows = calibration_flight.residual_rows(args.gyro, args.accel, plan, args.site, dt, args.fixture_errors)
+    groups = {"gyro_parameters": args.gyro_parameters, "accel_parameters": args.accel_parameters}
+    rows = calibration_flight.residual_rows(args.gyro, args.accel, plan, args.site, dt, args.fixture_errors, **groups)
     cases = calibration_flight.through_the_flight([plan], args.gyro, args.accel, truth, runs=args.runs, seed=args.seed,
                                                   site=args.site, dt=dt, fixture_errors=args.fixture_errors,
-                                                  threads=args.threads)
+                                                  threads=args.threads, **groups)
     res_md = calibration_flight.residual_markdown(rows, plan)
     flight_md = calibration_flight.flight_markdown(cases)
     comment = (f"The sensor set after the calibration plan {plan.name!r} ({len(plan)} positions, {plan.duration:g} s)\n"

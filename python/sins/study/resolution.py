@@ -15,7 +15,7 @@ import numpy as np
 from .. import _core
 from .. import calibration as _cal
 from ..aiding import GAINS
-from ..calibration_flight import LAYOUTS
+from ..calibration_flight import LAYOUTS, plan_parameters
 from ..sensors import PARAM_FIELDS, sensor_params
 from ..seed_paper import PAPER_SET, paper_study_problem
 from ..trajectory import load_npz, truth_base_frame, truth_gravity
@@ -26,7 +26,7 @@ from .schema import (CALIBRATION_DWELL, CALIBRATION_KEYS, CALIBRATION_LAYOUTS, D
 from .units import ELSEWHERE, quantity, resolve_sensor, vehicle_fields, vehicle_value
 
 __all__ = ["resolve", "prepare", "load_truth", "truth_duration", "launch_overrides", "launch_params", "resolve_gnss",
-           "aided_unmodelled", "resolve_calibration", "calibration_plan", "set_objects", "CALIBRATED_GROUPS"]
+           "aided_unmodelled", "resolve_calibration", "calibration_plan", "set_objects"]
 
 
 def load_truth(raw: Any, base: Path) -> tuple[str, dict[str, Any]]:
@@ -331,12 +331,6 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
                                      "aided covariance of [gnss] (sins.aided_covariance); leave it out of the terms")
 
 
-#: The parameter groups a study's calibration estimates, per triad: those of ``python -m sins calibrate``
-#: and sins.calibration_flight (the gyro bias alone: from the Earth rate a static plan would leave the
-#: gyro scale factor and misalignment at ~10³ ppm; the accelerometer in all three).
-CALIBRATED_GROUPS = {"gyro": ("bias",), "accel": ("bias", "scale_factor", "misalignment")}
-
-
 def resolve_calibration(raw: Any, path: str, base: Path) -> dict[str, Any]:
     """[sensors.NAME.calibration] resolved: ``plan`` a layout (:data:`CALIBRATION_LAYOUTS`) or a plan
     file (docs/calibration.md §7; relative to ``base``, kept as an absolute path) and ``dwell`` [s] per
@@ -389,16 +383,16 @@ def calibration_plan(cal: dict[str, Any], path: str = "calibration") -> _cal.Pla
 def set_objects(d: dict[str, Any], path: str = "sensors"):
     """A resolved sensor set as the (gyro, accel) SensorErrorParams it flies: as given, or — with a
     ``calibration`` — :func:`sins.calibration.calibrated` of them by its plan, sampled at the set's
-    ``sample_period``, estimating :data:`CALIBRATED_GROUPS` (the residual set ``python -m sins
-    calibrate`` writes). StudyError naming ``path.calibration.*``."""
+    ``sample_period``, estimating the groups of :func:`sins.calibration_flight.plan_parameters` (the
+    residual set ``python -m sins calibrate`` writes). StudyError naming ``path.calibration.*``."""
     g, a = sensor_params("gyro", **d["gyro"]), sensor_params("accel", **d["accel"])
     if "calibration" not in d:
         return g, a
     cpath = f"{path}.calibration"
     pf = calibration_plan(d["calibration"], cpath)
+    gp, ap = plan_parameters(pf.plan)
     try:
-        return _cal.calibrated(g, a, pf.plan, pf.site, float(d["sample_period"]), pf.fixture_errors,
-                               CALIBRATED_GROUPS["gyro"], CALIBRATED_GROUPS["accel"])
+        return _cal.calibrated(g, a, pf.plan, pf.site, float(d["sample_period"]), pf.fixture_errors, gp, ap)
     except ValueError as exc:
         msg = str(exc)
         key = "dwell" if msg.startswith("dt:") else "plan"
