@@ -250,15 +250,7 @@ class ErrorBudget:
 
     def write_csv(self, path, t: float = 500.0) -> None:
         """The table at ``t`` as CSV into ``path`` (written atomically) or an open text file."""
-        rows = self.table(t)
-        if hasattr(path, "write"):
-            w = csv.DictWriter(path, fieldnames=list(rows[0].keys()))
-            w.writeheader()
-            for r in rows:
-                w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
-            return
-        with atomic_write(path, "w") as fh:
-            self.write_csv(fh, t)
+        _write_table_csv(self.table(t), path)
 
     def markdown(self, t: float = 500.0) -> str:
         rows = self.table(t)
@@ -371,6 +363,19 @@ AIDED_UNITS = {"R_B": ("m", "m", 1.0), "V_B": ("m/s", "mps", 1.0), "phi_B": ("°
                "accel_bias": ("µg", "ug", 1.0 / float(_core.micro_g(1.0)))}
 
 
+def _write_table_csv(rows: list[dict], path) -> None:
+    """Budget rows as CSV (floats to 10 significant digits) into ``path`` (written atomically) or an
+    open text file."""
+    if not hasattr(path, "write"):
+        with atomic_write(path, "w") as fh:
+            _write_table_csv(rows, fh)
+        return
+    w = csv.DictWriter(path, fieldnames=list(rows[0].keys()))
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
 def _nearest_output(tt: np.ndarray, t: float) -> int:
     """Index of the output time nearest to ``t`` [s] (ValueError naming t if beyond half a period)."""
     i = int(np.argmin(np.abs(tt - t)))
@@ -440,15 +445,7 @@ class AidedCovarianceResult:
 
     def write_csv(self, path, t: float | None = None) -> None:
         """The table at ``t`` as CSV into ``path`` (written atomically) or an open text file."""
-        rows = self.table(t)
-        if hasattr(path, "write"):
-            w = csv.DictWriter(path, fieldnames=list(rows[0].keys()))
-            w.writeheader()
-            for r in rows:
-                w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
-            return
-        with atomic_write(path, "w") as fh:
-            self.write_csv(fh, t)
+        _write_table_csv(self.table(t), path)
 
     def markdown(self, t: float | None = None) -> str:
         """The table at ``t`` as Markdown: the 3-D σ and the share of each aided state per term."""

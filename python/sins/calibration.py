@@ -754,6 +754,21 @@ def _numbers(v: Any, shape: tuple, source: str, key: str) -> np.ndarray:
     return a
 
 
+def _plan_section(doc: dict, key: str, known, cls, source, special: dict, default: tuple[str, str]):
+    """The plan file's [key] table as ``cls(**values)`` (``cls()`` without it): each value a quantity
+    of the dimension ``special[name]`` gives, else ``default`` ((dimension, what the error says is
+    expected)); errors name ``key.name`` (and the file)."""
+    if key not in doc:
+        return cls()
+    t = _check_keys(doc[key], known, source, key)
+    kw = {k: _quantity(v, special.get(k, default)[0], source, f"{key}.{k}", special.get(k, default)[1])
+          for k, v in t.items()}
+    try:
+        return cls(**kw)
+    except ValueError as exc:
+        raise ValueError(_where(source, f"{key}.{exc}")) from None
+
+
 def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> PlanFile:
     """A plan from TOML text (docs/calibration.md §7): ``[[positions]]`` entries, each with
     an orientation — ``euler_deg = [roll, pitch, yaw]`` (C_N_S = R_z(yaw)·R_y(pitch)·R_x(roll)) or
@@ -811,26 +826,11 @@ def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> P
     name = doc.get("name", Path(source).stem if source else "plan file")
     if not isinstance(name, str):
         raise ValueError(_where(source, f"name: expected a string, got {name!r}"))
-    site = Site()
-    if "site" in doc:
-        s = _check_keys(doc["site"], SITE_KEYS, source, "site")
-        kw = {k: _quantity(v, "length" if k == "height" else "angle", source, f"site.{k}",
-                           "a length (e.g. \"120 m\")" if k == "height" else "an angle (e.g. \"45 deg\")")
-              for k, v in s.items()}
-        try:
-            site = Site(**kw)
-        except ValueError as exc:
-            raise ValueError(_where(source, f"site.{exc}")) from None
-    fe = FixtureErrors()
-    if "fixture" in doc:
-        f = _check_keys(doc["fixture"], FIXTURE_KEYS, source, "fixture")
-        kw = {k: _quantity(v, "relative" if k == "rate_sigma" else "angle", source, f"fixture.{k}",
-                           "a relative σ (e.g. \"10 ppm\")" if k == "rate_sigma" else "an angle (e.g. \"10 arcsec\")")
-              for k, v in f.items()}
-        try:
-            fe = FixtureErrors(**kw)
-        except ValueError as exc:
-            raise ValueError(_where(source, f"fixture.{exc}")) from None
+    site = _plan_section(doc, "site", SITE_KEYS, Site, source,
+                         {"height": ("length", "a length (e.g. \"120 m\")")}, ("angle", "an angle (e.g. \"45 deg\")"))
+    fe = _plan_section(doc, "fixture", FIXTURE_KEYS, FixtureErrors, source,
+                       {"rate_sigma": ("relative", "a relative σ (e.g. \"10 ppm\")")},
+                       ("angle", "an angle (e.g. \"10 arcsec\")"))
     segments = static_plan(np.array(C), np.array(T), name, labels).segments if C else ()
     if "rate_table" in doc:
         rt = _check_keys(doc["rate_table"], RATE_TABLE_KEYS, source, "rate_table")
