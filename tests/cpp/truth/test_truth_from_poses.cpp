@@ -255,15 +255,15 @@ TEST_CASE("launch vehicle decimated to 10 Hz and refitted: orders, ideal mode, q
     // The order criterion of test_ideal_mode.cpp (p ∈ [1.8, 2.2]) and its 2× bounds: the refit's
     // errors equal the built-in truth's to 0.1 % (measured N = 1..4: 0.5310 / 1.2221 / 2.7319 /
     // 4.8466 mm, 1.671e-6 / 3.352e-6 / 7.530e-6 / 1.338e-5 m/s; attitude 2.3e-13 rad and below).
-    constexpr double kBoundR[5] = {0, 1.1e-3, 2.5e-3, 5.5e-3, 1.0e-2}, kBoundV[5] = {0, 3.5e-6, 7.0e-6, 1.5e-5, 2.7e-5};
+    constexpr double kRefitBoundR[5] = {0, 1.1e-3, 2.5e-3, 5.5e-3, 1.0e-2}, kRefitBoundV[5] = {0, 3.5e-6, 7.0e-6, 1.5e-5, 2.7e-5};
     const auto tr = refit(d.truth, 20, g, 200.0);
     REQUIRE(tr.size() == d.truth.size());
     NavErr e[5];
     for (int N = 1; N <= 4; ++N) {
       e[N] = ideal_increments(tr, g, N);
       INFO("N = " << N << ": dR " << e[N].R << " m, dV " << e[N].V << " m/s, dtheta " << e[N].theta << " rad");
-      CHECK(e[N].R < kBoundR[N]);
-      CHECK(e[N].V < kBoundV[N]);
+      CHECK(e[N].R < kRefitBoundR[N]);
+      CHECK(e[N].V < kRefitBoundV[N]);
       CHECK(e[N].theta < 1e-12);  // the bound (and reason) of the built-in truth's test
     }
     const double pR = std::log2(e[4].R / e[2].R), pV = std::log2(e[4].V / e[2].V);
