@@ -34,6 +34,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import _core
+from .io import read_table
 from .sensors import parse_quantity
 
 if sys.version_info >= (3, 11):
@@ -47,6 +48,8 @@ __all__ = [
     "segment_means", "nominal_means", "six_position_closed_form", "rate_table_closed_form", "TriadEstimate",
     "estimate", "ResidualCovariance", "residual_covariance", "calibrated", "PLAN_KEYS", "POSITION_KEYS", "SITE_KEYS",
     "FIXTURE_KEYS", "RATE_TABLE_KEYS", "PlanFile", "plan_from_toml", "load_plan", "plan_to_toml",
+    "CalibrationRun", "estimate_run", "simulate_calibration", "true_parameters", "LOG_COLUMNS",
+    "read_calibration_log",
 ]
 
 _AXES = "xyz"
@@ -696,6 +699,132 @@ def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.
         out.append(q)
     return tuple(out)
 
+
+
+# ---- one calibration run: estimates, their predicted σ and (simulated) the realization's truth ---------
+
+_ALL = ("bias", "scale_factor", "misalignment")
+
+
+@dataclass
+class CalibrationRun:
+    """One calibration estimated: per sensor (``'gyro'``, ``'accel'``) the :class:`TriadEstimate`
+    (``estimates``; a sensor with no groups estimated is absent), the measured segment ``means``
+    (P, 3) [unit], the predicted :class:`ResidualCovariance` (``predicted``; absent without the
+    sensor's SensorErrorParams) and, for a simulated run, the realization's true 12 parameters
+    (``truth``, :data:`PARAMETER_NAMES` order; empty for a recorded log)."""
+
+    plan: Plan
+    site: Site
+    dt: float
+    estimates: dict[str, TriadEstimate]
+    means: dict[str, np.ndarray]
+    predicted: dict[str, ResidualCovariance] = field(default_factory=dict)
+    truth: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def true_parameters(model) -> np.ndarray:
+    """The 12 true parameters (:data:`PARAMETER_NAMES` order) of the realization a started
+    ``SensorErrorModel`` draws: its turn-on bias, scale factor and the six misalignment elements."""
+    if not isinstance(model, _core.SensorErrorModel):
+        raise TypeError(f"model: expected a SensorErrorModel, got {type(model).__name__}")
+    M = np.asarray(model.misalignment, dtype=float)
+    return np.concatenate([np.asarray(model.turn_on_bias, dtype=float), np.asarray(model.scale_factor, dtype=float),
+                           [M[i, j] for i, j in _OFF]])
+
+
+def estimate_run(plan: Plan, site: Site, dt: float, samples: dict, form: str = "increment", params: dict | None = None,
+                 parameters: dict | None = None, fixture_errors: FixtureErrors | None = None) -> CalibrationRun:
+    """Estimate a calibration from measured ``samples`` {'gyro': (n, 3), 'accel': (n, 3)} (increments
+    [unit·s] or rates [unit] per ``form``) of ``plan`` at ``site`` sampled at ``dt`` [s]: the segment
+    means (:func:`segment_means`), :func:`estimate` per sensor with the groups ``parameters``
+    {sensor: groups} (default all three; empty: not estimated) and, for the sensors whose
+    SensorErrorParams ``params`` gives, the predicted :func:`residual_covariance` (with
+    ``fixture_errors``)."""
+    plan = _check_plan(plan)
+    params = params or {}
+    parameters = {"gyro": _ALL, "accel": _ALL} if parameters is None else parameters
+    run = CalibrationRun(plan, site, float(dt), {}, {})
+    for sensor in ("gyro", "accel"):
+        groups = parameters.get(sensor, ())
+        if not groups:
+            continue
+        if sensor not in samples:
+            raise ValueError(f"samples: no {sensor!r} samples")
+        means = segment_means(plan, samples[sensor], dt, form)
+        run.means[sensor] = means
+        run.estimates[sensor] = estimate(plan, site, means, sensor, groups)
+        if sensor in params:
+            run.predicted[sensor] = residual_covariance(plan, site, params[sensor], sensor, dt, groups, fixture_errors)
+    return run
+
+
+def simulate_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: int = 0, site: Site | None = None,
+                         dt: float = 0.005, fixture: Fixture | None = None, fixture_errors: FixtureErrors | None = None,
+                         gyro_parameters=_ALL, accel_parameters=_ALL) -> CalibrationRun:
+    """One realization of the IMU (``gyro``, ``accel``: SensorErrorParams, SI) through ``plan``: the
+    exact truth (:func:`plan_truth`, the true attitude perturbed by ``fixture``) corrupted by
+    ``SensorErrorModel`` with the streams (``seed``, ``realization``, sensor) — the same increments as
+    ``sins.sensors.corrupt`` — then :func:`estimate_run`, with the realization's true parameters
+    (:func:`true_parameters`) and the predicted σ (``fixture_errors``: the σ the prediction assumes)."""
+    site = Site() if site is None else site
+    truth = plan_truth(plan, site, dt, fixture)
+    samples, true = {}, {}
+    groups = {"gyro": gyro_parameters, "accel": accel_parameters}
+    for sensor, p, key in (("gyro", gyro, "dtheta_S"), ("accel", accel, "dv_S")):
+        if not isinstance(p, _core.SensorErrorParams):
+            raise TypeError(f"{sensor}: expected a SensorErrorParams, got {type(p).__name__}")
+        m = _core.SensorErrorModel(p, dt)
+        m.start_run(seed, realization, sensor)
+        samples[sensor] = m.corrupt_increments(truth[key])
+        true[sensor] = true_parameters(m)
+    run = estimate_run(plan, site, dt, samples, "increment", {"gyro": gyro, "accel": accel}, groups, fixture_errors)
+    run.truth = {s: true[s] for s in run.estimates}
+    return run
+
+
+
+#: The columns of a recorded calibration log (any order; others ignored): time [s] and the gyro and
+#: accelerometer increments [rad, m/s] or rates [rad/s, m/s²] in the IMU axes.
+LOG_COLUMNS = ("t", "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z")
+
+
+def read_calibration_log(path: str | os.PathLike, plan: Plan, dt: float) -> dict[str, np.ndarray]:
+    """A recorded calibration log (CSV with a header naming :data:`LOG_COLUMNS`; ``#`` comments and
+    blank lines skipped) checked against the time base of ``plan`` sampled at ``dt`` [s]: the rows
+    are the samples t_k = t_0 + k·dt (within 10⁻³·dt), one per sample of the plan (Σ dwell / dt).
+    Returns {'t' (n,), 'gyro' (n, 3), 'accel' (n, 3)}. ValueError ``FILE:LINE: ...`` naming the line
+    (and what was expected) for a missing column, a short row, a field not a finite number, a time
+    off the grid and a log longer or shorter than the plan."""
+    plan = _check_plan(plan)
+    counts = _check_dt(dt, plan)
+    n_plan = sum(counts)
+
+    def columns(header: list[str], line: int):
+        missing = [c for c in LOG_COLUMNS if c not in header]
+        if missing:
+            raise ValueError(f"{path}:{line}: the header lacks the column(s) {', '.join(missing)} "
+                             f"(expected {', '.join(LOG_COLUMNS)})")
+        return [(c, header.index(c)) for c in LOG_COLUMNS]
+
+    data, lines = read_table(path, columns)
+    bad = ~np.isfinite(data)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise ValueError(f"{path}:{lines[r]}: field {LOG_COLUMNS[c]}: {data[r, c]!r} is not a finite number")
+    t = data[:, 0]
+    off = np.abs(t - t[0] - np.arange(len(t)) * dt) > 1e-3 * dt
+    if off.any():
+        r = int(np.argmax(off))
+        raise ValueError(f"{path}:{lines[r]}: t = {t[r]!r} s, expected {t[0] + r * dt!r} s (sample {r} of the "
+                         f"{dt!r} s period from t = {t[0]!r} s): a gap or a different sample period")
+    if len(t) > n_plan:
+        raise ValueError(f"{path}:{lines[n_plan]}: sample {n_plan} (t = {t[n_plan]!r} s) past the plan's end: the plan "
+                         f"{plan.name!r} lasts {plan.duration!r} s = {n_plan} samples of {dt!r} s")
+    if len(t) < n_plan:
+        raise ValueError(f"{path}:{lines[-1]}: the log ends after {len(t)} samples (t = {t[-1]!r} s); the plan "
+                         f"{plan.name!r} lasts {plan.duration!r} s = {n_plan} samples of {dt!r} s")
+    return {"t": t, "gyro": data[:, 1:4], "accel": data[:, 4:7]}
 
 
 # ---- plan files (TOML) ---------------------------------------------------------------------------------

@@ -37,7 +37,8 @@ from .sensors import PARAM_FIELDS, UNITS, normalise_unit
 __all__ = [
     "FLIGHT_TERMS", "LAYOUTS", "PLAN_TERMS", "FlightCase", "through_the_flight", "flight_rows", "flight_markdown",
     "injection_3sigma", "ShortestPlan", "shortest_plan", "shortest_plan_rows", "shortest_plan_markdown",
-    "residual_rows", "residual_markdown", "sensor_set_toml", "plan_parameters",
+    "residual_rows", "residual_markdown", "sensor_set_toml", "plan_parameters", "parameter_unit",
+    "calibration_rows", "calibration_document", "position_residual_rows",
 ]
 
 #: The rows of Tables 2–3 a calibration changes: the systematic biases.
@@ -436,6 +437,67 @@ _UNIT = {("gyro", "bias"): ("gyro_rate", "deg/h"), ("accel", "bias"): ("accel_ra
 def _factor(sensor: str, group: str) -> tuple[float, str]:
     dim, unit = _UNIT[(sensor, group)]
     return UNITS[dim][normalise_unit(unit)], unit
+
+
+def parameter_unit(sensor: str, parameter: str) -> tuple[float, str]:
+    """(SI per datasheet unit, the unit) of one of :data:`sins.calibration.PARAMETER_NAMES` of a
+    sensor ('gyro' bias °/h, 'accel' bias µg; scale factor ppm; misalignment arcsec)."""
+    if sensor not in ("gyro", "accel"):
+        raise ValueError(f"sensor: must be 'gyro' or 'accel', got {sensor!r}")
+    if parameter not in _cal.PARAMETER_NAMES:
+        raise ValueError(f"parameter: expected one of {', '.join(_cal.PARAMETER_NAMES)}, got {parameter!r}")
+    return _factor(sensor, parameter.split("[", 1)[0])
+
+
+def calibration_rows(run: _cal.CalibrationRun) -> list[dict[str, Any]]:
+    """One row per sensor and estimated parameter of a :class:`sins.calibration.CalibrationRun`, in
+    datasheet units (:func:`parameter_unit`): ``estimate``, ``sigma`` (the predicted residual σ, when
+    the run has it) and, for a simulated run, ``true`` (the realization's value) and ``error``
+    (estimate − true)."""
+    if not isinstance(run, _cal.CalibrationRun):
+        raise TypeError(f"run: expected a sins.calibration.CalibrationRun, got {type(run).__name__}")
+    rows = []
+    for sensor, est in run.estimates.items():
+        pred, true = run.predicted.get(sensor), run.truth.get(sensor)
+        for idx, name in enumerate(_cal.PARAMETER_NAMES):
+            if not est.estimated[idx]:
+                continue
+            f, unit = parameter_unit(sensor, name)
+            row: dict[str, Any] = {"sensor": sensor, "parameter": name, "unit": unit, "estimate": float(est.theta[idx]) / f}
+            if true is not None:
+                row["true"] = float(true[idx]) / f
+                row["error"] = float(est.theta[idx] - true[idx]) / f
+            if pred is not None:
+                row["sigma"] = float(pred.sigma[idx]) / f
+            rows.append(row)
+    return rows
+
+
+def position_residual_rows(run: _cal.CalibrationRun) -> list[dict[str, Any]]:
+    """Per segment of the plan and sensor: the measured mean minus the model's mean after the
+    estimate (the fit's residuals), per axis in the bias unit (°/h, µg)."""
+    rows = []
+    for sensor, est in run.estimates.items():
+        f, unit = parameter_unit(sensor, "bias[x]")
+        for p, seg in enumerate(run.plan.segments):
+            rows.append({"sensor": sensor, "position": p, "name": seg.name, "unit": unit,
+                         **{f"residual_{a}": float(est.residuals[p, i]) / f for i, a in enumerate("xyz")}})
+    return rows
+
+
+def calibration_document(run: _cal.CalibrationRun, source: str = "") -> dict[str, Any]:
+    """The calibration file's content (``calibration.json``): the plan, the site, the sample period,
+    ``source`` (how the samples were obtained) and per sensor the estimated parameters
+    {name: {estimate, unit[, true, error][, sigma]}} as :func:`calibration_rows`."""
+    sensors: dict[str, Any] = {}
+    for r in calibration_rows(run):
+        sensors.setdefault(r["sensor"], {})[r["parameter"]] = {k: v for k, v in r.items()
+                                                               if k not in ("sensor", "parameter")}
+    return {"plan": run.plan.name, "positions": len(run.plan), "duration_s": run.plan.duration,
+            "sample_period_s": run.dt, "site": {"latitude_deg": math.degrees(run.site.latitude),
+                                                "height_m": run.site.height},
+            "source": source, "convention": "x~ = (I + diag(k) + M) x + b; M[i,j] sensor axis i to body axis j",
+            "sensors": sensors}
 
 
 def residual_rows(gyro, accel, plan: _cal.Plan, site: _cal.Site | None = None, dt: float = _montecarlo.PAPER_T0,

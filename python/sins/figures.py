@@ -5,7 +5,8 @@
                              σ(t) against σ_WN·√(T0·t) (paper Fig. 5, eq. 12);
 - ``fig6_gyro_terms.png``    σ(t) of position, velocity, attitude for each gyro term (paper Fig. 6 a–c);
 - ``fig7_accel_terms.png``   the same for the accelerometer terms (not in the paper);
-- ``fig_trajectory.png``     the trajectory overview (sins.trajectory.plot_trajectory).
+- ``fig_trajectory.png``     the trajectory overview (sins.trajectory.plot_trajectory);
+- ``calibration.png``        a calibration run (``python -m sins calibrate``, :func:`figure_calibration`).
 """
 from __future__ import annotations
 
@@ -16,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from . import calibration as _cal
+from . import calibration_flight as _calflight
 from . import seed_paper as _paper
 from .alignment import plot_comparison
 from .injection import plot_injection
@@ -24,7 +27,7 @@ from .plotting import MAX_CURVE_POINTS, band, decimation_enabled, line, minmax_i
 from .trajectory import plot_trajectory_png
 
 __all__ = ["make_figures", "start_figures", "start_pool", "FigurePool", "figure_workers", "minmax_indices",
-           "figure_ideal", "figure_eq12", "figure_terms"]
+           "figure_ideal", "figure_eq12", "figure_terms", "figure_calibration"]
 
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 _RAD2DEG = 180.0 / math.pi
@@ -48,6 +51,62 @@ def _figure(rows: int, cols: int, size: tuple[float, float], **adjust: float):
     fig.subplots_adjust(**{"left": 0.07, "right": 0.98, "bottom": 0.12, "top": 0.85, "wspace": 0.3,
                            "hspace": 0.45, **adjust})
     return fig, axes
+
+
+_GROUP_TITLES = {"bias": "bias", "scale_factor": "scale factor", "misalignment": "misalignment"}
+
+
+def figure_calibration(run: _cal.CalibrationRun):
+    """A calibration run (:class:`sins.calibration.CalibrationRun`): per sensor (rows) and parameter
+    group (columns) estimated − true with the predicted ±σ as error bars (a recorded log, without
+    truth: the estimate ± σ), datasheet units; the bottom row, per sensor, the per-position residuals
+    (measured segment mean − the model's mean after the estimate, per axis, in the bias unit)."""
+    if not isinstance(run, _cal.CalibrationRun):
+        raise TypeError(f"run: expected a sins.calibration.CalibrationRun, got {type(run).__name__}")
+    sensors = list(run.estimates)
+    rows = _calflight.calibration_rows(run)
+    fig, axes = _figure(len(sensors) + 1, 3, (13.0, 3.1 * (len(sensors) + 1)), bottom=0.07, top=0.92,
+                        hspace=0.75, left=0.08)
+    truth = bool(run.truth)
+    what = "estimated − true" if truth else "estimate"
+    fig.suptitle(f"Calibration '{run.plan.name}' ({len(run.plan)} segments, {run.plan.duration:g} s): {what} "
+                 "with the predicted ±σ; per-position residuals")
+    for r, sensor in enumerate(sensors):
+        for c, group in enumerate(_GROUP_TITLES):
+            ax = axes[r, c]
+            sel = [x for x in rows if x["sensor"] == sensor and x["parameter"].startswith(group)]
+            if not sel:
+                ax.set_axis_off()
+                ax.set_title(f"{sensor} {_GROUP_TITLES[group]}: not estimated", fontsize=9)
+                continue
+            y = np.array([x["error" if truth else "estimate"] for x in sel])
+            err = np.array([x.get("sigma", np.nan) for x in sel])
+            pos = np.arange(len(sel))
+            ax.errorbar(pos, y, yerr=None if np.isnan(err).all() else err, fmt="o", capsize=4, color="tab:blue",
+                        label="±σ predicted")
+            ax.axhline(0.0, color="0.5", lw=0.8)
+            ax.set_xticks(pos, [x["parameter"].split("[", 1)[1].rstrip("]") for x in sel])
+            ax.set_title(f"{sensor} {_GROUP_TITLES[group]}", fontsize=10)
+            ax.set_ylabel(f"{what} [{sel[0]['unit']}]", fontsize=9)
+            ax.grid(alpha=0.3)
+    res = _calflight.position_residual_rows(run)
+    for c in range(3):
+        ax = axes[len(sensors), c]
+        if c >= len(sensors):
+            ax.set_axis_off()
+            continue
+        sensor = sensors[c]
+        sel = [x for x in res if x["sensor"] == sensor]
+        pos = np.arange(len(sel))
+        for i, a in enumerate("xyz"):
+            ax.plot(pos, [x[f"residual_{a}"] for x in sel], "o-", ms=3, lw=0.8, color=_AXIS_COLORS[i], label=a)
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_xlabel("position (segment of the plan)", fontsize=9)
+        ax.set_ylabel(f"measured − model [{sel[0]['unit']}]", fontsize=9)
+        ax.set_title(f"{sensor}: per-position residuals after the estimate", fontsize=10)
+        ax.legend(fontsize=8, ncol=3)
+        ax.grid(alpha=0.3)
+    return fig
 
 
 def figure_ideal(job: Any):

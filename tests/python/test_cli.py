@@ -123,6 +123,9 @@ BAD_INPUTS = [
     ("calibrate --require-perigee 15 --require-inclination 0.05 --dwell 1 --out {tmp}/c", "--dwell"),
     ("calibrate --plan six --imu bogus --out {tmp}/c", "--imu"),
     ("calibrate --plan six --runs 1 --out {tmp}/c", "--runs"),
+    ("calibrate --plan six --log {tmp}/missing.csv --out {tmp}/c", "--log"),
+    ("calibrate --plan six --log-form slope --out {tmp}/c", "--log-form"),
+    ("calibrate --require-perigee 15 --require-inclination 0.05 --log {tmp}/x.csv --out {tmp}/c", "--log"),
     ("calibrate --plan six --out /proc/forbidden", "--out"),
     ("calibrate --plan six --out {tmp}/file.txt/sub", "--out"),
     ("emulate --to 127.0.0.1:9 --format vn100", "--format"),
@@ -215,7 +218,8 @@ def test_calibrate_writes_the_residuals_the_sensor_set_and_the_flight(tmp_path, 
 
     out = tmp_path / "c"
     assert main(["calibrate", "--plan", "eighteen", "--dwell", "20", "--runs", "4", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["flight.csv", "flight.md", "plan.toml", "residual_sensors.toml",
+    assert sorted(p.name for p in out.iterdir()) == ["calibration.csv", "calibration.json", "calibration.png",
+                                                     "flight.csv", "flight.md", "plan.toml", "residual_sensors.toml",
                                                      "residuals.csv", "residuals.md"]
     g2, a2 = cal.calibrated(sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005), cal.eighteen_position(20.0),
                             gyro_parameters=("bias",))

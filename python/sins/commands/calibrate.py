@@ -1,6 +1,14 @@
 """``python -m sins calibrate --plan six|twelve|eighteen|FILE.toml [--dwell S] [--imu PRESET|FILE.toml]
 --out DIR``: a calibration plan's residual errors and what they leave of the flight
-(:mod:`sins.calibration`, :mod:`sins.calibration_flight`; docs/calibration.md §6–§7).
+(:mod:`sins.calibration`, :mod:`sins.calibration_flight`; docs/calibration.md §6–§7, §9).
+
+Every run of a plan also simulates one realization of the IMU through it (``--seed``,
+``--realization``), estimates, and writes the calibration file ``calibration.json``/``.csv``
+(per parameter the estimate, the realization's true value, estimate − true and the predicted σ, in
+datasheet units) and the figure ``calibration.png``. With ``--log FILE`` the samples come from a
+recorded calibration log instead (CSV ``t, gyro_x, …, accel_z``, ``--log-form increment|rate``, its
+time base checked against the plan): ``calibration.json``/``.csv``/``.png`` without true values,
+``residuals.csv``/``.md`` (the σ predicted for ``--imu``) and ``plan.toml``.
 
 Writes into DIR: ``residuals.csv``/``.md`` (per estimated parameter the residual σ in datasheet
 units, its white-noise, random-walk and fixture parts, and the σ before), ``residual_sensors.toml``
@@ -15,8 +23,8 @@ import argparse
 import math
 from pathlib import Path
 
-from .. import calibration, calibration_flight, montecarlo, trajectory
-from ..io import atomic_write, make_output_dir, write_csv, write_text
+from .. import calibration, calibration_flight, figures, montecarlo, trajectory
+from ..io import atomic_write, dumps_json, make_output_dir, save_figure, write_csv, write_text
 from ..sensors import params_from_state
 from ..study.schema import SET_PRESETS
 from .common import ArgumentError, int_at_least, nonneg_int, output_dir, positive_float, sensor_set
@@ -41,7 +49,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output folder (created, with its parents, if needed)")
     parser.add_argument("--runs", type=int_at_least(2), default=30,
                         help="Monte Carlo realizations beside the covariance (default 30, the paper's)")
-    parser.add_argument("--seed", type=nonneg_int, default=1, help="Monte Carlo seed (default 1)")
+    parser.add_argument("--seed", type=nonneg_int, default=1,
+                        help="seed of the Monte Carlo and of the simulated calibration run (default 1)")
+    parser.add_argument("--realization", type=nonneg_int, default=0,
+                        help="realization of the IMU drawn for the simulated calibration run (default 0)")
+    parser.add_argument("--log", default=None, metavar="FILE.csv",
+                        help="estimate from a recorded calibration log (CSV with the columns "
+                             f"{', '.join(calibration.LOG_COLUMNS)}; its samples the plan's, at the 0.005 s period) "
+                             "instead of simulating the plan")
+    parser.add_argument("--log-form", choices=("increment", "rate"), default="increment",
+                        help="the log's samples: increments [rad, m/s] per sample (default) or rates [rad/s, m/s²]")
     parser.add_argument("--threads", type=nonneg_int, default=0, help="C++ threads (0 = all cores)")
     parser.add_argument("--require-perigee", type=positive_float, default=None, metavar="KM",
                         help="search the shortest plan meeting 3σ h_perigee <= KM (with --require-inclination)")
@@ -68,6 +85,8 @@ def validate(args: argparse.Namespace) -> None:
     imu = sensor_set(args.imu, "--imu")
     args.gyro, args.accel = params_from_state(imu["gyro"]), params_from_state(imu["accel"])
     args.site, args.fixture_errors, args.plan_obj, args.layouts = calibration.Site(), None, None, None
+    if args.search and args.log is not None:
+        raise ArgumentError("--log", "not with the shortest-plan search")
     if args.search:
         if args.plan is not None and args.plan not in PLAN_PRESETS:
             raise ArgumentError("--plan", f"the search runs over the layouts {', '.join(PLAN_PRESETS)}, not a plan file")
@@ -82,6 +101,7 @@ def validate(args: argparse.Namespace) -> None:
         args.plan_obj = calibration_flight.LAYOUTS[args.plan](DEFAULT_DWELL if args.dwell is None else args.dwell)
         _check_whole_samples(args.plan_obj, dt, None)
         args.gyro_parameters, args.accel_parameters = calibration_flight.plan_parameters(args.plan_obj)
+        _read_log(args, dt)
         return
     path = Path(args.plan).expanduser()
     if not path.is_file():
@@ -95,6 +115,41 @@ def validate(args: argparse.Namespace) -> None:
                                args.gyro_parameters, args.accel_parameters)
     except ValueError as exc:
         raise ArgumentError("--plan", f"{path}: {exc}") from None
+    _read_log(args, dt)
+
+
+def _read_log(args: argparse.Namespace, dt: float) -> None:
+    """--log read and checked against the plan's time base now (before any work)."""
+    args.log_samples = None
+    if args.log is None:
+        return
+    path = Path(args.log).expanduser()
+    if not path.is_file():
+        raise ArgumentError("--log", f"no such file: {args.log!r}")
+    try:
+        args.log_samples = calibration.read_calibration_log(path, args.plan_obj, dt)
+    except ValueError as exc:
+        raise ArgumentError("--log", str(exc)) from None
+
+
+def _calibration_run(args: argparse.Namespace, dt: float):
+    groups = {"gyro": args.gyro_parameters, "accel": args.accel_parameters}
+    if args.log_samples is not None:
+        run = calibration.estimate_run(args.plan_obj, args.site, dt, args.log_samples, args.log_form,
+                                       {"gyro": args.gyro, "accel": args.accel}, groups, args.fixture_errors)
+        return run, f"recorded log {args.log} ({args.log_form}s)"
+    run = calibration.simulate_calibration(args.plan_obj, args.gyro, args.accel, args.seed, args.realization,
+                                           args.site, dt, None, args.fixture_errors, args.gyro_parameters,
+                                           args.accel_parameters)
+    return run, (f"simulated: IMU {args.imu}, seed {args.seed}, realization {args.realization}, "
+                 "SensorErrorModel streams (seed, realization, sensor), perfect fixture")
+
+
+def _write_calibration(out: Path, run, source: str) -> list[str]:
+    write_text(out / "calibration.json", dumps_json(calibration_flight.calibration_document(run, source)) + "\n")
+    write_csv(out / "calibration.csv", calibration_flight.calibration_rows(run))
+    save_figure(figures.figure_calibration(run), out / "calibration.png")
+    return ["calibration.json", "calibration.csv", "calibration.png"]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -118,10 +173,22 @@ def run(args: argparse.Namespace) -> int:
     plan = args.plan_obj
     groups = {"gyro_parameters": args.gyro_parameters, "accel_parameters": args.accel_parameters}
     rows = calibration_flight.residual_rows(args.gyro, args.accel, plan, args.site, dt, args.fixture_errors, **groups)
+    run, source = _calibration_run(args, dt)
+    res_md = calibration_flight.residual_markdown(rows, plan)
+    if args.log_samples is not None:
+        out = make_output_dir(args.out, "--out")
+        names = _write_calibration(out, run, source)
+        write_csv(out / "residuals.csv", rows)
+        with atomic_write(out / "residuals.md", "w") as fh:
+            fh.write("# Calibration residuals\n\n" + res_md)
+        write_text(out / "plan.toml", calibration.plan_to_toml(plan, args.site, args.fixture_errors))
+        print(res_md)
+        names += ["residuals.csv", "residuals.md", "plan.toml"]
+        print("calibrate: wrote " + ", ".join(str(out / n) for n in names))
+        return 0
     cases = calibration_flight.through_the_flight([plan], args.gyro, args.accel, truth, runs=args.runs, seed=args.seed,
                                                   site=args.site, dt=dt, fixture_errors=args.fixture_errors,
                                                   threads=args.threads, **groups)
-    res_md = calibration_flight.residual_markdown(rows, plan)
     flight_md = calibration_flight.flight_markdown(cases)
     comment = (f"The sensor set after the calibration plan {plan.name!r} ({len(plan)} positions, {plan.duration:g} s)\n"
                f"of the IMU {args.imu} (python -m sins calibrate): residual bias, scale-factor and misalignment σ,\n"
@@ -140,8 +207,9 @@ def run(args: argparse.Namespace) -> int:
                  f"{float(truth['t'][-1]):g} s; σ per axis pooled √(Σσ²/3); Monte Carlo {args.runs} runs, seed "
                  f"{args.seed}, its 95 % χ² interval; 3σ = 3 × RMS.\n\n" + flight_md)
     write_text(out / "plan.toml", plan_toml)
+    names = ["residuals.csv", "residuals.md", "residual_sensors.toml", "flight.csv", "flight.md", "plan.toml"]
+    names += _write_calibration(out, run, source)
     print(res_md)
     print(flight_md)
-    names = ["residuals.csv", "residuals.md", "residual_sensors.toml", "flight.csv", "flight.md", "plan.toml"]
     print("calibrate: wrote " + ", ".join(str(out / n) for n in names))
     return 0
