@@ -811,19 +811,19 @@ def read_calibration_log(path: str | os.PathLike, plan: Plan, dt: float) -> dict
     bad = ~np.isfinite(data)
     if bad.any():
         r, c = np.argwhere(bad)[0]
-        raise ValueError(f"{path}:{lines[r]}: field {LOG_COLUMNS[c]}: {data[r, c]!r} is not a finite number")
+        raise ValueError(f"{path}:{lines[r]}: field {LOG_COLUMNS[c]}: {float(data[r, c])!r} is not a finite number")
     t = data[:, 0]
     off = np.abs(t - t[0] - np.arange(len(t)) * dt) > 1e-3 * dt
     if off.any():
         r = int(np.argmax(off))
-        raise ValueError(f"{path}:{lines[r]}: t = {t[r]!r} s, expected {t[0] + r * dt!r} s (sample {r} of the "
-                         f"{dt!r} s period from t = {t[0]!r} s): a gap or a different sample period")
+        raise ValueError(f"{path}:{lines[r]}: t = {float(t[r]):.9g} s, expected {float(t[0] + r * dt):.9g} s (sample {r} "
+                         f"of the {dt:g} s period from t = {float(t[0]):.9g} s): a gap or a different sample period")
     if len(t) > n_plan:
-        raise ValueError(f"{path}:{lines[n_plan]}: sample {n_plan} (t = {t[n_plan]!r} s) past the plan's end: the plan "
-                         f"{plan.name!r} lasts {plan.duration!r} s = {n_plan} samples of {dt!r} s")
+        raise ValueError(f"{path}:{lines[n_plan]}: sample {n_plan} (t = {float(t[n_plan]):.9g} s) past the plan's end: "
+                         f"the plan {plan.name!r} lasts {plan.duration:g} s = {n_plan} samples of {dt:g} s")
     if len(t) < n_plan:
-        raise ValueError(f"{path}:{lines[-1]}: the log ends after {len(t)} samples (t = {t[-1]!r} s); the plan "
-                         f"{plan.name!r} lasts {plan.duration!r} s = {n_plan} samples of {dt!r} s")
+        raise ValueError(f"{path}:{lines[-1]}: the log ends after {len(t)} samples (t = {float(t[-1]):.9g} s); the plan "
+                         f"{plan.name!r} lasts {plan.duration:g} s = {n_plan} samples of {dt:g} s")
     return {"t": t, "gyro": data[:, 1:4], "accel": data[:, 4:7]}
 
 
