@@ -3,7 +3,8 @@
 // Δv as int32 with LSBs 2^-31 rad and 2^-26 m/s, CRC-32) from a UDP socket or from a file of
 // frames, checks them (size, sync, CRC, counter gaps, repeats, frozen payload, lateness), runs
 // sins::Mechanization<double> on the increments and prints (and optionally sends over UDP) its
-// navigation solution every --every frames. It is meant to be copied into flight software.
+// navigation solution every --every frames (--send: as a binary `sinsnav100` datagram, below).
+// It is meant to be copied into flight software.
 //
 //   flight_loop (--file FRAMES.bin | --udp [HOST:]PORT) --init t,qw,qx,qy,qz,Vx,Vy,Vz,Rx,Ry,Rz
 //               [--every N] [--send HOST:PORT] [--frames N] [--idle-timeout S] [--late-us US]
@@ -125,6 +126,31 @@ inline FrameError decode(const std::uint8_t* p, std::size_t n, Frame& f) noexcep
   return FrameError::ok;
 }
 
+// The solution message `sinsnav100` (docs/hil.md §6; sins.hil.decode_solution): 100 bytes,
+// little-endian: sync 0x4E534853 ("SHSN"), the counter of the frame just stepped (uint32), then
+// eleven IEEE-754 doubles t, R_B x y z, V_B x y z, q_B_S w x y z (the base frame B of
+// sins::NavState: the mechanization's own state, bit for bit), then the CRC-32 of bytes 0-95.
+constexpr std::size_t kSolutionSize = 100;
+constexpr std::uint32_t kSolutionSync = 0x4E534853u;
+
+inline void put_u32(std::uint8_t* p, std::uint32_t v) noexcept {
+  for (int i = 0; i < 4; ++i) p[i] = std::uint8_t(v >> (8 * i));
+}
+inline void put_f64(std::uint8_t* p, double x) noexcept {
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  for (int i = 0; i < 8; ++i) p[i] = std::uint8_t(u >> (8 * i));
+}
+
+inline void encode_solution(std::uint32_t k, const sins::NavState<double>& x, std::uint8_t* p) noexcept {
+  put_u32(p, kSolutionSync);
+  put_u32(p + 4, k);
+  const double v[11] = {x.t, x.R_B.x(), x.R_B.y(), x.R_B.z(), x.V_B.x(), x.V_B.y(), x.V_B.z(),
+                        x.q_B_S.w(), x.q_B_S.x(), x.q_B_S.y(), x.q_B_S.z()};
+  for (int i = 0; i < 11; ++i) put_f64(p + 8 + 8 * i, v[i]);
+  put_u32(p + 96, crc32(p, 96));
+}
+
 struct Options {
   const char* file{nullptr};
   const char* udp{nullptr};
@@ -137,7 +163,7 @@ struct Options {
   double init[11]{0, 1, 0, 0, 0, 0, 0, 0, 0, 6371000.0, 0};
 };
 
-/// One line to stdout (static buffer) and, when a solution socket is open, as a datagram.
+/// Lines to stdout (static buffer); solution messages to the solution socket, when one is open.
 class Output {
  public:
   void set_socket(int fd, const sockaddr_storage& to, socklen_t len) noexcept {
@@ -145,9 +171,10 @@ class Output {
     to_ = to;
     len_ = len;
   }
-  void line(const char* text, bool send) noexcept {
-    std::fputs(text, stdout);
-    if (send && fd_ >= 0) (void)::sendto(fd_, text, std::strlen(text), 0, reinterpret_cast<const sockaddr*>(&to_), len_);
+  void line(const char* text) noexcept { std::fputs(text, stdout); }
+  /// One solution message (kSolutionSize bytes) to the solution socket, when one is open.
+  void datagram(const std::uint8_t* p, std::size_t n) noexcept {
+    if (fd_ >= 0) (void)::sendto(fd_, p, n, 0, reinterpret_cast<const sockaddr*>(&to_), len_);
   }
 
  private:
@@ -183,28 +210,28 @@ class FlightLoop {
     if (e != FrameError::ok) {
       ++counts_.rejected;
       std::snprintf(buf, sizeof buf, "fault %s frame=%" PRIu32 " bytes=%zu\n", to_string(e), f.counter, n);
-      out_.line(buf, false);
+      out_.line(buf);
       return 0;
     }
     if (have_last_) {
       if (f.counter == last_.counter) {
         ++counts_.duplicate;
         std::snprintf(buf, sizeof buf, "fault duplicate frame=%" PRIu32 "\n", f.counter);
-        out_.line(buf, false);
+        out_.line(buf);
         return 0;
       }
       if (std::int32_t(f.counter - last_.counter) < 0) {  // modular: counters wrap at 2^32
         ++counts_.out_of_order;
         std::snprintf(buf, sizeof buf, "fault out_of_order frame=%" PRIu32 " after=%" PRIu32 "\n", f.counter,
                       last_.counter);
-        out_.line(buf, false);
+        out_.line(buf);
         return 0;
       }
     }
     if (arrival_ns >= 0) check_late(f, arrival_ns);
     if (f.status & (kStatusDthetaSaturated | kStatusDvSaturated)) {
       std::snprintf(buf, sizeof buf, "fault saturated frame=%" PRIu32 " status=0x%08" PRIx32 "\n", f.counter, f.status);
-      out_.line(buf, false);
+      out_.line(buf);
     }
     // Frozen: the six payload words equal to the previous frame's (reported at the first repeat).
     const bool same = have_last_ && std::memcmp(f.dtheta, last_.dtheta, sizeof f.dtheta) == 0 &&
@@ -212,7 +239,7 @@ class FlightLoop {
     if (same && !in_frozen_run_) {
       ++counts_.frozen;
       std::snprintf(buf, sizeof buf, "fault frozen frame=%" PRIu32 "\n", f.counter);
-      out_.line(buf, false);
+      out_.line(buf);
     }
     in_frozen_run_ = same;
     // Counter gap: hold the last good increment over each missing frame (the policy above).
@@ -220,14 +247,14 @@ class FlightLoop {
     const std::uint32_t gap = f.counter - expected;
     if (gap > std::uint32_t(opt_.max_hold)) {
       std::snprintf(buf, sizeof buf, "fault drop frame=%" PRIu32 " count=%" PRIu32 " exceeds --max-hold\n", expected, gap);
-      out_.line(buf, false);
+      out_.line(buf);
       return 3;
     }
     const std::uint64_t tag0 = have_last_ ? last_.time_ns : std::uint64_t(0);
     const double dt = double(f.time_ns - tag0) * 1e-9 / double(gap + 1u);
     for (std::uint32_t j = 0; j < gap; ++j) {
       std::snprintf(buf, sizeof buf, "fault drop frame=%" PRIu32 "\n", expected + j);
-      out_.line(buf, false);
+      out_.line(buf);
       ++counts_.held;
       if (const int rc = step(last_, dt, expected + j)) return rc;
     }
@@ -244,7 +271,7 @@ class FlightLoop {
                   "summary frames=%ld held=%ld rejected=%ld duplicate=%ld out_of_order=%ld late=%ld frozen=%ld\n",
                   counts_.good, counts_.held, counts_.rejected, counts_.duplicate, counts_.out_of_order, counts_.late,
                   counts_.frozen);
-    out_.line(buf, false);
+    out_.line(buf);
   }
 
   long frames_seen() const noexcept { return counts_.good; }
@@ -257,7 +284,7 @@ class FlightLoop {
     char buf[512];
     if (s != sins::Status::ok) {
       std::snprintf(buf, sizeof buf, "fault step frame=%" PRIu32 " status=%s\n", k, sins::to_string(s));
-      out_.line(buf, false);
+      out_.line(buf);
       return 4;
     }
     ++steps_;
@@ -267,7 +294,10 @@ class FlightLoop {
                     "nav %" PRIu32 " %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", k, x.t,
                     x.R_B.x(), x.R_B.y(), x.R_B.z(), x.V_B.x(), x.V_B.y(), x.V_B.z(), x.q_B_S.w(), x.q_B_S.x(),
                     x.q_B_S.y(), x.q_B_S.z());
-      out_.line(buf, true);
+      out_.line(buf);
+      std::uint8_t msg[kSolutionSize];
+      encode_solution(k, x, msg);
+      out_.datagram(msg, sizeof msg);
     }
     return 0;
   }
@@ -286,7 +316,7 @@ class FlightLoop {
       char buf[128];
       std::snprintf(buf, sizeof buf, "fault late frame=%" PRIu32 " by_us=%.0f\n", f.counter,
                     double(arrival_ns - expected) * 1e-3);
-      out_.line(buf, false);
+      out_.line(buf);
     } else if (arrival_ns - expected < 0) {
       arrival0_ += arrival_ns - expected;  // an earlier arrival: the tightest baseline so far
     }

@@ -29,6 +29,12 @@ sensor error model: the library's range term (|x̃| ≤ range·T0) and quantisat
 the residual carried, the IMU's own quantiser) act first, in ``sins.corrupt``; the frame then rounds
 the result to its LSB. Where q is set it should be a multiple of the LSB (then the second rounding
 changes the value by at most one ulp-level amount, far below the LSB).
+
+The solution message ``sinsnav100`` (100 bytes, little-endian), what the reference flight loop
+sends back (docs/hil.md §6): uint32 sync :data:`SOLUTION_SYNC` = 0x4E534853 (``"SHSN"``), uint32
+the counter of the frame just stepped, eleven float64 t [s], R_B x y z [m], V_B x y z [m/s],
+q_B_S w x y z (the base frame B of the mechanization's ``NavState``, bit for bit), uint32 CRC-32 of
+bytes 0–95.
 """
 from __future__ import annotations
 
@@ -43,13 +49,18 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from . import sensors
+from . import _core, sensors
+from .io import save_figure
+from .replay import compare_reference
+from .trajectory import truth_base_frame
 
 __all__ = [
     "FORMATS", "SYNC", "FRAME_SIZE", "DTHETA_LSB", "DV_LSB", "STATUS_DTHETA_SATURATED", "STATUS_DV_SATURATED",
     "INT32_MIN", "INT32_MAX", "FAULT_KINDS", "Frame", "Fault", "Send", "Sent", "crc32", "encode_frame",
     "decode_frame", "quantize", "frames_from_increments", "frames_from_realization", "realization_increments",
     "parse_fault", "schedule", "frame_period_ns", "pace", "udp_sender", "RATE_RANGE", "random_overshoot_clock",
+    "SOLUTION_SYNC", "SOLUTION_SIZE", "Solution", "encode_solution", "decode_solution", "udp_receiver",
+    "drain", "fault_frames", "loop_errors", "loop_error_rows", "plot_loop_errors",
 ]
 
 #: Frame formats known to :func:`encode_frame` (``python -m sins emulate --format``).
@@ -381,3 +392,200 @@ def random_overshoot_clock(seed: int, max_overshoot_ns: int, tick_ns: int = 1_00
 
     return clock, sleep
 
+
+
+# ---- closing the loop: the returned solution ---------------------------------------------------
+SOLUTION_SYNC = 0x4E534853
+SOLUTION_SIZE = 100
+_SOLUTION = struct.Struct("<II11d")
+assert _SOLUTION.size + _CRC.size == SOLUTION_SIZE
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One decoded solution message: the ``counter`` of the last frame the loop stepped, its time
+    ``t`` [s] and state ``R_B`` [m], ``V_B`` [m/s] (3 floats each), ``q_B_S`` (w, x, y, z) in the
+    base frame B (module docstring)."""
+
+    counter: int
+    t: float
+    R_B: tuple[float, float, float]
+    V_B: tuple[float, float, float]
+    q_B_S: tuple[float, float, float, float]
+
+
+def encode_solution(sol: Solution) -> bytes:
+    """The 100 bytes of ``sol`` (what ``flight_loop.cpp`` sends; for tests and other loops)."""
+    body = _SOLUTION.pack(SOLUTION_SYNC, int(sol.counter) & 0xFFFFFFFF, float(sol.t), *map(float, sol.R_B),
+                          *map(float, sol.V_B), *map(float, sol.q_B_S))
+    return body + _CRC.pack(crc32(body))
+
+
+def decode_solution(data: bytes) -> Solution:
+    """The :class:`Solution` of 100 bytes; ValueError naming ``solution`` (size, sync or CRC)."""
+    data = bytes(data)
+    if len(data) != SOLUTION_SIZE:
+        raise ValueError(f"solution: size {len(data)} bytes, expected {SOLUTION_SIZE}")
+    sync, counter, *x = _SOLUTION.unpack_from(data)
+    if sync != SOLUTION_SYNC:
+        raise ValueError(f"solution: sync word 0x{sync:08X}, expected 0x{SOLUTION_SYNC:08X}")
+    (crc,) = _CRC.unpack_from(data, _SOLUTION.size)
+    if crc != crc32(data[:_SOLUTION.size]):
+        raise ValueError(f"solution {counter}: CRC 0x{crc:08X} does not match")
+    return Solution(counter, x[0], tuple(x[1:4]), tuple(x[4:7]), tuple(x[7:11]))  # type: ignore[arg-type]
+
+
+def udp_receiver(host: str, port: int) -> socket.socket:
+    """A non-blocking UDP socket bound to ``host:port`` (for the returned solutions; :func:`drain`
+    reads it between frames); OSError (e.g. ``EADDRINUSE``) is the caller's to report."""
+    infos = socket.getaddrinfo(host, port, type=socket.SOCK_DGRAM)
+    family, _, _, _, addr = infos[0]
+    sock = socket.socket(family, socket.SOCK_DGRAM)
+    try:
+        sock.bind(addr)
+    except OSError:
+        sock.close()
+        raise
+    sock.setblocking(False)
+    return sock
+
+
+def drain(sock: socket.socket, into: list[bytes], max_bytes: int = 2048) -> int:
+    """Append every datagram waiting on the non-blocking ``sock`` to ``into`` without waiting;
+    returns how many were read. Decoding is left for after the stream."""
+    n = 0
+    while True:
+        try:
+            into.append(sock.recv(max_bytes))
+        except (BlockingIOError, InterruptedError):
+            return n
+        except ConnectionRefusedError:  # an ICMP error queued on the socket: nothing to read
+            continue
+        n += 1
+
+
+def fault_frames(faults: Iterable[Fault], period_ns: int) -> list[tuple[int, str]]:
+    """(frame, label) of every frame a fault touches, in frame order: ``drop@k``, ``duplicate@k``,
+    ``late@k``, ``crc@k`` one frame each, ``freeze@k:N`` the frames k … k+N−1 (label ``freeze@j``)."""
+    out = []
+    for f in faults:
+        k = f.frame_index(period_ns)
+        span = int(f.value or 1) if f.kind == "freeze" else 1
+        out.extend((j, f"{f.kind}@{j}") for j in range(k, k + span))
+    return sorted(out)
+
+
+def _earth(frame: Any, R_B: Any, V_B: Any, q_B_S: Any, t: Any) -> dict[str, np.ndarray]:
+    e = frame.earth_from_base(np.asarray(R_B, dtype=float), np.asarray(V_B, dtype=float),
+                              np.asarray(q_B_S, dtype=float), np.asarray(t, dtype=float))
+    return {"t": np.asarray(t, dtype=float), "lat_deg": np.degrees(e["lat"]),
+            "lon_deg": (np.degrees(e["lon"]) + 180.0) % 360.0 - 180.0, "height_m": e["height"],
+            "v_ned": e["v_ned"], "rpy_deg": np.degrees(e["rpy"])}
+
+
+def loop_errors(solutions: Sequence[Solution], truth: Any, faults: Iterable[Fault] = (),
+                period_ns: int | None = None, time_tolerance: float = 1e-6) -> dict[str, Any]:
+    """Navigation errors of the returned ``solutions`` against ``truth``, as ``python -m sins
+    replay`` reports them (:func:`sins.replay.compare_reference`: err_north_m, err_east_m,
+    err_down_m, err_horizontal_m, err_vertical_m, err_v_ned (n, 3) [m/s], err_rpy_deg (n, 3)) and
+    phi_B_rad (n, 3), the attitude error as a small rotation in B (``attitude_error_B``),
+    both states taken to Earth terms through the truth's base frame
+    (:func:`sins.trajectory.truth_base_frame`) at the solution's time. The truth sample of solution
+    counter k is k + 1 (frame k ends at t[k+1]); its time must equal the solution's within
+    ``time_tolerance`` [s]. Also: ``counter`` (n,), ``faulted`` (n,) the number of frames faulted
+    in (previous counter, counter], ``faults`` (n,) their labels joined by spaces. Solutions are
+    taken in counter order (a repeat of a counter is dropped). ValueError naming ``solutions``."""
+    sols = sorted({int(s.counter): s for s in solutions}.values(), key=lambda s: s.counter)
+    if not sols:
+        raise ValueError("solutions: none received")
+    t_truth = np.asarray(truth["t"], dtype=float)
+    k = np.array([s.counter for s in sols], dtype=np.int64)
+    if k.max() + 1 >= t_truth.size:
+        raise ValueError(f"solutions: counter {int(k.max())} is beyond the truth's {t_truth.size - 1} intervals")
+    j = k + 1
+    t = np.array([s.t for s in sols])
+    bad = np.abs(t - t_truth[j]) > time_tolerance
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"solutions: counter {int(k[i])} has t = {float(t[i])!r} s, the truth's t[{int(j[i])}] is "
+                         f"{float(t_truth[j[i]])!r} s")
+    frame = truth_base_frame(truth)
+    nav = _earth(frame, [s.R_B for s in sols], [s.V_B for s in sols], [s.q_B_S for s in sols], t)
+    ref = _earth(frame, np.asarray(truth["R_B"])[j], np.asarray(truth["V_B"])[j], np.asarray(truth["q_B_S"])[j], t)
+    err = compare_reference(nav, ref, time_tolerance)
+    # the attitude error as a small rotation in B as well: Euler-angle errors are ill-conditioned
+    # near pitch ±90° (the launch vehicle's vertical rise), this is not
+    q_true = np.asarray(truth["q_B_S"], dtype=float)[j]
+    err["phi_B_rad"] = np.array([_core.attitude_error_B(q_true[i], np.array(s.q_B_S, dtype=float))
+                                 for i, s in enumerate(sols)]).reshape(-1, 3)
+    if period_ns is None:
+        period_ns = frame_period_ns(float(truth["dt"]))
+    marks = fault_frames(faults, period_ns)
+    faulted, labels, i = [], [], 0
+    for kk in k:
+        here = []
+        while i < len(marks) and marks[i][0] <= kk:
+            here.append(marks[i][1])
+            i += 1
+        faulted.append(len(here))
+        labels.append(" ".join(here))
+    err.update(counter=k, faulted=np.array(faulted, dtype=np.int64), faults=labels)
+    return err
+
+
+def loop_error_rows(err: dict[str, Any]) -> list[dict[str, Any]]:
+    """The rows of the errors CSV (``python -m sins emulate --errors``): t, counter, the replay's
+    error columns (err_v_n/e/d, err_roll/pitch/yaw_deg), phi_B_x/y/z_rad, faulted, faults."""
+    rows = []
+    for i in range(len(err["t"])):
+        r: dict[str, Any] = {"t": float(err["t"][i]), "counter": int(err["counter"][i])}
+        for key in ("err_north_m", "err_east_m", "err_down_m", "err_horizontal_m", "err_vertical_m"):
+            r[key] = float(err[key][i])
+        for a, n in enumerate("ned"):
+            r[f"err_v_{n}"] = float(err["err_v_ned"][i, a])
+        for a, n in enumerate(("roll", "pitch", "yaw")):
+            r[f"err_{n}_deg"] = float(err["err_rpy_deg"][i, a])
+        for a, n in enumerate("xyz"):
+            r[f"phi_B_{n}_rad"] = float(err["phi_B_rad"][i, a])
+        r["faulted"] = int(err["faulted"][i])
+        r["faults"] = err["faults"][i]
+        rows.append(r)
+    return rows
+
+
+def plot_loop_errors(err: dict[str, Any], path: Any, title: str = "closed-loop navigation errors") -> Any:
+    """Figure of :func:`loop_errors` (horizontal and vertical position, NED velocity, the attitude
+    error φ in B — not roll/pitch/yaw, ill-conditioned near pitch ±90° — vs time), each solution row with faulted frames marked by a dashed red line; written to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.asarray(err["t"])
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    axes[0].plot(t, err["err_horizontal_m"], label="horizontal", color="C0")
+    axes[0].plot(t, err["err_vertical_m"], label="vertical |Δh|", color="C1")
+    axes[0].set_ylabel("position [m]")
+    for a, n in enumerate("NED"):
+        axes[1].plot(t, err["err_v_ned"][:, a], label=f"v_{n}")
+    axes[1].set_ylabel("velocity [m/s]")
+    for a, n in enumerate("xyz"):
+        axes[2].plot(t, np.degrees(err["phi_B_rad"][:, a]) * 3600.0, label=f"φ_{n} (B)")
+    axes[2].set_ylabel("attitude error φ [arcsec]")
+    axes[3].step(t, err["faulted"], where="post", color="C3", label="frames faulted since the previous solution")
+    axes[3].set_ylabel("faulted frames")
+    hit = np.asarray(err["faulted"]) > 0
+    for ax in axes[:3]:
+        for x in t[hit]:
+            ax.axvline(x, color="C3", ls="--", lw=0.8, alpha=0.7)
+    if hit.any():
+        axes[0].plot([], [], color="C3", ls="--", lw=0.8, label="solution after a fault")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", ncol=3, fontsize=8)
+    axes[-1].set_xlabel("time [s] (truth time of the returned solution)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    out = save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return out

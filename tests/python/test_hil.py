@@ -368,3 +368,146 @@ def test_flight_loop_holds_a_dropped_frame_as_documented(flight_loop, frames, tr
     off = _offline(truth, dth, dv)
     np.testing.assert_array_equal(nav[:, 4:7], off["V_B"][1:])
     np.testing.assert_array_equal(nav[:, 1:4], off["R_B"][1:])
+
+
+# ---- closing the loop: the returned solution and the errors against the truth -----------------
+def test_solution_message_is_the_documented_100_bytes_and_checks_itself():
+    sol = hil.Solution(2 ** 32 - 1, 0.1 + 0.2, (1.0, -2.5, 6.4e6), (np.pi, -0.0, 1e-300), (0.5, -0.5, 0.5, -0.5))
+    b = hil.encode_solution(sol)
+    assert len(b) == hil.SOLUTION_SIZE == 100 and b[:4] == b"SHSN"
+    assert struct.unpack("<I", b[4:8])[0] == 2 ** 32 - 1
+    assert struct.unpack("<11d", b[8:96]) == (0.1 + 0.2, 1.0, -2.5, 6.4e6, np.pi, -0.0, 1e-300, 0.5, -0.5, 0.5, -0.5)
+    assert struct.unpack("<I", b[96:])[0] == zlib.crc32(b[:96])
+    assert hil.decode_solution(b) == sol
+    with pytest.raises(ValueError, match="solution: size 99 bytes"):
+        hil.decode_solution(b[:99])
+    with pytest.raises(ValueError, match="solution: sync word"):
+        hil.decode_solution(b"XXXX" + b[4:])
+    with pytest.raises(ValueError, match="solution 4294967295: CRC"):
+        hil.decode_solution(b[:10] + bytes([b[10] ^ 1]) + b[11:])
+
+
+def _solutions_of(off, every, n_steps):
+    """The Solutions the loop would send every ``every`` (even) steps, from an offline run (one row
+    per 2-sample coning update: row r after frame 2r − 1)."""
+    return [hil.Solution(k, float(off["t"][(k + 1) // 2]), tuple(off["R_B"][(k + 1) // 2]),
+                         tuple(off["V_B"][(k + 1) // 2]), tuple(off["q_B_S"][(k + 1) // 2]))
+            for k in range(every - 1, n_steps, every)]
+
+
+def _run_loop_sending(exe, path, truth, every):
+    rx = _listener()
+    try:
+        r = subprocess.run([str(exe), "--file", str(path), "--init", _init_arg(truth), "--every", str(every),
+                            "--send", f"127.0.0.1:{rx.getsockname()[1]}"], capture_output=True, text=True, timeout=60)
+        got = []
+        rx.settimeout(0.2)
+        try:
+            while True:
+                got.append(rx.recv(2048))
+        except socket.timeout:
+            pass
+    finally:
+        rx.close()
+    return r, [hil.decode_solution(b) for b in got]
+
+
+def test_returned_solutions_equal_the_offline_sins_bit_for_bit_and_so_do_their_errors(flight_loop, frames, truth,
+                                                                                       tmp_path):
+    path = tmp_path / "clean.bin"
+    path.write_bytes(b"".join(hil.encode_frame(f) for f in frames))
+    r, sols = _run_loop_sending(flight_loop, path, truth, 10)
+    assert r.returncode == 0, r.stderr
+    dth = np.array([f.dtheta_S for f in frames])
+    dv = np.array([f.dv_S for f in frames])
+    want = _solutions_of(_offline(truth, dth, dv), 10, N)
+    assert sols == want  # every double, bit for bit (dataclass equality of the floats)
+    err = hil.loop_errors(sols, truth)
+    ref = hil.loop_errors(want, truth)
+    for key in ("err_north_m", "err_east_m", "err_down_m", "err_horizontal_m", "err_vertical_m", "err_v_ned",
+                "err_rpy_deg", "phi_B_rad"):
+        np.testing.assert_array_equal(err[key], ref[key])
+    # against the truth, as the replay reports it: the same numbers through sins.compare_reference directly
+    assert list(err["counter"]) == list(range(9, N, 10)) and not err["faulted"].any()
+    assert 0 < err["err_horizontal_m"].max() < 1.0 and 0 < np.abs(err["phi_B_rad"]).max() < 1e-5
+
+
+def test_the_fault_column_marks_a_dropped_frame_at_the_next_solution(flight_loop, frames, truth, tmp_path):
+    faults = [hil.parse_fault("drop@51"), hil.parse_fault("freeze@200:3")]
+    path = tmp_path / "drop.bin"
+    path.write_bytes(b"".join(s.data for s in hil.schedule(frames, T_NS, faults)))
+    r, sols = _run_loop_sending(flight_loop, path, truth, 10)
+    assert r.returncode == 0, r.stderr
+    err = hil.loop_errors(sols, truth, faults, T_NS)
+    assert list(err["counter"]) == list(range(9, N, 10))  # a held frame is a step: the cadence is kept
+    marked = {int(k): (int(n), s) for k, n, s in zip(err["counter"], err["faulted"], err["faults"]) if n}
+    assert marked == {59: (1, "drop@51"), 209: (3, "freeze@200 freeze@201 freeze@202")}
+    rows = hil.loop_error_rows(err)
+    assert list(rows[0]) == ["t", "counter", "err_north_m", "err_east_m", "err_down_m", "err_horizontal_m",
+                             "err_vertical_m", "err_v_n", "err_v_e", "err_v_d", "err_roll_deg", "err_pitch_deg",
+                             "err_yaw_deg", "phi_B_x_rad", "phi_B_y_rad", "phi_B_z_rad", "faulted", "faults"]
+    png = hil.plot_loop_errors(err, tmp_path / "loop.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_loop_errors_refuse_solutions_off_the_truth(truth):
+    sol = hil.Solution(5, 123.0, (0.0,) * 3, (0.0,) * 3, (1.0, 0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="solutions: counter 5 has t = 123.0"):
+        hil.loop_errors([sol], truth)
+    with pytest.raises(ValueError, match="solutions: none received"):
+        hil.loop_errors([], truth)
+
+
+def _free_udp_port():
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def test_closed_loop_over_loopback_at_1khz_writes_the_offline_errors(flight_loop, tmp_path, capsys):
+    n, every = 300, 10
+    truth = sins.launch_vehicle_trajectory(0.001)
+    to, back = _free_udp_port(), _free_udp_port()
+    loop = subprocess.Popen([str(flight_loop), "--udp", f"127.0.0.1:{to}", "--init", _init_arg(truth), "--every",
+                             str(every), "--send", f"127.0.0.1:{back}", "--frames", str(n), "--idle-timeout", "20"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        rc = main(["emulate", "--to", f"127.0.0.1:{to}", "--rate", "1000", "--frames", str(n), "--listen",
+                   f"127.0.0.1:{back}", "--errors", str(tmp_path / "err.csv"), "--linger", "0.5"])
+        out_loop, err_loop = loop.communicate(timeout=30)
+    finally:
+        if loop.poll() is None:
+            loop.kill()
+    assert rc == 0 and loop.returncode == 0, err_loop
+    assert "30 solutions received" in capsys.readouterr().out
+    assert out_loop.splitlines()[-1].startswith(f"summary frames={n} held=0 rejected=0")
+    imu = sins.commands.common.sensor_set("paper_table1", "--imu")
+    frames = hil.frames_from_realization(truth, sins.sensors.params_from_state(imu["gyro"]),
+                                         sins.sensors.params_from_state(imu["accel"]), 1, 0, count=n)
+    dt = 1_000_000 * 1e-9
+    off = sins.integrate_increments(np.array([f.dtheta_S for f in frames]), np.array([f.dv_S for f in frames]), dt,
+                                    truth["q_B_S"][0], truth["V_B"][0], truth["R_B"][0], t0=float(truth["t"][0]))
+    want = _solutions_of(off, every, n)
+    _, nav = _nav_rows(out_loop)  # the loop's own print (%.17g): bit for bit the offline run
+    np.testing.assert_array_equal(nav, [[s.t, *s.R_B, *s.V_B, *s.q_B_S] for s in want])
+    rows = (tmp_path / "err.csv").read_text().splitlines()
+    expect = hil.loop_error_rows(hil.loop_errors(want, truth))
+    assert rows[0].split(",") == list(expect[0])
+    assert rows[1:] == [",".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in r.values()) for r in expect]
+    assert (tmp_path / "err.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_emulate_errors_need_listen_and_listen_needs_a_free_port(tmp_path, capsys):
+    tr = _small_truth(tmp_path / "tr.npz")
+    _one_line_exit_2(["emulate", "--to", "127.0.0.1:9", "--rate", "1000", "--truth", str(tr), "--errors",
+                      str(tmp_path / "e.csv")], tmp_path, capsys, "--errors: needs --listen")
+    busy = _listener()
+    try:
+        port = busy.getsockname()[1]
+        _one_line_exit_2(["emulate", "--to", "127.0.0.1:9", "--rate", "1000", "--truth", str(tr), "--listen",
+                          f"127.0.0.1:{port}", "--record", str(tmp_path / "r.csv")], tmp_path, capsys,
+                         f"--listen: cannot use 127.0.0.1:{port}: Address already in use")
+    finally:
+        busy.close()

@@ -11,6 +11,7 @@ import argparse
 import errno
 import math
 import os
+import socket
 
 import numpy as np
 
@@ -63,6 +64,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=positive_float, default=None, help="stop after this many seconds of stream")
     p.add_argument("--record", type=output_file(".csv"), default=None, metavar="FILE.csv",
                    help="write what was sent: frame, counter, deadline and send time [ns from the start], fault")
+    p.add_argument("--listen", type=_address, default=None, metavar="HOST:PORT",
+                   help="receive the flight loop's sinsnav100 solutions here (UDP, a non-blocking socket read "
+                        "between frames; docs/hil.md §6)")
+    p.add_argument("--errors", type=output_file(".csv"), default=None, metavar="FILE.csv",
+                   help="with --listen: the navigation error of each returned solution against the truth, with the "
+                        "frames faulted since the previous solution")
+    p.add_argument("--plot", type=output_file(".png"), default=None, metavar="FILE.png",
+                   help="with --errors: the figure of the errors with the faults marked (default: FILE.csv's name "
+                        "with .png)")
+    p.add_argument("--linger", type=positive_float, default=0.5,
+                   help="with --listen: seconds to keep receiving after the last frame (default 0.5)")
 
 
 def validate(args: argparse.Namespace) -> None:
@@ -96,6 +108,19 @@ def validate(args: argparse.Namespace) -> None:
             raise ArgumentError("--rate", f"the built-in launch vehicle is sampled at 1/--rate, which must divide its "
                                 f"flight time {t_end:g} s; got {args.rate:g} Hz")
         available = int(round(steps))
+    if args.errors is not None and args.listen is None:
+        raise ArgumentError("--errors", "needs --listen HOST:PORT (where the solutions come back)")
+    if args.plot is not None and args.errors is None:
+        raise ArgumentError("--plot", "needs --errors FILE.csv")
+    if args.errors is not None:
+        if args.plot is None:
+            args.plot = output_file(".png")(os.fspath(args.errors.with_suffix(".png")))
+        if args.truth_data is not None:
+            try:
+                trajectory.truth_base_frame(args.truth_data)
+            except ValueError:
+                raise ArgumentError("--errors", f"the truth {os.fspath(args.truth)!r} has no Earth-referenced base "
+                                    "frame to express the errors in") from None
     n = available
     if args.frames is not None:
         n = min(n, args.frames)
@@ -124,6 +149,14 @@ def run(args: argparse.Namespace) -> int:
         which = "--bind" if args.bind is not None and exc.errno in (errno.EADDRINUSE, errno.EADDRNOTAVAIL, errno.EACCES) else "--to"
         raise ArgumentError(which, f"cannot use {':'.join(map(str, args.bind if which == '--bind' else args.to))}: "
                             f"{exc.strerror or exc}") from None
+    rx = None
+    if args.listen is not None:
+        try:
+            rx = hil.udp_receiver(*args.listen)
+        except OSError as exc:
+            sock.close()
+            raise ArgumentError("--listen", f"cannot use {args.listen[0]}:{args.listen[1]}: {exc.strerror or exc}") from None
+    received: list[bytes] = []
     with sock:
         truth = args.truth_data if args.truth_data is not None else trajectory.launch_vehicle_trajectory(1.0 / args.rate)
         frames = hil.frames_from_realization(truth, args.gyro, args.accel, args.seed, args.realization,
@@ -137,10 +170,35 @@ def run(args: argparse.Namespace) -> int:
                 sock.send(data)
             except ConnectionRefusedError:  # no listener yet (ICMP port unreachable): UDP goes on
                 errors.append(1)
+            if rx is not None:  # after the send, before waiting for the next deadline
+                hil.drain(rx, received)
 
         sent = hil.pace(sends, send)
+    if rx is not None:
+        with rx:
+            rx.settimeout(args.linger)
+            try:
+                while True:
+                    received.append(rx.recv(2048))
+            except (socket.timeout, ConnectionRefusedError):
+                pass
     t0 = sent[0].deadline_ns if sent else 0
     late = np.array([s.sent_ns - s.deadline_ns for s in sent], dtype=float) * 1e-3
+    if rx is not None:
+        sols, bad = [], 0
+        for data in received:
+            try:
+                sols.append(hil.decode_solution(data))
+            except ValueError:
+                bad += 1
+        if args.errors is not None and not sols:
+            raise ArgumentError("--listen", "no solution came back: nothing to compare with the truth")
+        print(f"{len(sols)} solutions received on {args.listen[0]}:{args.listen[1]}"
+              + (f", {bad} not sinsnav100 (size, sync or CRC)" if bad else ""))
+        if args.errors is not None:
+            err = hil.loop_errors(sols, truth, args.fault, period)
+            print(f"errors -> {write_csv(args.errors, hil.loop_error_rows(err))}; figure -> "
+                  f"{hil.plot_loop_errors(err, args.plot, title=f'closed loop at {args.rate:g} Hz: errors vs the truth')}")
     if args.record is not None:
         out = write_csv(args.record, [{"frame": s.index, "counter": s.index & 0xFFFFFFFF,
                                        "deadline_ns": s.deadline_ns - t0, "sent_ns": s.sent_ns - t0,
