@@ -1,8 +1,9 @@
 """Hardware in the loop: the IMU frame that ``python -m sins emulate`` streams, the frames of one
 realization, fault injection as data, and the pacing loop (docs/hil.md, issue 29).
 
-Library layer (docs/architecture.md): nothing here parses arguments or prints; the one socket it
-opens is the UDP sender it is asked for (:func:`udp_sender`).
+Library layer (docs/architecture.md): nothing here parses arguments or prints; the only sockets it
+opens are the ones it is asked for: the UDP sender (:func:`udp_sender`) and the solution receiver
+(:func:`udp_receiver`). It writes a file only when given its path (:func:`plot_loop_errors`).
 
 The frame ``sins48`` (48 bytes, little-endian, no padding)
 ---------------------------------------------------------
