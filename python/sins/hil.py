@@ -59,7 +59,7 @@ __all__ = [
     "FORMATS", "SYNC", "FRAME_SIZE", "DTHETA_LSB", "DV_LSB", "STATUS_DTHETA_SATURATED", "STATUS_DV_SATURATED",
     "INT32_MIN", "INT32_MAX", "FAULT_KINDS", "Frame", "Fault", "Send", "Sent", "crc32", "encode_frame",
     "decode_frame", "quantize", "frames_from_increments", "frames_from_realization", "realization_increments",
-    "parse_fault", "schedule", "frame_period_ns", "pace", "udp_sender", "RATE_RANGE", "random_overshoot_clock",
+    "parse_fault", "faults_by_frame", "schedule", "frame_period_ns", "pace", "udp_sender", "RATE_RANGE", "random_overshoot_clock",
     "SOLUTION_SYNC", "SOLUTION_SIZE", "Solution", "encode_solution", "decode_solution", "udp_receiver",
     "drain", "fault_frames", "loop_errors", "loop_error_rows", "plot_loop_errors",
 ]
@@ -269,13 +269,10 @@ class Send:
     fault: str = ""
 
 
-def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = ()) -> list[Send]:
-    """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at offset
-    tag_k − tag_0 (its time tag from the first frame's: k·T for a uniform truth, without rounding the
-    period to the nanosecond; ``period_ns`` only places a fault given by time) — a duplicate right
-    after its original, a late frame at its offset plus the delay, which may put it after later
-    frames. ValueError naming ``fault`` for a frame outside the stream or two faults on one frame."""
-    n = len(frames)
+def faults_by_frame(faults: Iterable[Fault], period_ns: int, n: int) -> dict[int, Fault]:
+    """``faults`` by the frame index each hits in a stream of ``n`` frames of period ``period_ns``
+    (a fault given by time placed with it). ValueError naming ``fault`` for a frame outside the
+    stream, a freeze at frame 0 (nothing to repeat) or two faults on one frame."""
     by_frame: dict[int, Fault] = {}
     for f in faults:
         k = f.frame_index(period_ns)
@@ -286,6 +283,17 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
         if k in by_frame:
             raise ValueError(f"fault: frame {k} has two faults ({by_frame[k].kind}, {f.kind})")
         by_frame[k] = f
+    return by_frame
+
+
+def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = ()) -> list[Send]:
+    """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at offset
+    tag_k − tag_0 (its time tag from the first frame's: k·T for a uniform truth, without rounding the
+    period to the nanosecond; ``period_ns`` only places a fault given by time) — a duplicate right
+    after its original, a late frame at its offset plus the delay, which may put it after later
+    frames. ValueError naming ``fault`` for a frame outside the stream or two faults on one frame."""
+    n = len(frames)
+    by_frame = faults_by_frame(faults, period_ns, n)
     frozen: dict[int, Frame] = {}
     for k, f in by_frame.items():
         if f.kind == "freeze":

@@ -127,17 +127,10 @@ def validate(args: argparse.Namespace) -> None:
     if args.duration is not None:
         n = min(n, max(1, int(math.floor(args.duration * args.rate + 1e-9))))
     args.n_frames = n
-    period = hil.frame_period_ns(dt)
-    seen: dict[int, str] = {}
-    for f in args.fault:
-        k = f.frame_index(period)
-        if not 0 <= k < n:
-            raise ArgumentError("--fault", f"{f.kind} at frame {k} is outside the stream's {n} frames")
-        if f.kind == "freeze" and k == 0:
-            raise ArgumentError("--fault", "freeze needs a frame before it (frame >= 1)")
-        if k in seen:
-            raise ArgumentError("--fault", f"frame {k} has two faults ({seen[k]}, {f.kind})")
-        seen[k] = f.kind
+    try:  # before any work: the stream's faults placed and checked as hil.schedule will
+        hil.faults_by_frame(args.fault, hil.frame_period_ns(dt), n)
+    except ValueError as exc:
+        raise ArgumentError("--fault", str(exc).removeprefix("fault: ")) from None
 
 
 def run(args: argparse.Namespace) -> int:
