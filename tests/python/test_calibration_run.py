@@ -188,3 +188,20 @@ def test_read_calibration_log_errors_name_the_argument(tmp_path):
         cal.read_calibration_log(tmp_path / "x.csv", "six", DT)
     with pytest.raises(TypeError, match="^run: "):
         calflight.calibration_rows(None)
+
+
+def test_a_log_reads_by_column_name_in_any_order_with_others_ignored(tmp_path):
+    # docs/calibration.md §9: the columns are found by name. The same samples written with the
+    # columns reversed and an extra column in front must read to the same arrays, bit for bit
+    # (a reader taking the columns by position would swap gyro and accel, or read the extra one).
+    plan = cal.six_position(1.0)
+    g, a = imu()
+    lines = write_log(tmp_path / "a.csv", plan, g, a, 5, 0)
+    ref = cal.read_calibration_log(tmp_path / "a.csv", plan, DT)
+    rows = [ln.split(",") for ln in lines[1:]]
+    shuffled = ["# the same log, columns reversed, an extra one", ",".join(["temperature_C"] + rows[0][::-1])]
+    shuffled += [",".join(["21.5"] + r[::-1]) for r in rows[1:]]
+    (tmp_path / "b.csv").write_text("\n".join(shuffled) + "\n")
+    got = cal.read_calibration_log(tmp_path / "b.csv", plan, DT)
+    for key in ("t", "gyro", "accel"):
+        assert np.array_equal(got[key], ref[key]), key
