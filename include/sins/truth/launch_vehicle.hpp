@@ -41,7 +41,11 @@
 // Targeting (solve_launch): unknowns x = (ϑ_1, b, m_pl) — the pitch reached at the end of the
 // first-stage programme, the linear-tangent rate, and the payload mass (the energy parameter:
 // the vehicle's propellant loads are fixed by thrust × burn time, the payload is what it can put
-// on the target orbit). Residuals at t_f: r = ((h − h*)/1 km, γ/0.05°, (v − √(μ/r))/1 m/s).
+// on the target orbit). Residuals at t_f: r = ((h − h*)/1 km, γ/0.05°, (v − √(μ/r))/1 m/s) for a
+// circular target; for an elliptic one (target_apogee_altitude = h_a* > 0) the vehicle is inserted at
+// perigee h_p* = target_altitude: r = ((h − h_p*)/1 km, γ/0.05°, (v − v_p(r))/1 m/s),
+// v_p(r)² = 2μ·r_a/(r·(r + r_a)), r_a = R_E + h_a* (= μ/r when r_a = r). The argument of perigee
+// is then the cutoff position's: with t_f fixed and planar steering the vehicle cannot choose it.
 // Newton's method with a forward-difference Jacobian on a coarse integration step (solve_dt,
 // default 0.05 s, one RK4 step per sample) and a halving line search on |r|, from the documented
 // initial guess (pitch_guess, steering_rate_guess, payload_guess); converged when every |r_i| <
@@ -113,7 +117,13 @@ struct LaunchVehicleParams {
   Scalar stage2_thrust_rise{Scalar(1.5)};///< Δt_on: stage-2 thrust build-up
   Scalar cutoff_time{Scalar(500)};       ///< t_f: stage-2 cutoff, end of the trajectory
   // --- target ---
-  Scalar target_altitude{Scalar(360e3)};  ///< circular-orbit altitude above R_E [m]
+  Scalar target_altitude{Scalar(360e3)};  ///< insertion (perigee) altitude h_p* above R_E [m]
+  /// Apogee altitude h_a* above R_E [m] of an elliptic target inserted at perigee h_p* =
+  /// target_altitude; 0 (the default) = circular at target_altitude (the original residuals, bit for
+  /// bit). A value equal to target_altitude is circular too, through the elliptic residual.
+  Scalar target_apogee_altitude{Scalar(0)};
+  /// True when the target is circular through the original residual (target_apogee_altitude = 0).
+  bool circular_target() const noexcept { return target_apogee_altitude == Scalar(0); }
   // --- attitude dynamics ---
   AttitudeController<Scalar> control{};
   Scalar coning_rate_amplitude{Scalar(0)};  ///< a [rad/s], optional vibration (0 = off)
@@ -184,6 +194,9 @@ struct LaunchVehicleParams {
     if (!(finite(cutoff_time) && cutoff_time > stage2_full_thrust_time() && cutoff_time <= Scalar(1e5)))
       return fail("cutoff_time");
     if (!(pos(target_altitude) && target_altitude < Scalar(1e8))) return fail("target_altitude");
+    if (!(circular_target() || (finite(target_apogee_altitude) && target_apogee_altitude >= target_altitude &&
+                                target_apogee_altitude < Scalar(1e8))))
+      return fail("target_apogee_altitude");
     s = control.validate(what);
     if (s != Status::ok) return s;
     if (!nonneg(coning_rate_amplitude)) return fail("coning_rate_amplitude");
@@ -218,7 +231,7 @@ struct LaunchVehicleSolution {
   OrbitElements<Scalar> cutoff{};
   Scalar altitude_error{0};     ///< h − h* [m]
   Scalar flight_path_angle{0};  ///< γ [rad]
-  Scalar speed_error{0};        ///< v − √(μ/r) [m/s]
+  Scalar speed_error{0};        ///< v − v_p(r) [m/s] (v_p = √(μ/r) on a circular target; header comment)
   // vehicle and physics figures (from the run at integration_dt)
   Scalar integration_dt{0};     ///< sample step of the run these figures come from [s]
   Scalar liftoff_mass{0};       ///< [kg]
@@ -544,6 +557,16 @@ bool propagate(const LaunchVehicleModel<Scalar>& model, Scalar cutoff_time, std:
   return true;
 }
 
+/// The speed the target asks for at the cutoff radius r: √(μ/r) (OrbitElements::circular_speed,
+/// unchanged) on a circular target; else v_p(r) = √(2μ·r_a/(r·(r + r_a))), r_a = R_E + h_a*, the
+/// perigee speed of the orbit with perigee r and apogee r_a (vis-viva with a = (r + r_a)/2).
+template <class Scalar>
+inline Scalar target_speed(const LaunchVehicleParams<Scalar>& p, const OrbitElements<Scalar>& oe) noexcept {
+  if (p.circular_target()) return oe.circular_speed;
+  const Scalar r_a = Constants<Scalar>::earth_radius() + p.target_apogee_altitude;
+  return std::sqrt(Scalar(2) * Constants<Scalar>::mu() * r_a / (oe.radius * (oe.radius + r_a)));
+}
+
 /// Fill the cutoff orbit, residuals and figures of a run into sol.
 template <class Scalar>
 inline void fill_figures(const LaunchVehicleParams<Scalar>& p, const LaunchVehicleModel<Scalar>& model,
@@ -552,7 +575,7 @@ inline void fill_figures(const LaunchVehicleParams<Scalar>& p, const LaunchVehic
   sol->cutoff = orbit_elements<Scalar>(xf.template segment<3>(0), xf.template segment<3>(3), p.site.spin_axis_B());
   sol->altitude_error = sol->cutoff.altitude - p.target_altitude;
   sol->flight_path_angle = sol->cutoff.flight_path_angle;
-  sol->speed_error = sol->cutoff.speed - sol->cutoff.circular_speed;
+  sol->speed_error = sol->cutoff.speed - target_speed(p, sol->cutoff);
   sol->integration_dt = dt;
   sol->liftoff_mass = model.liftoff_mass();
   sol->liftoff_thrust_to_weight =
@@ -570,7 +593,7 @@ inline void fill_figures(const LaunchVehicleParams<Scalar>& p, const LaunchVehic
   sol->max_body_rate = f.max_body_rate;
 }
 
-/// Scaled residuals r = ((h − h*)/1 km, γ/0.05°, (v − v_c)/1 m/s) of one coarse run; false on crash.
+/// Scaled residuals r = ((h − h*)/1 km, γ/0.05°, (v − v_p(r))/1 m/s) of one coarse run; false on crash.
 template <class Scalar>
 inline bool targeting_residual(const LaunchVehicleParams<Scalar>& p, const Vec3<Scalar>& x, Vec3<Scalar>* r,
                                LaunchVehicleSolution<Scalar>* figures = nullptr) {
@@ -587,7 +610,7 @@ inline bool targeting_residual(const LaunchVehicleParams<Scalar>& p, const Vec3<
       orbit_elements<Scalar>(xf.template segment<3>(0), xf.template segment<3>(3), p.site.spin_axis_B());
   (*r)[0] = (oe.altitude - p.target_altitude) / Scalar(1000);
   (*r)[1] = oe.flight_path_angle / deg2rad(Scalar(0.05));
-  (*r)[2] = (oe.speed - oe.circular_speed) / Scalar(1);
+  (*r)[2] = (oe.speed - target_speed(p, oe)) / Scalar(1);
   if (figures) fill_figures(p, model, xf, fig, p.cutoff_time / Scalar(n - 1), figures);
   return r->allFinite();
 }
@@ -607,8 +630,9 @@ inline PitchProgram<Scalar> launch_pitch_program(const LaunchVehicleParams<Scala
   return detail::LaunchVehicleModel<Scalar>(p, sol.pitch_at_staging, sol.steering_rate, sol.payload_mass).program();
 }
 
-/// Solve the steering (ϑ_1, b) and payload m_pl so that the vehicle is on the target circular
-/// orbit at t_f (algorithm in the header comment). On success sol holds the solved parameters,
+/// Solve the steering (ϑ_1, b) and payload m_pl so that the vehicle is on the target orbit at t_f
+/// (circular, or at perigee of an elliptic one; algorithm in the header comment). An unreachable
+/// target is reported on target_altitude (circular) or target_apogee_altitude (elliptic). On success sol holds the solved parameters,
 /// the cutoff orbit and the figures of the last coarse run; on failure sol->status, field and
 /// message say why (bad parameter, unreachable target, no convergence) and nothing hangs:
 /// at most 1 + max_iterations·(3 + 9) + 1 coarse runs.
@@ -634,7 +658,7 @@ inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSo
       if (s != Status::ok)
         msg += " (after " + std::to_string(it) + " iterations: h - h* = " +
                std::to_string(static_cast<double>(out.altitude_error)) + " m, flight-path angle = " +
-               std::to_string(static_cast<double>(rad2deg(out.flight_path_angle))) + " deg, v - v_circ = " +
+               std::to_string(static_cast<double>(rad2deg(out.flight_path_angle))) + " deg, " + (p.circular_target() ? "v - v_circ" : "v - v_perigee") + " = " +
                std::to_string(static_cast<double>(out.speed_error)) + " m/s)";
     }
     out.message = std::move(msg);
@@ -643,6 +667,8 @@ inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSo
   };
   const char* what = "";
   if (p.validate(&what) != Status::ok) return finish(Status::bad_parameter, what, "invalid value", false);
+  // An unreachable target is reported on the key that sets its energy: the apogee when elliptic.
+  const char* target_field = p.circular_target() ? "target_altitude" : "target_apogee_altitude";
 
   const Scalar half_pi = Scalar(0.5) * Constants<Scalar>::pi();
   const Scalar pitch_max = half_pi - Scalar(0.02);
@@ -670,13 +696,13 @@ inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSo
       xj[j] += step[j];
       V3 rj;
       if (!detail::targeting_residual(p, xj, &rj))
-        return finish(Status::bad_parameter, "target_altitude",
+        return finish(Status::bad_parameter, target_field,
                       "target orbit unreachable: the trajectory falls back near the current steering", true);
       J.col(j) = (rj - r) / step[j];
     }
     const Eigen::FullPivLU<Mat3<Scalar>> lu(J);
     if (lu.rank() < 3)
-      return finish(Status::bad_parameter, "target_altitude",
+      return finish(Status::bad_parameter, target_field,
                     "target orbit unreachable: the steering has no control over the cutoff conditions", true);
     const V3 dx = lu.solve(r);
     // Halving line search on |r| (Armijo with a small slope factor); at most 9 runs.
@@ -692,7 +718,7 @@ inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSo
       }
     }
     if (!accepted)
-      return finish(Status::bad_parameter, "target_altitude",
+      return finish(Status::bad_parameter, target_field,
                     "target orbit unreachable: Newton's method stalled (no decrease of the cutoff residuals)", true);
   }
   if (!(r.cwiseAbs().maxCoeff() < tol))
@@ -700,7 +726,7 @@ inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSo
                   "targeting did not converge in max_iterations Newton iterations", true);
   detail::targeting_residual(p, x, &r, &out);
   if (x[2] < Scalar(0))
-    return finish(Status::bad_parameter, "target_altitude",
+    return finish(Status::bad_parameter, target_field,
                   "target orbit unreachable: it needs a negative payload of " +
                       std::to_string(static_cast<double>(x[2])) + " kg",
                   true);
@@ -757,7 +783,7 @@ inline Status generate_truth(const LaunchVehicleParams<Scalar>& p, const LaunchV
 
 /// Solve and generate in one call (the default scenario: sins::launch_vehicle_truth(params, 0.005,
 /// &truth, &solution)). The figures in *sol come from the run at dt, and the target conditions
-/// (|h − h*| < 1 km, |γ| < 0.05°, |v − v_c| < 1 m/s) are re-checked on it: a dt so coarse that
+/// (|h − h*| < 1 km, |γ| < 0.05°, |v − v_p(r)| < 1 m/s) are re-checked on it: a dt so coarse that
 /// they fail returns bad_time_step.
 template <class Scalar>
 inline Status launch_vehicle_truth(const LaunchVehicleParams<Scalar>& p, Scalar dt, TruthTrajectory<Scalar>* out,
