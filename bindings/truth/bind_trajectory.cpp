@@ -160,8 +160,12 @@ const std::vector<Field>& fields() {
                              [](P& p) -> double& { return p.stage2_thrust_rise; }));
     v.push_back(scalar_field("cutoff_time", "t_f, stage-2 cutoff = end of the trajectory [s]",
                              [](P& p) -> double& { return p.cutoff_time; }));
-    v.push_back(scalar_field("target_altitude", "circular-orbit altitude above R_E [m]",
+    v.push_back(scalar_field("target_altitude",
+                             "insertion (perigee) altitude above R_E [m]; a circular orbit when target_apogee_altitude = 0",
                              [](P& p) -> double& { return p.target_altitude; }));
+    v.push_back(scalar_field("target_apogee_altitude",
+                             "apogee altitude above R_E [m] of an elliptic target inserted at perigee (0 = circular)",
+                             [](P& p) -> double& { return p.target_apogee_altitude; }));
     v.push_back(vec_field("control_natural_frequency", "attitude loop omega_n per body axis (x, y, z) [rad/s]",
                           [](P& p) -> Vd& { return p.control.natural_frequency; }));
     v.push_back(vec_field("control_damping", "attitude loop damping per body axis [-]",
@@ -358,7 +362,8 @@ control_damping, ...), all SI (rad, m, s, kg, N). ``fields()`` lists them with t
       },
       py::arg("params"), R"doc(
 Solve the steering (pitch at staging, linear-tangent rate) and the payload so that the vehicle
-is on the target circular orbit at cutoff (Newton on coarse truth runs; GIL released).
+is on the target orbit at cutoff, circular or at perigee of an elliptic one (target_apogee_altitude)
+(Newton on coarse truth runs; GIL released).
 
 Returns
 -------

@@ -874,10 +874,18 @@ class LaunchVehicleParams:
     @property
     def target_altitude(self) -> typing.Any:
         """
-        circular-orbit altitude above R_E [m]
+        insertion (perigee) altitude above R_E [m]; a circular orbit when target_apogee_altitude = 0
         """
     @target_altitude.setter
     def target_altitude(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def target_apogee_altitude(self) -> typing.Any:
+        """
+        apogee altitude above R_E [m] of an elliptic target inserted at perigee (0 = circular)
+        """
+    @target_apogee_altitude.setter
+    def target_apogee_altitude(self, arg1: typing.Any) -> None:
         ...
     @property
     def vertical_rise_end(self) -> typing.Any:
@@ -1422,7 +1430,8 @@ def simulate_gnss(truth: typing.Any, base: BaseFrame, rate_hz: typing.SupportsFl
 def solve_launch(params: typing.Any) -> dict:
     """
     Solve the steering (pitch at staging, linear-tangent rate) and the payload so that the vehicle
-    is on the target circular orbit at cutoff (Newton on coarse truth runs; GIL released).
+    is on the target orbit at cutoff, circular or at perigee of an elliptic one (target_apogee_altitude)
+    (Newton on coarse truth runs; GIL released).
     
     Returns
     -------

@@ -103,7 +103,8 @@ def launch_vehicle_trajectory(dt: float = 0.005, **overrides: Any) -> dict[str, 
         parameters (``pitch_at_staging`` [rad], ``steering_rate`` [1/s], ``payload_mass`` [kg]),
         the cutoff orbit (``orbit_altitude``, ``orbit_eccentricity``, ``orbit_inclination``, …),
         the residuals (``altitude_error`` [m], ``flight_path_angle`` [rad], ``speed_error``
-        [m/s]) and the run's figures (``liftoff_mass``, ``max_axial_load`` [m/s²],
+        [m/s], v − √(μ/r), or v − v_p(r) the perigee speed of an elliptic target set by
+        ``target_apogee_altitude``, docs/launch_vehicle.md "Elliptic targets") and the run's figures (``liftoff_mass``, ``max_axial_load`` [m/s²],
         ``max_axial_load_g``, ``max_dynamic_pressure`` [Pa], ``separation_time`` [s], …);
         ``params`` — the parameters used (:meth:`LaunchVehicleParams.to_dict`).
 
@@ -111,7 +112,7 @@ def launch_vehicle_trajectory(dt: float = 0.005, **overrides: Any) -> dict[str, 
     ------
     TypeError, ValueError
         Messages start with the offending field (``dt``, ``stage1_thrust``, ``target_altitude`` for
-        an unreachable orbit, …).
+        an unreachable orbit, ``target_apogee_altitude`` for an unreachable elliptic one, …).
 
     Examples
     --------
@@ -333,11 +334,12 @@ def summary(traj: dict[str, Any]) -> str:
     s = traj.get("solution", {}) or {}
     if not s:
         return "(no solution summary)"
+    elliptic = bool((traj.get("params", {}) or {}).get("target_apogee_altitude", 0.0))
     return "\n".join([
         f"solved: pitch at staging {s['pitch_at_staging_deg']:.4f} deg, linear-tangent rate "
         f"{s['steering_rate']:.6e} 1/s, payload {s['payload_mass']:.2f} kg ({s['iterations']} Newton iterations)",
         f"cutoff orbit: h = {s['orbit_altitude'] / 1e3:.4f} km (error {s['altitude_error']:.3g} m), "
-        f"flight-path angle {s['flight_path_angle_deg']:.3g} deg, v - v_circ = {s['speed_error']:.3g} m/s, "
+        f"flight-path angle {s['flight_path_angle_deg']:.3g} deg, {'v - v_perigee' if elliptic else 'v - v_circ'} = {s['speed_error']:.3g} m/s, "
         f"e = {s['orbit_eccentricity']:.2e}, i = {s['orbit_inclination_deg']:.3f} deg, "
         f"perigee/apogee {s['orbit_periapsis_altitude'] / 1e3:.3f}/{s['orbit_apoapsis_altitude'] / 1e3:.3f} km",
         f"vehicle: lift-off {s['liftoff_mass'] / 1e3:.2f} t (T/W {s['liftoff_thrust_to_weight']:.3f}), "
