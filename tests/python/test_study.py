@@ -447,16 +447,44 @@ def test_error_names_the_key(override, path, words):
     assert words in msg, msg
 
 
-def test_elliptic_target_is_refused_by_key():
+def test_elliptic_target_is_flown_to_perigee_and_apogee():
     raw = study.loads(MINI)
-    raw["orbit"] = {"perigee": "300 km", "apogee": "400 km"}
-    with pytest.raises(study.StudyError, match=r"^orbit\.apogee: .*circular orbits only"):
-        study.resolve(raw)
+    raw["orbit"] = {"perigee": "200 km", "apogee": "400 km"}
+    res = study.resolve(raw)
+    assert res["orbit"] == {"perigee": 200e3, "apogee": 400e3, "cutoff_time": 500.0}
+    assert study.resolve(study.loads(study.to_toml(res))) == res   # resolved.toml reads back
+    params = study.resolution.launch_params(res)
+    assert (params.target_altitude, params.target_apogee_altitude) == (200e3, 400e3)
+    # The solved trajectory is on that orbit: elements of the last sample, computed here with
+    # Vallado's RV2COE (r_p,a = h²/μ/(1 ∓ e)); tolerances as the C++ test's (10.1 m, 67 m: the solver's
+    # convergence plus the 10 m, 0.01 m/s the run at dt may differ from the solver's, asserted first,
+    # mapped through ∂r_a/∂r = 3.1, ∂r_a/∂v = 3510 s).
+    pl = study.plan(res)
+    assert "200 × 400 km orbit" in pl.table()
+    sol = pl.truth["solution"]
+    assert abs(sol["altitude_error"]) < 10.0 and abs(sol["speed_error"]) < 0.01
+    R, V = np.asarray(pl.truth["R_B"])[-1], np.asarray(pl.truth["V_B"])[-1]
+    mu, re = 3.986004418e14, 6378137.0
+    h = np.cross(R, V)
+    e = np.linalg.norm(((V @ V - mu / np.linalg.norm(R)) * R - (R @ V) * V) / mu)
+    p = h @ h / mu
+    assert abs(p / (1 + e) - re - 200e3) < 10.1
+    assert abs(p / (1 - e) - re - 400e3) < 67.0
+    # perigee = apogee is the circular target (the original residual, target_apogee_altitude = 0).
+    raw["orbit"] = {"perigee": "300 km", "apogee": "300000 m"}
+    res = study.resolve(raw)
+    assert res["orbit"]["altitude"] == 300e3
+    assert study.resolution.launch_params(res).target_apogee_altitude == 0.0
     raw["orbit"] = {"perigee": "300 km", "apogee": "300 km", "altitude": "300 km"}
     with pytest.raises(study.StudyError, match=r"^orbit\.perigee: give either .* not both"):
         study.resolve(raw)
-    raw["orbit"] = {"perigee": "300 km", "apogee": "300000 m"}   # circular, said as perigee = apogee
-    assert study.resolve(raw)["orbit"]["altitude"] == 300e3
+
+
+def test_apogee_below_perigee_is_refused_by_key():
+    raw = study.loads(MINI)
+    raw["orbit"] = {"perigee": "400 km", "apogee": "300 km"}
+    with pytest.raises(study.StudyError, match=r"^orbit\.apogee: expected an apogee at or above the perigee"):
+        study.resolve(raw)
 
 
 def test_unreachable_orbit_names_the_key_and_writes_nothing(tmp_path, capsys):

@@ -15,8 +15,9 @@ A study runs in five stages, one module each, and nothing is written before the 
    datasheet-unit parser of :mod:`sins.sensors`; an error names the key path and what was
    expected (``vehicle.stage2_thrust: expected a force like "120 kN", got "120 kg"``);
 3. **plan** (:mod:`sins.study.planning`: :func:`plan`, :func:`calibrate`): the trajectory is solved
-   (an unreachable orbit is an error naming ``orbit.altitude``), the experiments are expanded
-   (``mode = "each"``/``"each_then_all"``, ``terms = "all"``) and their cost counted;
+   (an unreachable orbit is an error naming ``orbit.altitude``, or ``orbit.apogee`` when elliptic),
+   the experiments are expanded (``mode = "each"``/``"each_then_all"``, ``terms = "all"``) and their
+   cost counted;
 4. **run** (:mod:`sins.study.running`: :func:`run_plan`): each experiment's Monte Carlo beside its
    linear covariance, and each sensor set's covariance error budget (the dominant term);
 5. **write** (:mod:`sins.study.outputs`: :func:`write`, :func:`execute`): tables (CSV + Markdown),

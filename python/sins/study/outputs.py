@@ -18,7 +18,7 @@ from ..io import json_default, make_output_dir, save_figure, save_npz, write_csv
 from ..seed_paper import job_from_study
 from ..trajectory import plot_trajectory
 from .planning import plan
-from .resolution import truth_duration
+from .resolution import orbit_text, truth_duration
 from .running import StudyResult, run_plan
 from .schema import to_toml
 
@@ -291,7 +291,7 @@ def report_markdown(r: StudyResult, rows: list[dict[str, Any]], comp: list[dict[
             f"- site: latitude {math.degrees(s['latitude']):.4g}°, longitude {math.degrees(s['longitude']):.4g}°, "
             f"height {s['height']:g} m, azimuth {math.degrees(s['azimuth']):.4g}° "
             f"({'WGS 84 geodetic' if s['geodetic'] else 'spherical, geocentric'} site);",
-            f"- target: circular orbit at {o['altitude'] / 1e3:g} km, cutoff at {o['cutoff_time']:g} s; reached "
+            f"- target: {orbit_text(o)}, cutoff at {o['cutoff_time']:g} s; reached "
             f"h = {sol['orbit_altitude'] / 1e3:.3f} km, e = {sol['orbit_eccentricity']:.2e}, inclination "
             f"{sol['orbit_inclination_deg']:.3f}°, payload {sol['payload_mass']:.1f} kg, lift-off mass "
             f"{sol['liftoff_mass'] / 1e3:.2f} t, max axial load {sol['max_axial_load_g']:.2f} g;"]

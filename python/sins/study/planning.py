@@ -17,7 +17,7 @@ from ..aiding import gnss_settings
 from ..budget import MODELLED_TERMS, aided_covariance, covariance, error_budget
 from ..montecarlo import monte_carlo
 from ..trajectory import truth_base_frame, truth_gravity
-from .resolution import launch_overrides, load_truth, set_objects, truth_duration
+from .resolution import launch_overrides, load_truth, orbit_text, set_objects, truth_duration
 from .schema import StudyError, sensor_term_names
 from .units import ELSEWHERE, vehicle_fields
 
@@ -58,7 +58,7 @@ class Plan:
                      f"{truth_duration(self.truth):g} s from the truth file {r['truth']['file']}")
         else:
             where = (f"trajectory: {self.steps} steps of {r['simulation']['dt']:g} s to cutoff at "
-                     f"{r['orbit']['cutoff_time']:g} s, orbit {r['orbit']['altitude'] / 1e3:g} km "
+                     f"{r['orbit']['cutoff_time']:g} s, {orbit_text(r['orbit'])} "
                      f"(solved: payload {self.truth['solution']['payload_mass']:.1f} kg, inclination "
                      f"{self.truth['solution']['orbit_inclination_deg']:.2f} deg)")
         lines = [f"study: {r['title'] or '(untitled)'}", where,

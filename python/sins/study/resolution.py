@@ -26,7 +26,7 @@ from .schema import (CALIBRATION_DWELL, CALIBRATION_KEYS, CALIBRATION_LAYOUTS, D
 from .units import ELSEWHERE, quantity, resolve_sensor, vehicle_fields, vehicle_value
 
 __all__ = ["resolve", "prepare", "load_truth", "truth_duration", "launch_overrides", "launch_params", "resolve_gnss",
-           "aided_unmodelled", "resolve_calibration", "calibration_plan", "set_objects"]
+           "aided_unmodelled", "resolve_calibration", "calibration_plan", "set_objects", "target_orbit", "orbit_text"]
 
 
 def load_truth(raw: Any, base: Path) -> tuple[str, dict[str, Any]]:
@@ -149,13 +149,18 @@ def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[s
     if ("perigee" in oraw) != ("apogee" in oraw):
         missing = "apogee" if "perigee" in oraw else "perigee"
         raise StudyError(f"orbit.{missing}", "missing: orbit.perigee and orbit.apogee go together")
+    # perigee = apogee is the circular target (the solver's original residual); perigee < apogee an
+    # elliptic one inserted at perigee (LaunchVehicleParams.target_apogee_altitude).
+    elliptic = False
     if "perigee" in oraw:
         hp = quantity(oraw["perigee"], "length", "orbit.perigee")
         ha = quantity(oraw["apogee"], "length", "orbit.apogee")
-        if ha != hp:
-            raise StudyError("orbit.apogee", f"the launch solver (solve_launch) targets circular orbits only: expected "
-                             f"apogee = perigee ({show(oraw['perigee'])}), got {show(oraw['apogee'])}")
-        altitude = hp
+        if not hp > 0:
+            raise StudyError("orbit.perigee", f"expected an altitude > 0, got {show(oraw['perigee'])}")
+        if not ha >= hp:
+            raise StudyError("orbit.apogee", f"expected an apogee at or above the perigee ({show(oraw['perigee'])}), "
+                             f"got {show(oraw['apogee'])}")
+        altitude, elliptic = hp, ha != hp
     else:
         altitude = quantity(oraw.get("altitude", defaults["target_altitude"]), "length", "orbit.altitude")
     cutoff = quantity(oraw.get("cutoff_time", defaults["cutoff_time"]), "time", "orbit.cutoff_time")
@@ -163,7 +168,9 @@ def _resolve_scenario(raw: dict[str, Any], res: dict[str, Any], defaults: dict[s
         raise StudyError("orbit.altitude", f"expected an altitude > 0, got {show(oraw.get('altitude', altitude))}")
     if not cutoff > 0:
         raise StudyError("orbit.cutoff_time", f"expected a time > 0, got {show(oraw.get('cutoff_time'))}")
-    res["orbit"] = {"altitude": altitude, "cutoff_time": cutoff}
+    # The resolved table is itself a valid [orbit] (resolved.toml is read back).
+    res["orbit"] = ({"perigee": hp, "apogee": ha, "cutoff_time": cutoff} if elliptic
+                    else {"altitude": altitude, "cutoff_time": cutoff})
     _resolve_rest(raw, res, cutoff, paper_allowed=True, base=base)
 
     # The scenario as a whole: the C++ configuration-time validation, reported by key path.
@@ -482,13 +489,29 @@ def aided_unmodelled(term: str, sensors: dict[str, Any], path: str) -> str:
     return ""
 
 
+def target_orbit(orbit: dict[str, Any]) -> tuple[float, float]:
+    """(perigee [m], apogee [m]) of a resolved [orbit] table; apogee = perigee when circular."""
+    if "perigee" in orbit:
+        return orbit["perigee"], orbit["apogee"]
+    return orbit["altitude"], orbit["altitude"]
+
+
+def orbit_text(orbit: dict[str, Any]) -> str:
+    """``"circular orbit at 360 km"`` or ``"200 × 400 km orbit"`` (perigee × apogee), for reports."""
+    hp, ha = target_orbit(orbit)
+    return f"{hp / 1e3:g} × {ha / 1e3:g} km orbit" if ha != hp else f"circular orbit at {hp / 1e3:g} km"
+
+
 def launch_overrides(res: dict[str, Any]) -> dict[str, Any]:
-    """The resolved study as LaunchVehicleParams fields (SI)."""
+    """The resolved study as LaunchVehicleParams fields (SI); an elliptic [orbit] sets
+    target_apogee_altitude (0, the circular target, otherwise)."""
     o: dict[str, Any] = {k: (np.asarray(v, dtype=float) if isinstance(v, list) else v)
                          for k, v in res["vehicle"].items()}
     s = res["site"]
+    hp, ha = target_orbit(res["orbit"])
     o.update(site_latitude=s["latitude"], site_longitude=s["longitude"], site_altitude=s["height"],
-             site_azimuth=s["azimuth"], site_geodetic=s["geodetic"], target_altitude=res["orbit"]["altitude"],
+             site_azimuth=s["azimuth"], site_geodetic=s["geodetic"], target_altitude=hp,
+             target_apogee_altitude=ha if ha != hp else 0.0,
              cutoff_time=res["orbit"]["cutoff_time"], gravity_model=res["simulation"]["gravity"])
     return o
 

@@ -21,7 +21,7 @@ __all__ = ["ELSEWHERE", "describe", "quantity", "vector", "vehicle_fields", "veh
 #: LaunchVehicleParams fields that belong to another table of the study file.
 ELSEWHERE = {"site_latitude": "site.latitude", "site_longitude": "site.longitude", "site_altitude": "site.height",
               "site_azimuth": "site.azimuth", "site_geodetic": "site.geodetic", "target_altitude": "orbit.altitude",
-              "cutoff_time": "orbit.cutoff_time", "gravity_model": "simulation.gravity"}
+              "target_apogee_altitude": "orbit.apogee", "cutoff_time": "orbit.cutoff_time", "gravity_model": "simulation.gravity"}
 #: The unit written in a LaunchVehicleParams field's description -> the sins.sensors.UNITS dimension.
 _DOC_UNIT = {"N": "force", "s": "time", "kg": "mass", "m": "length", "m^2": "area", "kg/m^3": "density",
              "-": "relative", "rad/s": "gyro_rate", "rad": "angle", "Hz": "frequency", "1/s": "inverse_time"}
