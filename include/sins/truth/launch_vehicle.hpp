@@ -44,7 +44,7 @@
 // on the target orbit). Residuals at t_f: r = ((h − h*)/1 km, γ/0.05°, (v − √(μ/r))/1 m/s) for a
 // circular target; for an elliptic one (target_apogee_altitude = h_a* > 0) the vehicle is inserted at
 // perigee h_p* = target_altitude: r = ((h − h_p*)/1 km, γ/0.05°, (v − v_p(r))/1 m/s),
-// v_p(r)² = 2μ·r_a/(r·(r + r_a)), r_a = R_E + h_a* (= μ/r when r_a = r). The argument of perigee
+// v_p(r)² = 2μ·r_a/(r·(r + r_a)), r_a = R_E + h_a* (v_p² = μ/r when r_a = r). The argument of perigee
 // is then the cutoff position's: with t_f fixed and planar steering the vehicle cannot choose it.
 // Newton's method with a forward-difference Jacobian on a coarse integration step (solve_dt,
 // default 0.05 s, one RK4 step per sample) and a halving line search on |r|, from the documented
@@ -632,10 +632,10 @@ inline PitchProgram<Scalar> launch_pitch_program(const LaunchVehicleParams<Scala
 
 /// Solve the steering (ϑ_1, b) and payload m_pl so that the vehicle is on the target orbit at t_f
 /// (circular, or at perigee of an elliptic one; algorithm in the header comment). An unreachable
-/// target is reported on target_altitude (circular) or target_apogee_altitude (elliptic). On success sol holds the solved parameters,
-/// the cutoff orbit and the figures of the last coarse run; on failure sol->status, field and
-/// message say why (bad parameter, unreachable target, no convergence) and nothing hangs:
-/// at most 1 + max_iterations·(3 + 9) + 1 coarse runs.
+/// target is reported on target_altitude (circular) or target_apogee_altitude (elliptic). On
+/// success sol holds the solved parameters, the cutoff orbit and the figures of the last coarse
+/// run; on failure sol->status, field and message say why (bad parameter, unreachable target, no
+/// convergence) and nothing hangs: at most 1 + max_iterations·(3 + 9) + 1 coarse runs.
 template <class Scalar>
 inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSolution<Scalar>* sol) {
   using V3 = Vec3<Scalar>;
@@ -658,7 +658,8 @@ inline Status solve_launch(const LaunchVehicleParams<Scalar>& p, LaunchVehicleSo
       if (s != Status::ok)
         msg += " (after " + std::to_string(it) + " iterations: h - h* = " +
                std::to_string(static_cast<double>(out.altitude_error)) + " m, flight-path angle = " +
-               std::to_string(static_cast<double>(rad2deg(out.flight_path_angle))) + " deg, " + (p.circular_target() ? "v - v_circ" : "v - v_perigee") + " = " +
+               std::to_string(static_cast<double>(rad2deg(out.flight_path_angle))) + " deg, " +
+               (p.circular_target() ? "v - v_circ" : "v - v_perigee") + " = " +
                std::to_string(static_cast<double>(out.speed_error)) + " m/s)";
     }
     out.message = std::move(msg);

@@ -60,7 +60,8 @@ TEST_CASE("elliptic target 200 x 400 km: the truth at T0 is inserted at perigee 
   CHECK(std::abs(oe.apoapsis_altitude - 400e3) < tol.apogee);
   // e* = (r_a − r_p)/(r_a + r_p); |δe| ≤ 2(r_p·δr_a + r_a·δr_p)/(r_a + r_p)².
   const double rp = et::kEarthRadius + 200e3, ra = et::kEarthRadius + 400e3;
-  CHECK(std::abs(oe.eccentricity - (ra - rp) / (ra + rp)) < 2.0 * (rp * tol.apogee + ra * tol.perigee) / ((ra + rp) * (ra + rp)));
+  const double tol_e = 2.0 * (rp * tol.apogee + ra * tol.perigee) / ((ra + rp) * (ra + rp));
+  CHECK(std::abs(oe.eccentricity - (ra - rp) / (ra + rp)) < tol_e);
   // The speed error is against the perigee speed v_p(r), not the circular one (closed forms at
   // 200 km: v_p = 7842.3 m/s, v_c = 7784.3 m/s, 58 m/s apart).
   CHECK(s.cutoff.speed - s.cutoff.circular_speed > 50.0);
