@@ -12,7 +12,9 @@ perigee/apogee heights a(1 ∓ e) − R_E are not differentiable at e = 0, which
 aims; for them the equinoctial eccentricity-vector error (δk, δh) and δa are kept Gaussian (first
 order, as above) and the norm is taken exactly, the moments being integrated by quadrature
 (docs/injection_accuracy.md §3). At a circular target this gives, in closed form,
-RMS(δe) = √(tr Σ_kh) and RMS(δh_p) = RMS(δh_a) = √(σ_a² + a²·tr Σ_kh).
+RMS(δe) = √(tr Σ_kh) and RMS(δh_p) = RMS(δh_a) = √(σ_a² + a²·tr Σ_kh). The target state is the
+truth's own cutoff state, so an elliptic target (e0 > 0) is analysed at its own elements, where the
+same exact-norm quadrature holds (tested against sampled states at a 200 × 400 km perigee).
 
 :func:`allocate_requirements` inverts a budget into sensor requirements: for each term, the
 largest multiple of its parameters that still meets every required σ, alone and with the other

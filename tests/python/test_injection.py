@@ -135,6 +135,53 @@ def test_injection_accuracy_matches_sampled_injection_errors_at_a_circular_orbit
     assert acc.mean["h_apogee"] > 0 > acc.mean["h_perigee"]
 
 
+def _rv2coe_apsides(R, V):
+    """e, h_perigee, h_apogee of (n, 3) states by Vallado's RV2COE (alg. 9) in numpy, not the library:
+    e_vec = ((v² − μ/r)·R − (R·V)·V)/μ, a = −μ/(2ε), h_p,a = a(1 ∓ e) − R_E."""
+    r = np.linalg.norm(R, axis=1)
+    v2 = np.einsum("ij,ij->i", V, V)
+    rv = np.einsum("ij,ij->i", R, V)
+    e = np.linalg.norm(((v2 - MU / r)[:, None] * R - rv[:, None] * V) / MU, axis=1)
+    a = -MU / (2.0 * (0.5 * v2 - MU / r))
+    return {"e": e, "h_perigee": a * (1 - e) - 6378137.0, "h_apogee": a * (1 + e) - 6378137.0}
+
+
+def test_injection_accuracy_of_the_norm_elements_at_an_elliptic_cutoff():
+    # A 200 × 400 km target inserted at perigee (e = 0.015, ν = 0): e, h_perigee, h_apogee are smooth
+    # there, and injection_accuracy's exact-norm quadrature must give the sampled RMS of the guided
+    # true state x* − δx, δx ~ N(0, P), with the elements from the test's own RV2COE.
+    rp, ra = 6378137.0 + 200e3, 6378137.0 + 400e3
+    R, V = coe2rv(0.5 * (rp + ra), (ra - rp) / (ra + rp), 0.9, 0.3, 0.5, 0.0)
+    rng = np.random.default_rng(11)
+    A = rng.normal(size=(6, 6))
+    P = A @ A.T * np.diag([300.0, 300.0, 300.0, 0.3, 0.3, 0.3]) ** 2 / 6.0
+    P = 0.5 * (P + P.T)
+    n = 200_000
+    dx = rng.multivariate_normal(np.zeros(6), P, size=n)
+    star = _rv2coe_apsides(R[None, :], V[None, :])
+    true = _rv2coe_apsides(R - dx[:, :3], V - dx[:, 3:])
+    assert star["h_perigee"][0] == pytest.approx(200e3, abs=1e-6) and star["h_apogee"][0] == pytest.approx(400e3, abs=1e-6)
+    acc = injection.injection_accuracy(P, R, V, K, X0)
+    # The circular closed form RMS(δh) = √(σ_a² + a²·tr Σ_kh), right only at e = 0, for contrast.
+    J = sins.injection_jacobian(R, V, K, X0)
+    names = list(injection.ELEMENTS)
+    Jz = J[[names.index("a"), names.index("eq_k"), names.index("eq_h")]]
+    Sz = Jz @ P @ Jz.T
+    circ = np.sqrt(Sz[0, 0] + (0.5 * (rp + ra)) ** 2 * (Sz[1, 1] + Sz[2, 2]))
+    for name in ("e", "h_perigee", "h_apogee"):
+        d = true[name] - star[name]
+        ms = np.mean(d * d)
+        se = np.std(d * d) / np.sqrt(n)
+        # Tolerance: 4 standard errors of the sampled mean square (from its own spread over n draws; one
+        # is √(2/n) = 0.32 % of it for a Gaussian δ), plus the first-order model's error ~ |δx|/r ≈ 1e-4
+        # relative. Measured: the quadrature's RMS² within 0.3-0.4 % of the sampled one.
+        assert acc.rms[name] ** 2 == pytest.approx(ms, abs=4 * se + 1e-4 * ms), name
+        if name != "e":
+            assert abs(circ ** 2 - ms) > 20 * se, name   # the e = 0 shortcut would fail this test
+    # A tangential burn at perigee moves the apogee, not the perigee: σ(h_p) ≪ σ(h_a) here.
+    assert acc.rms["h_perigee"] < 0.5 * acc.rms["h_apogee"]
+
+
 def test_circular_closed_forms_through_the_covariance():
     # A tangential velocity error of σ gives δa = 2a·δv/v; RSW components read back the error.
     R, V = _circular_state()
