@@ -149,6 +149,11 @@ def test_bad_input_names_the_field(kw, exc, field):
 def test_unreachable_orbit_is_a_clear_error():
     with pytest.raises(ValueError, match="^target_altitude: target orbit unreachable"):
         sins.launch_vehicle_trajectory(dt=0.05, solve_dt=0.1, target_altitude=5000e3)
+    # An elliptic target out of reach is named by its apogee (a GTO: the default vehicle is 625 m/s
+    # short of its perigee speed, docs/launch_vehicle.md): converged on a lighter-than-empty vehicle.
+    with pytest.raises(ValueError, match="^target_apogee_altitude: target orbit unreachable: it needs a negative "
+                                         "payload of -"):
+        sins.launch_vehicle_trajectory(dt=0.05, target_altitude=185e3, target_apogee_altitude=35786e3)
 
 
 def test_params_object():
