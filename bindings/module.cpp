@@ -19,6 +19,7 @@ void bind_poses(py::module_& m);          // truth/bind_poses.cpp: truth from ow
 void bind_aided_replay(py::module_& m);   // analysis/bind_aided_replay.cpp: GNSS-aided replay of recorded logs
 void bind_gnss_simulation(py::module_& m);  // analysis/bind_gnss_simulation.cpp: GNSS fixes from a truth
 void bind_aided_covariance(py::module_& m);  // analysis/bind_aided_covariance.cpp: aided covariance and budget
+void bind_closed_loop(py::module_& m);       // analysis/bind_closed_loop.cpp: closed-loop ascent study
 }  // namespace sins_py
 
 PYBIND11_MODULE(_core, m) {
@@ -39,4 +40,5 @@ PYBIND11_MODULE(_core, m) {
   sins_py::bind_aided_replay(m);
   sins_py::bind_gnss_simulation(m);
   sins_py::bind_aided_covariance(m);
+  sins_py::bind_closed_loop(m);
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bind_common.hpp"
+#include "truth/launch_arg.hpp"
 #include "sins/truth/atmosphere.hpp"
 #include "sins/truth/launch_vehicle.hpp"
 #include "sins/truth/orbit.hpp"
@@ -190,7 +191,7 @@ const std::vector<Field>& fields() {
   return f;
 }
 
-void raise_solution(const Sol& s) {
+[[noreturn]] void raise_solution(const Sol& s) {
   const std::string field = s.field.empty() ? std::string("launch_vehicle") : flat(s.field);
   throw py::value_error(field + ": " + (s.message.empty() ? std::string(sins::to_string(s.status)) : s.message));
 }
@@ -251,6 +252,10 @@ const P& params_arg(const py::handle& obj) {
 }
 
 }  // namespace
+
+const P& launch_params_arg(const py::handle& obj) { return params_arg(obj); }
+py::dict launch_solution_dict(const Sol& s) { return solution_dict(s); }
+[[noreturn]] void raise_launch_solution(const Sol& s) { raise_solution(s); }
 
 py::dict truth_dict(const sins::TruthTrajectory<double>& tr) {
   py::dict d;

@@ -47,7 +47,8 @@ template <int W> class NormalLanes;  // random_lanes.hpp: W streams drawn in SIM
 /// Which sensor triad a random stream belongs to (part of the stream key).
 /// `initial` keys the initial-condition draws (analysis/initial_errors.hpp), not a sensor;
 /// `gnss` the simulated GNSS receiver's errors (analysis/gnss_simulation.hpp).
-enum class SensorId : std::uint32_t { gyro = 0, accel = 1, initial = 2, gnss = 3 };
+/// `vehicle` the closed-loop ascent's vehicle dispersions (analysis/closed_loop.hpp).
+enum class SensorId : std::uint32_t { gyro = 0, accel = 1, initial = 2, gnss = 3, vehicle = 4 };
 
 /// Which error term a random stream drives (part of the stream key). Values < 256.
 enum class ErrorTerm : std::uint32_t {
@@ -66,6 +67,11 @@ enum class ErrorTerm : std::uint32_t {
   gnss_position_white = 10,  ///< white position error: normals 3i … 3i+2
   gnss_velocity_white = 11,  ///< white velocity error: normals 3i … 3i+2
   gnss_position_gm = 12,     ///< Gauss–Markov position error: 3 for the stationary start, then 3(i+1) … 3(i+1)+2
+  // Vehicle dispersions (sensor = SensorId::vehicle, analysis/closed_loop.hpp), 3 normals per run each:
+  vehicle_thrust = 13,    ///< stage 1, stage 2 thrust (third unused)
+  vehicle_isp = 14,       ///< stage 1, stage 2 specific impulse (third unused)
+  vehicle_mass = 15,      ///< payload mass (first; the others unused)
+  vehicle_attitude = 16,  ///< lift-off attitude per base axis
 };
 
 /// Identity of one stream: every draw of the whole study is the k-th normal of exactly one key.

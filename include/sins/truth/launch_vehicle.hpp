@@ -65,6 +65,7 @@
 
 #include <Eigen/LU>
 
+#include "sins/flight/ascent_guidance.hpp"
 #include "sins/truth/atmosphere.hpp"
 #include "sins/truth/attitude_control.hpp"
 #include "sins/flight/constants.hpp"
@@ -281,7 +282,8 @@ template <class Scalar>
 class LaunchVehicleModel {
  public:
   static constexpr int N = 22;
-  static constexpr int kPhases = 6;
+  static constexpr int kPhases = 6;          ///< open loop: lift-off … cutoff at t_f
+  static constexpr int kClosedLoopPhases = 7;///< closed loop: + the coast after the guided cutoff
   using State = Eigen::Matrix<Scalar, N, 1>;
 
   struct Outputs {
@@ -301,6 +303,7 @@ class LaunchVehicleModel {
     e_[4] = p.stage2_ignition_time();
     e_[5] = p.stage2_full_thrust_time();
     e_[6] = p.cutoff_time;
+    e_[7] = std::numeric_limits<Scalar>::infinity();
     mdot1_ = p.stage1_mass_flow();
     mdot2_ = p.stage2_mass_flow();
     m2_ = p.stage2.dry_mass + p.stage2_propellant() + payload;
@@ -317,16 +320,44 @@ class LaunchVehicleModel {
                   : Scalar(0.5) * p.drag_coefficient * p.reference_area;
   }
 
-  const std::array<Scalar, 7>& events() const noexcept { return e_; }
+  const std::array<Scalar, 8>& events() const noexcept { return e_; }
   const PitchProgram<Scalar>& program() const noexcept { return program_; }
   Scalar liftoff_mass() const noexcept { return m0_; }
 
   /// Phase containing [t, t+) (right-continuous; zero-length phases skipped; ≥ t_f → last).
   int phase_at(Scalar t) const noexcept {
     std::size_t i = 0;
-    while (i + 1 < std::size_t(kPhases) && t >= e_[i + 1]) ++i;
+    while (i + 1 < std::size_t(phases_) && t >= e_[i + 1]) ++i;
     return int(i);
   }
+
+  // --- Closed loop (analysis/closed_loop.hpp, docs/closed_loop.md §2). Off by default: then the
+  // model is the open-loop one above, operation for operation. ---
+
+  /// Stage 2 burns until `burnout_time` unless cut off earlier (set_cutoff); after the cutoff a
+  /// seventh phase coasts (thrust 0, mass frozen). The stage-2 thrust phase no longer ends at t_f.
+  void enable_closed_loop(Scalar burnout_time) noexcept {
+    phases_ = kClosedLoopPhases;
+    e_[6] = burnout_time;
+  }
+  /// Engine cutoff at t_c (an event no step straddles); only an earlier cutoff than the set one.
+  void set_cutoff(Scalar t_c) noexcept {
+    if (t_c < e_[6]) e_[6] = std::max(t_c, e_[5]);
+  }
+  Scalar cutoff_event() const noexcept { return e_[6]; }
+  /// From now on the stage-2 phases fly `s` instead of the programme's linear-tangent segment.
+  void set_steering(const LinearTangentSteering<Scalar>& s) noexcept {
+    steering_ = s;
+    steering_on_ = true;
+  }
+  /// The attitude loop drives the NAVIGATED attitude q̂ onto the command: in truth terms it tracks
+  /// q_B_C' = E ∘ q_B_C, E = q_B_S ∘ q̂_B_S* (held over a sample; identity = the true attitude).
+  void set_command_rotation(const Quat<Scalar>& E) noexcept {
+    command_rotation_ = E;
+    rotate_command_ = true;
+  }
+  /// The truth's attitude at lift-off (a dispersion: liftoff_attitude() rotated).
+  void set_initial_attitude(const Quat<Scalar>& q0) noexcept { q0_ = q0; }
 
   static typename PitchProgram<Scalar>::Segment segment(int phase) noexcept {
     using Seg = typename PitchProgram<Scalar>::Segment;
@@ -340,6 +371,7 @@ class LaunchVehicleModel {
       case 2: return p_.stage1.thrust * (Scalar(1) - smoothstep((t - e_[2]) / (e_[3] - e_[2])));
       case 3: return Scalar(0);
       case 4: return p_.stage2.thrust * smoothstep((t - e_[4]) / (e_[5] - e_[4]));
+      case 6: return Scalar(0);  // closed loop: coast after the cutoff
       default: return p_.stage2.thrust;
     }
   }
@@ -360,6 +392,7 @@ class LaunchVehicleModel {
         const Scalar tau3 = tau * tau * tau;
         return m2_ - mdot2_ * d * (tau3 - Scalar(0.5) * tau3 * tau);
       }
+      case 6: return m2_ - mdot2_ * (Scalar(0.5) * (e_[5] - e_[4]) + e_[6] - e_[5]);
       default: return m2_ - mdot2_ * (Scalar(0.5) * (e_[5] - e_[4]) + t - e_[5]);
     }
   }
@@ -370,7 +403,7 @@ class LaunchVehicleModel {
 
   State initial_state() const noexcept {
     State x = State::Zero();
-    const Quat<Scalar> q0 = liftoff_attitude<Scalar>();
+    const Quat<Scalar> q0 = q0_;
     x.template segment<3>(0) = p_.site.pad_position_B();
     x.template segment<3>(3) = p_.site.pad_velocity_B();
     x(6) = q0.w();
@@ -408,10 +441,22 @@ class LaunchVehicleModel {
     const Vec3<Scalar> f_S = Vec3<Scalar>(T / m, Scalar(0), Scalar(0)) + qn.conjugate() * a_drag_B;
 
     // Attitude loop: command, actuator, Euler's equations.
-    const auto cmd = program_.at(t, segment(ph));
+    typename PitchProgram<Scalar>::Command cmd;
+    if (steering_on_ && ph >= 4) {
+      const auto c = steering_.at(t);
+      cmd.pitch = c.pitch;
+      cmd.rate = c.rate;
+    } else {
+      cmd = program_.at(t, segment(ph));
+    }
     const Scalar hp = Scalar(0.5) * cmd.pitch;
-    const Quat<Scalar> q_B_C(std::cos(hp), Scalar(0), Scalar(0), std::sin(hp));
-    const Vec3<Scalar> u_cmd = p_.control.command(qn, w, q_B_C, Vec3<Scalar>(Scalar(0), Scalar(0), cmd.rate));
+    Quat<Scalar> q_B_C(std::cos(hp), Scalar(0), Scalar(0), std::sin(hp));
+    Vec3<Scalar> omega_cmd_B(Scalar(0), Scalar(0), cmd.rate);
+    if (rotate_command_) {
+      q_B_C = command_rotation_ * q_B_C;
+      omega_cmd_B = command_rotation_ * omega_cmd_B;
+    }
+    const Vec3<Scalar> u_cmd = p_.control.command(qn, w, q_B_C, omega_cmd_B);
     const bool lag = p_.control.actuator_time_constant > Scalar(0);
     const Vec3<Scalar> u_eff = lag ? u : u_cmd;
     const Vec3<Scalar> J = m * k2_[stage];
@@ -482,10 +527,15 @@ class LaunchVehicleModel {
   GravityModel<Scalar> gravity_;
   Vec3<Scalar> earth_rate_B_;
   Scalar r_surface_;
-  std::array<Scalar, 7> e_{};
+  std::array<Scalar, 8> e_{};
   Scalar mdot1_{0}, mdot2_{0}, m0_{0}, m2_{0}, drag_k_{0};
   PitchProgram<Scalar> program_{};
   Vec3<Scalar> k2_[2];
+  int phases_{kPhases};
+  LinearTangentSteering<Scalar> steering_{};
+  bool steering_on_{false}, rotate_command_{false};
+  Quat<Scalar> command_rotation_{Quat<Scalar>::Identity()};
+  Quat<Scalar> q0_{liftoff_attitude<Scalar>()};
 };
 
 /// x in %g notation, 6 significant digits (messages only).
