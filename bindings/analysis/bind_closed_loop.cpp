@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,25 @@ array_d vector_out(const std::vector<double>& v) {
 void bind_closed_loop(py::module_& m) {
   m.attr("closed_loop_record_width") = int(sins::cl_record_width);
   m.def(
+      "closed_loop_record_names",
+      [] {
+        static const char* const elements[] = {"a", "e", "i", "raan", "u", "h_perigee", "h_apogee",
+                                               "e_x", "e_y", "eq_k", "eq_h", "eq_p", "eq_q", "eq_L"};
+        static_assert(sizeof elements / sizeof elements[0] == sins::kInjectionElementCount, "element names");
+        std::vector<std::string> n;
+        for (const char* e : elements) n.push_back(std::string("true.") + e);
+        for (const char* e : elements) n.push_back(std::string("nav_minus_true.") + e);
+        for (const char* e : {"cutoff_time", "propellant_margin", "nav.dR_B.x", "nav.dR_B.y", "nav.dR_B.z",
+                              "nav.dV_B.x", "nav.dV_B.y", "nav.dV_B.z", "burnout", "stalled_cycles", "record_time"})
+          n.push_back(e);
+        if (n.size() != std::size_t(sins::cl_record_width)) throw std::logic_error("closed_loop_record_names");
+        return n;
+      },
+      "Names of the columns of _closed_loop's records (analysis/closed_loop.hpp ClosedLoopRecord):\n"
+      "true.<element> (the true orbit's injection elements, injection_element_names), nav_minus_true.<element>,\n"
+      "cutoff_time [s], propellant_margin [kg], nav.dR_B.x..z [m], nav.dV_B.x..z [m/s] at the record time,\n"
+      "burnout (0/1), stalled_cycles, record_time [s].");
+  m.def(
       "_closed_loop",
       [](const py::object& params_obj, double dt, const sins::SensorErrorParams<double>& gyro,
          const sins::SensorErrorParams<double>& accel, const std::vector<std::string>& terms, const py::object& init_obj,
@@ -87,7 +107,13 @@ void bind_closed_loop(py::module_& m) {
         cfg.guide_on_truth = guide_on_truth;
         cfg.trajectory_every = trajectory_every;
         cfg.equator.spin_axis_B = p.site.spin_axis_B();
-        {
+        if (node_reference_obj.is_none()) {  // raan from the site's meridian at lift-off (sins.injection.equator_frame)
+          const sins::Vec3<double> k = cfg.equator.spin_axis_B, y = sins::Vec3<double>::UnitY();
+          const sins::Vec3<double> x0 = y - y.dot(k) * k;
+          if (!(x0.norm() > 1e-9))
+            throw py::value_error("node_reference_B: the site is at a pole, where its meridian defines no node origin; pass one");
+          cfg.equator.node_reference_B = x0.normalized();
+        } else {
           array_d x0 = checked(node_reference_obj, "node_reference_B", 3, -1);
           cfg.equator.node_reference_B = row3(x0, 0);
         }
@@ -149,7 +175,7 @@ void bind_closed_loop(py::module_& m) {
       py::arg("block_size") = 4, py::arg("first_block") = 0, py::arg("end_block") = 0, py::arg("coning_samples") = 2,
       py::arg("substeps") = 1, py::arg("reserve_time") = 5.0, py::arg("guidance_cycle") = 1.0,
       py::arg("terminal_time") = 2.0, py::arg("predictor_steps") = 40, py::arg("iterations") = 1,
-      py::arg("guide_on_truth") = false, py::arg("trajectory_every") = 0.0, py::arg("node_reference_B"),
+      py::arg("guide_on_truth") = false, py::arg("trajectory_every") = 0.0, py::arg("node_reference_B") = py::none(),
       py::arg("progress") = py::none(),
       "Low-level: the closed-loop ascent study (analysis/closed_loop.hpp): solve the open-loop launch,\n"
       "check the nominal closed loop, run the realizations of blocks [first_block, end_block) and return\n"
