@@ -60,7 +60,10 @@ void bind_closed_loop(py::module_& m) {
         for (const char* e : elements) n.push_back(std::string("true.") + e);
         for (const char* e : elements) n.push_back(std::string("nav_minus_true.") + e);
         for (const char* e : {"cutoff_time", "propellant_margin", "nav.dR_B.x", "nav.dR_B.y", "nav.dR_B.z",
-                              "nav.dV_B.x", "nav.dV_B.y", "nav.dV_B.z", "burnout", "stalled_cycles", "record_time"})
+                              "nav.dV_B.x", "nav.dV_B.y", "nav.dV_B.z", "burnout", "stalled_cycles", "record_time",
+                              "vehicle.thrust.stage1", "vehicle.thrust.stage2", "vehicle.isp.stage1",
+                              "vehicle.isp.stage2", "vehicle.payload_mass", "vehicle.liftoff_attitude.x",
+                              "vehicle.liftoff_attitude.y", "vehicle.liftoff_attitude.z"})
           n.push_back(e);
         if (n.size() != std::size_t(sins::cl_record_width)) throw std::logic_error("closed_loop_record_names");
         return n;
@@ -68,7 +71,9 @@ void bind_closed_loop(py::module_& m) {
       "Names of the columns of _closed_loop's records (analysis/closed_loop.hpp ClosedLoopRecord):\n"
       "true.<element> (the true orbit's injection elements, injection_element_names), nav_minus_true.<element>,\n"
       "cutoff_time [s], propellant_margin [kg], nav.dR_B.x..z [m], nav.dV_B.x..z [m/s] at the record time,\n"
-      "burnout (0/1), stalled_cycles, record_time [s].");
+      "burnout (0/1), stalled_cycles, record_time [s], and the realization's drawn vehicle dispersions:\n"
+      "vehicle.thrust.stage1/2, vehicle.isp.stage1/2 [relative], vehicle.payload_mass [kg],\n"
+      "vehicle.liftoff_attitude.x..z [rad, rotation vector in B].");
   m.def(
       "_closed_loop",
       [](const py::object& params_obj, double dt, const sins::SensorErrorParams<double>& gyro,

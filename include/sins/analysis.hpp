@@ -25,3 +25,4 @@
 #include "sins/analysis/aided_covariance.hpp"
 #include "sins/analysis/aided_monte_carlo.hpp"
 #include "sins/analysis/aided_replay.hpp"
+#include "sins/analysis/closed_loop.hpp"

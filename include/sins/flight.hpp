@@ -22,3 +22,4 @@
 #include "sins/flight/gnss_fix.hpp"
 #include "sins/flight/error_state_layout.hpp"
 #include "sins/flight/error_state_filter.hpp"
+#include "sins/flight/ascent_guidance.hpp"

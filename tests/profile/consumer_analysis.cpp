@@ -19,7 +19,9 @@
   template struct sins::GnssErrorParams<S>;                                                    \
   template struct sins::GnssSimulation<S>;                                                    \
   template struct sins::AidingConfig<S>;                                                       \
-  template class sins::AidedRealizationKernel<S, sins::ErrorState15>;
+  template class sins::AidedRealizationKernel<S, sins::ErrorState15>;                          \
+  template struct sins::ClosedLoopConfig<S>;                                                   \
+  template class sins::ClosedLoopKernel<S>;
 
 SINS_PROFILE_ANALYSIS(float)
 SINS_PROFILE_ANALYSIS(double)
@@ -62,7 +64,7 @@ int use_analysis_functions() {
   (void)&detail::record_output<S>;
   (void)&propagate_covariance<S>;
   (void)&error_budget<S>;
-  (void)&validate<S>;
+  (void)static_cast<Status (*)(const TruthTrajectory<double>&, const MonteCarloConfig<S>&, const char**)>(&validate<S>);
   (void)&run_monte_carlo<S>;
   (void)&gnss_antenna_truth<S>;
   (void)&simulate_gnss<S>;
@@ -75,6 +77,9 @@ int use_analysis_functions() {
   (void)&detail::gain_schedule<S, ErrorState15>;
   (void)&aided_replay<S, ErrorState15>;
   (void)&aided_replay<S, ErrorState18>;
+  (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
+  (void)&closed_loop_guidance<S>;
+  (void)&run_closed_loop<S>;
   return int(TermMask::all().empty());
 }
 }  // namespace

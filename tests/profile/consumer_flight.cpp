@@ -18,6 +18,9 @@
   template struct sins::ErrorStateFilterConfig<S>;                                             \
   template class sins::ErrorStateFilter<S>;                                                    \
   template class sins::ErrorStateFilter<S, sins::ErrorState24>;                                \
+  template struct sins::LinearTangentSteering<S>;                                              \
+  template struct sins::AscentGuidanceConfig<S>;                                               \
+  template class sins::AscentGuidance<S>;                                                      \
   template sins::SensorErrorParams<double> sins::SensorErrorParams<S>::cast<double>() const;   \
   template sins::SensorErrorParams<float> sins::SensorErrorParams<S>::cast<float>() const;
 
@@ -41,6 +44,7 @@ int use_flight_functions() {
   (void)&detail::left_jacobian_so3<S>;
   (void)&detail::left_jacobian_so3_times<S>;
   (void)&detail::gravity_gradient_B<S>;
+  (void)&thrust_acceleration_now<S>;
   return int(is_unit_quaternion(q2)) + int(all_finite(m)) + int(d > S(0)) + int(to_string(Status::ok)[0]) +
          int(is_ok(Status::ok));
 }

@@ -35,7 +35,8 @@ endif()
 # The object really holds the per-step functions (else an empty object would pass).
 execute_process(COMMAND ${NM} -C --defined-only ${obj} OUTPUT_VARIABLE defined RESULT_VARIABLE rc)
 foreach(fn sins_step_increment_f sins_step_rates_f sins_corrupt_increment_f sins_corrupt_rate_f
-           sins_step_increment_d sins_step_rates_d sins_corrupt_increments_d sins_corrupt_rates_d)
+           sins_step_increment_d sins_step_rates_d sins_corrupt_increments_d sins_corrupt_rates_d
+           sins_guidance_update_f sins_guidance_cutoff_f sins_guidance_update_d sins_guidance_cutoff_d)
   if(NOT defined MATCHES "${fn}\\(")
     message(FATAL_ERROR "${fn} is not defined in ${obj}")
   endif()

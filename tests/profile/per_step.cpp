@@ -1,6 +1,7 @@
 // The per-step path of the flight core and of the IMU error model, and nothing else: one
 // external function per entry point and scalar (tests/profile/per_step.cmake inspects the
 // object's undefined symbols for allocation, exception and thread calls).
+#include "sins/flight/ascent_guidance.hpp"
 #include "sins/flight/mechanization.hpp"
 #include "sins/imu/sensor_model.hpp"
 
@@ -28,6 +29,14 @@
   void sins_corrupt_rates_##suffix(sins::SensorErrorModel<S>& e, const sins::Vec3<S>* in,         \
                                    sins::Vec3<S>* out, std::size_t n) noexcept {                  \
     e.corrupt_rates(in, out, n);                                                                  \
+  }                                                                                               \
+  sins::Status sins_guidance_update_##suffix(sins::AscentGuidance<S>& g, S t, const sins::Vec3<S>& R, \
+                                             const sins::Vec3<S>& V, S a, S offset) noexcept {   \
+    return g.update(t, R, V, a, offset);                                                          \
+  }                                                                                               \
+  bool sins_guidance_cutoff_##suffix(const sins::AscentGuidance<S>& g, S t, S dt, const sins::Vec3<S>& R, \
+                                     const sins::Vec3<S>& V, const sins::Vec3<S>& f, S* tc) noexcept { \
+    return g.cutoff_in(t, dt, R, V, f, tc);                                                      \
   }
 
 SINS_PER_STEP(float, f)

@@ -121,7 +121,11 @@ enum ClosedLoopRecord : int {
   cl_burnout = cl_nav_dV + 3, ///< 1 if stage 2 burnt out before the guidance's cutoff
   cl_stalled_cycles,          ///< guidance cycles that kept the previous steering
   cl_record_time,             ///< the time of the recorded state [s]
-  cl_record_width
+  cl_thrust_dispersion,       ///< 2: the drawn relative thrust errors of stage 1, stage 2 [-]
+  cl_isp_dispersion = cl_thrust_dispersion + 2,   ///< 2: relative I_sp errors of stage 1, stage 2 [-]
+  cl_payload_dispersion = cl_isp_dispersion + 2,  ///< payload mass error [kg]
+  cl_attitude_dispersion,     ///< 3: lift-off attitude rotation vector (in B) [rad]
+  cl_record_width = cl_attitude_dispersion + 3
 };
 
 /// Result of a closed-loop study (or chunk).
@@ -235,23 +239,26 @@ class ClosedLoopKernel {
     LaunchVehicleParams<double> p = nominal;
     double payload = c.solution.payload_mass;
     Quat<double> q0 = liftoff_attitude<double>();
+    Vec3<double> d_thrust = Vec3<double>::Zero(), d_isp = Vec3<double>::Zero(), d_att = Vec3<double>::Zero();
+    double d_payload = 0.0;
     if (c.dispersions.thrust > 0.0) {
-      const Vec3<double> n = detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_thrust);
-      p.stage1.thrust *= 1.0 + c.dispersions.thrust * n[0];
-      p.stage2.thrust *= 1.0 + c.dispersions.thrust * n[1];
+      d_thrust = c.dispersions.thrust * detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_thrust);
+      p.stage1.thrust *= 1.0 + d_thrust[0];
+      p.stage2.thrust *= 1.0 + d_thrust[1];
     }
     if (c.dispersions.isp > 0.0) {
-      const Vec3<double> n = detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_isp);
-      p.stage1.isp *= 1.0 + c.dispersions.isp * n[0];
-      p.stage2.isp *= 1.0 + c.dispersions.isp * n[1];
+      d_isp = c.dispersions.isp * detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_isp);
+      p.stage1.isp *= 1.0 + d_isp[0];
+      p.stage2.isp *= 1.0 + d_isp[1];
     }
-    if (c.dispersions.payload_mass > 0.0)
-      payload += c.dispersions.payload_mass * detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_mass)[0];
-    if (c.dispersions.liftoff_attitude > 0.0)
-      q0 = (quat_from_rotation_vector<double>(c.dispersions.liftoff_attitude *
-                                              detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_attitude)) *
-            q0)
-               .normalized();
+    if (c.dispersions.payload_mass > 0.0) {
+      d_payload = c.dispersions.payload_mass * detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_mass)[0];
+      payload += d_payload;
+    }
+    if (c.dispersions.liftoff_attitude > 0.0) {
+      d_att = c.dispersions.liftoff_attitude * detail::vehicle_normals(c.seed, r, ErrorTerm::vehicle_attitude);
+      q0 = (quat_from_rotation_vector<double>(d_att) * q0).normalized();
+    }
     // The loads stay the nominal ones (header comment): stage 1's residual leaves with its dry
     // mass, stage 2's load is the model's ṁ2'·(burn to t_f) plus what the payload term absorbs.
     p.stage1.dry_mass += nominal.stage1_propellant() - p.stage1_propellant();
@@ -394,6 +401,12 @@ class ClosedLoopKernel {
     record[cl_burnout] = t_c >= t_burnout ? 1.0 : 0.0;
     record[cl_stalled_cycles] = double(guidance_.counters().stalled);
     record[cl_record_time] = t_rec;
+    for (int i = 0; i < 2; ++i) {
+      record[cl_thrust_dispersion + i] = d_thrust[i];
+      record[cl_isp_dispersion + i] = d_isp[i];
+    }
+    record[cl_payload_dispersion] = d_payload;
+    for (int i = 0; i < 3; ++i) record[cl_attitude_dispersion + i] = d_att[i];
     if (trajectory)  // the coast after the record time: the last value held
       for (; traj_j < n_traj_; ++traj_j) {
         trajectory[2 * traj_j] = model.altitude(R);
@@ -405,7 +418,7 @@ class ClosedLoopKernel {
   const AscentGuidance<double>& guidance() const noexcept { return guidance_; }
 
  private:
-  const ClosedLoopConfig<Scalar>& cfg_;
+  const ClosedLoopConfig<Scalar> cfg_;  // a copy: the kernel outlives no caller's temporary
   Mechanization<Scalar> mech_;
   SensorErrorModel<Scalar> gyro_, accel_;
   AscentGuidance<double> guidance_{};

@@ -174,10 +174,14 @@ class AscentGuidance {
       return Status::ok;
     }
     const Scalar tau = cfg_.exhaust_velocity / thrust_acceleration;
-    offset_ = pitch_offset;
+    const Scalar previous_offset = offset_;
+    offset_ = pitch_offset;  // (read by residual())
     Eigen::Matrix<Scalar, 3, 1> x(steering_.tangent(t), steering_.rate, t_go);
-    V3 F;
-    if (!residual(R_B, V_B, thrust_acceleration, tau, x, &F)) return Status::bad_parameter;
+    V3 F = V3::Zero();
+    if (!residual(R_B, V_B, thrust_acceleration, tau, x, &F)) {
+      offset_ = previous_offset;
+      return Status::bad_parameter;
+    }
     bool improved = false;
     for (int it = 0; it < cfg_.iterations; ++it) {
       // Forward differences: steps ≈ √eps relative to the unknowns' scales (1, 1e-3 1/s, 100 s).
@@ -188,9 +192,9 @@ class AscentGuidance {
       for (int j = 0; j < 3 && ok; ++j) {
         Eigen::Matrix<Scalar, 3, 1> xj = x;
         xj[j] += h[j];
-        V3 Fj;
+        V3 Fj = V3::Zero();
         ok = residual(R_B, V_B, thrust_acceleration, tau, xj, &Fj);
-        J.col(j) = (Fj - F) / h[j];
+        if (ok) J.col(j) = (Fj - F) / h[j];
       }
       if (!ok) break;
       const Scalar det = J.determinant();
@@ -204,7 +208,7 @@ class AscentGuidance {
       Scalar lambda = Scalar(1);
       for (int ls = 0; ls < 5 && !accepted; ++ls, lambda *= Scalar(0.5)) {  // NOLINT(cert-flp30-c): int-counted
         const Eigen::Matrix<Scalar, 3, 1> xt = x - lambda * dx;
-        V3 Ft;
+        V3 Ft = V3::Zero();
         if (xt[2] > Scalar(0) && residual(R_B, V_B, thrust_acceleration, tau, xt, &Ft) && Ft.norm() < F.norm()) {
           x = xt;
           F = Ft;
@@ -298,7 +302,7 @@ class AscentGuidance {
   bool residual(const V3& R_B, const V3& V_B, Scalar a0, Scalar tau, const Eigen::Matrix<Scalar, 3, 1>& x,
                 V3* F) const noexcept {
     if (!(x[2] > Scalar(0) && x[2] < tau)) return false;
-    V3 R, V;
+    V3 R = V3::Zero(), V = V3::Zero();
     if (!predict(R_B, V_B, a0, x[0], x[1], x[2], &R, &V, offset_)) return false;
     *F = target_residual(R, V);
     return F->allFinite();
