@@ -112,21 +112,24 @@ struct ClosedLoopConfig {
 
 /// Values recorded per realization (a row of ClosedLoopOutput::records).
 enum ClosedLoopRecord : int {
-  cl_true_elements = 0,                                         ///< 14: the true orbit's elements
-  cl_nav_minus_true = cl_true_elements + int(kInjectionElementCount),  ///< 14: navigated − true
-  cl_cutoff_time = cl_nav_minus_true + int(kInjectionElementCount),    ///< t_c [s]
-  cl_propellant_margin,  ///< stage-2 propellant left at cutoff [kg]
-  cl_nav_dR,             ///< 3: δR_B = R̂ − R at the record time [m]
-  cl_nav_dV = cl_nav_dR + 3,  ///< 3: δV_B [m/s]
-  cl_burnout = cl_nav_dV + 3, ///< 1 if stage 2 burnt out before the guidance's cutoff
-  cl_stalled_cycles,          ///< guidance cycles that kept the previous steering
-  cl_record_time,             ///< the time of the recorded state [s]
-  cl_thrust_dispersion,       ///< 2: the drawn relative thrust errors of stage 1, stage 2 [-]
-  cl_isp_dispersion = cl_thrust_dispersion + 2,   ///< 2: relative I_sp errors of stage 1, stage 2 [-]
-  cl_payload_dispersion = cl_isp_dispersion + 2,  ///< payload mass error [kg]
-  cl_attitude_dispersion,     ///< 3: lift-off attitude rotation vector (in B) [rad]
-  cl_record_width = cl_attitude_dispersion + 3
+  cl_true_elements = 0,        ///< 14: the true orbit's elements (InjectionElement order)
+  cl_nav_minus_true = 14,      ///< 14: navigated − true elements
+  cl_cutoff_time = 28,         ///< t_c [s]
+  cl_propellant_margin = 29,   ///< stage-2 propellant left at cutoff [kg]
+  cl_nav_dR = 30,              ///< 3: δR_B = R̂ − R at the record time [m]
+  cl_nav_dV = 33,              ///< 3: δV_B [m/s]
+  cl_burnout = 36,             ///< 1 if stage 2 burnt out before the guidance's cutoff
+  cl_stalled_cycles = 37,      ///< guidance cycles that kept the previous steering
+  cl_record_time = 38,         ///< the time of the recorded state [s]
+  cl_thrust_dispersion = 39,   ///< 2: the drawn relative thrust errors of stage 1, stage 2 [-]
+  cl_isp_dispersion = 41,      ///< 2: relative I_sp errors of stage 1, stage 2 [-]
+  cl_payload_dispersion = 43,  ///< payload mass error [kg]
+  cl_attitude_dispersion = 44, ///< 3: lift-off attitude rotation vector (in B) [rad]
+  cl_record_width = 47
 };
+static_assert(cl_nav_minus_true == cl_true_elements + int(kInjectionElementCount) &&
+                  cl_cutoff_time == cl_nav_minus_true + int(kInjectionElementCount),
+              "record layout: the element blocks");
 
 /// Result of a closed-loop study (or chunk).
 struct ClosedLoopOutput {
