@@ -59,6 +59,7 @@ LAYERS: dict[str, int] = {
     "sins.montecarlo": 2,
     "sins.budget": 2,
     "sins.injection": 2,
+    "sins.closed_loop": 2,
     "sins.alignment": 2,
     "sins.seed_paper": 2,
     "sins.calibration": 2,
