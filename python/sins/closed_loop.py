@@ -444,6 +444,8 @@ class ClosedLoopComparison:
     rows: list[dict]
     results: dict[str, ClosedLoopResult] = field(repr=False)
     linear: dict[str, InjectionAccuracy] = field(repr=False)
+    #: The linear prediction of the sensor/init terms together (None without one).
+    rss: InjectionAccuracy | None = field(default=None, repr=False)
     runs: int = 0
     seed: int = 0
     dt: float = 0.0
@@ -506,9 +508,14 @@ def comparison_rows(term: str, result: ClosedLoopResult, linear: InjectionAccura
     return rows
 
 
+#: The keyword arguments of run_closed_loop that set the closed loop (not the scenario).
+_LOOP_KEYS = ("reserve_time", "guidance_cycle", "terminal_time", "predictor_steps", "iterations", "coning_samples",
+              "block_size", "guide_on_truth")
+
+
 def compare_linear(terms=("accel.bias", "gyro.bias"), runs: int = 30, seed: int = 1, dt: float = 0.02, gyro=None,
                    accel=None, init=None, dispersions=None, threads: int = 0, progress: bool = True,
-                   level: float = 0.99, **overrides: Any) -> ClosedLoopComparison:
+                   level: float = 0.99, trajectory_every: float = 0.0, **overrides: Any) -> ClosedLoopComparison:
     """Each term alone: the closed-loop Monte Carlo RMS of the in-plane elements (a, e, e_x, e_y,
     h_perigee, h_apogee) and of i and raan, beside the open-loop linear prediction of the same term
     (:func:`linear_prediction`, same dt and scenario), the RMS's ``level`` χ² interval
@@ -520,7 +527,10 @@ def compare_linear(terms=("accel.bias", "gyro.bias"), runs: int = 30, seed: int 
 
     Row keys: term, element, unit (m, -, deg), runs, closed_loop_rms, closed_loop_lo,
     closed_loop_hi, linear_rms (NaN for vehicle terms), ratio (closed loop / linear), verdict, reason.
-    Other arguments as :func:`run_closed_loop` (every term flown with the same seed)."""
+    Other arguments as :func:`run_closed_loop` (every term flown with the same seed; its
+    closed-loop settings, ``reserve_time`` … ``guide_on_truth``, are passed on, the rest of
+    ``overrides`` is the scenario)."""
+    loop = {k: overrides.pop(k) for k in _LOOP_KEYS if k in overrides}
     terms = parse_terms(terms)
     if not terms:
         raise ValueError("terms: give at least one term to compare")
@@ -529,18 +539,18 @@ def compare_linear(terms=("accel.bias", "gyro.bias"), runs: int = 30, seed: int 
     gyro = default_sensor("gyro") if gyro is None else gyro
     accel = default_sensor("accel") if accel is None else accel
     # Every argument checked before the first term runs.
-    _check_setup(terms, runs, seed, dt, threads, 4, 0.0, dispersions, overrides)
+    _check_setup(terms, runs, seed, dt, threads, loop.get("block_size", 4), trajectory_every, dispersions, overrides)
     linear = linear_prediction(terms, dt=dt, gyro=gyro, accel=accel, init=init, **overrides)
     results: dict[str, ClosedLoopResult] = {}
     rows: list[dict] = []
     for t in terms:
         res = run_closed_loop(terms=(t,), runs=runs, seed=seed, dt=dt, gyro=gyro, accel=accel, init=init,
-                              dispersions=dispersions, threads=threads, progress=progress, trajectory_every=0.0,
-                              **overrides)
+                              dispersions=dispersions, threads=threads, progress=progress,
+                              trajectory_every=trajectory_every, **loop, **overrides)
         results[t] = res
         rows += comparison_rows(t, res, linear.get(t), level)
-    return ClosedLoopComparison(rows, results, {t: v for t, v in linear.items() if t != "RSS"}, int(runs), int(seed),
-                                float(dt), float(level))
+    return ClosedLoopComparison(rows, results, {t: v for t, v in linear.items() if t != "RSS"}, linear.get("RSS"),
+                                int(runs), int(seed), float(dt), float(level))
 
 
 def _ellipse(ax, cx: float, cy: float, sx: float, sy: float, **kw):

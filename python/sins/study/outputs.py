@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import reports as _reports
+from ..closed_loop import plot_closed_loop
 from ..io import json_default, make_output_dir, save_figure, save_npz, write_csv, write_text
 from ..seed_paper import job_from_study
 from ..trajectory import plot_trajectory
@@ -22,7 +23,7 @@ from .resolution import orbit_text, truth_duration
 from .running import StudyResult, run_plan
 from .schema import to_toml
 
-__all__ = ["QUANTITIES", "UNIT_SUFFIX", "experiment_rows", "consistency_columns", "comparison_rows",
+__all__ = ["QUANTITIES", "UNIT_SUFFIX", "closed_loop_file_stem", "experiment_rows", "consistency_columns", "comparison_rows",
            "experiments_markdown", "comparison_markdown", "figure_sigma", "figure_comparison", "write", "report_markdown", "execute"]
 
 #: Quantity key -> (table unit, factor SI -> unit, symbol), as in the paper job's tables.
@@ -212,8 +213,20 @@ def figure_comparison(rows: list[dict[str, Any]]):
 
 
 # ---- write ------------------------------------------------------------------------------------------
+def closed_loop_file_stem(name: str) -> str:
+    """``closed_loop_<name>`` with every character of the experiment's name outside [A-Za-z0-9_-]
+    replaced by ``_`` (``s:closed_loop`` → ``closed_loop_s_closed_loop``): its files' stem."""
+    return "closed_loop_" + "".join(c if c.isalnum() or c in "_-" else "_" for c in name)
+
+
 def _npz_payload(r: StudyResult) -> dict[str, np.ndarray]:
     d: dict[str, np.ndarray] = {}
+    for name, c in r.closed_loop.items():
+        d[f"{name}.closed_loop.records"] = c.together.records
+        d[f"{name}.closed_loop.nominal"] = c.together.nominal
+        d[f"{name}.closed_loop.envelope.t"] = c.together.t_envelope
+        d[f"{name}.closed_loop.envelope.altitude"] = c.together.altitude
+        d[f"{name}.closed_loop.envelope.speed"] = c.together.speed
     for name, x in r.experiments.items():
         d[f"{name}.t"] = x.t
         for q in QUANTITIES:
@@ -245,7 +258,7 @@ def write(r: StudyResult, out: str | os.PathLike, paper_job: Any = None) -> list
     rows = experiment_rows(r)
     comp = comparison_rows(r)
     tables, figures = res["output"]["tables"], res["output"]["figures"]
-    if "experiments" in tables:
+    if "experiments" in tables and rows:
         write_csv(outp / "experiments.csv", rows)
         write_text(outp / "experiments.md", experiments_markdown(rows))
         files += ["experiments.csv", "experiments.md"]
@@ -257,20 +270,30 @@ def write(r: StudyResult, out: str | os.PathLike, paper_job: Any = None) -> list
     if "trajectory" in figures and paper_job is None:  # the paper job draws it already
         plot_trajectory(r.plan.truth, outp / "fig_trajectory.png")
         figs["trajectory"] = "fig_trajectory.png"
-    if "sigma" in figures:
+    if "sigma" in figures and r.experiments:
         save_figure(figure_sigma(r), outp / "fig_sigma.png")
         figs["sigma"] = "fig_sigma.png"
     if "comparison" in figures and comp:
         save_figure(figure_comparison(comp), outp / "fig_comparison.png")
         figs["comparison"] = "fig_comparison.png"
     files += list(figs.values())
+    closed: dict[str, tuple[str, str]] = {}
+    for name, c in r.closed_loop.items():  # a closed-loop experiment's own table and figure
+        stem = closed_loop_file_stem(name)
+        write_csv(outp / f"{stem}.csv", c.comparison.rows)
+        write_text(outp / f"{stem}.md", c.comparison.markdown())
+        save_figure(plot_closed_loop(c.together, c.linear, title=f"{name}: closed-loop ascent of "
+                                     f"{','.join(c.experiment.terms)}, {c.together.runs} runs"), outp / f"fig_{stem}.png")
+        closed[name] = (f"{stem}.md", f"fig_{stem}.png")
+        files += [f"{stem}.csv", f"{stem}.md", f"fig_{stem}.png"]
     save_npz(outp / "study_results.npz", **_npz_payload(r))
     files.append("study_results.npz")
     write_text(outp / "resolved.toml", to_toml(res))
     files.append("resolved.toml")
     files += [report_name, "study.json"]
-    write_text(outp / report_name, report_markdown(r, rows, comp, figs, files))
+    write_text(outp / report_name, report_markdown(r, rows, comp, figs, files, closed))
     payload = {"title": res["title"], "experiments": rows, "comparison": comp, "timings_s": r.timings,
+               "closed_loop": {name: c.comparison.rows for name, c in r.closed_loop.items()},
                "solution": {k: v for k, v in r.plan.truth["solution"].items()}, "files": files,
                "active_terms": {s: list(t) for s, t in r.plan.active.items()}}
     write_text(outp / "study.json", json.dumps(payload, indent=2, ensure_ascii=False, default=json_default))
@@ -278,7 +301,7 @@ def write(r: StudyResult, out: str | os.PathLike, paper_job: Any = None) -> list
 
 
 def report_markdown(r: StudyResult, rows: list[dict[str, Any]], comp: list[dict[str, Any]], figs: dict[str, str],
-                    files: list[str]) -> str:
+                    files: list[str], closed: dict[str, tuple[str, str]] | None = None) -> str:
     res = r.plan.resolved
     sim = res["simulation"]
     if "truth" in res:
@@ -315,6 +338,10 @@ def report_markdown(r: StudyResult, rows: list[dict[str, Any]], comp: list[dict[
           "## Experiments at cutoff", "",
           "Monte Carlo per-axis RMS with its chi-square interval, beside the linear covariance (`cov`, the terms "
           "it models; n/a for quantization alone or the ideal mode).", "", experiments_markdown(rows)]
+    for name, c in r.closed_loop.items():
+        L += [f"## Closed-loop ascent: `{name}`", "", c.comparison.markdown()]
+        if closed and name in closed:
+            L += [f"![{name}]({closed[name][1]})", ""]
     if comp:
         L += ["## Sensor sets compared", "",
               "All of a set's active terms together at cutoff: the covariance error budget's root-sum-square "

@@ -34,6 +34,9 @@ class Experiment:
     terms: tuple[str, ...]
     runs: int
     seed: int
+    #: ``mode = "closed_loop"``: the closed-loop ascent of these terms (sins.closed_loop), each
+    #: term beside its open-loop linear prediction, instead of the Monte Carlo.
+    closed_loop: bool = False
 
 
 @dataclasses.dataclass
@@ -225,6 +228,9 @@ def plan(res: dict[str, Any], truth: dict[str, Any] | None = None) -> Plan:
             all_terms if e["terms"] == "all" else tuple(e["terms"]))
         if e["mode"] == "together":
             exps.append(Experiment(e["name"], e["sensors"], terms, e["runs"], e["seed"]))
+            continue
+        if e["mode"] == "closed_loop":
+            exps.append(Experiment(e["name"], e["sensors"], terms, e["runs"], e["seed"], closed_loop=True))
             continue
         for t in terms:
             exps.append(Experiment(f"{e['name']}:{t}", e["sensors"], (t,), e["runs"], e["seed"]))

@@ -21,7 +21,7 @@ from ..seed_paper import PAPER_SET, paper_study_problem
 from ..trajectory import load_npz, truth_base_frame, truth_gravity
 from .schema import (CALIBRATION_DWELL, CALIBRATION_KEYS, CALIBRATION_LAYOUTS, DEFAULT_RUNS, DEFAULT_SAMPLE_PERIOD, EXPERIMENT_KEYS, FIGURES, GNSS_DEFAULTS, GNSS_KEYS, GRAVITY,
                      MODES, ORBIT_KEYS, OUTPUT_KEYS, SET_KEYS, SET_PRESETS, SIM_KEYS, SITE_KEYS, TABLES, TOP_KEYS, TRUTH_ARRAYS,
-                     TRUTH_KEYS, StudyError, apply_set, as_bool, as_int, as_str, check_keys, choice_list, load,
+                     TRUTH_KEYS, VEHICLE_TERMS, StudyError, apply_set, as_bool, as_int, as_str, check_keys, choice_list, load,
                      sensor_term_names, show, table_of)
 from .units import ELSEWHERE, quantity, resolve_sensor, vehicle_fields, vehicle_value
 
@@ -256,6 +256,7 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
         raise StudyError("experiment", "expected one or more [[experiment]] tables")
     known_terms = list(sensor_term_names())
     exps = []
+    closed = [i for i, e in enumerate(exps_raw) if isinstance(e, dict) and e.get("mode") == "closed_loop"]
     names: set[str] = set()
     for i, e in enumerate(exps_raw):
         path = f"experiment[{i}]"
@@ -280,7 +281,11 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
             for j, t in enumerate(terms_raw):
                 if not isinstance(t, str):
                     raise StudyError(f"{path}.terms[{j}]", f"expected a term name, got {show(t)}")
-                if t not in known_terms:
+                if t in VEHICLE_TERMS:
+                    if i not in closed:
+                        raise StudyError(f"{path}.terms[{j}]", f"{show(t)} is a vehicle dispersion: it needs "
+                                         'mode = "closed_loop"')
+                elif t not in known_terms:
                     close = difflib.get_close_matches(t, known_terms, n=1, cutoff=0.6)
                     hint = f" (did you mean {close[0]!r}?)" if close else ""
                     raise StudyError(f"{path}.terms[{j}]", f"unknown error term {show(t)}{hint}; known: "
@@ -293,9 +298,14 @@ def _resolve_rest(raw: dict[str, Any], res: dict[str, Any], cutoff: float, paper
         mode = as_str(e.get("mode", "together"), f"{path}.mode", MODES)
         if mode != "together" and terms == []:
             raise StudyError(f"{path}.mode", f"{mode!r} needs terms (got none)")
+        if mode == "closed_loop" and "truth" in raw:
+            raise StudyError(f"{path}.mode", '"closed_loop" flies the launch vehicle of [vehicle], [site] and [orbit], '
+                             "not truth.file")
+        if mode == "closed_loop" and "gnss" in raw:
+            raise StudyError(f"{path}.mode", '"closed_loop" guides on the free-inertial navigation: not with [gnss]')
         runs = as_int(e.get("runs", DEFAULT_RUNS), f"{path}.runs", 2)
         seed = as_int(e.get("seed", 1), f"{path}.seed", 0)
-        default_name = sname if mode != "together" else (
+        default_name = f"{sname}:closed_loop" if mode == "closed_loop" else sname if mode != "together" else (
             f"{sname}:" + ("all" if terms == "all" else "+".join(terms) if terms else "ideal"))
         name = as_str(e.get("name", default_name), f"{path}.name")
         if not name or name in names:

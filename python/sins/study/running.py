@@ -1,7 +1,9 @@
 """Stage 4 of a study, run (:func:`run_plan`): each experiment's Monte Carlo beside its linear
 covariance, and each sensor set's covariance error budget. With [gnss], the Monte Carlo of the
 GNSS-aided system (``sins.monte_carlo(..., gnss=, aided=)``) beside its aided covariance
-(``sins.aided_covariance``, filter model = truth model)."""
+(``sins.aided_covariance``, filter model = truth model). A ``mode = "closed_loop"`` experiment runs
+the closed-loop ascent instead (:func:`sins.closed_loop.compare_linear`: each term alone beside its
+open-loop linear prediction, and the envelopes of all its terms together)."""
 from __future__ import annotations
 
 import dataclasses
@@ -12,12 +14,14 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import stats as _stats
+from ..closed_loop import ClosedLoopComparison, ClosedLoopResult, compare_linear, run_closed_loop
 from ..budget import aided_covariance, covariance, error_budget
 from ..montecarlo import monte_carlo
 from ..trajectory import truth_gravity
 from .planning import Experiment, Plan, gnss_arguments, modelled_terms
+from .resolution import launch_overrides
 
-__all__ = ["ExperimentResult", "StudyResult", "run_plan"]
+__all__ = ["ExperimentResult", "ClosedLoopExperiment", "StudyResult", "run_plan"]
 
 _MC_ATTR = {"R": "runs_R_B", "V": "runs_V_B", "theta": "runs_phi_B"}
 
@@ -38,10 +42,42 @@ class ExperimentResult:
 
 
 @dataclasses.dataclass
+class ClosedLoopExperiment:
+    """A ``mode = "closed_loop"`` experiment: each term alone against its linear prediction
+    (``comparison``), and all its terms together (``together``, its envelopes every output period)
+    beside their linear prediction (``linear``, the RSS; None without a sensor term)."""
+
+    experiment: Experiment
+    comparison: ClosedLoopComparison
+    together: ClosedLoopResult
+    linear: Any
+    seconds: float
+
+
+@dataclasses.dataclass
 class StudyResult:
     plan: Plan
     experiments: dict[str, ExperimentResult]
     timings: dict[str, float]
+    closed_loop: dict[str, ClosedLoopExperiment] = dataclasses.field(default_factory=dict)
+
+
+def _closed_loop_experiment(p: Plan, e: Experiment, progress: bool) -> ClosedLoopExperiment:
+    """The closed-loop ascent of a ``mode = "closed_loop"`` experiment (the study's scenario, step,
+    coning samples and threads; the experiment's sensor set, terms, runs and seed)."""
+    t0 = time.perf_counter()
+    sim = p.resolved["simulation"]
+    g, a = p.sensors[e.sensors]
+    kw = dict(runs=e.runs, seed=e.seed, dt=sim["dt"], gyro=g, accel=a, threads=sim["threads"], progress=progress,
+              coning_samples=sim["coning_samples"], **launch_overrides(p.resolved))
+    cmp = compare_linear(e.terms, trajectory_every=sim["output_every"], **kw)
+    if len(e.terms) == 1:
+        together = cmp.results[e.terms[0]]
+        linear = cmp.linear.get(e.terms[0])
+    else:
+        together = run_closed_loop(e.terms, trajectory_every=sim["output_every"], **kw)
+        linear = cmp.rss
+    return ClosedLoopExperiment(e, cmp, together, linear, time.perf_counter() - t0)
 
 
 def _cov_axis(cov: Any) -> dict[str, np.ndarray]:
@@ -71,7 +107,7 @@ def run_plan(p: Plan, progress: bool = True,
     single: dict[str, set[str]] = {}
     for e in p.experiments:
         mod = modelled_terms(e.terms)
-        if len(mod) == 1:
+        if len(mod) == 1 and not e.closed_loop:
             single.setdefault(e.sensors, set()).add(mod[0])
     single_cov: dict[str, dict[str, Any]] = {}
 
@@ -90,6 +126,7 @@ def run_plan(p: Plan, progress: bool = True,
         return single_cov[e.sensors][mod[0]]
 
     out: dict[str, ExperimentResult] = {}
+    closed: dict[str, ClosedLoopExperiment] = {}
     timings = dict(p.seconds)
     t_all = time.perf_counter()
     bar_e = tqdm(total=len(p.experiments), desc="experiments", unit="exp", disable=not progress,
@@ -100,6 +137,12 @@ def run_plan(p: Plan, progress: bool = True,
         for e in p.experiments:
             t0 = time.perf_counter()
             bar_e.set_postfix_str(e.name)
+            if e.closed_loop:
+                closed[e.name] = _closed_loop_experiment(p, e, progress=False)
+                timings[e.name] = closed[e.name].seconds
+                bar_r.update(e.runs)
+                bar_e.update(1)
+                continue
             g, a = p.sensors[e.sensors]
             done0 = bar_r.n
 
@@ -128,4 +171,4 @@ def run_plan(p: Plan, progress: bool = True,
         bar_r.close()
         bar_e.close()
     timings["experiments"] = time.perf_counter() - t_all
-    return StudyResult(p, out, timings)
+    return StudyResult(p, out, timings, closed)

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import _core
+from .. import closed_loop as _closed_loop
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -23,7 +24,7 @@ __all__ = [
     "StudyError", "bundled", "load", "loads", "apply_set", "to_toml", "sensor_term_names", "show", "unknown_key",
     "table_of", "check_keys", "as_bool", "as_int", "as_str", "choice_list",
     "TOP_KEYS", "TRUTH_KEYS", "TRUTH_ARRAYS", "SITE_KEYS", "ORBIT_KEYS", "SIM_KEYS", "GRAVITY", "SET_KEYS",
-    "SET_PRESETS", "SENSOR_PRESETS", "CALIBRATION_KEYS", "CALIBRATION_LAYOUTS", "CALIBRATION_DWELL", "EXPERIMENT_KEYS", "MODES", "GNSS_KEYS", "GNSS_DEFAULTS", "OUTPUT_KEYS", "TABLES", "FIGURES",
+    "SET_PRESETS", "SENSOR_PRESETS", "CALIBRATION_KEYS", "CALIBRATION_LAYOUTS", "CALIBRATION_DWELL", "EXPERIMENT_KEYS", "MODES", "VEHICLE_TERMS", "GNSS_KEYS", "GNSS_DEFAULTS", "OUTPUT_KEYS", "TABLES", "FIGURES",
     "DEFAULT_RUNS", "DEFAULT_SAMPLE_PERIOD",
 ]
 
@@ -129,7 +130,9 @@ CALIBRATION_DWELL = 60.0
 SET_PRESETS = {"paper_table1": ("oius1000mm", "ce1940"), "tactical_mems": ("tactical_mems", "tactical_mems")}
 SENSOR_PRESETS = {"gyro": ("none", "oius1000mm", "tactical_mems"), "accel": ("none", "ce1940", "tactical_mems")}
 EXPERIMENT_KEYS = ["name", "sensors", "terms", "mode", "runs", "seed"]
-MODES = ("together", "each", "each_then_all")
+MODES = ("together", "each", "each_then_all", "closed_loop")
+#: The vehicle dispersion terms a ``mode = "closed_loop"`` experiment may also switch on.
+VEHICLE_TERMS = _closed_loop.VEHICLE_TERMS
 #: The optional [gnss] table: with it every experiment runs GNSS-aided (docs/studies.md).
 GNSS_KEYS = ["rate", "sigma_position", "sigma_velocity", "latency", "outages", "gain"]
 #: Defaults of [gnss] (SI): the fixes' white σ per NED axis, their latency (the `montecarlo` command's).
