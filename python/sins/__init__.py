@@ -13,6 +13,7 @@ from .montecarlo import PAPER_TERMS, MonteCarloResult, monte_carlo  # noqa: F401
 from .stats import rms_interval  # noqa: F401  (chi-square interval of an RMS)
 from .budget import aided_covariance, covariance, error_budget  # noqa: F401  (linear covariance, budgets; aided)
 from . import injection  # noqa: F401  (injection accuracy: orbit-element errors at cutoff)
+from . import closed_loop  # noqa: F401  (the closed-loop ascent: guided on its own navigation, sins.closed_loop)
 from . import calibration  # noqa: F401  (multi-position and rate-table calibration: sins.calibration)
 from .calibration import calibrated  # noqa: F401  (the residual sensor set after a calibration plan)
 from . import paper  # noqa: F401  (the main job: sins.paper.reproduce, python -m sins paper)

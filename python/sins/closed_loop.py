@@ -475,6 +475,10 @@ class ClosedLoopComparison:
                          f"| [{r['closed_loop_lo']:.4g}, {r['closed_loop_hi']:.4g}] | {lin} | {ratio} | {verdict} |")
         if used:
             lines += [""] + [f"- `{c}`: {REASONS[c]}." for c in used]
+        burnt = {r["term"]: r["burnouts"] for r in self.rows if r["burnouts"]}
+        lines += ["", "Burnouts (stage 2 empty before the navigated energy reached the target's; such a run's "
+                      "errors are in its term's RMS): " + (", ".join(f"`{t}` {n} of {self.runs}" for t, n in burnt.items())
+                                                           if burnt else "none") + "."]
         return "\n".join(lines) + "\n"
 
 
@@ -491,7 +495,8 @@ def comparison_rows(term: str, result: ClosedLoopResult, linear: InjectionAccura
         unit, f = _SHOW[el]
         cl = rms[el]
         lo, hi = rms_interval(cl, result.runs, level)
-        row = {"term": term, "element": el, "unit": unit, "runs": result.runs, "closed_loop_rms": cl * f,
+        row = {"term": term, "element": el, "unit": unit, "runs": result.runs,
+               "burnouts": int(np.sum(result.burnout)), "closed_loop_rms": cl * f,
                "closed_loop_lo": lo * f, "closed_loop_hi": hi * f}
         if linear is None:
             row.update(linear_rms=math.nan, ratio=math.nan, verdict="no prediction", reason="no_linear_prediction")
@@ -525,7 +530,7 @@ def compare_linear(terms=("accel.bias", "gyro.bias"), runs: int = 30, seed: int 
     error is not an attitude error — accel.*, init.velocity, init.position; else ``unexplained``);
     vehicle terms get ``"no prediction"`` (``no_linear_prediction``).
 
-    Row keys: term, element, unit (m, -, deg), runs, closed_loop_rms, closed_loop_lo,
+    Row keys: term, element, unit (m, -, deg), runs, burnouts (of that term's runs), closed_loop_rms, closed_loop_lo,
     closed_loop_hi, linear_rms (NaN for vehicle terms), ratio (closed loop / linear), verdict, reason.
     Other arguments as :func:`run_closed_loop` (every term flown with the same seed; its
     closed-loop settings, ``reserve_time`` … ``guide_on_truth``, are passed on, the rest of
