@@ -599,14 +599,15 @@ def plot_closed_loop(result: ClosedLoopResult, linear: InjectionAccuracy | None 
         ax.plot(x, y, ".", color="tab:red", ms=4, label=f"closed loop ({result.runs} runs)")
         if linear is not None:
             _ellipse(ax, linear.mean[ex] * fx, linear.mean[ey] * fy, 3.0 * linear.std[ex] * fx,
-                     3.0 * linear.std[ey] * fy, color="black", lw=1.0,
-                     label="linear prediction 3σ (axis-aligned: per-element σ, no covariance)")
+                     3.0 * linear.std[ey] * fy, color="black", lw=1.0, label="linear prediction, 3σ (axis-aligned)")
+            ax.set_title("ellipse axis-aligned: the injection analysis gives each element's σ, not their covariance",
+                         fontsize=7)
         ax.axhline(0.0, color="0.6", lw=0.6)
         ax.axvline(0.0, color="0.6", lw=0.6)
         ax.set_xlabel(lx)
         ax.set_ylabel(ly)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=7, loc="upper left", framealpha=0.6)
     fig.suptitle(title or f"Closed-loop ascent, {','.join(result.terms) or 'nominal'}: envelopes and true injection "
                           f"errors (true − nominal), dt {result.dt:g} s", fontsize=10)
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.07, top=0.93, wspace=0.25, hspace=0.25)
