@@ -178,7 +178,7 @@ void bind_closed_loop(py::module_& m) {
       py::arg("params"), py::arg("dt"), py::arg("gyro"), py::arg("accel"), py::arg("terms"), py::arg("init") = py::none(),
       py::arg("dispersions") = py::none(), py::arg("runs") = 30, py::arg("seed") = 1, py::arg("threads") = 0,
       py::arg("block_size") = 4, py::arg("first_block") = 0, py::arg("end_block") = 0, py::arg("coning_samples") = 2,
-      py::arg("substeps") = 1, py::arg("reserve_time") = 5.0, py::arg("guidance_cycle") = 1.0,
+      py::arg("substeps") = 1, py::arg("reserve_time") = 10.0, py::arg("guidance_cycle") = 1.0,
       py::arg("terminal_time") = 2.0, py::arg("predictor_steps") = 40, py::arg("iterations") = 1,
       py::arg("guide_on_truth") = false, py::arg("trajectory_every") = 0.0, py::arg("node_reference_B") = py::none(),
       py::arg("progress") = py::none(),

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AllanResult', 'BaseFrame', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'PoseSpline', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_cdf', 'chi2_quantile', 'chi2_sf', 'constants', 'corrupt', 'curves_bytes', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'ecef_from_geodetic', 'ecef_from_ned_matrix', 'error_components', 'error_state_chi2_gate', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'geodetic_from_ecef', 'gravity_B', 'gravity_gradient_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'injection_element_names', 'injection_elements', 'injection_jacobian', 'integrate_increments', 'integrate_rates', 'isa_paths', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'max_curves_bytes', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'quat_from_rpy', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'rpy_from_quat', 'rsw_from_B', 'simulate_gnss', 'solve_launch', 'static_alignment', 'stationary_specific_force_ned', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'truth_from_poses', 'truth_from_spline', 'waypoint_spline', 'wgs84', 'white_noise_density_from_sigma', 'white_noise_sigma']
+__all__: list[str] = ['AllanResult', 'BaseFrame', 'ErrorTerm', 'ImuErrorParams', 'LaunchVehicleParams', 'NormalStream', 'PoseSpline', 'SensorErrorModel', 'SensorErrorParams', 'SensorId', 'Status', 'accel_ce1940', 'accel_tactical_mems', 'allan_deviation', 'allan_edf', 'allan_log_clusters', 'allan_octave_clusters', 'allan_variance_flicker', 'allan_variance_gauss_markov', 'allan_variance_quantization', 'allan_variance_rate_ramp', 'allan_variance_rate_random_walk', 'allan_variance_white', 'arcmin', 'arcsec', 'atmosphere_state', 'attitude_error_B', 'bias_instability_from_gauss_markov_sigma', 'chi2_cdf', 'chi2_quantile', 'chi2_sf', 'closed_loop_record_names', 'closed_loop_record_width', 'constants', 'corrupt', 'curves_bytes', 'deg', 'deg_per_hour', 'deg_per_hour_per_sqrt_hour', 'deg_per_hour_per_sqrt_hz', 'deg_per_s', 'deg_per_s_per_sqrt_hz', 'deg_per_sqrt_hour', 'ecef_from_geodetic', 'ecef_from_ned_matrix', 'error_components', 'error_state_chi2_gate', 'euler_from_quat', 'g_units', 'gauss_markov_sigma_from_bias_instability', 'geodetic_from_ecef', 'gravity_B', 'gravity_gradient_B', 'gyro_oius1000mm', 'gyro_tactical_mems', 'ieee_quantization_coefficient', 'imu_oius1000mm_ce1940', 'imu_tactical_mems', 'injection_element_names', 'injection_elements', 'injection_jacobian', 'integrate_increments', 'integrate_rates', 'isa_paths', 'launch_vehicle_truth', 'm_per_s2_per_sqrt_hour', 'm_per_s_per_sqrt_hour', 'max_curves_bytes', 'micro_g', 'micro_g_per_sqrt_hour', 'micro_g_per_sqrt_hz', 'milli_g', 'mrad', 'normal_quantile', 'orbit_elements', 'pad_imu_truth', 'paper_params', 'paper_sigma_star', 'percent', 'ppm', 'quantization_step', 'quat_from_euler', 'quat_from_rotation_vector', 'quat_from_rpy', 'rate_random_walk_from_paper', 'read_ieee_coefficients', 'rotation_vector_from_quat', 'rpy_from_quat', 'rsw_from_B', 'simulate_gnss', 'solve_launch', 'static_alignment', 'stationary_specific_force_ned', 'term_names', 'to_arcsec', 'to_deg', 'to_deg_per_hour', 'to_deg_per_hour_per_sqrt_hour', 'to_deg_per_s', 'to_deg_per_sqrt_hour', 'to_m_per_s_per_sqrt_hour', 'to_micro_g', 'to_micro_g_per_sqrt_hour', 'to_micro_g_per_sqrt_hz', 'to_milli_g', 'to_percent', 'to_ppm', 'truth_from_poses', 'truth_from_spline', 'waypoint_spline', 'wgs84', 'white_noise_density_from_sigma', 'white_noise_sigma']
 class Status:
     """
     Status returned by every per-step call (ok = success).
@@ -977,6 +977,14 @@ def _aided_replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool,
     dict: status, ok, failed_at, failed_fix and the per-row / per-fix arrays written so far. Use
     sins.aided.aided_replay() instead.
     """
+def _closed_loop(params: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, gyro: SensorErrorParams, accel: SensorErrorParams, terms: collections.abc.Sequence[str], init: typing.Any = None, dispersions: typing.Any = None, runs: typing.SupportsInt | typing.SupportsIndex = 30, seed: typing.SupportsInt | typing.SupportsIndex = 1, threads: typing.SupportsInt | typing.SupportsIndex = 0, block_size: typing.SupportsInt | typing.SupportsIndex = 4, first_block: typing.SupportsInt | typing.SupportsIndex = 0, end_block: typing.SupportsInt | typing.SupportsIndex = 0, coning_samples: typing.SupportsInt | typing.SupportsIndex = 2, substeps: typing.SupportsInt | typing.SupportsIndex = 1, reserve_time: typing.SupportsFloat | typing.SupportsIndex = 5.0, guidance_cycle: typing.SupportsFloat | typing.SupportsIndex = 1.0, terminal_time: typing.SupportsFloat | typing.SupportsIndex = 2.0, predictor_steps: typing.SupportsInt | typing.SupportsIndex = 40, iterations: typing.SupportsInt | typing.SupportsIndex = 1, guide_on_truth: bool = False, trajectory_every: typing.SupportsFloat | typing.SupportsIndex = 0.0, node_reference_B: typing.Any = None, progress: typing.Any = None) -> dict:
+    """
+    Low-level: the closed-loop ascent study (analysis/closed_loop.hpp): solve the open-loop launch,
+    check the nominal closed loop, run the realizations of blocks [first_block, end_block) and return
+    records (runs, closed_loop_record_width), trajectories (runs, n, 2: altitude [m], speed [m/s]),
+    nominal (closed_loop_record_width,), the records' moments (count, mean, m2) and the open-loop
+    solution. GIL released. Use sins.closed_loop.run_closed_loop() instead.
+    """
 def _covariance(truth: typing.Any, gyro: typing.Any, accel: typing.Any, terms: collections.abc.Sequence[str], output_stride: typing.SupportsInt | typing.SupportsIndex = 200, budget: bool = False, gravity_gradient: bool = True, gravity_model: str = 'central', spin_axis_B: typing.Any = None, store_covariance: bool = False, scalar: str = 'double', init: typing.Any = None, alignment: typing.Any = None) -> dict:
     """
     Low-level linear covariance analysis (GIL released). budget=False: the joint propagation of
@@ -1112,6 +1120,15 @@ def chi2_quantile(p: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], nu
 def chi2_sf(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], nu: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """
     Chi-square survival function P(chi2_nu > x), accurate in the upper tail.
+    """
+def closed_loop_record_names() -> list[str]:
+    """
+    Names of the columns of _closed_loop's records (analysis/closed_loop.hpp ClosedLoopRecord):
+    true.<element> (the true orbit's injection elements, injection_element_names), nav_minus_true.<element>,
+    cutoff_time [s], propellant_margin [kg], nav.dR_B.x..z [m], nav.dV_B.x..z [m/s] at the record time,
+    burnout (0/1), stalled_cycles, record_time [s], and the realization's drawn vehicle dispersions:
+    vehicle.thrust.stage1/2, vehicle.isp.stage1/2 [relative], vehicle.payload_mass [kg],
+    vehicle.liftoff_attitude.x..z [rad, rotation vector in B].
     """
 def corrupt(truth: typing.Any, params: SensorErrorParams, dt: typing.SupportsFloat | typing.SupportsIndex, seed: typing.Any = 0, realization: typing.Any = 0, sensor: typing.Any = 'gyro', form: str = 'increment') -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -1536,6 +1553,7 @@ def white_noise_sigma(N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]
     sigma_WN = N/sqrt(T0) per sample.
     """
 __version__: str = '0.1.0'
+closed_loop_record_width: int = 47
 constants: dict = {'mu': 398600441800000.0, 'earth_radius': 6378137.0, 'j2': 0.00108262668, 'earth_rate': 7.292115e-05, 'g0': 9.80665}
 error_components: int = 12
 error_state_chi2_gate: tuple = (15.136705226623606, 18.420680743952584, 21.107513466160444, 23.512742444991076, 25.74483195905612, 27.85634123601417)

@@ -319,7 +319,7 @@ def run_closed_loop(
     trajectory_every: float = 1.0,
     block_size: int = 4,
     callback=None,
-    reserve_time: float = 5.0,
+    reserve_time: float = 10.0,
     guidance_cycle: float = 1.0,
     terminal_time: float = 2.0,
     predictor_steps: int = 40,

@@ -2,8 +2,8 @@
 (``python -m sins montecarlo --closed-loop``) and its study mode (``mode = "closed_loop"``).
 
 Coarse on purpose: dt = 0.05 s (10 000 samples over the 500 s flight, ≈ 8 ms per realization) and
-at most 32 realizations per run; the 200-realization table at dt = 0.02 s is
-docs/closed_loop_comparison.md.
+at most 32 realizations per run; the 200-realization table at dt = 0.02 s is in
+docs/closed_loop.md §5.
 """
 from __future__ import annotations
 

@@ -79,7 +79,10 @@ struct ClosedLoopConfig {
   LaunchVehicleSolution<double> solution{};  ///< solve_launch's: programme to engagement, payload
   double dt{0.01};            ///< IMU sample period [s]; cutoff_time/dt an integer
   int substeps{1};            ///< RK4 steps of the truth per sample
-  double reserve_time{5.0};   ///< stage-2 propellant reserve in seconds of nominal burn [s]
+  /// Stage-2 propellant reserve in seconds of nominal burn [s]: 10 s = 330 kg, 3.8σ of the
+  /// margin's spread under the six paper terms and the four vehicle terms together (σ 88 kg
+  /// measured over 100 realizations, docs/closed_loop.md §5; 5 s left 3 of them burnt out).
+  double reserve_time{10.0};
   double guidance_cycle{1.0}; ///< [s], a multiple of coning_samples·dt
   double terminal_time{2.0};  ///< steering frozen within this of the predicted cutoff [s]
   int predictor_steps{40};

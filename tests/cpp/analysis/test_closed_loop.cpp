@@ -80,9 +80,9 @@ void check_nominal(const Scenario& sc, bool on_truth, double h_tol) {
   CHECK(element(rec, InjectionElement::i) == Approx(ol[int(InjectionElement::i)]).margin(5e-8));
   CHECK(rec[sins::cl_cutoff_time] == Approx(sc.params.cutoff_time).margin(5e-3));
   // The reserve left: ṁ2·(t_f + reserve − t_c), ṁ2 = T2/(I_sp·g0) = 110 kN/(340 s·9.80665 m/s²);
-  // t_c within 5 ms of t_f → within 0.17 kg of ṁ2·5 s.
+  // t_c within 5 ms of t_f → within 0.17 kg of ṁ2·10 s (the default reserve).
   const double mdot2 = 110e3 / (340.0 * 9.80665);
-  CHECK(rec[sins::cl_propellant_margin] == Approx(mdot2 * 5.0).margin(0.2));
+  CHECK(rec[sins::cl_propellant_margin] == Approx(mdot2 * 10.0).margin(0.2));
   CHECK(rec[sins::cl_burnout] == 0.0);
   CHECK(rec[sins::cl_stalled_cycles] == 0.0);
   // Exact sensors: the navigation error is the mechanization's own (mm, µm/s).
