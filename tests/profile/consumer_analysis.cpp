@@ -1,5 +1,7 @@
 // Consumer TU of the analysis group (tests/profile, issue 12 item 2): the umbrella only, every
 // class template instantiated and every function template odr-used for float and double.
+#include <type_traits>
+
 #include "sins/analysis.hpp"
 
 #define SINS_PROFILE_ANALYSIS(S)                                                               \
@@ -19,12 +21,17 @@
   template struct sins::GnssErrorParams<S>;                                                    \
   template struct sins::GnssSimulation<S>;                                                    \
   template struct sins::AidingConfig<S>;                                                       \
-  template class sins::AidedRealizationKernel<S, sins::ErrorState15>;                          \
-  template struct sins::ClosedLoopConfig<S>;                                                   \
-  template class sins::ClosedLoopKernel<S>;
+  template struct sins::ClosedLoopConfig<S>;
 
 SINS_PROFILE_ANALYSIS(float)
 SINS_PROFILE_ANALYSIS(double)
+// The GNSS-aided Monte Carlo and replay and the closed-loop study are offered in double only (the
+// bindings refuse scalar='float' for them; docs/float_flight.md): their kernels are instantiated
+// here for double. Their float building blocks — ErrorStateFilter<float>, Mechanization<float>,
+// AscentGuidance<float> — are the flight group's (consumer_flight.cpp), and ClosedLoopKernel<float>
+// is run by tests/cpp/analysis/test_closed_loop.cpp.
+template class sins::AidedRealizationKernel<double, sins::ErrorState15>;
+template class sins::ClosedLoopKernel<double>;
 // The aided covariance is double only (its truth is a TruthTrajectory<double>).
 template struct sins::AidedCovarianceConfig<sins::ErrorState15>;
 template struct sins::AidedCovarianceResult<15>;
@@ -73,13 +80,15 @@ int use_analysis_functions() {
   (void)&detail::aided_single_term<ErrorState15>;
   (void)&detail::aided_truth_model<ErrorState15>;
   (void)&detail::aided_covariance_runs<ErrorState15>;
-  (void)&run_aided_monte_carlo<S, ErrorState15>;
-  (void)&detail::gain_schedule<S, ErrorState15>;
-  (void)&aided_replay<S, ErrorState15>;
-  (void)&aided_replay<S, ErrorState18>;
-  (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
-  (void)&closed_loop_guidance<S>;
-  (void)&run_closed_loop<S>;
+  if constexpr (std::is_same<S, double>::value) {  // offered in double only (see above)
+    (void)&run_aided_monte_carlo<S, ErrorState15>;
+    (void)&detail::gain_schedule<S, ErrorState15>;
+    (void)&aided_replay<S, ErrorState15>;
+    (void)&aided_replay<S, ErrorState18>;
+    (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
+    (void)&closed_loop_guidance<S>;
+    (void)&run_closed_loop<S>;
+  }
   return int(TermMask::all().empty());
 }
 }  // namespace

@@ -2,7 +2,8 @@
 #   cmake -DCXX=<compiler> -DGROUP=<flight|imu|truth|analysis> -DSOURCE_DIR=<repo> -DEIGEN=<dir;...>
 #         -DWORK=<scratch dir> -P profile.cmake
 # 1. compiles tests/profile/consumer_<GROUP>.cpp (the umbrella header, every template of the group
-#    instantiated for float and double) to an object at -O2 (the middle-end warnings need it);
+#    instantiated for float and double) to an object at -O2 with GCC (its middle-end warnings need
+#    it), with -fsyntax-only with clang (whose warnings all come from the front end; see below);
 # 2. compiles every header of the group alone (twice in a row: include guard) with -fsyntax-only;
 # both with the strict flags a flight-software user applies, Eigen as a system include (-isystem)
 # as a real user's build would, -fno-rtti, -fno-exceptions (all groups but analysis), and -Werror.
@@ -28,6 +29,17 @@ execute_process(COMMAND ${CXX} --version OUTPUT_VARIABLE version ERROR_QUIET)
 if(NOT version MATCHES "clang")
   list(APPEND flags -Wuseless-cast)
 endif()
+# GCC's -Wmaybe-uninitialized, -Warray-bounds and kin come from its optimisers, so GCC compiles the
+# consumer at -O2 to an object; clang issues every warning of these flags from its front end
+# (Sema and the CFG-based analyses, independent of -O), so for clang -fsyntax-only sees the same
+# diagnostics at 0.4 of the CPU (analysis group: 16 s against 39 s, flight: 8.5 s against 22 s).
+if(version MATCHES "clang")
+  set(consumer_mode -fsyntax-only)
+  set(consumer_what "-fsyntax-only")
+else()
+  set(consumer_mode -O2 -c -o ${WORK}/consumer_${GROUP}.o)
+  set(consumer_what "-O2")
+endif()
 
 file(MAKE_DIRECTORY ${WORK})
 set(failed 0)
@@ -41,8 +53,8 @@ function(compile what)
   endif()
 endfunction()
 
-compile("consumer_${GROUP}.cpp (float + double instantiations, -O2)"
-        -O2 -c ${SOURCE_DIR}/tests/profile/consumer_${GROUP}.cpp -o ${WORK}/consumer_${GROUP}.o)
+compile("consumer_${GROUP}.cpp (float + double instantiations, ${consumer_what})"
+        ${consumer_mode} ${SOURCE_DIR}/tests/profile/consumer_${GROUP}.cpp)
 if(failed)
   set(any 1)
 endif()
