@@ -12,6 +12,7 @@
 
 #include "alignment_arg.hpp"
 #include "bind_common.hpp"
+#include "progress_arg.hpp"
 #include "sins/analysis/closed_loop.hpp"
 #include "truth/launch_arg.hpp"
 
@@ -135,16 +136,7 @@ void bind_closed_loop(py::module_& m) {
         const sins::Status v = sins::validate(cfg, &what);
         if (!is_ok(v)) throw py::value_error(std::string(what) + ": " + sins::to_string(v));
         bool interrupted = false;
-        const sins::ProgressFn fn = [&](std::uint64_t done, std::uint64_t total) {
-          py::gil_scoped_acquire gil;
-          if (PyErr_CheckSignals() != 0) {
-            interrupted = true;
-            return false;
-          }
-          if (progress.is_none()) return true;
-          const py::object r = progress(done, total);
-          return r.is_none() ? true : py::cast<bool>(r);
-        };
+        const sins::ProgressFn fn = progress_arg(progress, &interrupted);
         sins::ClosedLoopOutput out;
         sins::Status s;
         {

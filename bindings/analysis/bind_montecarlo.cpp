@@ -14,6 +14,7 @@
 #include "aiding_arg.hpp"
 #include "sins/analysis/aided_monte_carlo.hpp"
 #include "bind_common.hpp"
+#include "progress_arg.hpp"
 #include "sins/analysis/monte_carlo.hpp"
 #include "truth/truth_arg.hpp"
 
@@ -98,16 +99,7 @@ py::dict run(const sins::TruthTrajectory<double>& truth, const sins::ImuErrorPar
   // Called from the calling thread (GIL re-acquired): Ctrl-C cancels cleanly and is re-raised
   // after the join; a user callback returning False cancels too.
   bool interrupted = false;
-  const sins::ProgressFn fn = [&](std::uint64_t done, std::uint64_t total) {
-    py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) {
-      interrupted = true;
-      return false;
-    }
-    if (progress.is_none()) return true;
-    const py::object r = progress(done, total);
-    return r.is_none() ? true : py::cast<bool>(r);
-  };
+  const sins::ProgressFn fn = progress_arg(progress, &interrupted);
   // Tests only (tests/python/test_montecarlo.py): run_monte_carlo's RealizationHook, called in the
   // worker thread (GIL acquired) after realization r is recorded, so that a test can order events
   // (hold a realization until the progress callback has answered) without timing. None: no hook.

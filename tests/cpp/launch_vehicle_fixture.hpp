@@ -31,7 +31,8 @@ inline const DefaultLaunch& default_launch() {
 /// Event times of a solution (phase boundaries of the model), for skipping FD stencils.
 inline std::array<double, 7> launch_events(const sins::LaunchVehicleParams<double>& p,
                                            const sins::LaunchVehicleSolution<double>& s) {
-  const auto& e = sins::detail::LaunchVehicleModel<double>(p, s.pitch_at_staging, s.steering_rate, s.payload_mass).events();
+  const sins::detail::LaunchVehicleModel<double> model(p, s.pitch_at_staging, s.steering_rate, s.payload_mass);
+  const auto& e = model.events();
   return {e[0], e[1], e[2], e[3], e[4], e[5], e[6]};  // (e[7] is the closed loop's coast end, +inf)
 }
 
