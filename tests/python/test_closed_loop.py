@@ -234,3 +234,27 @@ def test_study_closed_loop_bad_keys_are_named(edit, path):
     with pytest.raises(study.StudyError) as exc:
         study.resolve(study.loads(edit(STUDY)))
     assert exc.value.path == path
+
+
+# --------------------------------------------------------------------------------------------------
+# The docs' 200-realization table (docs/closed_loop.md §5), opt-in: scripts/test.sh --slow
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_paper_terms_200_runs_agree_in_plane_and_differ_only_in_the_unsteered_plane():
+    # The claims of docs/closed_loop.md §5 at its size (24–50 s on 2 cores): every in-plane element of
+    # the six paper terms inside the 99 % interval of the closed-loop RMS (36 rows), the plane (i,
+    # raan) agreeing for the gyro terms and differing with reason planar_guidance, by more than 100×,
+    # for the accelerometer terms; no burnout with the default 10 s reserve.
+    comp = cl.compare_linear(sins.PAPER_TERMS, runs=200, seed=1, dt=0.02, progress=False)
+    in_plane = [r for r in comp.rows if r["element"] in cl.IN_PLANE_ELEMENTS]
+    assert len(in_plane) == 36
+    assert all(r["verdict"] == "agrees" for r in in_plane), [(r["term"], r["element"], r["ratio"]) for r in in_plane
+                                                             if r["verdict"] != "agrees"]
+    for r in comp.rows:
+        if r["element"] in ("i", "raan"):
+            if r["term"].startswith("gyro."):
+                assert r["verdict"] == "agrees", (r["term"], r["element"], r["ratio"])
+            else:
+                assert r["verdict"] == "differs" and r["reason"] == "planar_guidance"
+                assert r["ratio"] < 0.01, (r["term"], r["element"], r["ratio"])
+        assert r["burnouts"] == 0
