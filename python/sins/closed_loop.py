@@ -39,10 +39,10 @@ from . import _core
 from .budget import error_budget
 from .injection import ELEMENT_UNITS, ELEMENTS, InjectionAccuracy, budget_injection
 from .io import check_output_file, save_figure, save_npz, write_csv
-from .montecarlo import default_sensor, plain_mapping
+from .montecarlo import collect_chunks, default_sensor, plain_mapping
 from .montecarlo import parse_terms as parse_sensor_terms
 from .plotting import band, line
-from .sensors import params_state
+from .sensors import params_from_state, params_state
 from .stats import rms_interval
 from .trajectory import launch_vehicle_params, launch_vehicle_trajectory, truth_gravity
 
@@ -304,6 +304,15 @@ def _check_setup(terms, runs, seed, dt, threads, block_size, trajectory_every, d
     return params, sensor_terms, vehicle_terms, disp, runs, dt, trajectory_every
 
 
+def _run_chunk(params, dt, gyro_state, accel_state, terms, init, dispersions, runs, seed, threads, guide_on_truth,
+               kw, first_block, end_block):
+    """Executor task: the closed-loop study on blocks [first_block, end_block). Module-level so it pickles."""
+    return _core._closed_loop(_core.LaunchVehicleParams(**params), dt, params_from_state(gyro_state),
+                              params_from_state(accel_state), terms, init=init, dispersions=dispersions, runs=runs,
+                              seed=seed, threads=threads, guide_on_truth=guide_on_truth, first_block=first_block,
+                              end_block=end_block, **kw)
+
+
 def run_closed_loop(
     terms: str | Iterable[str] = ("accel.bias",),
     runs: int = 30,
@@ -325,6 +334,8 @@ def run_closed_loop(
     predictor_steps: int = 40,
     iterations: int = 1,
     coning_samples: int = 2,
+    executor=None,
+    chunk_blocks: int | None = None,
     **overrides: Any,
 ) -> ClosedLoopResult | None:
     """Closed-loop Monte Carlo of the ascent: every realization guided on its own navigation.
@@ -345,6 +356,10 @@ def run_closed_loop(
     guide_on_truth : guide on the true state instead of the navigated one (a check of the guidance).
     trajectory_every : period of the altitude/speed envelope samples [s] (a multiple of dt; 0 = none).
     block_size : realizations per reduction leaf (part of the moments' identity, as in monte_carlo).
+    executor : a ``concurrent.futures.Executor`` (threads, processes or ``dask.distributed.Client.
+        get_executor()``): the runs go out as chunks of ``chunk_blocks`` blocks (default: about 16
+        chunks), each a call of the C++ study on blocks [first, end) with ``threads`` C++ threads;
+        the records come back in realization order, bit-identical to one call's.
     reserve_time, guidance_cycle, terminal_time, predictor_steps, iterations, coning_samples :
         the C++ ``ClosedLoopConfig`` fields of those names (stage-2 reserve [s of nominal burn],
         guidance period [s], the last seconds flown on the held solution, predictor steps, corrector
@@ -386,14 +401,29 @@ def run_closed_loop(
             last[0] = done
         return not (callback is not None and callback(done, total) is False)
 
+    n_blocks = -(-runs // int(block_size))
+    if chunk_blocks is not None:
+        chunk_blocks = _integer(chunk_blocks, "chunk_blocks", 1)
     try:
-        d = _core._closed_loop(params, dt, gyro, accel, list(sensor_terms), init=init_arg, dispersions=disp or None,
-                               runs=runs, seed=int(seed), threads=int(threads), guide_on_truth=bool(guide_on_truth),
-                               progress=report, **kw)
+        if executor is None:
+            d = _core._closed_loop(params, dt, gyro, accel, list(sensor_terms), init=init_arg,
+                                   dispersions=disp or None, runs=runs, seed=int(seed), threads=int(threads),
+                                   guide_on_truth=bool(guide_on_truth), progress=report, **kw)
+        else:  # chunks of blocks: every realization's record depends on (seed, r) only
+            chunk_blocks = chunk_blocks or max(1, -(-n_blocks // 16))
+            starts = list(range(0, n_blocks, chunk_blocks))
+            task = (params.to_dict(), dt, params_state(gyro), params_state(accel), list(sensor_terms), init_arg,
+                    disp or None, runs, int(seed), int(threads), bool(guide_on_truth), kw)
+            futures = [executor.submit(_run_chunk, *task, b, min(b + chunk_blocks, n_blocks)) for b in starts]
+            chunks = collect_chunks(futures, starts, chunk_blocks, int(block_size), runs, bar, callback)
+            d = None if chunks is None else {
+                "cancelled": False, "nominal": chunks[0]["nominal"], "solution": chunks[0]["solution"],
+                "records": np.concatenate([c["records"] for c in chunks]),
+                "trajectories": np.concatenate([c["trajectories"] for c in chunks])}
     finally:
         if bar is not None:
             bar.close()
-    if d.get("cancelled"):
+    if d is None or d.get("cancelled"):
         return None
     n_env = int(d["trajectories"].shape[1])
     if n_env:  # the nominal's own envelope: one realization with no term is the nominal closed loop

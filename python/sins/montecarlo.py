@@ -39,7 +39,7 @@ from .aiding import CONSISTENCY_FIELDS, aiding_config, aiding_for_core, aiding_n
 
 __all__ = ["MonteCarloResult", "monte_carlo", "PAPER_TERMS", "PAPER_T0", "PARAM_FIELDS", "output_stride",
            "truth_output_stride", "truth_dt", "default_sensor", "plain_mapping", "FORMS", "SCALARS", "ISAS",
-           "parse_terms", "CONSISTENCY_FIELDS"]
+           "parse_terms", "CONSISTENCY_FIELDS", "collect_chunks"]
 
 #: The seed paper's six experiments (Tables 2-3), one term at a time.
 PAPER_TERMS = (
@@ -255,8 +255,9 @@ def _run_chunk(truth, gyro_state, accel_state, terms, runs, seed, first_block, e
     )
 
 
-def _collect_chunks(futures, starts, chunk_blocks, block_size, runs, bar, callback):
-    """Waits for the executor's chunk futures, reporting progress about every 0.1 s; returns the
+def collect_chunks(futures, starts, chunk_blocks, block_size, runs, bar, callback):
+    """Waits for an executor's chunk futures (blocks [starts[i], starts[i] + chunk_blocks) each; also
+    sins.closed_loop's), reporting progress about every 0.1 s; returns the
     chunk results in chunk order, or None when ``callback`` cancels while work remains."""
     import concurrent.futures as cf
 
@@ -496,7 +497,7 @@ def monte_carlo(
                 executor.submit(_run_chunk, arrays, gs, as_, terms, runs, seed, b, min(b + chunk_blocks, n_blocks), ckw)
                 for b in starts
             ]
-            parts = _collect_chunks(futures, starts, chunk_blocks, block_size, runs, bar, callback)
+            parts = collect_chunks(futures, starts, chunk_blocks, block_size, runs, bar, callback)
             if parts is None:
                 return None
             merged = _core._merge_moments_tree(parts)

@@ -49,6 +49,25 @@ def test_same_seed_same_records_bit_for_bit_for_one_and_two_threads():
     assert not np.any(other.records[:, 0] == one.records[:, 0])
 
 
+@pytest.mark.parametrize("kind", ["threads", "processes"])
+def test_an_executor_gives_the_same_records_bit_for_bit(kind):
+    # Chunks of blocks through a concurrent.futures executor (the pickled task for processes), the
+    # records concatenated in realization order: the same bits as one call (a kernel that numbered
+    # realizations within a chunk, or an unordered concatenation, fails this).
+    import concurrent.futures as cf
+
+    kw = dict(terms="accel.bias,vehicle.payload_mass", runs=10, seed=3, dt=DT, block_size=2, progress=False,
+              trajectory_every=50.0)
+    one = cl.run_closed_loop(threads=2, **kw)
+    pool = cf.ThreadPoolExecutor(2) if kind == "threads" else cf.ProcessPoolExecutor(2)
+    with pool:
+        split = cl.run_closed_loop(threads=1, executor=pool, chunk_blocks=2, **kw)
+    assert split.records.shape == one.records.shape
+    assert np.array_equal(split.records, one.records)
+    assert np.array_equal(split.trajectories, one.trajectories)
+    assert np.array_equal(split.nominal, one.nominal)
+
+
 # --------------------------------------------------------------------------------------------------
 # (b) the exact-sensor closed loop flies the open-loop orbit
 # --------------------------------------------------------------------------------------------------
