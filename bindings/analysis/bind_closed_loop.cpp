@@ -160,6 +160,9 @@ void bind_closed_loop(py::module_& m) {
         d["records"] = rec;
         d["trajectories"] = traj;
         d["nominal"] = vector_out(out.nominal);
+        array_d nominal_traj(std::vector<py::ssize_t>{n_traj, 2});
+        std::copy(out.nominal_trajectory.begin(), out.nominal_trajectory.end(), nominal_traj.mutable_data());
+        d["nominal_trajectory"] = nominal_traj;
         d["count"] = out.moments.count;
         d["mean"] = vector_out(out.moments.mean);
         d["m2"] = vector_out(out.moments.m2);
@@ -177,8 +180,9 @@ void bind_closed_loop(py::module_& m) {
       "Low-level: the closed-loop ascent study (analysis/closed_loop.hpp): solve the open-loop launch,\n"
       "check the nominal closed loop, run the realizations of blocks [first_block, end_block) and return\n"
       "records (runs, closed_loop_record_width), trajectories (runs, n, 2: altitude [m], speed [m/s]),\n"
-      "nominal (closed_loop_record_width,), the records' moments (count, mean, m2) and the open-loop\n"
-      "solution. GIL released. Use sins.closed_loop.run_closed_loop() instead.");
+      "nominal (closed_loop_record_width,) and nominal_trajectory (n, 2) of the nominal run, the records'\n"
+      "moments (count, mean, m2) and the open-loop solution. GIL released. Use\n"
+      "sins.closed_loop.run_closed_loop() instead.");
 }
 
 }  // namespace sins_py

@@ -418,6 +418,7 @@ def run_closed_loop(
             chunks = collect_chunks(futures, starts, chunk_blocks, int(block_size), runs, bar, callback)
             d = None if chunks is None else {
                 "cancelled": False, "nominal": chunks[0]["nominal"], "solution": chunks[0]["solution"],
+                "nominal_trajectory": chunks[0]["nominal_trajectory"],
                 "records": np.concatenate([c["records"] for c in chunks]),
                 "trajectories": np.concatenate([c["trajectories"] for c in chunks])}
     finally:
@@ -426,12 +427,7 @@ def run_closed_loop(
     if d is None or d.get("cancelled"):
         return None
     n_env = int(d["trajectories"].shape[1])
-    if n_env:  # the nominal's own envelope: one realization with no term is the nominal closed loop
-        nom = _core._closed_loop(params, dt, gyro, accel, [], runs=1, seed=0, threads=1,
-                                 **{**kw, "block_size": 1})
-        nominal_traj = np.asarray(nom["trajectories"][0])
-    else:
-        nominal_traj = np.zeros((0, 2))
+    nominal_traj = np.asarray(d["nominal_trajectory"]).reshape(n_env, 2)  # the nominal run's own envelope
     config = {"dt": dt, "guide_on_truth": bool(guide_on_truth), "trajectory_every": trajectory_every,
               "block_size": int(block_size), "reserve_time": float(reserve_time),
               "guidance_cycle": float(guidance_cycle), "terminal_time": float(terminal_time),

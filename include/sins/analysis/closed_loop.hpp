@@ -139,6 +139,7 @@ struct ClosedLoopOutput {
   /// The nominal closed loop (exact sensors, no dispersions, guided on the navigation): the
   /// reference of the injection errors, checked before any realization runs (run_closed_loop).
   std::vector<double> nominal;
+  std::vector<double> nominal_trajectory;  ///< its envelope samples (trajectory_count × 2)
   ErrorMoments moments;              ///< of the records (one "output time", cl_record_width values)
   std::vector<double> records;       ///< runs × cl_record_width, realization order
   std::vector<double> trajectories;  ///< runs × trajectory_count × 2: altitude [m], inertial speed [m/s]
@@ -443,13 +444,14 @@ Status run_closed_loop(const ClosedLoopConfig<Scalar>& cfg, ClosedLoopOutput& ou
   // The nominal closed loop first: a guidance that cannot fly the scenario is refused here,
   // naming it, before the study starts.
   std::vector<double> nominal(static_cast<std::size_t>(cl_record_width), 0.0);
+  std::vector<double> nominal_trajectory(cfg.trajectory_count() * 2, 0.0);
   {
     ClosedLoopConfig<Scalar> n = cfg;
     n.terms = TermMask{};
     n.dispersions = VehicleDispersions{};
     n.guide_on_truth = false;
     ClosedLoopKernel<Scalar> k(n);
-    const Status s = k.run(0, nominal.data());
+    const Status s = k.run(0, nominal.data(), nominal_trajectory.empty() ? nullptr : nominal_trajectory.data());
     auto refuse = [&](const char* why) {
       if (what) *what = why;
       return Status::bad_parameter;
@@ -501,6 +503,7 @@ Status run_closed_loop(const ClosedLoopConfig<Scalar>& cfg, ClosedLoopOutput& ou
       nullptr, progress, what, {});
   if (!is_ok(s)) return s;
   out.nominal = std::move(nominal);
+  out.nominal_trajectory = std::move(nominal_trajectory);
   out.moments = std::move(root);
   out.records = std::move(records);
   out.trajectories = std::move(traj);

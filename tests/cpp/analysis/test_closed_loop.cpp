@@ -212,6 +212,12 @@ TEST_CASE("closed-loop study: the same bits for any thread count and chunking", 
   CHECK(chunk.first_run == 2u);
   CHECK(std::memcmp(chunk.records.data(), one.records.data() + 2 * sins::cl_record_width,
                     2 * sins::cl_record_width * sizeof(double)) == 0);
+  // The nominal run's envelope: from the pad (altitude 0 over the site's surface, speed the pad's
+  // Earth-rate speed) to the orbit (the nominal record's semi-major axis above R_E at 360 km).
+  REQUIRE(one.nominal_trajectory.size() == 2 * c.trajectory_count());
+  CHECK(one.nominal_trajectory[0] == Approx(0.0).margin(1e-6));
+  CHECK(one.nominal_trajectory[1] == Approx(circular().truth.V_B[0].norm()).epsilon(1e-12));
+  CHECK(one.nominal_trajectory[one.nominal_trajectory.size() - 2] == Approx(360e3).margin(50.0));
   // Every realization's own dispersions (drawn, recorded) and cutoff.
   CHECK(one.records[sins::cl_payload_dispersion] != one.records[sins::cl_record_width + sins::cl_payload_dispersion]);
 }
