@@ -230,8 +230,7 @@ class ClosedLoopKernel {
     gyro_on_ = !gyro_.is_zero();
     accel_on_ = !accel_.is_zero();
     ok_ = ok_ && is_ok(guidance_.configure(closed_loop_guidance(cfg)));
-    n_ = detail::sample_count(cfg.vehicle.cutoff_time, cfg.dt);
-    ok_ = ok_ && n_ >= 2;
+    ok_ = ok_ && detail::sample_count(cfg.vehicle.cutoff_time, cfg.dt) >= 2;
     cycle_samples_ = std::size_t(std::llround(cfg.guidance_cycle / cfg.dt));
     n_traj_ = cfg.trajectory_count();
     traj_stride_ = n_traj_ ? std::size_t(std::llround(cfg.trajectory_every / cfg.dt)) : 0;
@@ -430,7 +429,7 @@ class ClosedLoopKernel {
   SensorErrorModel<Scalar> gyro_, accel_;
   AscentGuidance<double> guidance_{};
   bool ok_{false}, gyro_on_{false}, accel_on_{false};
-  std::size_t n_{0}, cycle_samples_{1}, n_traj_{0}, traj_stride_{0};
+  std::size_t cycle_samples_{1}, n_traj_{0}, traj_stride_{0};
 };
 
 /// The closed-loop study: realizations of blocks [first_block, end_block) on cfg.threads threads,
