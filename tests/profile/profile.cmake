@@ -4,7 +4,10 @@
 # 1. compiles tests/profile/consumer_<GROUP>.cpp (the umbrella header, every template of the group
 #    instantiated for float and double) to an object at -O2 with GCC (its middle-end warnings need
 #    it), with -fsyntax-only with clang (whose warnings all come from the front end; see below);
-# 2. compiles every header of the group alone (twice in a row: include guard) with -fsyntax-only;
+# 2. with clang only, compiles every header of the group alone (twice in a row: include guard) with
+#    -fsyntax-only: this checks that each header includes what it uses, which does not depend on the
+#    compiler (both read the same libstdc++ and Eigen; the consumer TU of step 1 already gives GCC
+#    every header's code), so GCC repeating it cost 75 s of CPU for nothing (2-core AMD EPYC);
 # both with the strict flags a flight-software user applies, Eigen as a system include (-isystem)
 # as a real user's build would, -fno-rtti, -fno-exceptions (all groups but analysis), and -Werror.
 # -Wuseless-cast is GCC-only.
@@ -62,6 +65,9 @@ endif()
 file(GLOB headers RELATIVE ${SOURCE_DIR}/include ${SOURCE_DIR}/include/sins/${GROUP}/*.hpp)
 list(APPEND headers sins/${GROUP}.hpp)
 list(SORT headers)
+if(NOT version MATCHES "clang")
+  set(headers "")  # step 2 is clang's (above)
+endif()
 foreach(h IN LISTS headers)
   string(MAKE_C_IDENTIFIER ${h} stem)
   file(WRITE ${WORK}/alone_${stem}.cpp "#include \"${h}\"\n#include \"${h}\"\n")
