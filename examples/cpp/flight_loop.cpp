@@ -1,19 +1,47 @@
 // examples/cpp/flight_loop.cpp — a reference flight loop for hardware in the loop (docs/hil.md):
 // reads `sins48` IMU frames (48 bytes, little-endian: sync, counter, ns time tag, status, Δθ and
-// Δv as int32 with LSBs 2^-31 rad and 2^-26 m/s, CRC-32) from a UDP socket or from a file of
+// Δv as int32 with LSBs 2^-31 rad and 2^-26 m/s, CRC-32) and, interleaved on the same socket or in
+// the same file, `sinsgnss` GNSS frames (124 bytes: sync, counter, ns tag of validity, status,
+// r_E, v_E, σ_r, σ_v as doubles, CRC-32; docs/hil.md §8) from a UDP socket or from a file of
 // frames, checks them (size, sync, CRC, counter gaps, repeats, frozen payload, lateness), runs
-// sins::Mechanization<double> on the increments and prints (and optionally sends over UDP) its
-// navigation solution every --every frames (--send: as a binary `sinsnav100` datagram, below).
-// It is meant to be copied into flight software.
+// sins::Mechanization<double> on the increments — or, with --aided, sins::ErrorStateFilter<double>
+// (the mechanization with the GNSS-aided error-state filter beside it) — and prints (and
+// optionally sends over UDP) its navigation solution every --every frames (--send: as a binary
+// `sinsnav108` datagram, below). It is meant to be copied into flight software.
 //
 //   flight_loop (--file FRAMES.bin | --udp [HOST:]PORT) --init t,qw,qx,qy,qz,Vx,Vy,Vz,Rx,Ry,Rz
 //               [--every N] [--send HOST:PORT] [--frames N] [--idle-timeout S] [--late-us US]
 //               [--max-hold N]
+//               [--aided --site LAT,LON,AZIMUTH,EPOCH --gyro BIAS,WHITE,RRW --accel BIAS,WHITE,RRW
+//                [--sigma0 R,V,ATT]]
+//
+// --aided: the filter runs from the first frame (not switched on by the first GNSS frame: its
+// frame B and IMU model must be given, so it is asked for explicitly). Its tuning, SI, the same
+// on the three axes (sins::SensorErrorParams): --gyro σ_S [rad/s], N [rad/√s], K [rad/s/√s];
+// --accel σ_S [m/s²], N [m/s/√s], K [m/s²/√s]; --sigma0 the initial 1σ of δR_B [m], δV_B [m/s],
+// φ_B [rad] (default 10,0.1,0.001, ErrorStateFilterConfig's); --site the base frame B
+// (BaseFrame::at_site: geodetic latitude, longitude, launch azimuth [rad], epoch [s]) into which
+// the ECEF fixes are mapped. The χ² gate is the filter's default (χ²_d quantile 1 − 10⁻⁴).
+// Without --aided, GNSS frames are checked and counted, and not used.
+//
+// GNSS frames (--aided): a fix's time of validity is t_init + tag·1e-9 (the tags of both frame
+// kinds are on one clock, the IMU frames' t_{k+1} − t_0). A fix received is held (up to 8) and
+// applied at the next end of an update interval (the mechanization's N = 2 subsamples), where
+// ErrorStateFilter::update_gnss compares it with the navigated state at its time of validity
+// (the filter's latency handling: its state history, docs/aided_navigation.md §3.2), gates it
+// (χ²), and feeds the correction back (reset included): the aided Monte Carlo's rule
+// (aided_monte_carlo.hpp), the arrival being the datagram's place in the stream.
 //
 // Output (stdout, one line each; the numbers with %.17g so that they read back bit for bit):
 //   fault <kind> frame=<k> [...]   kind: size, sync, crc, drop, duplicate, out_of_order, late,
-//                                  frozen, saturated, step
+//                                  frozen, saturated, step; gnss_size, gnss_sync, gnss_crc,
+//                                  gnss_rejected, gnss_out_of_sequence, gnss_invalid,
+//                                  gnss_overflow, gnss_update (k: the fix counter for gnss_*)
 //   nav <k> <t> <R_B x y z> <V_B x y z> <q_B_S w x y z>
+//   cov <k> <P of δR_B: xx xy xz yy yz zz>     (--aided, after each nav line) [m²]
+//   gnss frame=<i> t=<validity> at=<state time> nis=<NIS> dim=<3|6>   (--aided, a fix applied)
+//   gnss_summary frames=<n> applied=<n> rejected=<n> bad=<n> out_of_sequence=<n> ignored=<n>
+//                                  (when GNSS frames came or --aided)
 //   summary frames=<good> held=<n> rejected=<n> duplicate=<n> out_of_order=<n> late=<n> frozen=<n>
 //
 // Fault policy (docs/hil.md §4):
@@ -29,11 +57,15 @@
 //   its tag implies (first frame's arrival + tag difference) is reported late and used;
 // - a payload (all six words) equal to the previous frame's is reported frozen at the first
 //   repeat of a run and used (at these LSBs a live sensor's noise never repeats a word);
-// - status bits 0/1 (Δθ/Δv saturated) are reported and the frame is used.
+// - status bits 0/1 (Δθ/Δv saturated) are reported and the frame is used;
+// - a GNSS frame failing size, sync or CRC is rejected (gnss_size, gnss_sync, gnss_crc); a fix
+//   the χ² gate refuses is reported gnss_rejected with its NIS and changes nothing; a fix valid
+//   before the last applied one or older than the filter's history, gnss_out_of_sequence.
+// Every fault line is also counted, and flagged by kind, in the next solution message.
 //
-// The per-frame path (FlightLoop::on_frame and what it calls) allocates nothing and throws
-// nothing: fixed buffers, sins::Status returns, snprintf into a stack buffer and stdout given a
-// static buffer (setvbuf) before the loop.
+// The per-frame path (FlightLoop::on_datagram and what it calls, the filter's updates included)
+// allocates nothing and throws nothing: fixed buffers and fixed-size Eigen types, sins::Status
+// returns, snprintf into a stack buffer and stdout given a static buffer (setvbuf) before the loop.
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <netinet/in.h>
@@ -45,6 +77,7 @@
 #include <array>
 #include <cerrno>
 #include <cinttypes>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -126,12 +159,62 @@ inline FrameError decode(const std::uint8_t* p, std::size_t n, Frame& f) noexcep
   return FrameError::ok;
 }
 
-// The solution message `sinsnav100` (docs/hil.md §6; sins.hil.decode_solution): 100 bytes,
-// little-endian: sync 0x4E534853 ("SHSN"), the counter of the frame just stepped (uint32), then
+// The GNSS frame `sinsgnss` (docs/hil.md §8; sins.hil.decode_gnss_frame): 124 bytes, little-endian:
+// sync 0x53534E47 ("GNSS"), counter, uint64 tag of validity [ns], status (bit 0 position, bit 1
+// velocity), uint32 zero, twelve doubles r_E, v_E [m, m/s] (ECEF), σ_r, σ_v (N, E, D) [m, m/s]
+// (sins::GnssFix's fields), CRC-32 of bytes 0-119.
+constexpr std::size_t kGnssFrameSize = 124;
+constexpr std::uint32_t kGnssSync = 0x53534E47u;
+constexpr std::uint32_t kGnssStatusPosition = 1u << 0;
+constexpr std::uint32_t kGnssStatusVelocity = 1u << 1;
+
+inline double f64(const std::uint8_t* p) noexcept {
+  const std::uint64_t u = u64(p);
+  double x;
+  std::memcpy(&x, &u, sizeof x);  // IEEE-754 binary64 on every target sins supports
+  return x;
+}
+
+struct GnssFrame {
+  std::uint32_t counter{0};
+  std::uint64_t time_ns{0};
+  std::uint32_t status{0};
+  double x[12]{};  // r_E, v_E, σ_r NED, σ_v NED
+};
+
+/// Decodes n bytes into g; the checks in the order of the Python decoder (size, sync, CRC).
+inline FrameError decode_gnss(const std::uint8_t* p, std::size_t n, GnssFrame& g) noexcept {
+  if (n != kGnssFrameSize) return FrameError::size;
+  g.counter = u32(p + 4);
+  if (u32(p) != kGnssSync) return FrameError::sync;
+  if (crc32(p, 120) != u32(p + 120)) return FrameError::crc;
+  g.time_ns = u64(p + 8);
+  g.status = u32(p + 16);
+  for (int i = 0; i < 12; ++i) g.x[i] = f64(p + 24 + 8 * i);
+  return FrameError::ok;
+}
+
+// The solution message `sinsnav108` (docs/hil.md §6; sins.hil.decode_solution): 108 bytes,
+// little-endian: sync 0x324E4853 ("SHN2"), the counter of the frame just stepped (uint32), then
 // eleven IEEE-754 doubles t, R_B x y z, V_B x y z, q_B_S w x y z (the base frame B of
-// sins::NavState: the mechanization's own state, bit for bit), then the CRC-32 of bytes 0-95.
-constexpr std::size_t kSolutionSize = 100;
-constexpr std::uint32_t kSolutionSync = 0x4E534853u;
+// sins::NavState: the mechanization's own state, bit for bit), the fault flags (uint32, bit i:
+// kFault* below) and the number of fault lines (uint32) since the previous solution, then the
+// CRC-32 of bytes 0-103. (`sinsnav100`, sync "SHSN", was the same without the two fault words.)
+constexpr std::size_t kSolutionSize = 108;
+constexpr std::uint32_t kSolutionSync = 0x324E4853u;
+// Fault flags, in the order of sins.hil.LOOP_FAULT_FLAGS.
+enum FaultFlag : std::uint32_t {
+  kFaultBadFrame = 1u << 0,
+  kFaultDrop = 1u << 1,
+  kFaultDuplicate = 1u << 2,
+  kFaultOutOfOrder = 1u << 3,
+  kFaultLate = 1u << 4,
+  kFaultFrozen = 1u << 5,
+  kFaultSaturated = 1u << 6,
+  kFaultBadGnss = 1u << 7,
+  kFaultGnssRejected = 1u << 8,
+  kFaultGnssOutOfSequence = 1u << 9,
+};
 
 inline void put_u32(std::uint8_t* p, std::uint32_t v) noexcept {
   for (int i = 0; i < 4; ++i) p[i] = std::uint8_t(v >> (8 * i));
@@ -142,13 +225,16 @@ inline void put_f64(std::uint8_t* p, double x) noexcept {
   for (int i = 0; i < 8; ++i) p[i] = std::uint8_t(u >> (8 * i));
 }
 
-inline void encode_solution(std::uint32_t k, const sins::NavState<double>& x, std::uint8_t* p) noexcept {
+inline void encode_solution(std::uint32_t k, const sins::NavState<double>& x, std::uint32_t flags,
+                            std::uint32_t count, std::uint8_t* p) noexcept {
   put_u32(p, kSolutionSync);
   put_u32(p + 4, k);
   const double v[11] = {x.t, x.R_B.x(), x.R_B.y(), x.R_B.z(), x.V_B.x(), x.V_B.y(), x.V_B.z(),
                         x.q_B_S.w(), x.q_B_S.x(), x.q_B_S.y(), x.q_B_S.z()};
   for (int i = 0; i < 11; ++i) put_f64(p + 8 + 8 * i, v[i]);
-  put_u32(p + 96, crc32(p, 96));
+  put_u32(p + 96, flags);
+  put_u32(p + 100, count);
+  put_u32(p + 104, crc32(p, 104));
 }
 
 struct Options {
@@ -161,6 +247,12 @@ struct Options {
   double late_us{-1.0};  // < 0: half the frame period
   long max_hold{50};
   double init[11]{0, 1, 0, 0, 0, 0, 0, 0, 0, 6371000.0, 0};
+  bool aided{false};
+  bool have_site{false}, have_gyro{false}, have_accel{false};
+  double site[4]{0, 0, 0, 0};        // latitude, longitude, azimuth [rad], epoch [s]
+  double gyro[3]{0, 0, 0};           // σ_S [rad/s], N [rad/√s], K [rad/s/√s]
+  double accel[3]{0, 0, 0};          // σ_S [m/s²], N [m/s/√s], K [m/s²/√s]
+  double sigma0[3]{10.0, 0.1, 1e-3};  // δR_B [m], δV_B [m/s], φ_B [rad]
 };
 
 /// Lines to stdout (static buffer); solution messages to the solution socket, when one is open.
@@ -185,24 +277,59 @@ class Output {
 
 struct Counts {
   long good{0}, held{0}, rejected{0}, duplicate{0}, out_of_order{0}, late{0}, frozen{0};
+  long gnss{0}, gnss_applied{0}, gnss_rejected{0}, gnss_bad{0}, gnss_out_of_sequence{0}, gnss_ignored{0};
+};
+
+using Filter = sins::ErrorStateFilter<double>;
+constexpr int kMaxPendingFixes = 8;
+struct PendingFix {
+  std::uint32_t counter{0};
+  sins::GnssFix<double> fix{};
 };
 
 class FlightLoop {
  public:
   FlightLoop(const Options& o, Output& out) noexcept : opt_(o), out_(out) {}
 
-  sins::Status initialize() noexcept {
+  /// The initial state (and, with --aided, the filter's configuration); `what` names a refused
+  /// option.
+  sins::Status initialize(const char** what) noexcept {
     const double* x = opt_.init;
     sins::NavState<double> x0;
     x0.t = x[0];
     x0.q_B_S = sins::Quat<double>(x[1], x[2], x[3], x[4]);
     x0.V_B = sins::Vec3<double>(x[5], x[6], x[7]);
     x0.R_B = sins::Vec3<double>(x[8], x[9], x[10]);
-    return nav_.initialize(x0);
+    *what = "--init";
+    if (!opt_.aided) return nav_.initialize(x0);
+    sins::ErrorStateFilterConfig<double> c;
+    c.frame = sins::BaseFrame<double>::at_site(opt_.site[0], opt_.site[1], opt_.site[2], opt_.site[3]);
+    auto set = [](sins::SensorErrorParams<double>& p, const double* v) {
+      p.bias_sigma = sins::Vec3<double>::Constant(v[0]);
+      p.white_noise_density = sins::Vec3<double>::Constant(v[1]);
+      p.rate_random_walk = sins::Vec3<double>::Constant(v[2]);
+    };
+    set(c.imu.gyro, opt_.gyro);
+    set(c.imu.accel, opt_.accel);
+    c.sigma_position_B = sins::Vec3<double>::Constant(opt_.sigma0[0]);
+    c.sigma_velocity_B = sins::Vec3<double>::Constant(opt_.sigma0[1]);
+    c.sigma_attitude_B = sins::Vec3<double>::Constant(opt_.sigma0[2]);
+    const char* field = "";
+    if (filter_.configure(c, &field) != sins::Status::ok) {
+      *what = std::strncmp(field, "imu.gyro", 8) == 0 ? "--gyro" : std::strncmp(field, "imu.accel", 9) == 0 ? "--accel"
+              : std::strncmp(field, "sigma_", 6) == 0 ? "--sigma0" : "--site";
+      return sins::Status::bad_parameter;
+    }
+    return filter_.initialize(x0);
   }
 
-  /// One received datagram; arrival_ns < 0 when the source has no timing (a file).
-  /// Returns 0, or an exit code to stop with.
+  /// One received datagram (or file record): a GNSS frame by its sync word, else an IMU frame.
+  /// arrival_ns < 0 when the source has no timing (a file). Returns 0, or an exit code to stop with.
+  int on_datagram(const std::uint8_t* p, std::size_t n, std::int64_t arrival_ns) noexcept {
+    if (n >= 4 && u32(p) == kGnssSync) return on_gnss(p, n);
+    return on_frame(p, n, arrival_ns);
+  }
+
   int on_frame(const std::uint8_t* p, std::size_t n, std::int64_t arrival_ns) noexcept {
     Frame f;
     const FrameError e = decode(p, n, f);
@@ -210,28 +337,28 @@ class FlightLoop {
     if (e != FrameError::ok) {
       ++counts_.rejected;
       std::snprintf(buf, sizeof buf, "fault %s frame=%" PRIu32 " bytes=%zu\n", to_string(e), f.counter, n);
-      out_.line(buf);
+      fault(kFaultBadFrame, buf);
       return 0;
     }
     if (have_last_) {
       if (f.counter == last_.counter) {
         ++counts_.duplicate;
         std::snprintf(buf, sizeof buf, "fault duplicate frame=%" PRIu32 "\n", f.counter);
-        out_.line(buf);
+        fault(kFaultDuplicate, buf);
         return 0;
       }
       if (std::int32_t(f.counter - last_.counter) < 0) {  // modular: counters wrap at 2^32
         ++counts_.out_of_order;
         std::snprintf(buf, sizeof buf, "fault out_of_order frame=%" PRIu32 " after=%" PRIu32 "\n", f.counter,
                       last_.counter);
-        out_.line(buf);
+        fault(kFaultOutOfOrder, buf);
         return 0;
       }
     }
     if (arrival_ns >= 0) check_late(f, arrival_ns);
     if (f.status & (kStatusDthetaSaturated | kStatusDvSaturated)) {
       std::snprintf(buf, sizeof buf, "fault saturated frame=%" PRIu32 " status=0x%08" PRIx32 "\n", f.counter, f.status);
-      out_.line(buf);
+      fault(kFaultSaturated, buf);
     }
     // Frozen: the six payload words equal to the previous frame's (reported at the first repeat).
     const bool same = have_last_ && std::memcmp(f.dtheta, last_.dtheta, sizeof f.dtheta) == 0 &&
@@ -239,7 +366,7 @@ class FlightLoop {
     if (same && !in_frozen_run_) {
       ++counts_.frozen;
       std::snprintf(buf, sizeof buf, "fault frozen frame=%" PRIu32 "\n", f.counter);
-      out_.line(buf);
+      fault(kFaultFrozen, buf);
     }
     in_frozen_run_ = same;
     // Counter gap: hold the last good increment over each missing frame (the policy above).
@@ -247,14 +374,14 @@ class FlightLoop {
     const std::uint32_t gap = f.counter - expected;
     if (gap > std::uint32_t(opt_.max_hold)) {
       std::snprintf(buf, sizeof buf, "fault drop frame=%" PRIu32 " count=%" PRIu32 " exceeds --max-hold\n", expected, gap);
-      out_.line(buf);
+      fault(kFaultDrop, buf);
       return 3;
     }
     const std::uint64_t tag0 = have_last_ ? last_.time_ns : std::uint64_t(0);
     const double dt = double(f.time_ns - tag0) * 1e-9 / double(gap + 1u);
     for (std::uint32_t j = 0; j < gap; ++j) {
       std::snprintf(buf, sizeof buf, "fault drop frame=%" PRIu32 "\n", expected + j);
-      out_.line(buf);
+      fault(kFaultDrop, buf);
       ++counts_.held;
       if (const int rc = step(last_, dt, expected + j)) return rc;
     }
@@ -265,8 +392,50 @@ class FlightLoop {
     return 0;
   }
 
+  /// A GNSS frame: checked; with --aided held for the next end of an update interval (header).
+  int on_gnss(const std::uint8_t* p, std::size_t n) noexcept {
+    GnssFrame g;
+    const FrameError e = decode_gnss(p, n, g);
+    char buf[256];
+    ++counts_.gnss;
+    if (e != FrameError::ok) {
+      ++counts_.gnss_bad;
+      std::snprintf(buf, sizeof buf, "fault gnss_%s frame=%" PRIu32 " bytes=%zu\n", to_string(e), g.counter, n);
+      fault(kFaultBadGnss, buf);
+      return 0;
+    }
+    if (!opt_.aided) {
+      ++counts_.gnss_ignored;
+      return 0;
+    }
+    if (n_pending_ == kMaxPendingFixes) {  // cannot happen at GNSS rates below the update rate / 8
+      std::snprintf(buf, sizeof buf, "fault gnss_overflow frame=%" PRIu32 "\n", pending_[0].counter);
+      fault(kFaultBadGnss, buf);
+      for (int i = 1; i < n_pending_; ++i) pending_[i - 1] = pending_[i];
+      --n_pending_;
+    }
+    PendingFix& q = pending_[n_pending_++];
+    q.counter = g.counter;
+    sins::GnssFix<double>& fx = q.fix;
+    fx.t = opt_.init[0] + double(g.time_ns) * 1e-9;  // the tags' clock starts at the initial state's t
+    fx.r_E = sins::Vec3<double>(g.x[0], g.x[1], g.x[2]);
+    fx.v_E = sins::Vec3<double>(g.x[3], g.x[4], g.x[5]);
+    fx.sigma_r_ned = sins::Vec3<double>(g.x[6], g.x[7], g.x[8]);
+    fx.sigma_v_ned = sins::Vec3<double>(g.x[9], g.x[10], g.x[11]);
+    fx.has_position = (g.status & kGnssStatusPosition) != 0;
+    fx.has_velocity = (g.status & kGnssStatusVelocity) != 0;
+    return 0;
+  }
+
   void summary() noexcept {
     char buf[256];
+    if (opt_.aided || counts_.gnss > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "gnss_summary frames=%ld applied=%ld rejected=%ld bad=%ld out_of_sequence=%ld ignored=%ld\n",
+                    counts_.gnss, counts_.gnss_applied, counts_.gnss_rejected, counts_.gnss_bad,
+                    counts_.gnss_out_of_sequence, counts_.gnss_ignored);
+      out_.line(buf);
+    }
     std::snprintf(buf, sizeof buf,
                   "summary frames=%ld held=%ld rejected=%ld duplicate=%ld out_of_order=%ld late=%ld frozen=%ld\n",
                   counts_.good, counts_.held, counts_.rejected, counts_.duplicate, counts_.out_of_order, counts_.late,
@@ -277,28 +446,86 @@ class FlightLoop {
   long frames_seen() const noexcept { return counts_.good; }
 
  private:
+  /// A fault line: printed, and counted and flagged for the next solution message.
+  void fault(std::uint32_t flag, const char* text) noexcept {
+    out_.line(text);
+    sol_flags_ |= flag;
+    ++sol_faults_;
+  }
+
+  const sins::NavState<double>& state() const noexcept { return opt_.aided ? filter_.state() : nav_.state(); }
+
   int step(const Frame& f, double dt, std::uint32_t k) noexcept {
     const sins::Vec3<double> dtheta(f.dtheta[0] * kDthetaLsb, f.dtheta[1] * kDthetaLsb, f.dtheta[2] * kDthetaLsb);
     const sins::Vec3<double> dv(f.dv[0] * kDvLsb, f.dv[1] * kDvLsb, f.dv[2] * kDvLsb);
-    const sins::Status s = nav_.step_increment(dtheta, dv, dt);
+    const sins::Status s = opt_.aided ? filter_.step_increment(dtheta, dv, dt) : nav_.step_increment(dtheta, dv, dt);
     char buf[512];
     if (s != sins::Status::ok) {
       std::snprintf(buf, sizeof buf, "fault step frame=%" PRIu32 " status=%s\n", k, sins::to_string(s));
       out_.line(buf);
       return 4;
     }
+    if (opt_.aided && filter_.mechanization().pending_samples() == 0) {
+      if (const int rc = apply_fixes()) return rc;
+    }
     ++steps_;
     if (steps_ % opt_.every == 0) {
-      const sins::NavState<double>& x = nav_.state();
+      const sins::NavState<double>& x = state();
       std::snprintf(buf, sizeof buf,
                     "nav %" PRIu32 " %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", k, x.t,
                     x.R_B.x(), x.R_B.y(), x.R_B.z(), x.V_B.x(), x.V_B.y(), x.V_B.z(), x.q_B_S.w(), x.q_B_S.x(),
                     x.q_B_S.y(), x.q_B_S.z());
       out_.line(buf);
+      if (opt_.aided) {
+        const Filter::Covariance& P = filter_.covariance();
+        std::snprintf(buf, sizeof buf, "cov %" PRIu32 " %.17g %.17g %.17g %.17g %.17g %.17g\n", k, P(0, 0), P(0, 1),
+                      P(0, 2), P(1, 1), P(1, 2), P(2, 2));
+        out_.line(buf);
+      }
       std::uint8_t msg[kSolutionSize];
-      encode_solution(k, x, msg);
+      encode_solution(k, x, sol_flags_, sol_faults_, msg);
       out_.datagram(msg, sizeof msg);
+      sol_flags_ = 0;
+      sol_faults_ = 0;
     }
+    return 0;
+  }
+
+  /// The held fixes, in arrival order, at the end of an update interval (header comment).
+  int apply_fixes() noexcept {
+    char buf[256];
+    for (int i = 0; i < n_pending_; ++i) {
+      const PendingFix& q = pending_[i];
+      const char* what = "";
+      const sins::Status s = filter_.update_gnss(q.fix, &what);
+      const sins::Innovation<double>& y = filter_.innovation();
+      if (s == sins::Status::ok) {
+        ++counts_.gnss_applied;
+        std::snprintf(buf, sizeof buf, "gnss frame=%" PRIu32 " t=%.17g at=%.17g nis=%.6g dim=%d\n", q.counter, q.fix.t,
+                      filter_.state().t, y.nis, y.dim);
+        out_.line(buf);
+      } else if (s == sins::Status::measurement_rejected) {
+        ++counts_.gnss_rejected;
+        std::snprintf(buf, sizeof buf, "fault gnss_rejected frame=%" PRIu32 " nis=%.6g dim=%d\n", q.counter, y.nis,
+                      y.dim);
+        fault(kFaultGnssRejected, buf);
+      } else if (s == sins::Status::out_of_sequence) {
+        ++counts_.gnss_out_of_sequence;
+        std::snprintf(buf, sizeof buf, "fault gnss_out_of_sequence frame=%" PRIu32 " t=%.17g\n", q.counter, q.fix.t);
+        fault(kFaultGnssOutOfSequence, buf);
+      } else if (s == sins::Status::bad_parameter || s == sins::Status::non_finite_input) {
+        ++counts_.gnss_bad;  // the fix failed GnssFix::validate: `what` names the field
+        std::snprintf(buf, sizeof buf, "fault gnss_invalid frame=%" PRIu32 " field=%s\n", q.counter, what);
+        fault(kFaultBadGnss, buf);
+      } else {  // not_positive_definite, non_finite_result: the filter is lost
+        std::snprintf(buf, sizeof buf, "fault gnss_update frame=%" PRIu32 " status=%s\n", q.counter,
+                      sins::to_string(s));
+        out_.line(buf);
+        n_pending_ = 0;
+        return 4;
+      }
+    }
+    n_pending_ = 0;
     return 0;
   }
 
@@ -316,7 +543,7 @@ class FlightLoop {
       char buf[128];
       std::snprintf(buf, sizeof buf, "fault late frame=%" PRIu32 " by_us=%.0f\n", f.counter,
                     double(arrival_ns - expected) * 1e-3);
-      out_.line(buf);
+      fault(kFaultLate, buf);
     } else if (arrival_ns - expected < 0) {
       arrival0_ += arrival_ns - expected;  // an earlier arrival: the tightest baseline so far
     }
@@ -325,10 +552,14 @@ class FlightLoop {
   const Options& opt_;
   Output& out_;
   sins::Mechanization<double> nav_{sins::MechanizationConfig<double>{}};
+  Filter filter_{};
+  PendingFix pending_[kMaxPendingFixes]{};
+  int n_pending_{0};
   Frame last_{};
   bool have_last_{false}, in_frozen_run_{false}, have_arrival0_{false};
   std::int64_t arrival0_{0};
   long steps_{0};
+  std::uint32_t sol_flags_{0}, sol_faults_{0};
   Counts counts_{};
 };
 
@@ -361,19 +592,29 @@ bool parse_address(const char* text, sockaddr_storage& out, socklen_t& len) {
   return true;
 }
 
-bool parse_init(const char* text, double* x) {
+/// n comma-separated finite numbers (nothing else) into x; false otherwise.
+bool parse_numbers(const char* text, double* x, int n) {
   const char* p = text;
-  for (int i = 0; i < 11; ++i) {
+  for (int i = 0; i < n; ++i) {
     char* end = nullptr;
+    errno = 0;
     x[i] = std::strtod(p, &end);
-    if (end == p) return false;
+    if (end == p || errno == ERANGE || !std::isfinite(x[i])) return false;
     p = end;
-    if (i < 10) {
+    if (i < n - 1) {
       if (*p != ',') return false;
       ++p;
     }
   }
   return *p == '\0';
+}
+
+/// A whole decimal integer (nothing else); false otherwise.
+bool parse_long(const char* text, long* v) {
+  char* end = nullptr;
+  errno = 0;
+  *v = std::strtol(text, &end, 10);
+  return end != text && *end == '\0' && errno != ERANGE;
 }
 
 int usage(const char* why) {
@@ -389,29 +630,54 @@ int main(int argc, char** argv) {
   bool have_init = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
+    if (!std::strcmp(a, "--aided")) {  // the one option without a value
+      o.aided = true;
+      continue;
+    }
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (v == nullptr) return usage("every option takes a value");
+    if (v == nullptr) return usage("every option but --aided takes a value");
     ++i;
+    double x = 0;
     if (!std::strcmp(a, "--file")) o.file = v;
     else if (!std::strcmp(a, "--udp")) o.udp = v;
     else if (!std::strcmp(a, "--send")) o.send = v;
-    else if (!std::strcmp(a, "--every")) o.every = std::strtol(v, nullptr, 10);
-    else if (!std::strcmp(a, "--frames")) o.frames = std::strtol(v, nullptr, 10);
-    else if (!std::strcmp(a, "--idle-timeout")) o.idle_timeout = std::strtod(v, nullptr);
-    else if (!std::strcmp(a, "--late-us")) o.late_us = std::strtod(v, nullptr);
-    else if (!std::strcmp(a, "--max-hold")) o.max_hold = std::strtol(v, nullptr, 10);
-    else if (!std::strcmp(a, "--init")) {
-      if (!parse_init(v, o.init)) return usage("--init: expected 11 numbers t,qw,qx,qy,qz,Vx,Vy,Vz,Rx,Ry,Rz");
+    else if (!std::strcmp(a, "--every")) {
+      if (!parse_long(v, &o.every) || o.every < 1) return usage("--every: expected an integer >= 1");
+    } else if (!std::strcmp(a, "--frames")) {
+      if (!parse_long(v, &o.frames) || o.frames < 0) return usage("--frames: expected an integer >= 0");
+    } else if (!std::strcmp(a, "--max-hold")) {
+      if (!parse_long(v, &o.max_hold) || o.max_hold < 0) return usage("--max-hold: expected an integer >= 0");
+    } else if (!std::strcmp(a, "--idle-timeout")) {
+      if (!parse_numbers(v, &x, 1) || !(x > 0)) return usage("--idle-timeout: expected a number of seconds > 0");
+      o.idle_timeout = x;
+    } else if (!std::strcmp(a, "--late-us")) {
+      if (!parse_numbers(v, &x, 1) || !(x >= 0)) return usage("--late-us: expected a number of microseconds >= 0");
+      o.late_us = x;
+    } else if (!std::strcmp(a, "--init")) {
+      if (!parse_numbers(v, o.init, 11)) return usage("--init: expected 11 numbers t,qw,qx,qy,qz,Vx,Vy,Vz,Rx,Ry,Rz");
       have_init = true;
+    } else if (!std::strcmp(a, "--site")) {
+      if (!parse_numbers(v, o.site, 4)) return usage("--site: expected 4 numbers LAT,LON,AZIMUTH [rad],EPOCH [s]");
+      o.have_site = true;
+    } else if (!std::strcmp(a, "--gyro")) {
+      if (!parse_numbers(v, o.gyro, 3)) return usage("--gyro: expected 3 numbers BIAS [rad/s],WHITE [rad/s^0.5],RRW [rad/s^1.5]");
+      o.have_gyro = true;
+    } else if (!std::strcmp(a, "--accel")) {
+      if (!parse_numbers(v, o.accel, 3)) return usage("--accel: expected 3 numbers BIAS [m/s^2],WHITE [m/s^1.5],RRW [m/s^2.5]");
+      o.have_accel = true;
+    } else if (!std::strcmp(a, "--sigma0")) {
+      if (!parse_numbers(v, o.sigma0, 3)) return usage("--sigma0: expected 3 numbers R [m],V [m/s],ATT [rad]");
     } else {
-      return usage("unknown option (see the header of flight_loop.cpp)");
+      std::fprintf(stderr, "flight_loop: error: %s: unknown option (see the header of flight_loop.cpp)\n", a);
+      return 2;
     }
   }
   if ((o.file == nullptr) == (o.udp == nullptr)) return usage("give one of --file FRAMES.bin or --udp [HOST:]PORT");
   if (!have_init) return usage("--init: the initial state is required");
-  if (o.every < 1) return usage("--every: must be >= 1");
-  if (o.max_hold < 0) return usage("--max-hold: must be >= 0");
-  if (!(o.idle_timeout > 0)) return usage("--idle-timeout: must be > 0");
+  if (o.aided && !(o.have_site && o.have_gyro && o.have_accel))
+    return usage("--aided: needs --site, --gyro and --accel (the filter's base frame and IMU model)");
+  if (!o.aided && (o.have_site || o.have_gyro || o.have_accel))
+    return usage("--site, --gyro, --accel, --sigma0: apply with --aided only");
 
   static char stdout_buffer[1 << 16];
   std::setvbuf(stdout, stdout_buffer, _IOLBF, sizeof stdout_buffer);  // no heap for stdout later
@@ -426,18 +692,26 @@ int main(int argc, char** argv) {
     if (sol_fd < 0) return usage("--send: cannot open a UDP socket");
     out.set_socket(sol_fd, to, len);
   }
-  FlightLoop loop(o, out);
-  if (loop.initialize() != sins::Status::ok) return usage("--init: the state is refused (unit quaternion?)");
+  static FlightLoop loop(o, out);  // static: the filter's ~40 kB stay off the stack
+  const char* refused = "";
+  if (loop.initialize(&refused) != sins::Status::ok) {
+    std::fprintf(stderr, "flight_loop: error: %s: refused by the %s (%s)\n", refused,
+                 o.aided ? "filter's configuration" : "mechanization", !std::strcmp(refused, "--init") ?
+                 "a unit quaternion and a finite state?" : "out of its domain");
+    return 2;
+  }
 
   std::array<std::uint8_t, 2048> buf{};
   int rc = 0;
   if (o.file != nullptr) {
     std::FILE* in = std::fopen(o.file, "rb");
     if (in == nullptr) return usage("--file: cannot open the file");
-    for (;;) {
-      const std::size_t n = std::fread(buf.data(), 1, kFrameSize, in);
+    for (;;) {  // a record's sync word says its length (a corrupted sync desynchronises a file)
+      std::size_t n = std::fread(buf.data(), 1, 4, in);
       if (n == 0) break;
-      rc = loop.on_frame(buf.data(), n, -1);
+      const std::size_t len = n == 4 && u32(buf.data()) == kGnssSync ? kGnssFrameSize : kFrameSize;
+      if (n == 4) n += std::fread(buf.data() + 4, 1, len - 4, in);
+      rc = loop.on_datagram(buf.data(), n, -1);
       if (rc != 0 || (o.frames > 0 && loop.frames_seen() >= o.frames)) break;
     }
     std::fclose(in);
@@ -457,7 +731,7 @@ int main(int argc, char** argv) {
     for (;;) {
       const ssize_t n = ::recv(fd, buf.data(), buf.size(), 0);
       if (n < 0) break;  // idle timeout (EAGAIN) or an error: the stream has ended
-      rc = loop.on_frame(buf.data(), std::size_t(n), monotonic_ns());
+      rc = loop.on_datagram(buf.data(), std::size_t(n), monotonic_ns());
       if (rc != 0 || (o.frames > 0 && loop.frames_seen() >= o.frames)) break;
     }
     ::close(fd);

@@ -31,11 +31,21 @@ the residual carried, the IMU's own quantiser) act first, in ``sins.corrupt``; t
 the result to its LSB. Where q is set it should be a multiple of the LSB (then the second rounding
 changes the value by at most one ulp-level amount, far below the LSB).
 
+The GNSS frame ``sinsgnss`` (124 bytes, little-endian; docs/hil.md §8): uint32 sync
+:data:`GNSS_SYNC` = 0x53534E47 (``"GNSS"``), uint32 the fix counter (the schedule index i of
+``simulate_gnss``), uint64 the time tag of validity [ns] on the IMU frames' clock (t_i − t_0 of the
+truth), uint32 status (:data:`GNSS_STATUS_POSITION`, :data:`GNSS_STATUS_VELOCITY`), uint32 zero,
+twelve float64 r_E x y z [m] (ECEF), v_E x y z [m/s] (relative to the Earth, ECEF), σ_r N E D [m],
+σ_v N E D [m/s] (the fields of ``sins::GnssFix``, bit for bit), uint32 CRC-32 of bytes 0–119.
+
 The solution message ``sinsnav100`` (100 bytes, little-endian), what the reference flight loop
-sends back (docs/hil.md §6): uint32 sync :data:`SOLUTION_SYNC` = 0x4E534853 (``"SHSN"``), uint32
-the counter of the frame just stepped, eleven float64 t [s], R_B x y z [m], V_B x y z [m/s],
-q_B_S w x y z (the base frame B of the mechanization's ``NavState``, bit for bit), uint32 CRC-32 of
-bytes 0–95.
+sent back before it reported faults (docs/hil.md §6): uint32 sync :data:`SOLUTION_SYNC` =
+0x4E534853 (``"SHSN"``), uint32 the counter of the frame just stepped, eleven float64 t [s], R_B x
+y z [m], V_B x y z [m/s], q_B_S w x y z (the base frame B of the mechanization's ``NavState``, bit
+for bit), uint32 CRC-32 of bytes 0–95. ``sinsnav108`` (what it sends now): sync
+:data:`SOLUTION108_SYNC` = 0x324E4853 (``"SHN2"``), the same 96 bytes after it, then uint32 the
+fault flags (:data:`LOOP_FAULT_FLAGS`, bit i) and uint32 the count of the loop's ``fault`` lines
+since the previous solution, uint32 CRC-32 of bytes 0–103. :func:`decode_solution` reads both.
 """
 from __future__ import annotations
 
@@ -62,6 +72,10 @@ __all__ = [
     "parse_fault", "faults_by_frame", "schedule", "frame_period_ns", "pace", "udp_sender", "RATE_RANGE", "random_overshoot_clock",
     "SOLUTION_SYNC", "SOLUTION_SIZE", "Solution", "encode_solution", "decode_solution", "udp_receiver",
     "drain", "fault_frames", "loop_errors", "loop_error_rows", "plot_loop_errors",
+    "GNSS_FAULT_KINDS", "GNSS_SYNC", "GNSS_FRAME_SIZE", "GNSS_STATUS_POSITION", "GNSS_STATUS_VELOCITY", "GnssFrame",
+    "encode_gnss_frame", "decode_gnss_frame", "gnss_frames_from_fixes", "gnss_frames_from_realization",
+    "gnss_faults_by_fix", "SOLUTION_FORMATS", "SOLUTION108_SYNC", "SOLUTION108_SIZE", "LOOP_FAULT_FLAGS",
+    "fault_flag_names",
 ]
 
 #: Frame formats known to :func:`encode_frame` (``python -m sins emulate --format``).
@@ -196,11 +210,134 @@ def frames_from_realization(truth: Any, gyro: Any, accel: Any, seed: int = 0, re
     return frames_from_increments(g, a, t)
 
 
+# ---- the GNSS frame ----------------------------------------------------------------------------
+GNSS_SYNC = 0x53534E47
+GNSS_FRAME_SIZE = 124
+GNSS_STATUS_POSITION = 1 << 0
+GNSS_STATUS_VELOCITY = 1 << 1
+_GNSS_BODY = struct.Struct("<IIQII12d")  # everything but the CRC
+assert _GNSS_BODY.size + _CRC.size == GNSS_FRAME_SIZE
+
+
+@dataclass(frozen=True)
+class GnssFrame:
+    """One GNSS fix on the wire (module docstring): ``counter`` (the schedule index i), ``time_ns``
+    the time tag of validity [ns] on the IMU frames' clock, ``status`` (:data:`GNSS_STATUS_POSITION`,
+    :data:`GNSS_STATUS_VELOCITY`), ``r_E`` [m] and ``v_E`` [m/s] in ECEF, ``sigma_r_ned`` [m] and
+    ``sigma_v_ned`` [m/s] per north/east/down axis (3 floats each): ``sins::GnssFix``'s fields."""
+
+    counter: int
+    time_ns: int
+    status: int
+    r_E: tuple[float, float, float]
+    v_E: tuple[float, float, float]
+    sigma_r_ned: tuple[float, float, float]
+    sigma_v_ned: tuple[float, float, float]
+
+
+def encode_gnss_frame(frame: GnssFrame) -> bytes:
+    """The 124 bytes of ``frame``; ValueError naming a field out of its range (integers) or not
+    three finite floats."""
+    for name, v, lo, hi in (("counter", frame.counter, 0, 2 ** 32 - 1), ("time_ns", frame.time_ns, 0, 2 ** 64 - 1),
+                            ("status", frame.status, 0, 2 ** 32 - 1)):
+        if not isinstance(v, (int, np.integer)) or not lo <= int(v) <= hi:
+            raise ValueError(f"gnss frame.{name}: expected an integer in [{lo}, {hi}], got {v!r}")
+    values = []
+    for name in ("r_E", "v_E", "sigma_r_ned", "sigma_v_ned"):
+        x = getattr(frame, name)
+        if len(x) != 3 or not all(math.isfinite(float(c)) for c in x):
+            raise ValueError(f"gnss frame.{name}: expected 3 finite floats, got {x!r}")
+        values.extend(float(c) for c in x)
+    body = _GNSS_BODY.pack(GNSS_SYNC, int(frame.counter), int(frame.time_ns), int(frame.status), 0, *values)
+    return body + _CRC.pack(crc32(body))
+
+
+def decode_gnss_frame(data: bytes) -> GnssFrame:
+    """The :class:`GnssFrame` of 124 bytes; ValueError naming what is wrong (``size``, ``sync``,
+    ``CRC``), as :func:`decode_frame`."""
+    data = bytes(data)
+    if len(data) != GNSS_FRAME_SIZE:
+        raise ValueError(f"gnss frame: size {len(data)} bytes, expected {GNSS_FRAME_SIZE}")
+    sync, counter, time_ns, status, _, *x = _GNSS_BODY.unpack_from(data)
+    if sync != GNSS_SYNC:
+        raise ValueError(f"gnss frame: sync word 0x{sync:08X}, expected 0x{GNSS_SYNC:08X}")
+    (crc,) = _CRC.unpack_from(data, _GNSS_BODY.size)
+    computed = crc32(data[:_GNSS_BODY.size])
+    if crc != computed:
+        raise ValueError(f"gnss frame {counter}: CRC 0x{crc:08X} does not match the computed 0x{computed:08X}")
+    return GnssFrame(counter, time_ns, status, tuple(x[0:3]), tuple(x[3:6]), tuple(x[6:9]),  # type: ignore[arg-type]
+                     tuple(x[9:12]))  # type: ignore[arg-type]
+
+
+def gnss_frames_from_fixes(fixes: Any, t0: float) -> tuple[list[GnssFrame], np.ndarray]:
+    """The frames of ``fixes`` (the dict of ``sins._core.simulate_gnss``) on the clock of the IMU frames
+    whose truth starts at ``t0`` [s]: fix j has counter index[j], tag round((t[j] − t0)·1e9) [ns];
+    returned with the arrival tags round((t_arrival[j] − t0)·1e9) (int64, (m,))."""
+    t = np.asarray(fixes["t"], dtype=float)
+    tags = np.rint((t - t0) * 1e9).astype(np.int64)
+    arrival = np.rint((np.asarray(fixes["t_arrival"], dtype=float) - t0) * 1e9).astype(np.int64)
+    if t.size and tags.min() < 0:
+        raise ValueError("fixes: a time of validity before the truth's start")
+    status = (GNSS_STATUS_POSITION if fixes["has_position"] else 0) | (GNSS_STATUS_VELOCITY if fixes["has_velocity"] else 0)
+    r, v = np.asarray(fixes["r_E"], dtype=float), np.asarray(fixes["v_E"], dtype=float)
+    sr, sv = np.asarray(fixes["sigma_r_ned"], dtype=float), np.asarray(fixes["sigma_v_ned"], dtype=float)
+    frames = [GnssFrame(int(fixes["index"][j]) & 0xFFFFFFFF, int(tags[j]), status, tuple(map(float, r[j])),  # type: ignore[arg-type]
+                        tuple(map(float, v[j])), tuple(map(float, sr[j])), tuple(map(float, sv[j])))  # type: ignore[arg-type]
+              for j in range(t.size)]
+    return frames, arrival
+
+
+def gnss_frames_from_realization(truth: Any, gnss: Any, seed: int = 0, realization: int = 0,
+                                 count: int | None = None) -> tuple[list[GnssFrame], np.ndarray]:
+    """The GNSS frames of one realization and their arrival tags [ns] (:func:`gnss_frames_from_fixes`):
+    ``sins._core.simulate_gnss`` on ``truth`` in its base frame (:func:`sins.trajectory.truth_base_frame`)
+    with the ``gnss=`` dict of :func:`sins.monte_carlo` (:func:`sins.aiding.gnss_settings`) and the
+    streams (``seed``, ``realization``) the aided Monte Carlo's realization draws (gnss_simulation.hpp).
+    ``count``: only the fixes that arrive by the end of the first ``count`` IMU frames."""
+    fixes = _core.simulate_gnss(truth, truth_base_frame(truth), **dict(gnss), seed=int(seed),
+                                realization=int(realization))
+    t = np.asarray(truth["t"], dtype=float)
+    frames, arrival = gnss_frames_from_fixes(fixes, float(t[0]))
+    if count is not None:
+        end = int(np.rint((t[min(int(count), t.size - 1)] - t[0]) * 1e9))
+        keep = [j for j in range(len(frames)) if arrival[j] <= end]
+        frames, arrival = [frames[j] for j in keep], arrival[keep]
+    return frames, arrival
+
+
+def gnss_faults_by_fix(faults: Iterable[Fault], counters: Iterable[int]) -> dict[int, Fault]:
+    """The GNSS faults among ``faults`` by the fix counter each hits; ValueError naming ``fault`` for
+    a counter not among ``counters`` (the fixes sent: an outage removes some) or two faults on one fix."""
+    have = set(int(c) for c in counters)
+    by_fix: dict[int, Fault] = {}
+    for f in faults:
+        if f.kind not in GNSS_FAULT_KINDS:
+            continue
+        k = int(f.frame)  # type: ignore[arg-type]
+        if k not in have:
+            raise ValueError(f"fault: {f.kind} at fix {k}: no such fix in the stream ({len(have)} fixes)")
+        if k in by_fix:
+            raise ValueError(f"fault: fix {k} has two faults ({by_fix[k].kind}, {f.kind})")
+        by_fix[k] = f
+    return by_fix
+
+
+def _jumped(fr: GnssFrame, metres: float) -> GnssFrame:
+    r = np.asarray(fr.r_E, dtype=float)
+    r = r + metres * r / np.linalg.norm(r)  # along the geocentric vertical
+    return GnssFrame(fr.counter, fr.time_ns, fr.status, tuple(map(float, r)), fr.v_E, fr.sigma_r_ned,  # type: ignore[arg-type]
+                     fr.sigma_v_ned)
+
+
 # ---- faults, as data ---------------------------------------------------------------------------
 #: Fault kinds: drop (not sent), duplicate (sent twice, same bytes), late (sent ``value`` s after
 #: its slot), freeze (this and the next ``value`` − 1 frames carry the payload of the frame before,
 #: with their own counter, tag and a valid CRC), crc (one payload bit flipped after the CRC).
 FAULT_KINDS = ("drop", "duplicate", "late", "freeze", "crc")
+#: Faults of the GNSS frames (``KIND@FIX[:VALUE]``, FIX the fix counter): gnss_drop (not sent),
+#: gnss_crc (one bit of r_E x flipped after the CRC), gnss_jump (r_E moved ``value`` m, default 100,
+#: along the local vertical before encoding: a valid frame with a grossly wrong position).
+GNSS_FAULT_KINDS = ("gnss_drop", "gnss_crc", "gnss_jump")
 
 
 @dataclass(frozen=True)
@@ -220,16 +357,20 @@ class Fault:
         return int(math.floor(float(self.time) * 1e9 / period_ns))  # type: ignore[arg-type]
 
 
-_DEFAULT_VALUE = {"late": 0.002, "freeze": 10}
+_DEFAULT_VALUE = {"late": 0.002, "freeze": 10, "gnss_jump": 100.0}
 
 
 def parse_fault(text: str) -> Fault:
     """``KIND@FRAME[:VALUE]`` or ``KIND@TIMEs[:VALUE]`` → :class:`Fault`, e.g. ``drop@120``,
-    ``late@3.5s:0.004`` (4 ms late), ``freeze@200:50`` (50 frames). ValueError naming ``fault``."""
+    ``late@3.5s:0.004`` (4 ms late), ``freeze@200:50`` (50 frames); a GNSS fault
+    (:data:`GNSS_FAULT_KINDS`) takes a fix counter, ``gnss_jump@3:500``. ValueError naming ``fault``."""
     kind, at, rest = text.partition("@")
-    if not at or kind not in FAULT_KINDS:
-        raise ValueError(f"fault: expected KIND@FRAME[:VALUE] with KIND one of {', '.join(FAULT_KINDS)}, got {text!r}")
+    kinds = FAULT_KINDS + GNSS_FAULT_KINDS
+    if not at or kind not in kinds:
+        raise ValueError(f"fault: expected KIND@FRAME[:VALUE] with KIND one of {', '.join(kinds)}, got {text!r}")
     where, _, value_text = rest.partition(":")
+    if kind in GNSS_FAULT_KINDS and where.endswith("s"):
+        raise ValueError(f"fault: {kind} takes a fix counter after '@', not a time, got {text!r}")
     frame = time_s = value = None
     try:
         if where.endswith("s"):
@@ -251,8 +392,8 @@ def parse_fault(text: str) -> Fault:
             value = math.nan
         ok = value > 0 and math.isfinite(value) and (kind != "freeze" or value == int(value))
         if not ok:
-            raise ValueError(f"fault: {kind}'s :VALUE must be {'a whole number of frames' if kind == 'freeze' else 'a delay [s]'}"
-                             f" > 0, got {text!r}")
+            what = {"freeze": "a whole number of frames", "gnss_jump": "a distance [m]"}.get(kind, "a delay [s]")
+            raise ValueError(f"fault: {kind}'s :VALUE must be {what} > 0, got {text!r}")
     elif kind in _DEFAULT_VALUE:
         value = float(_DEFAULT_VALUE[kind])
     return Fault(kind, frame, time_s, value)
@@ -261,12 +402,14 @@ def parse_fault(text: str) -> Fault:
 @dataclass(frozen=True)
 class Send:
     """One datagram of the schedule: frame ``index`` (its counter), ``offset_ns`` after the stream's
-    start, the ``data`` and the ``fault`` label ('' when clean)."""
+    start, the ``data``, the ``fault`` label ('' when clean) and the ``kind`` ('imu' for a sins48
+    frame, 'gnss' for a sinsgnss frame, whose ``index`` is the fix counter)."""
 
     index: int
     offset_ns: int
     data: bytes
     fault: str = ""
+    kind: str = "imu"
 
 
 def faults_by_frame(faults: Iterable[Fault], period_ns: int, n: int) -> dict[int, Fault]:
@@ -275,6 +418,8 @@ def faults_by_frame(faults: Iterable[Fault], period_ns: int, n: int) -> dict[int
     stream, a freeze at frame 0 (nothing to repeat) or two faults on one frame."""
     by_frame: dict[int, Fault] = {}
     for f in faults:
+        if f.kind in GNSS_FAULT_KINDS:  # placed by gnss_faults_by_fix
+            continue
         k = f.frame_index(period_ns)
         if not 0 <= k < n:
             raise ValueError(f"fault: {f.kind} at frame {k} is outside the stream's {n} frames")
@@ -286,12 +431,19 @@ def faults_by_frame(faults: Iterable[Fault], period_ns: int, n: int) -> dict[int
     return by_frame
 
 
-def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = ()) -> list[Send]:
+def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = (),
+             gnss: tuple[Sequence[GnssFrame], Any] | None = None) -> list[Send]:
     """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at offset
     tag_k − tag_0 (its time tag from the first frame's: k·T for a uniform truth, without rounding the
     period to the nanosecond; ``period_ns`` only places a fault given by time) — a duplicate right
     after its original, a late frame at its offset plus the delay, which may put it after later
-    frames. ValueError naming ``fault`` for a frame outside the stream or two faults on one frame."""
+    frames. ``gnss``: (GNSS frames, their arrival tags [ns]) (:func:`gnss_frames_from_realization`),
+    each sent at its arrival tag − tag_0, before the IMU frames of the same offset (a fix arriving
+    at the end of frame k's interval precedes frame k, so that a loop applying fixes at the end of
+    an update interval applies it there: the aided Monte Carlo's "at or after its arrival"), with
+    the GNSS faults applied.
+    ValueError naming ``fault`` for a frame or fix outside the stream or two faults on one."""
+    faults = list(faults)
     n = len(frames)
     by_frame = faults_by_frame(faults, period_ns, n)
     frozen: dict[int, Frame] = {}
@@ -324,6 +476,24 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
             bad = bytearray(data)
             bad[20] ^= 0x01  # the lowest bit of Δθ_x: the CRC no longer matches
             out.append((offset, 0, Send(k, offset, bytes(bad), "crc")))
+    if gnss is not None:
+        gframes, arrival = gnss
+        by_fix = gnss_faults_by_fix(faults, [g.counter for g in gframes])
+        tag0 = int(frames[0].time_ns) if frames else 0
+        for g, a in zip(gframes, arrival):
+            f = by_fix.get(int(g.counter))
+            label = "" if f is None else f.kind
+            if f is not None and f.kind == "gnss_drop":
+                continue
+            if f is not None and f.kind == "gnss_jump":
+                g = _jumped(g, float(f.value))  # type: ignore[arg-type]
+            data = encode_gnss_frame(g)
+            if f is not None and f.kind == "gnss_crc":
+                bad = bytearray(data)
+                bad[24] ^= 0x01  # the lowest bit of r_E x: the CRC no longer matches
+                data = bytes(bad)
+            offset = int(a) - tag0
+            out.append((offset, -1, Send(int(g.counter), offset, data, label, "gnss")))
     out.sort(key=lambda e: (e[0], e[1]))
     return [s for _, _, s in out]
 
@@ -332,12 +502,14 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
 @dataclass
 class Sent:
     """What :func:`pace` did for one datagram: the frame ``index``, its ``deadline_ns`` and the
-    clock's reading ``sent_ns`` just before the send (both on the injected clock), the ``fault``."""
+    clock's reading ``sent_ns`` just before the send (both on the injected clock), the ``fault``
+    and the ``kind`` ('imu' or 'gnss', as :class:`Send`)."""
 
     index: int
     deadline_ns: int
     sent_ns: int
     fault: str = ""
+    kind: str = "imu"
 
 
 def pace(sends: Sequence[Send], send: Callable[[bytes], Any], clock: Callable[[], int] = time.monotonic_ns,
@@ -365,7 +537,7 @@ def pace(sends: Sequence[Send], send: Callable[[bytes], Any], clock: Callable[[]
             if remaining > spin_ns:
                 sleep((remaining - spin_ns) * 1e-9)
         send(s.data)
-        out.append(Sent(s.index, deadline, now, s.fault))
+        out.append(Sent(s.index, deadline, now, s.fault, s.kind))
     return out
 
 
@@ -404,44 +576,78 @@ def random_overshoot_clock(seed: int, max_overshoot_ns: int, tick_ns: int = 1_00
 
 
 # ---- closing the loop: the returned solution ---------------------------------------------------
+#: Solution messages :func:`decode_solution` reads; the reference loop sends the last.
+SOLUTION_FORMATS = ("sinsnav100", "sinsnav108")
 SOLUTION_SYNC = 0x4E534853
 SOLUTION_SIZE = 100
+SOLUTION108_SYNC = 0x324E4853
+SOLUTION108_SIZE = 108
+#: The fault flags of sinsnav108, bit i for name i: what the loop reported since the previous
+#: solution (docs/hil.md §6): bad_frame (size/sync/crc of a sins48 frame), drop (held), duplicate,
+#: out_of_order, late, frozen, saturated, bad_gnss_frame (gnss_size/gnss_sync/gnss_crc),
+#: gnss_rejected (χ² gate), gnss_out_of_sequence (refused by the filter's latency check).
+LOOP_FAULT_FLAGS = ("bad_frame", "drop", "duplicate", "out_of_order", "late", "frozen", "saturated", "bad_gnss_frame",
+                    "gnss_rejected", "gnss_out_of_sequence")
 _SOLUTION = struct.Struct("<II11d")
+_SOLUTION108 = struct.Struct("<II11dII")
 assert _SOLUTION.size + _CRC.size == SOLUTION_SIZE
+assert _SOLUTION108.size + _CRC.size == SOLUTION108_SIZE
 
 
 @dataclass(frozen=True)
 class Solution:
     """One decoded solution message: the ``counter`` of the last frame the loop stepped, its time
     ``t`` [s] and state ``R_B`` [m], ``V_B`` [m/s] (3 floats each), ``q_B_S`` (w, x, y, z) in the
-    base frame B (module docstring)."""
+    base frame B (module docstring); ``fault_flags`` (:data:`LOOP_FAULT_FLAGS`) and ``fault_count``
+    (the loop's ``fault`` lines since its previous solution): None from a sinsnav100 message."""
 
     counter: int
     t: float
     R_B: tuple[float, float, float]
     V_B: tuple[float, float, float]
     q_B_S: tuple[float, float, float, float]
+    fault_flags: int | None = None
+    fault_count: int | None = None
 
 
-def encode_solution(sol: Solution) -> bytes:
-    """The 100 bytes of ``sol`` (what ``flight_loop.cpp`` sends; for tests and other loops)."""
-    body = _SOLUTION.pack(SOLUTION_SYNC, int(sol.counter) & 0xFFFFFFFF, float(sol.t), *map(float, sol.R_B),
-                          *map(float, sol.V_B), *map(float, sol.q_B_S))
+def fault_flag_names(flags: int | None) -> str:
+    """The :data:`LOOP_FAULT_FLAGS` set in ``flags``, space-separated ('' for none or None)."""
+    if not flags:
+        return ""
+    return " ".join(n for i, n in enumerate(LOOP_FAULT_FLAGS) if flags >> i & 1)
+
+
+def encode_solution(sol: Solution, fmt: str = "sinsnav108") -> bytes:
+    """The bytes of ``sol`` as ``fmt`` (:data:`SOLUTION_FORMATS`; the loop sends sinsnav108, whose
+    fault words are 0 where ``sol``'s are None); for tests and other loops."""
+    x = (float(sol.t), *map(float, sol.R_B), *map(float, sol.V_B), *map(float, sol.q_B_S))
+    if fmt == "sinsnav100":
+        body = _SOLUTION.pack(SOLUTION_SYNC, int(sol.counter) & 0xFFFFFFFF, *x)
+    elif fmt == "sinsnav108":
+        body = _SOLUTION108.pack(SOLUTION108_SYNC, int(sol.counter) & 0xFFFFFFFF, *x, int(sol.fault_flags or 0),
+                                 int(sol.fault_count or 0))
+    else:
+        raise ValueError(f"fmt: expected one of {', '.join(SOLUTION_FORMATS)}, got {fmt!r}")
     return body + _CRC.pack(crc32(body))
 
 
 def decode_solution(data: bytes) -> Solution:
-    """The :class:`Solution` of 100 bytes; ValueError naming ``solution`` (size, sync or CRC)."""
+    """The :class:`Solution` of a sinsnav100 (100 bytes) or sinsnav108 (108 bytes) message, told
+    apart by size and then sync; ValueError naming ``solution`` (size, sync or CRC)."""
     data = bytes(data)
-    if len(data) != SOLUTION_SIZE:
-        raise ValueError(f"solution: size {len(data)} bytes, expected {SOLUTION_SIZE}")
-    sync, counter, *x = _SOLUTION.unpack_from(data)
-    if sync != SOLUTION_SYNC:
-        raise ValueError(f"solution: sync word 0x{sync:08X}, expected 0x{SOLUTION_SYNC:08X}")
-    (crc,) = _CRC.unpack_from(data, _SOLUTION.size)
-    if crc != crc32(data[:_SOLUTION.size]):
+    layouts = {SOLUTION_SIZE: (_SOLUTION, SOLUTION_SYNC), SOLUTION108_SIZE: (_SOLUTION108, SOLUTION108_SYNC)}
+    if len(data) not in layouts:
+        raise ValueError(f"solution: size {len(data)} bytes, expected {SOLUTION_SIZE} (sinsnav100) or "
+                         f"{SOLUTION108_SIZE} (sinsnav108)")
+    body, want = layouts[len(data)]
+    sync, counter, *x = body.unpack_from(data)
+    if sync != want:
+        raise ValueError(f"solution: sync word 0x{sync:08X}, expected 0x{want:08X}")
+    (crc,) = _CRC.unpack_from(data, body.size)
+    if crc != crc32(data[:body.size]):
         raise ValueError(f"solution {counter}: CRC 0x{crc:08X} does not match")
-    return Solution(counter, x[0], tuple(x[1:4]), tuple(x[4:7]), tuple(x[7:11]))  # type: ignore[arg-type]
+    flags, count = (x[11], x[12]) if body is _SOLUTION108 else (None, None)
+    return Solution(counter, x[0], tuple(x[1:4]), tuple(x[4:7]), tuple(x[7:11]), flags, count)  # type: ignore[arg-type]
 
 
 def udp_receiver(host: str, port: int) -> socket.socket:
@@ -478,6 +684,8 @@ def fault_frames(faults: Iterable[Fault], period_ns: int) -> list[tuple[int, str
     ``late@k``, ``crc@k`` one frame each, ``freeze@k:N`` the frames k … k+N−1 (label ``freeze@j``)."""
     out = []
     for f in faults:
+        if f.kind in GNSS_FAULT_KINDS:  # a fix, not a frame: the loop's own report marks it
+            continue
         k = f.frame_index(period_ns)
         span = int(f.value or 1) if f.kind == "freeze" else 1
         out.extend((j, f"{f.kind}@{j}") for j in range(k, k + span))
@@ -502,8 +710,12 @@ def loop_errors(solutions: Sequence[Solution], truth: Any, faults: Iterable[Faul
     (:func:`sins.trajectory.truth_base_frame`) at the solution's time. The truth sample of solution
     counter k is k + 1 (frame k ends at t[k+1]); its time must equal the solution's within
     ``time_tolerance`` [s]. Also: ``counter`` (n,), ``faulted`` (n,) the number of frames faulted
-    in (previous counter, counter], ``faults`` (n,) their labels joined by spaces. Solutions are
-    taken in counter order (a repeat of a counter is dropped). ValueError naming ``solutions``."""
+    in (previous counter, counter], ``faults`` (n,) their labels joined by spaces (the IMU faults: a
+    GNSS fault hits a fix, not a frame), and what the loop itself reported in the solution
+    (sinsnav108): ``detected`` (n,) its fault count since its previous solution (−1 from a
+    sinsnav100 message, which carries none) and ``detected_faults`` (n,) the names of its flags
+    (:func:`fault_flag_names`). Solutions are taken in counter order (a repeat of a counter is
+    dropped). ValueError naming ``solutions``."""
     sols = sorted({int(s.counter): s for s in solutions}.values(), key=lambda s: s.counter)
     if not sols:
         raise ValueError("solutions: none received")
@@ -538,13 +750,16 @@ def loop_errors(solutions: Sequence[Solution], truth: Any, faults: Iterable[Faul
             i += 1
         faulted.append(len(here))
         labels.append(" ".join(here))
-    err.update(counter=k, faulted=np.array(faulted, dtype=np.int64), faults=labels)
+    err.update(counter=k, faulted=np.array(faulted, dtype=np.int64), faults=labels,
+               detected=np.array([-1 if s.fault_count is None else int(s.fault_count) for s in sols], dtype=np.int64),
+               detected_faults=[fault_flag_names(s.fault_flags) for s in sols])
     return err
 
 
 def loop_error_rows(err: dict[str, Any]) -> list[dict[str, Any]]:
     """The rows of the errors CSV (``python -m sins emulate --errors``): t, counter, the replay's
-    error columns (err_v_n/e/d, err_roll/pitch/yaw_deg), phi_B_x/y/z_rad, faulted, faults."""
+    error columns (err_v_n/e/d, err_roll/pitch/yaw_deg), phi_B_x/y/z_rad, faulted, faults (injected),
+    detected, detected_faults (the loop's own report)."""
     rows = []
     for i in range(len(err["t"])):
         r: dict[str, Any] = {"t": float(err["t"][i]), "counter": int(err["counter"][i])}
@@ -558,6 +773,8 @@ def loop_error_rows(err: dict[str, Any]) -> list[dict[str, Any]]:
             r[f"phi_B_{n}_rad"] = float(err["phi_B_rad"][i, a])
         r["faulted"] = int(err["faulted"][i])
         r["faults"] = err["faults"][i]
+        r["detected"] = int(err["detected"][i])
+        r["detected_faults"] = err["detected_faults"][i]
         rows.append(r)
     return rows
 
@@ -582,6 +799,9 @@ def plot_loop_errors(err: dict[str, Any], path: Any, title: str = "closed-loop n
         axes[2].plot(t, np.degrees(err["phi_B_rad"][:, a]) * 3600.0, label=f"φ_{n} (B)")
     axes[2].set_ylabel("attitude error φ [arcsec]")
     axes[3].step(t, err["faulted"], where="post", color="C3", label="frames faulted since the previous solution")
+    if (np.asarray(err["detected"]) >= 0).any():
+        axes[3].step(t, np.maximum(err["detected"], 0), where="post", color="C2", ls=":",
+                     label="faults the loop reported")
     axes[3].set_ylabel("faulted frames")
     hit = np.asarray(err["faulted"]) > 0
     for ax in axes[:3]:

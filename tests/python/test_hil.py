@@ -251,7 +251,7 @@ def test_emulate_streams_the_realization_over_loopback_and_records_it(tmp_path, 
                         1_000_000, [hil.parse_fault("drop@10"), hil.parse_fault("duplicate@20")])
     assert got == [s.data for s in want]  # loopback: nothing lost, in order
     rows = (tmp_path / "rec.csv").read_text().splitlines()
-    assert rows[0] == "frame,counter,deadline_ns,sent_ns,fault" and len(rows) == 61
+    assert rows[0] == "frame,counter,deadline_ns,sent_ns,fault,kind" and len(rows) == 61
     cells = [r.split(",") for r in rows[1:]]
     assert [int(c[2]) for c in cells] == [s.offset_ns for s in want]
     assert [c[4] for c in cells if c[4]] == ["duplicate", "duplicate"] and "10" not in [c[0] for c in cells]
@@ -373,13 +373,13 @@ def test_flight_loop_holds_a_dropped_frame_as_documented(flight_loop, frames, tr
 # ---- closing the loop: the returned solution and the errors against the truth -----------------
 def test_solution_message_is_the_documented_100_bytes_and_checks_itself():
     sol = hil.Solution(2 ** 32 - 1, 0.1 + 0.2, (1.0, -2.5, 6.4e6), (np.pi, -0.0, 1e-300), (0.5, -0.5, 0.5, -0.5))
-    b = hil.encode_solution(sol)
+    b = hil.encode_solution(sol, "sinsnav100")
     assert len(b) == hil.SOLUTION_SIZE == 100 and b[:4] == b"SHSN"
     assert struct.unpack("<I", b[4:8])[0] == 2 ** 32 - 1
     assert struct.unpack("<11d", b[8:96]) == (0.1 + 0.2, 1.0, -2.5, 6.4e6, np.pi, -0.0, 1e-300, 0.5, -0.5, 0.5, -0.5)
     assert struct.unpack("<I", b[96:])[0] == zlib.crc32(b[:96])
     assert hil.decode_solution(b) == sol
-    with pytest.raises(ValueError, match="solution: size 99 bytes"):
+    with pytest.raises(ValueError, match=r"solution: size 99 bytes, expected 100 \(sinsnav100\) or 108"):
         hil.decode_solution(b[:99])
     with pytest.raises(ValueError, match="solution: sync word"):
         hil.decode_solution(b"XXXX" + b[4:])
@@ -387,12 +387,14 @@ def test_solution_message_is_the_documented_100_bytes_and_checks_itself():
         hil.decode_solution(b[:10] + bytes([b[10] ^ 1]) + b[11:])
 
 
-def _solutions_of(off, every, n_steps):
+def _solutions_of(off, every, n_steps, fault_counts=None):
     """The Solutions the loop would send every ``every`` (even) steps, from an offline run (one row
-    per 2-sample coning update: row r after frame 2r − 1)."""
+    per 2-sample coning update: row r after frame 2r − 1), as sinsnav108 with no fault reported
+    (or ``fault_counts[i]`` fault lines, flags not compared, for solution i)."""
     return [hil.Solution(k, float(off["t"][(k + 1) // 2]), tuple(off["R_B"][(k + 1) // 2]),
-                         tuple(off["V_B"][(k + 1) // 2]), tuple(off["q_B_S"][(k + 1) // 2]))
-            for k in range(every - 1, n_steps, every)]
+                         tuple(off["V_B"][(k + 1) // 2]), tuple(off["q_B_S"][(k + 1) // 2]), 0,
+                         0 if fault_counts is None else fault_counts[i])
+            for i, k in enumerate(range(every - 1, n_steps, every))]
 
 
 def _run_loop_sending(exe, path, truth, every):
@@ -442,10 +444,14 @@ def test_the_fault_column_marks_a_dropped_frame_at_the_next_solution(flight_loop
     assert list(err["counter"]) == list(range(9, N, 10))  # a held frame is a step: the cadence is kept
     marked = {int(k): (int(n), s) for k, n, s in zip(err["counter"], err["faulted"], err["faults"]) if n}
     assert marked == {59: (1, "drop@51"), 209: (3, "freeze@200 freeze@201 freeze@202")}
+    # what the loop itself reported (sinsnav108): the drop at 51, the freeze at its first repeat
+    detected = {int(k): (int(n), s) for k, n, s in zip(err["counter"], err["detected"], err["detected_faults"]) if n}
+    assert detected == {59: (1, "drop"), 209: (1, "frozen")}
     rows = hil.loop_error_rows(err)
     assert list(rows[0]) == ["t", "counter", "err_north_m", "err_east_m", "err_down_m", "err_horizontal_m",
                              "err_vertical_m", "err_v_n", "err_v_e", "err_v_d", "err_roll_deg", "err_pitch_deg",
-                             "err_yaw_deg", "phi_B_x_rad", "phi_B_y_rad", "phi_B_z_rad", "faulted", "faults"]
+                             "err_yaw_deg", "phi_B_x_rad", "phi_B_y_rad", "phi_B_z_rad", "faulted", "faults",
+                             "detected", "detected_faults"]
     png = hil.plot_loop_errors(err, tmp_path / "loop.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -489,13 +495,22 @@ def test_closed_loop_over_loopback_at_1khz_writes_the_offline_errors(flight_loop
     dt = 1_000_000 * 1e-9
     off = sins.integrate_increments(np.array([f.dtheta_S for f in frames]), np.array([f.dv_S for f in frames]), dt,
                                     truth["q_B_S"][0], truth["V_B"][0], truth["R_B"][0], t0=float(truth["t"][0]))
-    want = _solutions_of(off, every, n)
+    # the loop may find frames late on a loaded host (UDP): its own fault lines before each nav line
+    counts, c = [], 0
+    for line in out_loop.splitlines():
+        c += line.startswith("fault ")
+        if line.startswith("nav "):
+            counts.append(c)
+            c = 0
+    want = _solutions_of(off, every, n, counts)
     _, nav = _nav_rows(out_loop)  # the loop's own print (%.17g): bit for bit the offline run
     np.testing.assert_array_equal(nav, [[s.t, *s.R_B, *s.V_B, *s.q_B_S] for s in want])
     rows = (tmp_path / "err.csv").read_text().splitlines()
     expect = hil.loop_error_rows(hil.loop_errors(want, truth))
     assert rows[0].split(",") == list(expect[0])
-    assert rows[1:] == [",".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in r.values()) for r in expect]
+    cut = [",".join(r.split(",")[:-1]) for r in rows[1:]]  # detected_faults: the flags, not compared
+    assert cut == [",".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in list(r.values())[:-1])
+                   for r in expect]
     assert (tmp_path / "err.png").read_bytes()[:4] == b"\x89PNG"
 
 

@@ -4,6 +4,8 @@
 
 One frame per truth sample: ``--rate`` must equal the truth's sample rate 1/T0 (with the built-in
 launch vehicle, the truth is sampled at 1/``--rate``, so the rate must divide its flight time).
+With ``--gnss-rate`` the realization's GNSS fixes go too, as ``sinsgnss`` frames on the same socket,
+each sent at its arrival (time of validity + ``--gnss-latency``) among the IMU frames.
 """
 from __future__ import annotations
 
@@ -18,7 +20,8 @@ import numpy as np
 from .. import hil, trajectory
 from ..io import write_csv
 from ..sensors import params_from_state
-from .common import ArgumentError, input_file, int_at_least, nonneg_int, output_file, positive_float, sensor_set
+from .common import (ArgumentError, add_gnss_arguments, gnss_options, input_file, int_at_least, nonneg_int, output_file,
+                     positive_float, sensor_set)
 
 
 def _address(text: str) -> tuple[str, int]:
@@ -57,9 +60,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=nonneg_int, default=1, help="master seed (default 1)")
     p.add_argument("--realization", type=nonneg_int, default=0, help="realization index (default 0)")
     p.add_argument("--fault", action="append", default=[], type=_fault, metavar="KIND@FRAME[:VALUE]",
-                   help=f"inject a fault (repeatable): KIND one of {', '.join(hil.FAULT_KINDS)}; FRAME a frame number "
-                        "or a time like 2.5s; VALUE: late's delay [s] (default 0.002), freeze's length [frames] "
-                        "(default 10)")
+                   help=f"inject a fault (repeatable): KIND one of {', '.join(hil.FAULT_KINDS + hil.GNSS_FAULT_KINDS)}; "
+                        "FRAME a frame number or a time like 2.5s (a fix counter for gnss_*); VALUE: late's delay [s] "
+                        "(default 0.002), freeze's length [frames] (default 10), gnss_jump's height error [m] "
+                        "(default 100)")
     p.add_argument("--frames", type=int_at_least(1), default=None, help="stop after this many frames")
     p.add_argument("--duration", type=positive_float, default=None, help="stop after this many seconds of stream")
     p.add_argument("--record", type=output_file(".csv"), default=None, metavar="FILE.csv",
@@ -75,6 +79,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "with .png)")
     p.add_argument("--linger", type=positive_float, default=0.5,
                    help="with --listen: seconds to keep receiving after the last frame (default 0.5)")
+    add_gnss_arguments(p, "also simulate the realization's GNSS fixes (the aided Monte Carlo's draws) and send "
+                          "them as sinsgnss frames on the same socket, each at its arrival (docs/hil.md §8)")
 
 
 def validate(args: argparse.Namespace) -> None:
@@ -131,6 +137,16 @@ def validate(args: argparse.Namespace) -> None:
         hil.faults_by_frame(args.fault, hil.frame_period_ns(dt), n)
     except ValueError as exc:
         raise ArgumentError("--fault", str(exc).removeprefix("fault: ")) from None
+    args.gnss = gnss_options(args)
+    gnss_faults = [f.kind for f in args.fault if f.kind in hil.GNSS_FAULT_KINDS]
+    if gnss_faults and args.gnss is None:
+        raise ArgumentError("--fault", f"{gnss_faults[0]} needs --gnss-rate (the fixes it hits)")
+    if args.gnss is not None and args.truth_data is not None:
+        try:
+            trajectory.truth_base_frame(args.truth_data)
+        except ValueError:
+            raise ArgumentError("--gnss-rate", f"the truth {os.fspath(args.truth)!r} has no Earth-referenced base "
+                                "frame to place the fixes in") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -155,7 +171,17 @@ def run(args: argparse.Namespace) -> int:
         frames = hil.frames_from_realization(truth, args.gyro, args.accel, args.seed, args.realization,
                                              count=args.n_frames)
         period = hil.frame_period_ns(float(truth["dt"]))
-        sends = hil.schedule(frames, period, args.fault)
+        gnss = None
+        if args.gnss is not None:
+            try:
+                gnss = hil.gnss_frames_from_realization(truth, args.gnss, args.seed, args.realization,
+                                                        count=args.n_frames)
+            except ValueError as exc:  # a GNSS setting the simulation refuses (it names the field)
+                raise ArgumentError("--gnss-rate", str(exc)) from None
+        try:
+            sends = hil.schedule(frames, period, args.fault, gnss=gnss)
+        except ValueError as exc:  # a gnss_* fault on a fix the stream does not have
+            raise ArgumentError("--fault", str(exc).removeprefix("fault: ")) from None
         errors = []
 
         def send(data: bytes) -> None:
@@ -195,9 +221,10 @@ def run(args: argparse.Namespace) -> int:
     if args.record is not None:
         out = write_csv(args.record, [{"frame": s.index, "counter": s.index & 0xFFFFFFFF,
                                        "deadline_ns": s.deadline_ns - t0, "sent_ns": s.sent_ns - t0,
-                                       "fault": s.fault} for s in sent])
+                                       "fault": s.fault, "kind": s.kind} for s in sent])
         print(f"record -> {out}")
-    print(f"{len(sent)} datagrams ({args.n_frames} frames, {len(args.fault)} faults) to {args.to[0]}:{args.to[1]} at "
+    fixes = f", {len(gnss[0])} GNSS fixes" if gnss is not None else ""
+    print(f"{len(sent)} datagrams ({args.n_frames} frames, {len(args.fault)} faults{fixes}) to {args.to[0]}:{args.to[1]} at "
           f"{args.rate:g} Hz; send time after deadline p50 {np.percentile(late, 50):.0f} us, "
           f"max {late.max():.0f} us" + (f"; {len(errors)} refused by the host" if errors else ""))
     return 0
