@@ -293,16 +293,27 @@ def test_emulate_refuses_a_fault_outside_its_truth(tmp_path, capsys):
 
 # ---- the reference flight loop (C++) ----------------------------------------------------------
 @pytest.fixture(scope="module")
-def flight_loop(tmp_path_factory):
+def compiled(tmp_path_factory):
+    """The reference flight loop and the aided filter's offline reference (flight_filter_reference.cpp),
+    compiled side by side with the system g++ (both include the filter: ~25 s of one core each)."""
     gxx = shutil.which("g++")
     if gxx is None:
         pytest.skip("g++ not found: the reference flight loop is not compiled")
-    exe = tmp_path_factory.mktemp("flight_loop") / "flight_loop"
-    r = subprocess.run([gxx, "-std=c++17", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{ROOT / 'include'}",
-                        "-isystem", "/usr/include/eigen3", str(ROOT / "examples" / "cpp" / "flight_loop.cpp"),
-                        "-o", str(exe)], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    return exe
+    out = tmp_path_factory.mktemp("flight_loop")
+    srcs = {"loop": ROOT / "examples" / "cpp" / "flight_loop.cpp",
+            "reference": ROOT / "tests" / "python" / "flight_filter_reference.cpp"}
+    jobs = {k: subprocess.Popen([gxx, "-std=c++17", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{ROOT / 'include'}",
+                                 "-isystem", "/usr/include/eigen3", str(src), "-o", str(out / k)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for k, src in srcs.items()}
+    for k, j in jobs.items():
+        _, err = j.communicate(timeout=300)
+        assert j.returncode == 0, err
+    return {k: out / k for k in srcs}
+
+
+@pytest.fixture(scope="module")
+def flight_loop(compiled):
+    return compiled["loop"]
 
 
 def _init_arg(truth) -> str:
@@ -526,3 +537,320 @@ def test_emulate_errors_need_listen_and_listen_needs_a_free_port(tmp_path, capsy
                          f"--listen: cannot use 127.0.0.1:{port}: Address already in use")
     finally:
         busy.close()
+
+
+# ---- the aided loop: GNSS frames and the error-state filter -------------------------------------
+AIDED_N = 4000  # 20 s at 200 Hz
+LATENCY = 0.2   # [s] arrival − time of validity
+OUTAGE = (10.0, 20.0)
+#: 1 Hz fixes, white 3 m / 0.1 m/s per NED axis, 0.2 s late, none in [10, 20) s (the montecarlo --gnss-* form)
+GNSS = sins.aiding.gnss_settings(1.0, 3.0, 0.1, LATENCY, [OUTAGE])
+SIGMA0 = (10.0, 0.1, 1e-3)  # the loop's --sigma0 default (ErrorStateFilterConfig's)
+
+
+def test_gnss_frame_is_the_documented_124_bytes_and_checks_itself():
+    g = hil.GnssFrame(0x01020304, 0x1122334455667788, hil.GNSS_STATUS_POSITION | hil.GNSS_STATUS_VELOCITY,
+                      (6378137.0, -1.5, 1e-300), (np.pi, -0.0, 7.0), (3.0, 3.0, 5.0), (0.1, 0.1, 0.2))
+    b = hil.encode_gnss_frame(g)
+    assert len(b) == hil.GNSS_FRAME_SIZE == 124 and b[:4] == b"GNSS"
+    assert struct.unpack("<IQII", b[4:24]) == (0x01020304, 0x1122334455667788, 3, 0)
+    assert struct.unpack("<12d", b[24:120]) == (*g.r_E, *g.v_E, *g.sigma_r_ned, *g.sigma_v_ned)
+    assert struct.unpack("<I", b[120:])[0] == zlib.crc32(b[:120])
+    assert hil.decode_gnss_frame(b) == g
+    with pytest.raises(ValueError, match="gnss frame: size 123 bytes, expected 124"):
+        hil.decode_gnss_frame(b[:123])
+    with pytest.raises(ValueError, match="gnss frame: sync word 0x4C485349"):
+        hil.decode_gnss_frame(b"ISHL" + b[4:])
+    with pytest.raises(ValueError, match="gnss frame 16909060: CRC"):
+        hil.decode_gnss_frame(b[:30] + bytes([b[30] ^ 1]) + b[31:])
+    with pytest.raises(ValueError, match=r"gnss frame.r_E: expected 3 finite floats"):
+        hil.encode_gnss_frame(hil.GnssFrame(0, 0, 1, (np.nan, 0.0, 0.0), (0.0,) * 3, (1.0,) * 3, (1.0,) * 3))
+
+
+def test_solution108_carries_the_loops_fault_words_and_decodes_beside_sinsnav100():
+    sol = hil.Solution(7, 1.5, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0), (1.0, 0.0, 0.0, 0.0), 0b1_1000_0000, 2)
+    b = hil.encode_solution(sol)
+    assert len(b) == hil.SOLUTION108_SIZE == 108 and b[:4] == b"SHN2"
+    assert struct.unpack("<II", b[96:104]) == (0b1_1000_0000, 2) and struct.unpack("<I", b[104:])[0] == zlib.crc32(b[:104])
+    assert hil.decode_solution(b) == sol
+    assert hil.fault_flag_names(sol.fault_flags) == "bad_gnss_frame gnss_rejected"
+    old = hil.decode_solution(hil.encode_solution(sol, "sinsnav100"))
+    assert (old.fault_flags, old.fault_count) == (None, None) and old.R_B == sol.R_B
+    with pytest.raises(ValueError, match="solution: sync word 0x4E534853, expected 0x324E4853"):
+        hil.decode_solution(b"SHSN" + b[4:])
+
+
+@pytest.fixture(scope="module")
+def aided_stream(truth, sensors_paper):
+    frames = hil.frames_from_realization(truth, *sensors_paper, seed=7, realization=3, count=AIDED_N)
+    gframes, arrival = hil.gnss_frames_from_realization(truth, GNSS, seed=7, realization=3, count=AIDED_N)
+    return frames, gframes, arrival
+
+
+def test_gnss_frames_are_the_aided_monte_carlos_fixes_on_the_imu_clock(truth, aided_stream):
+    _, gframes, arrival = aided_stream
+    # the library's draws for (seed 7, realization 3), independently of sins.hil
+    sim = sins._core.simulate_gnss(truth, sins.truth_base_frame(truth), rate_hz=1.0, sigma_r_white_ned=3.0,
+                                   sigma_v_white_ned=0.1, latency=LATENCY, outages=[OUTAGE], seed=7, realization=3)
+    keep = sim["t_arrival"] <= 20.0  # arriving by the end of frame 3999 (t = 20 s)
+    assert [g.counter for g in gframes] == list(sim["index"][keep]) == list(range(10))  # the outage removes 10…
+    assert [g.time_ns for g in gframes] == [i * 1_000_000_000 for i in range(10)]
+    assert list(arrival) == [i * 1_000_000_000 + 200_000_000 for i in range(10)]
+    np.testing.assert_array_equal([g.r_E for g in gframes], sim["r_E"][keep])  # doubles on the wire: bit for bit
+    np.testing.assert_array_equal([g.v_E for g in gframes], sim["v_E"][keep])
+    assert all(g.sigma_r_ned == (3.0,) * 3 and g.sigma_v_ned == (0.1,) * 3 and g.status == 3 for g in gframes)
+
+
+def _csv(xs) -> str:
+    return ",".join(repr(float(x)) for x in xs)
+
+
+def _tuning(p):
+    return (p.bias_sigma[0], p.white_noise_density[0], p.rate_random_walk[0])
+
+
+def _site(truth):
+    p = truth["params"]
+    return (p["site_latitude"], p["site_longitude"], p["site_azimuth"], 0.0)  # truth_base_frame's at_site, epoch 0
+
+
+def _aided_args(truth, gyro, accel):
+    return ["--aided", "--site", _csv(_site(truth)), "--gyro", _csv(_tuning(gyro)), "--accel", _csv(_tuning(accel))]
+
+
+def _run_aided(exe, path, truth, sensors, every, send=None):
+    argv = [str(exe), "--file", str(path), "--init", _init_arg(truth), "--every", str(every),
+            *_aided_args(truth, *sensors)]
+    if send is None:
+        return subprocess.run(argv, capture_output=True, text=True, timeout=60), []
+    rx = _listener()
+    try:
+        r = subprocess.run(argv + ["--send", f"127.0.0.1:{rx.getsockname()[1]}"], capture_output=True, text=True,
+                           timeout=60)
+        got = []
+        rx.settimeout(0.2)
+        try:
+            while True:
+                got.append(rx.recv(2048))
+        except socket.timeout:
+            pass
+    finally:
+        rx.close()
+    return r, [hil.decode_solution(b) for b in got]
+
+
+def _reference(exe, tmp_path, truth, sensors, frames, gframes, arrival, every, on_arrival=False, chi2_scale=1.0):
+    """The offline filter (flight_filter_reference.cpp) on the decoded increments (dt the tag difference
+    × 1e-9, the loop's) and the decoded fixes (t = t0 + tag × 1e-9), each applied after the first
+    update-interval end (odd step k, N = 2) whose tag reaches its arrival tag; ``on_arrival``: each
+    fix taken as valid when it arrives (t = t0 + arrival × 1e-9) instead."""
+    decoded = [hil.decode_frame(hil.encode_frame(f)) for f in frames]
+    tags = np.array([f.time_ns for f in decoded], dtype=np.int64)
+    dt = np.diff(np.concatenate([[0], tags])) * 1e-9
+    steps = np.column_stack([[f.dtheta_S for f in decoded], [f.dv_S for f in decoded], dt])
+    t0 = float(truth["t"][0])
+    rows = []
+    for g, a in zip(gframes, arrival):
+        g = hil.decode_gnss_frame(hil.encode_gnss_frame(g))
+        k = int(np.flatnonzero((tags >= a) & (np.arange(tags.size) % 2 == 1))[0])
+        t = t0 + float(a if on_arrival else g.time_ns) * 1e-9
+        rows.append([k, t, *g.r_E, *g.v_E, *g.sigma_r_ned, *g.sigma_v_ned, 1.0, 1.0])
+    x0 = [t0, *truth["q_B_S"][0], *truth["V_B"][0], *truth["R_B"][0]]
+    head = [*x0, *_site(truth), *_tuning(sensors[0]), *_tuning(sensors[1]), *SIGMA0, chi2_scale, every, len(frames),
+            len(rows)]
+    path = tmp_path / f"reference_{int(on_arrival)}.bin"
+    path.write_bytes(np.concatenate([np.asarray(head, dtype="<f8"), steps.astype("<f8").ravel(),
+                                     np.asarray(rows, dtype="<f8").ravel()]).tobytes())
+    r = subprocess.run([str(exe), str(path)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def _lines(stdout, kind):
+    return [line for line in stdout.splitlines() if line.startswith(kind + " ")]
+
+
+def _position_errors(stdout, truth):
+    """Per nav line: counter k, δR_B = R̂ − R_truth[k + 1] [m] and the filter's P of δR_B (3, 3) [m²]."""
+    k, nav = _nav_rows(stdout)
+    cov = np.array([[float(x) for x in line.split()[2:]] for line in _lines(stdout, "cov")])
+    P = np.array([[[c[0], c[1], c[2]], [c[1], c[3], c[4]], [c[2], c[4], c[5]]] for c in cov])
+    return k, nav[:, 1:4] - np.asarray(truth["R_B"])[k + 1], P
+
+
+@pytest.fixture(scope="module")
+def aided_run(compiled, truth, sensors_paper, aided_stream, tmp_path_factory):
+    """The aided loop on a file of the realization's IMU and GNSS frames (interleaved by arrival)."""
+    frames, gframes, arrival = aided_stream
+    path = tmp_path_factory.mktemp("aided") / "aided.bin"
+    path.write_bytes(b"".join(s.data for s in hil.schedule(frames, T_NS, [], gnss=(gframes, arrival))))
+    r, _ = _run_aided(compiled["loop"], path, truth, sensors_paper, 20)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_aided_loop_equals_the_offline_filter_bit_for_bit(compiled, truth, sensors_paper, aided_stream, aided_run,
+                                                          tmp_path):
+    frames, gframes, arrival = aided_stream
+    ref = _reference(compiled["reference"], tmp_path, truth, sensors_paper, frames, gframes, arrival, 20)
+    # every state and position covariance printed (%.17g), bit for bit: the same filter on the same
+    # decoded increments and fixes, each applied at the same update-interval end
+    assert _lines(aided_run, "nav") == _lines(ref, "nav") and len(_lines(ref, "nav")) == AIDED_N // 20
+    assert _lines(aided_run, "cov") == _lines(ref, "cov")
+    assert _lines(ref, "gnss") == [f"gnss {j} ok" for j in range(10)]
+    applied = [dict(w.split("=") for w in line.split()[1:]) for line in _lines(aided_run, "gnss")]
+    assert [int(a["frame"]) for a in applied] == list(range(10))
+    # each applied 0.2 s after its time of validity, at the update-interval end its arrival falls on
+    np.testing.assert_allclose([float(a["at"]) - float(a["t"]) for a in applied], LATENCY, rtol=0, atol=1e-9)
+    assert aided_run.splitlines()[-2] == "gnss_summary frames=10 applied=10 rejected=0 bad=0 out_of_sequence=0 ignored=0"
+    assert aided_run.splitlines()[-1].startswith(f"summary frames={AIDED_N} held=0 rejected=0")
+
+
+def test_aided_position_error_stays_within_3_sigma_and_grows_in_the_outage(truth, aided_run):
+    k, e, P = _position_errors(aided_run, truth)
+    sigma = np.sqrt(np.diagonal(P, axis1=1, axis2=2))
+    t = (k + 1) * 0.005
+    # The filter is tuned with the truth's own sensor model (Table 1) and the fixes' true σ, so each
+    # axis of δR_B is N(0, P_ii): |δR_i| ≤ 3σ_i at every solution (0.27 % per axis and sample for a
+    # consistent filter; measured worst 1.7σ on this realization).
+    assert (np.abs(e) <= 3.0 * sigma).all(), np.max(np.abs(e) / sigma)
+    # The fixes pull σ down from the initial 10 m (t = 0.1 s, before the first fix is applied at 0.2 s).
+    # Only the 10 position fixes (3 m) and the prior (10 m) inform the absolute position (velocity
+    # fixes inform its change), so at 10 s σ ≥ (10/3² + 1/10²)^(−1/2) = 0.944 m; measured 0.969 m.
+    before = np.searchsorted(t, OUTAGE[0])
+    assert (sigma[0] >= 10.0).all() and (sigma[before] >= (10 / 9 + 1 / 100) ** -0.5).all()
+    assert (sigma[before] < 3.0).all()  # below one fix's σ
+    # In the outage [10, 20) s nothing updates P: σ grows at every solution (measured ×1.65 over the
+    # 10 s, free-inertial drift of the residual accelerometer-bias and attitude errors), and the
+    # error with it (|δR| 1.43 m at 10.1 s, 2.96 m at 20 s on this realization).
+    out = slice(before, None)
+    assert (np.diff(sigma[out], axis=0) > 0).all() and (sigma[-1] > 1.5 * sigma[before]).all()
+    norm = np.linalg.norm(e, axis=1)
+    assert norm[-1] > 1.5 * norm[before]
+
+
+def test_a_late_fix_is_applied_at_its_time_of_validity_not_on_arrival(compiled, truth, sensors_paper, aided_stream,
+                                                                      aided_run, tmp_path):
+    frames, gframes, arrival = aided_stream
+    # The same fixes taken as valid when they arrive (0.2 s late), the gate off so that they are used.
+    # A fix r_E(t − L) mapped into B at t instead of t − L (the Earth turned by Ω·L) lies at
+    # R_B(t) − v_rel·L, v_rel = V_B − Ω × R_B the velocity relative to the Earth: the state follows
+    # the fixes (within its σ), so |δR| ≈ |v_rel|·L, 5.1 m at 5 s and 9.5 m at 9 s on the
+    # accelerating launch vehicle, where the loop's own error stays within 3σ (previous test).
+    late = _reference(compiled["reference"], tmp_path, truth, sensors_paper, frames, gframes, arrival, 20,
+                      on_arrival=True, chi2_scale=np.inf)
+    k, e_tag, P = _position_errors(aided_run, truth)
+    _, e_arr, _ = _position_errors(late, truth)
+    t = (k + 1) * 0.005
+    last = (t >= 7.0) & (t < OUTAGE[0])  # the last 3 s of fixes (15 solutions)
+    w_B = np.asarray(truth["spin_axis_B"]) * sins._core.constants["earth_rate"]  # Ω in B [rad/s]
+    v_rel = np.linalg.norm(np.asarray(truth["V_B"])[k + 1] - np.cross(w_B, np.asarray(truth["R_B"])[k + 1]), axis=1)
+    sigma = np.sqrt(np.trace(P, axis1=1, axis2=2))
+    lag = np.linalg.norm(e_arr, axis=1)
+    assert (lag[last] > v_rel[last] * LATENCY - 3.0 * sigma[last]).all()  # |v_rel|·L within 3σ
+    assert (lag[last] > 3.0 * sigma[last]).all()  # outside the filter's own 3σ: inconsistent
+    assert (np.linalg.norm(e_tag, axis=1)[last] < 3.0 * sigma[last]).all()  # the loop's: inside it
+
+
+def test_a_bad_gnss_crc_and_a_gross_fix_are_reported_by_fix_number_and_in_the_solution(compiled, truth, sensors_paper,
+                                                                                       aided_stream, tmp_path):
+    frames, gframes, arrival = aided_stream
+    faults = [hil.parse_fault("gnss_crc@3"), hil.parse_fault("gnss_jump@5:100")]
+    path = tmp_path / "faulted.bin"
+    path.write_bytes(b"".join(s.data for s in hil.schedule(frames, T_NS, faults, gnss=(gframes, arrival))))
+    r, sols = _run_aided(compiled["loop"], path, truth, sensors_paper, 20, send=True)
+    assert r.returncode == 0, r.stderr
+    found = [line.split() for line in r.stdout.splitlines() if line.startswith("fault")]
+    assert [f[1:3] for f in found] == [["gnss_crc", "frame=3"], ["gnss_rejected", "frame=5"]]
+    assert found[0][3] == "bytes=124"
+    # fix 5 moved 100 m up: NIS ≈ d²/(σ_r² + P_up) = 100²/(9 + ~1) ≈ 10³, above the 6-dof gate 27.9
+    nis = float(found[1][3].removeprefix("nis="))
+    gate = sins._core.error_state_chi2_gate[5]
+    assert found[1][4] == "dim=6" and nis > 100.0 ** 2 / (3.0 ** 2 + 3.0 ** 2) > gate  # P_up < 9 m² by then
+    assert [int(line.split()[1].removeprefix("frame=")) for line in _lines(r.stdout, "gnss")] == [0, 1, 2, 4, 6, 7, 8, 9]
+    assert r.stdout.splitlines()[-2] == "gnss_summary frames=10 applied=8 rejected=1 bad=1 out_of_sequence=0 ignored=0"
+    # the loop's own report in sinsnav108, and so in the emulator's errors columns
+    err = hil.loop_errors(sols, truth, faults, T_NS)
+    marked = [(int(k), s) for k, n, s in zip(err["counter"], err["detected"], err["detected_faults"]) if n]
+    assert marked == [(639, "bad_gnss_frame"), (1039, "gnss_rejected")]  # the solutions at 3.2 s and 5.2 s (arrivals)
+    assert not err["faulted"].any()  # injected GNSS faults hit fixes, not frames
+
+
+def _loop_exit_2(exe, argv, name):
+    r = subprocess.run([str(exe), *argv], capture_output=True, text=True, timeout=30)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and r.stdout == "" and len(lines) == 1, r.stderr
+    assert lines[0].startswith("flight_loop: error: ") and name in lines[0], lines[0]
+
+
+def test_flight_loop_refuses_bad_options_in_one_line(flight_loop, truth, sensors_paper, tmp_path):
+    base = ["--file", str(tmp_path / "none.bin"), "--init", _init_arg(truth)]
+    good = _aided_args(truth, *sensors_paper)
+    _loop_exit_2(flight_loop, base + ["--aided"], "--aided: needs --site, --gyro and --accel")
+    _loop_exit_2(flight_loop, base + good[:-1] + ["1e-3,2e-4"], "--accel: expected 3 numbers")
+    _loop_exit_2(flight_loop, base + good[:-1] + ["-1,2e-4,0"], "--accel: refused by the filter's configuration")
+    _loop_exit_2(flight_loop, base + good + ["--sigma0", "10,0.1,nan"], "--sigma0: expected 3 numbers")
+    _loop_exit_2(flight_loop, base + good[1:], "--site, --gyro, --accel, --sigma0: apply with --aided only")
+    _loop_exit_2(flight_loop, base + ["--every", "10x"], "--every: expected an integer >= 1")
+    _loop_exit_2(flight_loop, base + ["--late-us", "soon"], "--late-us: expected a number")
+    _loop_exit_2(flight_loop, base + ["--gnss", "1"], "--gnss: unknown option")
+
+
+def test_emulate_refuses_bad_gnss_options_in_one_line(tmp_path, capsys):
+    tr = _small_truth(tmp_path / "tr.npz")
+    base = ["emulate", "--to", "127.0.0.1:9", "--rate", "1000", "--truth", str(tr)]
+    _one_line_exit_2(base + ["--gnss-latency", "0.2"], tmp_path, capsys, "--gnss-latency: applies with --gnss-rate only")
+    _one_line_exit_2(base + ["--fault", "gnss_crc@1"], tmp_path, capsys, "--fault: gnss_crc needs --gnss-rate")
+    _one_line_exit_2(base + ["--gnss-rate", "10"], tmp_path, capsys, "--gnss-rate: the truth")  # no Earth frame
+    _one_line_exit_2(base + ["--gnss-rate", "10", "--gnss-sigma", "3"], tmp_path, capsys, "--gnss-sigma: expected")
+    _one_line_exit_2(base + ["--fault", "gnss_jump@2s"], tmp_path, capsys, "gnss_jump takes a fix counter")
+
+
+def test_emulate_sends_the_realizations_fixes_by_arrival_over_loopback(truth, tmp_path, capsys):
+    n = 400  # 2 s at 200 Hz of the launch vehicle (its params give the fixes their Earth frame)
+    short = {k: (np.asarray(v)[:n + 1] if np.ndim(v) and np.shape(v)[0] == truth["t"].size
+                 else np.asarray(v)[:n] if k in ("dtheta_S", "dv_S") else v) for k, v in truth.items()}
+    tr = sins.trajectory.save_npz(short, tmp_path / "short.npz")
+    rx = _listener()
+    got: list[bytes] = []
+
+    def receive():
+        try:
+            while True:
+                got.append(rx.recv(256))
+        except socket.timeout:
+            pass
+
+    th = threading.Thread(target=receive)
+    th.start()
+    rc = main(["emulate", "--to", f"127.0.0.1:{rx.getsockname()[1]}", "--rate", "200", "--truth", str(tr),
+               "--seed", "7", "--realization", "3", "--gnss-rate", "5", "--gnss-sigma", "3,0.1", "--gnss-latency",
+               "0.05", "--gnss-outage", "0.5,1.0", "--fault", "gnss_crc@6", "--record", str(tmp_path / "rec")])
+    th.join()
+    rx.close()
+    assert rc == 0
+    assert "408 datagrams (400 frames, 1 faults, 8 GNSS fixes)" in capsys.readouterr().out
+    # independently: the frames and the fixes of (seed 7, realization 3) and their arrival order
+    frames = hil.frames_from_realization(short, sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005), 7, 3)
+    sim = sins._core.simulate_gnss(short, sins.truth_base_frame(short), rate_hz=5.0, sigma_r_white_ned=3.0,
+                                   sigma_v_white_ned=0.1, latency=0.05, outages=[(0.5, 1.0)], seed=7, realization=3)
+    keep = sim["t_arrival"] <= 2.0
+    assert list(sim["index"][keep]) == [0, 1, 2, 5, 6, 7, 8, 9]  # 0.6, 0.8 s in the outage; 2.0 s arrives after
+    gnss = [d for d in got if d[:4] == b"GNSS"]
+    assert len(got) == 408 and len(gnss) == 8  # loopback: nothing lost
+    decoded = []
+    for d in gnss:
+        try:
+            decoded.append(hil.decode_gnss_frame(d))
+        except ValueError as exc:
+            assert "gnss frame 6: CRC" in str(exc)
+    assert [g.counter for g in decoded] == [0, 1, 2, 5, 7, 8, 9]
+    np.testing.assert_array_equal([g.r_E for g in decoded], sim["r_E"][keep][[0, 1, 2, 3, 5, 6, 7]])
+    # each fix right before the IMU frame whose interval ends at its arrival (t_i + 0.05 s: frame 40·i + 9)
+    order = [("G" if d[:4] == b"GNSS" else "I", struct.unpack("<I", d[4:8])[0]) for d in got]
+    for i in sim["index"][keep]:
+        j = order.index(("G", int(i)))
+        assert order[j + 1] == ("I", int(round((0.2 * i + 0.05) * 200)) - 1)
+    rows = (tmp_path / "rec.csv").read_text().splitlines()
+    assert rows[0] == "frame,counter,deadline_ns,sent_ns,fault,kind"
+    assert sum(r.endswith(",gnss") for r in rows) == 8 and sum(",gnss_crc," in r for r in rows) == 1
