@@ -712,7 +712,7 @@ def test_aided_position_error_stays_within_3_sigma_and_grows_in_the_outage(truth
     t = (k + 1) * 0.005
     # The filter is tuned with the truth's own sensor model (Table 1) and the fixes' true σ, so each
     # axis of δR_B is N(0, P_ii): |δR_i| ≤ 3σ_i at every solution (0.27 % per axis and sample for a
-    # consistent filter; measured worst 1.7σ on this realization).
+    # consistent filter; measured worst 1.75σ on this realization).
     assert (np.abs(e) <= 3.0 * sigma).all(), np.max(np.abs(e) / sigma)
     # The fixes pull σ down from the initial 10 m (t = 0.1 s, before the first fix is applied at 0.2 s).
     # Only the 10 position fixes (3 m) and the prior (10 m) inform the absolute position (velocity
