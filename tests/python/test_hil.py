@@ -7,6 +7,8 @@ by its frame number, and its solution equal bit for bit to the offline SINS on t
 """
 from __future__ import annotations
 
+import os
+import platform
 import shutil
 import socket
 import struct
@@ -854,3 +856,30 @@ def test_emulate_sends_the_realizations_fixes_by_arrival_over_loopback(truth, tm
     rows = (tmp_path / "rec.csv").read_text().splitlines()
     assert rows[0] == "frame,counter,deadline_ns,sent_ns,fault,kind"
     assert sum(r.endswith(",gnss") for r in rows) == 8 and sum(",gnss_crc," in r for r in rows) == 1
+
+
+def test_the_aided_per_frame_path_never_touches_the_heap(compiled, truth, sensors_paper, aided_stream, tmp_path):
+    # Every malloc/calloc/realloc of the process counted (an LD_PRELOAD shim, glibc): a run of 400
+    # frames with 2 fixes and one of 4 000 with 10 (fix 1 rejected in both) make the same number of
+    # calls — the set-up's (fopen's FILE and buffer: 3 here) — so the per-frame path, the filter's
+    # time and GNSS updates and the fault lines included, allocates nothing.
+    gcc = shutil.which("gcc")
+    if gcc is None or platform.libc_ver()[0] != "glibc":
+        pytest.skip("the heap-call shim needs gcc and glibc")
+    shim = tmp_path / "heap_calls.so"
+    r = subprocess.run([gcc, "-O2", "-shared", "-fPIC", str(ROOT / "tests" / "python" / "heap_calls.c"), "-o",
+                        str(shim)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    frames, _, _ = aided_stream
+    calls = []
+    for n in (400, AIDED_N):
+        gframes, arrival = hil.gnss_frames_from_realization(truth, GNSS, seed=7, realization=3, count=n)
+        path = tmp_path / f"h{n}.bin"
+        path.write_bytes(b"".join(s.data for s in hil.schedule(frames[:n], T_NS, [hil.parse_fault("gnss_jump@1:100")],
+                                                              gnss=(gframes, arrival))))
+        argv = [str(compiled["loop"]), "--file", str(path), "--init", _init_arg(truth), "--every", "20",
+                *_aided_args(truth, *sensors_paper)]
+        r = subprocess.run(argv, capture_output=True, text=True, timeout=60, env={**os.environ, "LD_PRELOAD": str(shim)})
+        assert r.returncode == 0 and "fault gnss_rejected frame=1" in r.stdout, r.stderr
+        calls.append(int(r.stderr.strip().splitlines()[-1].removeprefix("heap_calls=")))
+    assert calls[0] > 0 and calls[0] == calls[1], calls  # the shim counts; the length adds nothing
