@@ -883,3 +883,20 @@ def test_the_aided_per_frame_path_never_touches_the_heap(compiled, truth, sensor
         assert r.returncode == 0 and "fault gnss_rejected frame=1" in r.stdout, r.stderr
         calls.append(int(r.stderr.strip().splitlines()[-1].removeprefix("heap_calls=")))
     assert calls[0] > 0 and calls[0] == calls[1], calls  # the shim counts; the length adds nothing
+
+
+def test_without_aided_gnss_frames_are_checked_counted_and_leave_the_sins_alone(flight_loop, truth, aided_stream,
+                                                                                 tmp_path):
+    frames, gframes, arrival = aided_stream
+    n = 1000  # 5 s: fixes 0 … 4
+    g = [(f, a) for f, a in zip(gframes, arrival) if a <= frames[n - 1].time_ns]
+    path = tmp_path / "mixed.bin"
+    path.write_bytes(b"".join(s.data for s in hil.schedule(frames[:n], T_NS, [hil.parse_fault("gnss_crc@2")],
+                                                          gnss=([f for f, _ in g], [a for _, a in g]))))
+    r = _run_loop(flight_loop, path, truth, 2)
+    assert r.returncode == 0, r.stderr
+    assert [line.split()[1:3] for line in r.stdout.splitlines() if line.startswith("fault")] == [["gnss_crc", "frame=2"]]
+    assert r.stdout.splitlines()[-2] == "gnss_summary frames=5 applied=0 rejected=0 bad=1 out_of_sequence=0 ignored=4"
+    _, nav = _nav_rows(r.stdout)
+    off = _offline(truth, np.array([f.dtheta_S for f in frames[:n]]), np.array([f.dv_S for f in frames[:n]]))
+    np.testing.assert_array_equal(nav, np.column_stack([off["t"][1:], off["R_B"][1:], off["V_B"][1:], off["q_B_S"][1:]]))
