@@ -79,17 +79,28 @@ foreach(exe sins_tests sins_lane_tests)
   target_link_libraries(${exe} PRIVATE sins::sins sins_warnings sins_test_flags Catch2::Catch2 Threads::Threads)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 endforeach()
+# SINS_TEST_CACHE: where the test processes of one ctest run share the default launch scenario
+# (tests/cpp/launch_vehicle_fixture.hpp: computed by the first process that needs it, ≈ 4 s each
+# under ASan otherwise); emptied by every build of the executables, so never older than the code.
+set(_cache ${CMAKE_CURRENT_BINARY_DIR}/fixture_cache)
+foreach(exe sins_tests sins_lane_tests)
+  add_custom_command(TARGET ${exe} POST_BUILD COMMAND ${CMAKE_COMMAND} -E rm -rf ${_cache}
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${_cache})
+endforeach()
 # --warn NoTests: an entry whose name matches no case fails (exit 2) instead of passing with
 # "No tests ran" (a ';' in a case name split it into two such entries).
-catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl --warn NoTests)
+catch_discover_tests(sins_tests TEST_PREFIX "cpp:" EXTRA_ARGS --order decl --warn NoTests
+                     PROPERTIES ENVIRONMENT SINS_TEST_CACHE=${_cache})
 # The lane tests: the cases tagged [isa_path] (scalar kernel vs one lane path, bit for bit) once
 # per path, cpp:avx2:<case> and cpp:avx512:<case>, each a `--isa <path>` run that exits with 77
 # (SKIP_RETURN_CODE: ctest prints "***Skipped" and counts it) when the CPU lacks the path, so a
 # missing path is one visible skip per case, never a pass; the other cases once, as cpp:<case>.
-catch_discover_tests(sins_lane_tests TEST_SPEC "~[isa_path]" TEST_PREFIX "cpp:" EXTRA_ARGS --order decl --warn NoTests)
+catch_discover_tests(sins_lane_tests TEST_SPEC "~[isa_path]" TEST_PREFIX "cpp:" EXTRA_ARGS --order decl --warn NoTests
+                     PROPERTIES ENVIRONMENT SINS_TEST_CACHE=${_cache})
 foreach(_isa avx2 avx512)
   catch_discover_tests(sins_lane_tests TEST_SPEC "[isa_path]" TEST_PREFIX "cpp:${_isa}:"
-                       EXTRA_ARGS --order decl --warn NoTests --isa ${_isa} PROPERTIES SKIP_RETURN_CODE 77)
+                       EXTRA_ARGS --order decl --warn NoTests --isa ${_isa}
+                       PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT SINS_TEST_CACHE=${_cache})
 endforeach()
 
 # Consumer test: install the package into a scratch prefix and build examples/cpp against it
@@ -150,7 +161,11 @@ endif()
 # unit tests run under ASan + UBSan anyway).
 if(NOT SINS_SANITIZE)
   add_executable(sins_no_malloc nomalloc/test_no_malloc.cpp)
-  target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings sins_test_flags Threads::Threads)
+  target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings Threads::Threads)
+  # -O1, not the tests' -O2: the code's allocations are the same at either level (the optimiser
+  # may only remove some: [expr.new] lets it elide a new/delete pair, so the less it optimises the
+  # more the count sees); it compiles in 64 s of CPU against 87 s (GCC 12, 2-core AMD EPYC).
+  target_compile_options(sins_no_malloc PRIVATE -O1 -fno-math-errno)
   add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)
 endif()
 
