@@ -212,6 +212,32 @@ def test_lever_arm_is_applied(case, tmp_path):
     assert np.all(np.abs(est["lever_arm_S"][-1] - lever) <= 3.0 * est["sigma_lever_arm_S"][-1])
 
 
+def test_scale_factor_layout_with_zero_prior_is_the_15_state_filter(case):
+    # scale_factors=True runs ErrorState21. With a zero scale-factor prior (the IMU model's
+    # scale_factor_sigma = 0) its scale-factor rows and columns of P stay zero, so its gains, and so
+    # the whole solution, are the 15-state filter's: the same numbers up to the round-off of the
+    # larger products (1e-9 relative on positions of 6.4e6 m, the errors being metres: 1e-6 m; 1e-12
+    # relative on the bias σ). Its extra outputs: P_last (21, 21) whose diagonal is the last row's σ².
+    c, ini = case, case["ini"]
+    kw = dict(imu_model=IMU_MODEL, sigma_attitude_deg=0.05, sigma_velocity=0.1, sigma_position=2.0)
+    a = aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], **kw)
+    b = aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], scale_factors=True, **kw)
+    assert a["n_states"] == 15 and b["n_states"] == 21 and b["P_last"].shape == (21, 21)
+    assert np.max(np.abs(b["R_B"] - a["R_B"])) < 1e-6
+    assert np.allclose(b["sigma_accel_bias_S"], a["sigma_accel_bias_S"], rtol=1e-12, atol=0)
+    assert np.all(b["sigma_gyro_scale_S"] == 0) and np.all(b["accel_scale_S"] == 0) and np.all(a["gyro_scale_S"] == 0)
+    d = np.sqrt(np.diag(b["P_last"]))
+    assert np.array_equal(d[9:12], b["sigma_gyro_bias_S"][-1]) and np.array_equal(d[12:15], b["sigma_accel_bias_S"][-1])
+    with pytest.raises(ValueError, match="scale_factors"):
+        aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], scale_factors=True, sigma_lever_arm=0.1, **kw)
+    with pytest.raises(TypeError, match="scale_factors"):
+        aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], scale_factors=1, **kw)
+
+
 def test_rates_log(case, tmp_path):
     # The rate form (one RK4 step per row pair, every row an update instant) on the exact rates of
     # the same circle with 1 Hz fixes: the error at the fix rows inside 3σ per axis (0.27 % per

@@ -86,6 +86,11 @@ struct AidedReplayOutputs {
   double* sigma_accel_bias_S{nullptr};  ///< (3)
   double* lever_arm_S{nullptr};         ///< (3) [m] (the configured one unless the layout estimates it)
   double* sigma_lever_arm_S{nullptr};   ///< (3) (zero unless estimated)
+  double* gyro_scale_S{nullptr};        ///< (3) [-] the scale-factor estimate k̂_g (zero unless ScaleFactors)
+  double* accel_scale_S{nullptr};       ///< (3) [-] k̂_a
+  double* sigma_gyro_scale_S{nullptr};  ///< (3) (zero unless estimated)
+  double* sigma_accel_scale_S{nullptr}; ///< (3)
+  double* P_last{nullptr};              ///< n×n (not per row): the covariance at the last output row
   // Smoother history (header comment), n×n / n per row:
   double* P_post{nullptr};
   double* Phi{nullptr};
@@ -269,6 +274,18 @@ inline Status aided_replay(const AidedReplayConfig<Scalar>& cfg, const NavState<
     } else {
       put3(out.sigma_lever_arm_S, j, Vec3<double>::Zero());
     }
+    put3(out.gyro_scale_S, j, f.gyro_scale().template cast<double>());
+    put3(out.accel_scale_S, j, f.accel_scale().template cast<double>());
+    if constexpr (Layout::has_scale_factors) {
+      put3(out.sigma_gyro_scale_S, j, sig3(Layout::gyro_scale));
+      put3(out.sigma_accel_scale_S, j, sig3(Layout::accel_scale));
+    } else {
+      put3(out.sigma_gyro_scale_S, j, Vec3<double>::Zero());
+      put3(out.sigma_accel_scale_S, j, Vec3<double>::Zero());
+    }
+    if (out.P_last)
+      for (int r = 0; r < ns; ++r)
+        for (int c = 0; c < ns; ++c) out.P_last[std::size_t(ns * r + c)] = double(f.covariance()(r, c));
     if (out.sigma_r_ned) {
       const Mat3<double> C_B_E = cfg.frame.C_B_E(t[k]);
       const Vec3<double> r_E = C_B_E.transpose() * x.R_B.template cast<double>();
