@@ -34,6 +34,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import _core
+from .aided import FIX_OUTCOMES, aided_replay
+from .gnss import GnssSolution
 from .io import read_table
 from .sensors import parse_quantity
 
@@ -45,11 +47,13 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 __all__ = [
     "PARAMETER_NAMES", "PARAMETER_GROUPS", "FIXTURE_TERMS", "Site", "Segment", "Plan", "Fixture", "FixtureErrors",
     "static_plan", "six_position", "twelve_position", "eighteen_position", "rate_table", "rate_table_of", "plan_truth",
+    "rotation_sequence", "continuous_rotation", "six_position_sequence", "segment_end", "check_continuous",
     "segment_means", "nominal_means", "six_position_closed_form", "rate_table_closed_form", "TriadEstimate",
     "estimate", "ResidualCovariance", "residual_covariance", "calibrated", "PLAN_KEYS", "POSITION_KEYS", "SITE_KEYS",
     "FIXTURE_KEYS", "RATE_TABLE_KEYS", "PlanFile", "plan_from_toml", "load_plan", "plan_to_toml",
     "CalibrationRun", "estimate_run", "simulate_calibration", "true_parameters", "LOG_COLUMNS",
-    "read_calibration_log",
+    "read_calibration_log", "FILTER_SENSOR_STATES", "SystematicCalibration", "systematic_calibration",
+    "calibrated_systematic",
 ]
 
 _AXES = "xyz"
@@ -266,6 +270,113 @@ def rate_table_of(plan: Plan) -> tuple[Plan, tuple[float, int, str] | None]:
         raise ValueError("plan: its turning segments are not a rate table (±rate pairs of whole turns about the "
                          "vertical, each axis up, after the static positions)")
     return Plan(static, plan.name), (rate, turns, axes)
+
+
+
+def _body_axis(axis, name: str) -> np.ndarray:
+    """A unit body-axis vector from 'x', 'y', 'z' (optionally signed, '-y') or a (3,) vector."""
+    if isinstance(axis, str):
+        sign = -1.0 if axis.startswith("-") else 1.0
+        a = axis.lstrip("+-")
+        if a not in _AXES or len(axis) > 2:
+            raise ValueError(f"{name}: expected 'x', 'y', 'z' (optionally signed, e.g. '-y') or a 3-vector, got {axis!r}")
+        return sign * np.eye(3)[_AXES.index(a)]
+    v = np.asarray(axis, dtype=float) if not isinstance(axis, (bool, bytes)) else None
+    if v is None or v.shape != (3,) or not np.all(np.isfinite(v)) or not np.linalg.norm(v) > 0:
+        raise ValueError(f"{name}: expected 'x', 'y', 'z' (optionally signed, e.g. '-y') or a finite non-zero 3-vector, "
+                         f"got {axis!r}")
+    return v / np.linalg.norm(v)
+
+
+def rotation_sequence(turns, rate: float, dwell_s=0.0, start=None, name: str = "rotation sequence") -> Plan:
+    """A continuous rotation sequence: from the attitude ``start`` (C_N_S (3, 3); default level, the
+    body axes along N, E, D), each of ``turns`` — ``(axis, angle)`` pairs, ``axis`` a body axis ('x',
+    'y', 'z', optionally signed, or a (3,) vector in body axes) and ``angle`` [rad] (its sign the
+    sense) — flown at ``rate`` [rad/s], each segment starting where the one before ends, so the
+    attitude is continuous through the whole plan (the table axis of segment p is the body axis
+    fixed in N: ``u_N = C_N_S,p·a_S``, C_N_S(t) = R(u_N, ±rate·t)·C_N_S,p; :func:`plan_truth`'s turning
+    segment). ``dwell_s`` [s] (a scalar, or one per position: len(turns) + 1) holds the IMU at rest
+    before the first turn and after each (0: no dwell, the default: rotation without a pause).
+    ValueError naming the argument (and index) of a bad axis, angle, rate or dwell."""
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate: must be a finite number > 0 [rad/s], got {rate!r}")
+    try:
+        turns = [tuple(t) for t in turns]
+    except TypeError:
+        raise TypeError(f"turns: expected a sequence of (axis, angle) pairs, got {turns!r}") from None
+    if not turns or any(len(t) != 2 for t in turns):
+        raise ValueError(f"turns: expected one or more (axis, angle [rad]) pairs, got {turns!r}")
+    d = np.asarray(dwell_s, dtype=float) if not isinstance(dwell_s, (bool, str)) else None
+    if d is None or d.ndim > 1 or (d.ndim == 1 and d.shape != (len(turns) + 1,)):
+        raise ValueError(f"dwell_s: expected a scalar or {len(turns) + 1} values (before the first turn and after "
+                         f"each) [s], got {dwell_s!r}")
+    d = np.full(len(turns) + 1, float(d)) if d.ndim == 0 else d
+    for p, x in enumerate(d):
+        if not (math.isfinite(x) and x >= 0):
+            raise ValueError(f"dwell_s[{p}]: must be finite and >= 0, got {x!r}")
+    C = np.eye(3) if start is None else _rotations(start, "start")[0]
+    segs = []
+
+    def dwell(p: int) -> None:
+        if d[p] > 0:
+            segs.append(Segment(C.copy(), float(d[p]), name=f"{name}: rest {p}"))
+
+    dwell(0)
+    for p, (axis, angle) in enumerate(turns):
+        a_S = _body_axis(axis, f"turns[{p}].axis")
+        if isinstance(angle, bool) or not isinstance(angle, (int, float, np.floating, np.integer)) \
+                or not (math.isfinite(angle) and angle != 0):
+            raise ValueError(f"turns[{p}].angle: must be a finite non-zero number [rad], got {angle!r}")
+        u_N = C @ a_S
+        sense = 1.0 if angle > 0 else -1.0
+        label = axis if isinstance(axis, str) else "axis"
+        segs.append(Segment(C.copy(), abs(float(angle)) / float(rate), sense * float(rate), u_N,
+                            f"{name}: {label} {math.degrees(angle):+g}°"))
+        C = Rotation.from_rotvec(float(angle) * u_N).as_matrix() @ C
+        dwell(p + 1)
+    return Plan(tuple(segs), name)
+
+
+def continuous_rotation(rate: float, turns: int = 1, name: str = "continuous rotation") -> Plan:
+    """A continuous multi-axis rotation sequence without a pause (the systematic calibration's,
+    docs/calibration.md §10): from level, ``turns`` whole turns about body x (horizontal: the y and z
+    accelerometers see ±g, the x gyro turns), then about body y (x and z see ±g), then 90° about x
+    (z horizontal), ``turns`` whole turns about z (x and y see ±g) and 90° back about x: each gyro
+    turned about while its axis is horizontal, each accelerometer through +g and −g; 2π·(3·turns +
+    0.5)/rate s in all."""
+    if isinstance(turns, bool) or not isinstance(turns, (int, np.integer)) or turns < 1:
+        raise ValueError(f"turns: must be an integer ≥ 1, got {turns!r}")
+    n = 2.0 * math.pi * int(turns)
+    return rotation_sequence([("x", n), ("y", n), ("x", math.pi / 2), ("z", n), ("x", -math.pi / 2)], rate,
+                             name=name)
+
+
+def six_position_sequence(dwell_s: float, rate: float, name: str = "6-position sequence") -> Plan:
+    """The six positions joined by turns (a continuous plan: what a filter can follow): from level
+    (z down), π about x → z up, π/2 about y → x down, π about y → x up, π/2 about z → y down, π about
+    z → y up, each position held ``dwell_s`` [s] and each turn flown at ``rate`` [rad/s]; each gyro is
+    turned about while its axis is horizontal."""
+    return rotation_sequence([("x", math.pi), ("y", math.pi / 2), ("y", math.pi), ("z", math.pi / 2),
+                              ("z", math.pi)], rate, dwell_s, name=name)
+
+
+def segment_end(seg: Segment) -> np.ndarray:
+    """C_N_S at the end of a segment: R(u_N, rate·duration)·C_N_S (the nominal plan)."""
+    return Rotation.from_rotvec(seg.rate * seg.duration * np.asarray(seg.axis_N, dtype=float)).as_matrix() @ seg.C_N_S
+
+
+def check_continuous(plan: Plan, tol: float = 1e-9) -> Plan:
+    """``plan`` if each segment starts at the attitude where the one before ends (to ``tol`` [rad]),
+    else ValueError naming ``plan`` and the segment: a navigation filter follows the attitude, so the
+    instantaneous turns between static positions (:func:`static_plan`, :func:`rate_table`) are refused;
+    build the plan with :func:`rotation_sequence`."""
+    plan = _check_plan(plan)
+    for p in range(1, len(plan.segments)):
+        jump = Rotation.from_matrix(segment_end(plan.segments[p - 1]).T @ plan.segments[p].C_N_S).magnitude()
+        if not jump <= tol:
+            raise ValueError(f"plan: segment {p} ({plan.segments[p].name}) starts {jump:.3g} rad from where segment "
+                             f"{p - 1} ends: the attitude must be continuous (build the plan with rotation_sequence)")
+    return plan
 
 
 # ---- fixture errors ------------------------------------------------------------------------------
@@ -759,6 +870,23 @@ def estimate_run(plan: Plan, site: Site, dt: float, samples: dict, form: str = "
     return run
 
 
+def _simulate_samples(plan: Plan, gyro, accel, seed: int, realization: int, site: Site, dt: float,
+                      fixture: Fixture | None = None) -> tuple[dict, dict]:
+    """The measured increments {'gyro', 'accel': (n, 3)} of one realization through ``plan`` (the
+    exact truth of :func:`plan_truth` corrupted by ``SensorErrorModel`` with the streams (``seed``,
+    ``realization``, sensor)) and the realization's true 12 parameters per sensor."""
+    truth = plan_truth(plan, site, dt, fixture)
+    samples, true = {}, {}
+    for sensor, p, key in (("gyro", gyro, "dtheta_S"), ("accel", accel, "dv_S")):
+        if not isinstance(p, _core.SensorErrorParams):
+            raise TypeError(f"{sensor}: expected a SensorErrorParams, got {type(p).__name__}")
+        m = _core.SensorErrorModel(p, dt)
+        m.start_run(seed, realization, sensor)
+        samples[sensor] = m.corrupt_increments(truth[key])
+        true[sensor] = true_parameters(m)
+    return samples, true
+
+
 def simulate_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: int = 0, site: Site | None = None,
                          dt: float = 0.005, fixture: Fixture | None = None, fixture_errors: FixtureErrors | None = None,
                          gyro_parameters=_ALL, accel_parameters=_ALL) -> CalibrationRun:
@@ -768,20 +896,208 @@ def simulate_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: in
     ``sins.sensors.corrupt`` — then :func:`estimate_run`, with the realization's true parameters
     (:func:`true_parameters`) and the predicted σ (``fixture_errors``: the σ the prediction assumes)."""
     site = Site() if site is None else site
-    truth = plan_truth(plan, site, dt, fixture)
-    samples, true = {}, {}
+    samples, true = _simulate_samples(plan, gyro, accel, seed, realization, site, dt, fixture)
     groups = {"gyro": gyro_parameters, "accel": accel_parameters}
-    for sensor, p, key in (("gyro", gyro, "dtheta_S"), ("accel", accel, "dv_S")):
-        if not isinstance(p, _core.SensorErrorParams):
-            raise TypeError(f"{sensor}: expected a SensorErrorParams, got {type(p).__name__}")
-        m = _core.SensorErrorModel(p, dt)
-        m.start_run(seed, realization, sensor)
-        samples[sensor] = m.corrupt_increments(truth[key])
-        true[sensor] = true_parameters(m)
     run = estimate_run(plan, site, dt, samples, "increment", {"gyro": gyro, "accel": accel}, groups, fixture_errors)
     run.truth = {s: true[s] for s in run.estimates}
     return run
 
+
+
+# ---- the systematic calibration: a Kalman filter on the navigation errors at rest ----------------------
+
+#: The sensor states of the 21-state aided filter (flight/error_state_layout.hpp ErrorState21, indices
+#: 9..20) in its order: gyro bias [rad/s], accelerometer bias [m/s²], gyro and accelerometer scale factors [-].
+FILTER_SENSOR_STATES = tuple([f"gyro.bias[{a}]" for a in _AXES] + [f"accel.bias[{a}]" for a in _AXES]
+                             + [f"gyro.scale_factor[{a}]" for a in _AXES] + [f"accel.scale_factor[{a}]" for a in _AXES])
+_FILTER_SENSOR = slice(9, 21)
+#: Where each sensor's bias and scale factor sit in FILTER_SENSOR_STATES.
+_FILTER_INDEX = {"gyro": (slice(0, 3), slice(6, 9)), "accel": (slice(3, 6), slice(9, 12))}
+
+
+@dataclass
+class SystematicCalibration:
+    """One systematic calibration (:func:`systematic_calibration`): per sensor the filter's final
+    :class:`TriadEstimate` (``estimates``: bias, scale factor; the misalignment zero, not estimated;
+    no residuals: shape (0, 3)); ``covariance`` (12, 12) the filter's final covariance of its sensor
+    states (:data:`FILTER_SENSOR_STATES` order) and ``prior_sigma`` (12,) their initial σ; ``t``
+    (m,) [s] and ``sigma_history`` (m, 12) the σ along the plan; ``truth`` the realization's true 12
+    parameters per sensor (:data:`PARAMETER_NAMES` order); ``fix_counts`` the outcome of the
+    zero-velocity / known-position updates (:data:`sins.aided.FIX_OUTCOMES`)."""
+
+    plan: Plan
+    site: Site
+    dt: float
+    estimates: dict[str, TriadEstimate]
+    covariance: np.ndarray
+    prior_sigma: np.ndarray
+    t: np.ndarray
+    sigma_history: np.ndarray
+    truth: dict[str, np.ndarray]
+    fix_counts: dict[str, int]
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """(12,) the filter's final σ of its sensor states (:data:`FILTER_SENSOR_STATES` order)."""
+        return np.sqrt(np.diag(self.covariance))
+
+    def vector(self) -> np.ndarray:
+        """(12,) the final estimates in :data:`FILTER_SENSOR_STATES` order."""
+        e = self.estimates
+        return np.concatenate([e["gyro"].bias, e["accel"].bias, e["gyro"].scale_factor, e["accel"].scale_factor])
+
+    def true_vector(self) -> np.ndarray:
+        """(12,) the realization's true values of the filter's states (:data:`FILTER_SENSOR_STATES` order)."""
+        g, a = self.truth["gyro"], self.truth["accel"]
+        return np.concatenate([g[0:3], a[0:3], g[3:6], a[3:6]])
+
+    def parameter_sigma(self, sensor: str) -> np.ndarray:
+        """(12,) σ of one triad's parameters in :data:`PARAMETER_NAMES` order (as
+        :attr:`ResidualCovariance.sigma`): bias and scale factor from the filter, the six
+        misalignments zero (not estimated: their σ is the prior's, which the filter does not change)."""
+        if sensor not in _FILTER_INDEX:
+            raise ValueError(f"sensor: must be 'gyro' or 'accel', got {sensor!r}")
+        b, k = _FILTER_INDEX[sensor]
+        return np.concatenate([self.sigma[b], self.sigma[k], np.zeros(6)])
+
+
+def _filter_prior(p):
+    """The filter's tuning for one triad: ``p`` with the scale factor's prior σ = √(k² + σ_k²) per
+    axis (the filter starts at k̂ = 0, so the fixed part is part of the error it must find) and the
+    fixed parts zeroed (the filter reads neither; the misalignment it does not model)."""
+    q = p.copy()
+    q.scale_factor_sigma = np.sqrt(np.asarray(p.scale_factor, dtype=float) ** 2
+                                   + np.asarray(p.scale_factor_sigma, dtype=float) ** 2)
+    q.scale_factor = np.zeros(3)
+    q.misalignment = np.zeros((3, 3))
+    return q
+
+
+def _positive_number(v, name: str, unit: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
+            or not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name}: must be a finite number > 0 [{unit}], got {v!r}")
+    return float(v)
+
+
+def systematic_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: int = 0, site: Site | None = None,
+                           dt: float = 0.005, fix_rate: float = 10.0, sigma_position: float = 1e-3,
+                           sigma_velocity: float = 1e-3, sigma_attitude: float = 1e-3,
+                           output_rate: float = 1.0) -> SystematicCalibration:
+    """The systematic calibration: a Kalman filter on the navigation errors of the IMU at rest on a
+    table turned through a continuous ``plan`` (docs/calibration.md §10).
+
+    One realization of the IMU (``gyro``, ``accel``: SensorErrorParams, SI) is simulated through the
+    plan exactly as :func:`simulate_calibration` does (the exact truth of :func:`plan_truth`, the same
+    ``SensorErrorModel`` streams (``seed``, ``realization``, sensor)) and navigated from its start by
+    the 21-state aided filter (``flight/error_state_filter.hpp``, ``ErrorState21``; through
+    :func:`sins.aided.aided_replay` with ``scale_factors=True``) with, at ``fix_rate`` [Hz],
+    zero-velocity and known-position updates at the ``site``: the IMU sits at the table's centre, so
+    v = 0 relative to the Earth and r = the site hold exactly; ``sigma_position`` [m] and
+    ``sigma_velocity`` [m/s] are the σ the filter gives them (the updates themselves are exact, so the
+    filter is conservative by that much). The filter starts at the true position and velocity and at
+    the true attitude rotated by an error drawn from N(0, ``sigma_attitude``² I) [rad] (isotropic: a
+    coarse alignment; the draw's stream is (``seed``, ``realization``)), with the sensor errors'
+    priors from ``gyro``/``accel``: bias σ = ``bias_sigma``, scale-factor σ = √(k² + ``scale_factor_sigma``²).
+
+    What the filter can observe: its sensor states are the three gyro and three accelerometer biases
+    and scale factors (constants; the biases also walk with the rate random walk K). A static plan
+    sees only the combination b + k·x of each axis at a constant x — a horizontal axis' scale factor
+    (x ≈ 0) not at all; a plan that turns each gyro about its axis while that axis is horizontal
+    (the tilt it leaves shows in the velocity) and takes each accelerometer through +g and −g
+    separates them all (:func:`continuous_rotation`, :func:`six_position_sequence`). Not estimated:
+    the misalignment (the 21-state filter has no such state; a true misalignment is mismodelled, so
+    keep it off or at a prior small against the scale factor's), the bias instability (Gauss–Markov,
+    taken by the filter as an extra walk), quantisation and saturation.
+
+    Returns a :class:`SystematicCalibration`. ValueError naming the argument: a plan of zero duration
+    or with a discontinuous attitude (:func:`check_continuous`), a non-positive ``fix_rate``,
+    ``dt``, ``sigma_*`` or ``output_rate``."""
+    plan = _check_plan(plan)
+    if not plan.segments or not plan.duration > 0:
+        raise ValueError(f"plan: {plan.name!r} has zero duration: nothing to calibrate from")
+    check_continuous(plan)
+    site = Site() if site is None else site
+    if not isinstance(site, Site):
+        raise TypeError(f"site: expected a sins.calibration.Site, got {type(site).__name__}")
+    fix_rate = _positive_number(fix_rate, "fix_rate", "Hz")
+    s_r = _positive_number(sigma_position, "sigma_position", "m")
+    s_v = _positive_number(sigma_velocity, "sigma_velocity", "m/s")
+    s_a = _positive_number(sigma_attitude, "sigma_attitude", "rad")
+    output_rate = _positive_number(output_rate, "output_rate", "Hz")
+    counts = _check_dt(dt, plan)
+    samples, true = _simulate_samples(plan, gyro, accel, seed, realization, site, dt)
+    n = sum(counts)
+    # The log: row 0 at t = 0 (no increment; the replay starts there), row k the increment over ((k−1)dt, k·dt].
+    t = np.arange(n + 1) * dt
+    zero = np.zeros((1, 3))
+    log = {"t": t, "dtheta": np.vstack([zero, samples["gyro"]]), "dv": np.vstack([zero, samples["accel"]])}
+    phi_N = np.random.default_rng([int(seed), int(realization), 27]).standard_normal(3) * s_a
+    C0 = Rotation.from_rotvec(-phi_N).as_matrix() @ plan.segments[0].C_N_S    # Ĉ = (I − [φ×])·C, to first order
+    q0 = Rotation.from_matrix(C0).as_quat()[[3, 0, 1, 2]]
+    rpy0 = np.asarray(_core.rpy_from_quat(q0.reshape(1, 4)))[0]
+    # The fixes: v = 0 (Earth-relative) and r = the site, at k/fix_rate within the log.
+    tf = np.arange(0, int(math.floor(t[-1] * fix_rate * (1 + 1e-12))) + 1) / fix_rate
+    m = len(tf)
+    lat, lon, h = np.full(m, site.latitude), np.full(m, site.longitude), np.full(m, site.height)
+    r_E = np.asarray(_core.ecef_from_geodetic(lat, lon, h))
+    z3 = np.zeros((m, 3))
+    gnss = GnssSolution(t=tf, lat_deg=np.degrees(lat), lon_deg=np.degrees(lon), height_m=h, r_E=r_E,
+                        sigma_r_ned=np.full((m, 3), s_r), cov_r_ned=None, v_ned=z3, v_E=z3.copy(),
+                        sigma_v_ned=np.full((m, 3), s_v), cov_v_ned=None, quality=None, ns=None, age_s=None,
+                        ratio=None, line=np.arange(1, m + 1), path="<zero-velocity updates>", fmt="csv",
+                        time_system="file", t_reference="the plan's start")
+    params = {"gyro": _filter_prior(gyro), "accel": _filter_prior(accel)}
+    res = aided_replay(log, gnss, math.degrees(site.latitude), math.degrees(site.longitude), site.height,
+                       (0.0, 0.0, 0.0), np.degrees(rpy0), imu_model=_core.ImuErrorParams(params["gyro"], params["accel"]),
+                       sigma_attitude_deg=math.degrees(s_a), sigma_velocity=s_v, sigma_position=s_r,
+                       output_rate=output_rate, scale_factors=True)
+    P = np.asarray(res["P_last"])[_FILTER_SENSOR, _FILTER_SENSOR]
+    prior = np.concatenate([np.sqrt(params[s].bias_sigma ** 2 + params[s].bias_instability_sigma ** 2)
+                            for s in ("gyro", "accel")]
+                           + [np.asarray(params[s].scale_factor_sigma, dtype=float) for s in ("gyro", "accel")])
+    est = {}
+    for sensor in ("gyro", "accel"):
+        b = np.asarray(res[f"{sensor}_bias_S"][-1], dtype=float)
+        k = np.asarray(res[f"{sensor}_scale_S"][-1], dtype=float)
+        theta = np.concatenate([b, k, np.zeros(6)])
+        mask = np.zeros(12, dtype=bool)
+        mask[0:6] = True
+        est[sensor] = TriadEstimate(sensor, b, k, np.zeros((3, 3)), theta, mask, np.zeros((0, 3)))
+    hist = np.hstack([res["sigma_gyro_bias_S"], res["sigma_accel_bias_S"], res["sigma_gyro_scale_S"],
+                      res["sigma_accel_scale_S"]])
+    return SystematicCalibration(plan, site, float(dt), est, 0.5 * (P + P.T), prior, np.asarray(res["t"]), hist,
+                                 true, {k: int(res["counts"][k]) for k in FIX_OUTCOMES})
+
+
+def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.005,
+                          result: SystematicCalibration | None = None, **options):
+    """The sensor set after a systematic calibration (:func:`systematic_calibration`) of ``gyro``
+    and ``accel`` (SensorErrorParams, SI) with the continuous ``plan``, as :func:`calibrated` gives
+    it for the least-squares route: copies whose ``bias_sigma`` and ``scale_factor_sigma`` are the
+    filter's final σ, with the fixed ``scale_factor`` zeroed. The misalignment is not estimated by
+    the 21-state filter: ``misalignment`` and ``misalignment_sigma`` keep their prior (unchanged),
+    as do the noise terms. The σ are those of the filter's P after one simulated run (``result``,
+    else :func:`systematic_calibration` with ``options``: seed, fix_rate, sigma_* …); the filter's P
+    depends on the data only through the linearisation (the measured increments in Φ), not on the
+    realization's errors to first order. The filter's correlations (bias with scale factor, across
+    the triads) are dropped: a SensorErrorParams holds independent σ."""
+    for name, p in (("gyro", gyro), ("accel", accel)):
+        if not isinstance(p, _core.SensorErrorParams):
+            raise TypeError(f"{name}: expected a SensorErrorParams, got {type(p).__name__}")
+    if result is None:
+        result = systematic_calibration(plan, gyro, accel, site=site, dt=dt, **options)
+    elif not isinstance(result, SystematicCalibration):
+        raise TypeError(f"result: expected a SystematicCalibration, got {type(result).__name__}")
+    out = []
+    for name, p in (("gyro", gyro), ("accel", accel)):
+        q = p.copy()
+        b, k = _FILTER_INDEX[name]
+        q.bias_sigma = result.sigma[b]
+        q.scale_factor_sigma = result.sigma[k]
+        q.scale_factor = np.zeros(3)
+        out.append(q)
+    return tuple(out)
 
 
 #: The columns of a recorded calibration log (any order; others ignored): time [s] and the gyro and
