@@ -88,3 +88,175 @@ def test_rotation_sequence_bad_input():
         cal.rotation_sequence([("x", 1.0)], 1.0, [1.0, -1.0])
     with pytest.raises(ValueError, match="plan: segment 1"):
         cal.check_continuous(cal.six_position(1.0))
+
+
+# ---- the systematic calibration (the 21-state filter at rest) --------------------------------------
+
+RATE = math.radians(10.0)
+SIG_BG, SIG_BA, SIG_K = math.radians(1.0) / 3600, 1e-3 * 9.80665, 1e-4   # priors: 1 deg/h, 1 mg, 100 ppm
+N_G, N_A = math.radians(0.01) / 60, 50e-6 * 9.80665                      # 0.01 deg/√h, 50 µg/√Hz
+
+
+def sensors(noise: float = 1.0):
+    """A navigation-grade pair: turn-on biases and scale factors drawn per run, white noise (scaled
+    by ``noise``); no misalignment (the 21-state filter has no such state), no random walk."""
+    g, a = sins.SensorErrorParams(), sins.SensorErrorParams()
+    g.bias_sigma, g.white_noise_density, g.scale_factor_sigma = [SIG_BG] * 3, [noise * N_G] * 3, [SIG_K] * 3
+    a.bias_sigma, a.white_noise_density, a.scale_factor_sigma = [SIG_BA] * 3, [noise * N_A] * 3, [SIG_K] * 3
+    return g, a
+
+
+def test_round_trip_recovers_injected_biases_and_scale_factors():
+    # Noise at 1e-3 of the nominal, a known attitude (σ 1e-5 rad), fixed scale factors added to the
+    # drawn ones: the filter's error must lie within 5σ of its own σ (its P over-bounds the error:
+    # the updates are exact and the noise is what it is told) plus, on the accelerometer scale
+    # factors, the single-sample velocity update's sculling residual: over a sample of a turn at Ω
+    # the mechanization adds C·(Δv + ½Δθ×Δv) = C·(h·f − h³/12·(ω×)²f), a relative error (Ωh)²/12 of
+    # the specific force turning in the body (6.3e-8 here; it scales as h², measured).
+    dt = 0.005
+    g, a = sensors(1e-3)
+    g.scale_factor = [3e-5, -2e-5, 1e-5]
+    a.scale_factor = [-1e-4, 2e-4, 3e-4]
+    r = cal.systematic_calibration(cal.continuous_rotation(RATE), g, a, dt=dt, sigma_attitude=1e-5)
+    assert r.fix_counts["applied"] == 1261 and r.fix_counts["rejected"] == 0   # 126 s at 10 Hz, t = 0 included
+    err = r.vector() - r.true_vector()
+    floor = np.zeros(12)
+    floor[9:12] = (RATE * dt) ** 2 / 12
+    assert np.all(np.abs(err) <= 5 * r.sigma + floor), (err, r.sigma)
+    # and the test can fail: the tolerance is below 5 % of every injected value (of the prior σ where
+    # the draw is smaller)
+    truth = np.abs(r.true_vector())
+    assert np.all(5 * r.sigma + floor < 0.05 * np.maximum(truth, r.prior_sigma))
+    # the estimates land in the triads' own parameter order (PARAMETER_NAMES): bias, scale factor, M = 0
+    assert np.array_equal(r.estimates["accel"].theta[3:6], r.estimates["accel"].scale_factor)
+    assert not np.any(r.estimates["gyro"].estimated[6:])
+
+
+def test_nees_of_40_realizations_inside_the_chi2_band():
+    # 40 runs through the continuous rotation (126 s, dt 0.01 s: the sculling residual 2.5e-7 is 3 % of
+    # the accelerometer scale factor's σ ~8e-6, a 0.1 % change of its NEES), each error normalised by
+    # the filter's final P of its 12 sensor states. 13 statistics, family-wise α = 1e-3 (Bonferroni,
+    # two-sided α/13 each): the joint NEES Σ eᵀP⁻¹e ~ χ²(12·40), and per state Σ (e/σ)² ~ χ²(40).
+    # The updates are exact (σ 1 mm, 1 mm/s told), so the filter is conservative, but by < 1 % in NEES:
+    # told 10 µm, 1 µm/s instead the NEES of 30 runs moved from 10.61 to 10.69 per run. Measured here:
+    # 488.8 in [367.1, 612.4]; per state 26.6-53.8 in [13.9, 85.5].
+    g, a = sensors()
+    plan = cal.continuous_rotation(RATE)
+    runs = 40
+    nees, z2 = 0.0, np.zeros(12)
+    for k in range(runs):
+        r = cal.systematic_calibration(plan, g, a, seed=5, realization=k, dt=0.01)
+        e = r.vector() - r.true_vector()
+        nees += float(e @ np.linalg.solve(r.covariance, e))
+        z2 += (e / r.sigma) ** 2
+    alpha = 1e-3 / 13
+    lo, hi = stats.chi2.ppf([alpha / 2, 1 - alpha / 2], 12 * runs)
+    assert lo <= nees <= hi, (nees, lo, hi)
+    lo, hi = stats.chi2.ppf([alpha / 2, 1 - alpha / 2], runs)
+    assert np.all((lo <= z2) & (z2 <= hi)), (z2, lo, hi)
+
+
+def test_static_plan_cannot_observe_the_scale_factors_a_rotation_can():
+    # One level position for 120 s. A horizontal accelerometer reads f ≈ 0 and every gyro a constant
+    # Earth rate, so b + k·x is all the data hold per axis: the σ of those scale factors stays at the
+    # prior. Bound 1e-4 relative: the filter's regressor is the measured increment, noise of σ N√dt per
+    # sample, worth ~1 per sample of information on k against the prior's 1/σ_k² = 1e8: a relative fall
+    # ≤ ½·n·σ_k² = 6e-5 over n = 12000 samples (the Earth-rate part: ½(σ_k·Ω_E/σ_b)² = 1e-6).
+    g, a = sensors()
+    r = cal.systematic_calibration(cal.static_plan(np.eye(3), 120.0, "level"), g, a, dt=0.01)
+    ratio = r.sigma / r.prior_sigma
+    assert np.all(ratio[6:9] >= 1 - 1e-4), ratio[6:9]          # gyro scale factors, all three
+    assert np.all(ratio[9:11] >= 1 - 1e-4), ratio[9:11]        # accelerometer x, y (horizontal)
+    # the vertical accelerometer reads −g: b_z − g·k_z is known, so k_z falls to the closed form
+    # 1/√(1 + (g·σ_k/σ_b)²) = 0.99503 (the sum's own σ N/√T = 4.5e-5 m/s² shifts it by ~1e-7)
+    want = 1 / math.sqrt(1 + (SITE.gravity * SIG_K / SIG_BA) ** 2)
+    assert abs(ratio[11] - want) <= 1e-4, (ratio[11], want)
+    # turning each axis (continuous_rotation, 126 s) takes every scale factor's σ below 0.15 of its prior
+    rot = cal.systematic_calibration(cal.continuous_rotation(RATE), g, a, dt=0.01)
+    assert np.all(rot.sigma[6:] / rot.prior_sigma[6:] < 0.15), rot.sigma[6:] / rot.prior_sigma[6:]
+
+
+def _attitude_known_bound(plan, dt, sensor, N):
+    """σ of (bias, scale factor) per axis (3, 2) for an estimator that knows the attitude (the
+    Cramér–Rao bound of x̃_i = b_i + (1 + k_i)·x_i(t) + white noise N, x_i(t) the exact truth of every
+    sample): information Σ_k (1, x_i,k)ᵀ(1, x_i,k)·dt/N²."""
+    tr = cal.plan_truth(plan, SITE, dt)
+    x = tr["omega_S" if sensor == "gyro" else "f_S"]
+    out = np.empty((3, 2))
+    for i in range(3):
+        H = np.column_stack([np.ones(len(x)), x[:, i]])
+        out[i] = np.sqrt(np.diag(np.linalg.inv(H.T @ H * dt / N ** 2)))
+    return out
+
+
+def test_filter_against_the_least_squares_route():
+    # The six positions joined by turns (six_position_sequence: 30 s each, turns at 10 deg/s; both
+    # routes solve it). The least squares (residual_covariance, bias + scale factor) knows the table's
+    # attitude; the filter does not (it starts 1 mrad off and integrates the gyros), so:
+    #  * both are bounded below by the attitude-known Cramér–Rao bound (every sample's exact regressor):
+    #    σ ≥ CRB (the filter's regressor is the measured increment: 1e-3 slack; the least squares' gyro σ
+    #    equal it to 4e-8, their inversions' round-off: 1e-6 slack);
+    #  * accelerometer scale factor: the tilt does not enter the vertical axis to first order, so the
+    #    filter reaches the bound (≤ 1.02·CRB; measured 1.006-1.013) and beats the least squares of
+    #    segment means (which loses the turns' varying regressor);
+    #  * accelerometer bias: a horizontal axis' bias is one with the tilt, so the filter keeps at least
+    #    the classic pair of the two vertical positions, N/√(2T), and the least squares all six, ~N/√(6T):
+    #    LS ≤ KF ≤ N/√(2T) (the classic pair's scale factor N/(g√(2T)) bounds the KF's likewise);
+    #  * gyros: seen only through the attitude they integrate, the filter's σ lie above the least
+    #    squares' (measured 2.1-2.5x at 30 s dwells), below 3x.
+    dt, T = 0.01, 30.0
+    plan = cal.six_position_sequence(T, RATE)
+    g, a = sensors()
+    r = cal.systematic_calibration(plan, g, a, dt=dt)
+    for sensor, p, N in (("gyro", g, N_G), ("accel", a, N_A)):
+        kf = r.parameter_sigma(sensor)[:6].reshape(2, 3).T                # (3 axes, bias / scale factor)
+        ls = cal.residual_covariance(plan, SITE, p, sensor, dt, ("bias", "scale_factor")).sigma[:6].reshape(2, 3).T
+        crb = _attitude_known_bound(plan, dt, sensor, N)
+        assert np.all(kf >= (1 - 1e-3) * crb), (sensor, kf / crb)
+        assert np.all(ls >= (1 - 1e-6) * crb), (sensor, ls / crb)   # (gyros: equal to 4e-8; slack: round-off)
+        if sensor == "accel":
+            assert np.all(kf[:, 1] <= 1.02 * crb[:, 1]) and np.all(kf[:, 1] < ls[:, 1]), kf[:, 1] / crb[:, 1]
+            assert np.all(ls[:, 0] <= kf[:, 0]) and np.all(kf[:, 0] <= N / math.sqrt(2 * T)), (kf[:, 0], ls[:, 0])
+            assert np.all(kf[:, 1] <= N / (SITE.gravity * math.sqrt(2 * T)))
+        else:
+            assert np.all((kf > ls) & (kf < 3 * ls)), kf / ls
+
+
+def test_calibrated_systematic_is_the_filter_sigma_with_the_misalignment_prior_kept():
+    g, a = sensors()
+    g.scale_factor = [1e-4, 0.0, 0.0]
+    a.misalignment_sigma = 2e-5
+    a.misalignment = [[0, 1e-5, 0], [0, 0, 0], [0, 0, 0]]
+    plan = cal.continuous_rotation(RATE)
+    r = cal.systematic_calibration(plan, g, a, dt=0.01)
+    g2, a2 = cal.calibrated_systematic(g, a, plan, dt=0.01, result=r)
+    assert np.array_equal(g2.bias_sigma, r.sigma[0:3]) and np.array_equal(a2.bias_sigma, r.sigma[3:6])
+    assert np.array_equal(g2.scale_factor_sigma, r.sigma[6:9]) and np.array_equal(a2.scale_factor_sigma, r.sigma[9:12])
+    assert np.all(g2.scale_factor == 0) and np.array_equal(g2.white_noise_density, g.white_noise_density)
+    # not estimated by the 21-state filter: the misalignment keeps its prior (fixed part and σ)
+    assert a2.misalignment_sigma == 2e-5 and np.array_equal(a2.misalignment, a.misalignment)
+    # the fixed scale factor is part of the prior the filter starts from: √(k² + σ_k²)
+    assert np.isclose(r.prior_sigma[6], math.hypot(1e-4, SIG_K), rtol=1e-15)
+    # without result= it runs the filter itself (same seed: the same σ, bit for bit)
+    g3, _ = cal.calibrated_systematic(g, a, plan, dt=0.01)
+    assert np.array_equal(g3.bias_sigma, g2.bias_sigma)
+
+
+def test_systematic_calibration_bad_input():
+    g, a = sensors()
+    plan = cal.continuous_rotation(RATE)
+    with pytest.raises(ValueError, match="plan: .* zero duration"):
+        cal.systematic_calibration(cal.Plan(()), g, a)
+    with pytest.raises(ValueError, match="plan: .* zero duration"):
+        cal.systematic_calibration(cal.Plan((cal.Segment(np.eye(3), 0.0),)), g, a)
+    for bad in (0.0, -10.0, float("nan")):
+        with pytest.raises(ValueError, match="fix_rate"):
+            cal.systematic_calibration(plan, g, a, fix_rate=bad)
+    with pytest.raises(ValueError, match="sigma_velocity"):
+        cal.systematic_calibration(plan, g, a, sigma_velocity=0.0)
+    with pytest.raises(ValueError, match="plan: segment 1"):
+        cal.systematic_calibration(cal.six_position(10.0), g, a)
+    with pytest.raises(TypeError, match="gyro"):
+        cal.systematic_calibration(plan, "gyro", a)
+    with pytest.raises(TypeError, match="result"):
+        cal.calibrated_systematic(g, a, plan, result=object())
