@@ -137,9 +137,9 @@ def test_nees_of_40_realizations_inside_the_chi2_band():
     # the accelerometer scale factor's σ ~8e-6, a 0.1 % change of its NEES), each error normalised by
     # the filter's final P of its 12 sensor states. 13 statistics, family-wise α = 1e-3 (Bonferroni,
     # two-sided α/13 each): the joint NEES Σ eᵀP⁻¹e ~ χ²(12·40), and per state Σ (e/σ)² ~ χ²(40).
-    # The updates are exact (σ 1 mm, 1 mm/s told), so the filter is conservative, but by < 1 % in NEES:
-    # told 10 µm, 1 µm/s instead the NEES of 30 runs moved from 10.61 to 10.69 per run. Measured here:
-    # 488.8 in [367.1, 612.4]; per state 26.6-53.8 in [13.9, 85.5].
+    # The updates are exact (σ 1 mm, 1 mm/s told), so the filter is conservative, but little (the next
+    # test; told 10 µm, 1 µm/s instead, the mean NEES of 30 runs moved from 10.61 to 10.69, measured
+    # once). Measured here: 488.8 in [367.1, 612.4]; per state 26.6-53.8 in [13.9, 85.5].
     g, a = sensors()
     plan = cal.continuous_rotation(RATE)
     runs = 40
@@ -154,6 +154,19 @@ def test_nees_of_40_realizations_inside_the_chi2_band():
     assert lo <= nees <= hi, (nees, lo, hi)
     lo, hi = stats.chi2.ppf([alpha / 2, 1 - alpha / 2], runs)
     assert np.all((lo <= z2) & (z2 <= hi)), (z2, lo, hi)
+
+
+def test_the_told_update_sigma_matters_little():
+    # The velocity fixes of 1 mm/s at 10 Hz tell the filter far more about a constant acceleration
+    # error over T = 126 s than the accelerometer noise does (f·T³/(12σ_v²) = 1.7e12 against T/N² = 5.2e8
+    # [s²/m²]), so the sensor states' σ are set by the sensor noise: told 1 mm, 1 mm/s or 10 µm,
+    # 1 µm/s, all twelve agree within 5 % (measured 0.1-3.3 %), the tighter never larger.
+    g, a = sensors()
+    plan = cal.continuous_rotation(RATE)
+    loose = cal.systematic_calibration(plan, g, a, dt=0.01)
+    tight = cal.systematic_calibration(plan, g, a, dt=0.01, sigma_position=1e-5, sigma_velocity=1e-6)
+    ratio = loose.sigma / tight.sigma
+    assert np.all((ratio >= 1 - 1e-6) & (ratio <= 1.05)), ratio
 
 
 def test_static_plan_cannot_observe_the_scale_factors_a_rotation_can():
