@@ -38,7 +38,7 @@ __all__ = [
     "FLIGHT_TERMS", "LAYOUTS", "PLAN_TERMS", "FlightCase", "through_the_flight", "flight_rows", "flight_markdown",
     "injection_3sigma", "ShortestPlan", "shortest_plan", "shortest_plan_rows", "shortest_plan_markdown",
     "residual_rows", "residual_markdown", "sensor_set_toml", "plan_parameters", "parameter_unit",
-    "calibration_rows", "calibration_document", "position_residual_rows",
+    "calibration_rows", "calibration_document", "position_residual_rows", "systematic_rows", "systematic_markdown",
 ]
 
 #: The rows of Tables 2–3 a calibration changes: the systematic biases.
@@ -539,6 +539,35 @@ def residual_markdown(rows: Sequence[dict[str, Any]], plan: _cal.Plan) -> str:
                      f"{_g(r['white'])} | {_g(r['random_walk'])} | {_g(r['fixture'])} |")
     return "\n".join(lines) + "\n"
 
+
+def systematic_rows(result: _cal.SystematicCalibration) -> list[dict[str, Any]]:
+    """One row per state of the systematic calibration's filter (bias and scale factor per sensor
+    and axis, :func:`sins.calibration.systematic_calibration`) in datasheet units
+    (:func:`parameter_unit`): ``estimate``, ``true`` (the realization's value), ``error``
+    (estimate − true), ``sigma`` (the filter's final σ) and ``prior`` (its initial σ)."""
+    if not isinstance(result, _cal.SystematicCalibration):
+        raise TypeError(f"result: expected a sins.calibration.SystematicCalibration, got {type(result).__name__}")
+    est, true = result.vector(), result.true_vector()
+    rows = []
+    for i, state in enumerate(_cal.FILTER_SENSOR_STATES):
+        sensor, name = state.split(".", 1)
+        f, unit = parameter_unit(sensor, name)
+        rows.append({"sensor": sensor, "parameter": name, "unit": unit, "estimate": float(est[i]) / f,
+                     "true": float(true[i]) / f, "error": float(est[i] - true[i]) / f,
+                     "sigma": float(result.sigma[i]) / f, "prior": float(result.prior_sigma[i]) / f})
+    return rows
+
+
+def systematic_markdown(rows: Sequence[dict[str, Any]], plan: _cal.Plan) -> str:
+    lines = [f"The systematic calibration through the plan {plan.name!r} ({len(plan)} segments, {plan.duration:g} s): "
+             "the 21-state aided filter with zero-velocity and known-position updates "
+             "(sins.calibration.systematic_calibration). The misalignment is not estimated: it keeps its prior.", "",
+             "| sensor | parameter | unit | prior σ | filter σ | estimate | true | error |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['sensor']} | `{r['parameter']}` | {r['unit']} | {_g(r['prior'])} | **{_g(r['sigma'])}** | "
+                     f"{_g(r['estimate'])} | {_g(r['true'])} | {_g(r['error'])} |")
+    return "\n".join(lines) + "\n"
 
 def _toml_number(v: float) -> str:
     x = float(v)

@@ -273,3 +273,36 @@ def test_systematic_calibration_bad_input():
         cal.systematic_calibration(plan, "gyro", a)
     with pytest.raises(TypeError, match="result"):
         cal.calibrated_systematic(g, a, plan, result=object())
+
+
+def test_command_method_kf_writes_the_library_result(tmp_path, capsys):
+    # python -m sins calibrate --method kf: the rows and the residual set are the library's for the
+    # same IMU (the Table 1 preset), plan, seed and realization, bit for bit (floats in their shortest
+    # round-trip form in the TOML, 10 significant digits in the CSV).
+    import csv
+    import tomllib
+
+    from sins.__main__ import main
+    from sins.calibration_flight import systematic_rows
+    from sins.commands.common import sensor_set
+    from sins.sensors import params_from_state
+
+    out = tmp_path / "kf"
+    rc = main(["calibrate", "--method", "kf", "--plan", "six", "--dwell", "10", "--rate", "15", "--seed", "3",
+               "--out", str(out)])
+    assert rc == 0, capsys.readouterr().err
+    imu = sensor_set("paper_table1", "--imu")
+    g, a = params_from_state(imu["gyro"]), params_from_state(imu["accel"])
+    plan = cal.six_position_sequence(10.0, math.radians(15.0))
+    r = cal.systematic_calibration(plan, g, a, seed=3, dt=0.005)
+    g2, a2 = cal.calibrated_systematic(g, a, plan, dt=0.005, result=r)
+    doc = tomllib.loads((out / "residual_sensors.toml").read_text())
+    assert doc["gyro"]["bias_sigma"] == list(g2.bias_sigma) and doc["accel"]["bias_sigma"] == list(a2.bias_sigma)
+    with open(out / "systematic.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    want = systematic_rows(r)
+    assert [x["parameter"] for x in rows] == [w["parameter"] for w in want]
+    for x, w in zip(rows, want):
+        assert math.isclose(float(x["sigma"]), w["sigma"], rel_tol=1e-9, abs_tol=1e-300)
+        assert math.isclose(float(x["error"]), w["error"], rel_tol=1e-9, abs_tol=1e-300)
+    assert (out / "systematic.md").read_text().startswith("# Systematic calibration")

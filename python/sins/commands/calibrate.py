@@ -16,7 +16,15 @@ units, its white-noise, random-walk and fixture parts, and the σ before), ``res
 read), ``flight.csv``/``.md`` (the paper scenario's Tables 2–3 bias rows and the injection accuracy
 at cutoff, uncalibrated and after the plan, covariance and Monte Carlo) and ``plan.toml`` (the plan
 as a plan file). With ``--require-perigee KM --require-inclination DEG`` the shortest-plan search
-instead: ``shortest_plan.csv``/``.md`` and the plan found as ``plan.toml``."""
+instead: ``shortest_plan.csv``/``.md`` and the plan found as ``plan.toml``.
+
+``--method kf`` runs the systematic calibration instead (docs/calibration.md §10): the 21-state aided
+filter with zero-velocity and known-position updates on one simulated realization through a
+continuous plan — ``--plan continuous`` (whole turns about each axis, ``--rate``) or ``--plan six``
+(the six positions of ``--dwell`` s joined by turns at ``--rate``) — writing ``systematic.csv``/``.md``
+(per filter state the prior σ, the filter's σ, the estimate, the true value and the error) and
+``residual_sensors.toml`` (:func:`sins.calibration.calibrated_systematic`); not the flight, a plan
+file, ``--log`` or the search."""
 from __future__ import annotations
 
 import argparse
@@ -33,12 +41,20 @@ from .common import ArgumentError, int_at_least, nonneg_int, output_dir, positiv
 PLAN_PRESETS = ("six", "twelve", "eighteen")
 #: The dwell per position of a preset plan without --dwell [s].
 DEFAULT_DWELL = 60.0
+#: The calibration methods of --method: the least squares of segment means, the systematic filter.
+METHODS = ("ls", "kf")
+#: The continuous plans of --method kf: name -> builder(dwell [s], rate [rad/s]).
+KF_PLANS = {"continuous": lambda dwell, rate: calibration.continuous_rotation(rate),
+            "six": lambda dwell, rate: calibration.six_position_sequence(dwell, rate)}
+#: The turn rate of --method kf without --rate [deg/s].
+DEFAULT_RATE_DEG = 10.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--plan", default=None, metavar="six|twelve|eighteen|FILE.toml",
+    parser.add_argument("--plan", default=None, metavar="six|twelve|eighteen|continuous|FILE.toml",
                         help="the calibration plan: the 6-position test, the 12- or 18-position tumble, or a plan file "
-                             "([[positions]] with euler_deg = [r, p, y] or a 3x3 matrix, and dwell; docs/calibration.md)")
+                             "([[positions]] with euler_deg = [r, p, y] or a 3x3 matrix, and dwell; docs/calibration.md); "
+                             "--method kf: continuous (whole turns about each axis) or six (the positions joined by turns)")
     parser.add_argument("--dwell", type=positive_float, default=None,
                         help=f"dwell per position [s] (a preset plan: default {DEFAULT_DWELL:g}; a plan file: for the "
                              "positions that give none); a whole number of the 0.005 s sample period")
@@ -60,6 +76,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-form", choices=("increment", "rate"), default="increment",
                         help="the log's samples: increments [rad, m/s] per sample (default) or rates [rad/s, m/s²]")
     parser.add_argument("--threads", type=nonneg_int, default=0, help="C++ threads (0 = all cores)")
+    parser.add_argument("--method", choices=METHODS, default="ls",
+                        help="ls: the least squares of segment means (default); kf: the systematic calibration, the "
+                             "21-state aided filter with zero-velocity updates on a continuous plan (--plan continuous|six)")
+    parser.add_argument("--rate", type=positive_float, default=None, metavar="DEG/S",
+                        help=f"--method kf: the turn rate [deg/s] (default {DEFAULT_RATE_DEG:g})")
     parser.add_argument("--require-perigee", type=positive_float, default=None, metavar="KM",
                         help="search the shortest plan meeting 3σ h_perigee <= KM (with --require-inclination)")
     parser.add_argument("--require-inclination", type=positive_float, default=None, metavar="DEG",
@@ -85,6 +106,11 @@ def validate(args: argparse.Namespace) -> None:
     imu = sensor_set(args.imu, "--imu")
     args.gyro, args.accel = params_from_state(imu["gyro"]), params_from_state(imu["accel"])
     args.site, args.fixture_errors, args.plan_obj, args.layouts = calibration.Site(), None, None, None
+    if args.method == "kf":
+        _validate_kf(args, dt)
+        return
+    if args.rate is not None:
+        raise ArgumentError("--rate", "only with --method kf (a rate table's rate is in its plan file)")
     if args.search and args.log is not None:
         raise ArgumentError("--log", "not with the shortest-plan search")
     if args.search:
@@ -116,6 +142,47 @@ def validate(args: argparse.Namespace) -> None:
     except ValueError as exc:
         raise ArgumentError("--plan", f"{path}: {exc}") from None
     _read_log(args, dt)
+
+
+def _validate_kf(args: argparse.Namespace, dt: float) -> None:
+    """--method kf: a continuous preset plan, none of the least-squares options."""
+    args.log_samples = None
+    for given, flag in ((args.search, "--require-perigee/--require-inclination"), (args.log is not None, "--log")):
+        if given:
+            raise ArgumentError(flag.split("/")[0], "not with --method kf")
+    if args.plan not in KF_PLANS:
+        raise ArgumentError("--plan", f"--method kf needs a continuous plan: {' or '.join(KF_PLANS)}, got {args.plan!r}")
+    if args.plan == "continuous" and args.dwell is not None:
+        raise ArgumentError("--dwell", "not with --plan continuous (it never pauses)")
+    rate = math.radians(DEFAULT_RATE_DEG if args.rate is None else args.rate)
+    args.plan_obj = KF_PLANS[args.plan](DEFAULT_DWELL if args.dwell is None else args.dwell, rate)
+    for seg in args.plan_obj.segments:
+        n = seg.duration / dt
+        if abs(n - round(n)) > 1e-6 or round(n) < 1:
+            flag = "--rate" if seg.rate != 0.0 else "--dwell"
+            raise ArgumentError(flag, f"the segment {seg.name!r} lasts {seg.duration:g} s, not a whole number of the "
+                                      f"{dt:g} s sample period")
+
+
+def _run_kf(args: argparse.Namespace, dt: float) -> int:
+    plan = args.plan_obj
+    result = calibration.systematic_calibration(plan, args.gyro, args.accel, args.seed, args.realization, args.site, dt)
+    gyro, accel = calibration.calibrated_systematic(args.gyro, args.accel, plan, args.site, dt, result=result)
+    rows = calibration_flight.systematic_rows(result)
+    md = calibration_flight.systematic_markdown(rows, plan)
+    comment = (f"The sensor set after the systematic calibration {plan.name!r} ({plan.duration:g} s) of the IMU\n"
+               f"{args.imu} (python -m sins calibrate --method kf, seed {args.seed}, realization {args.realization}): "
+               "the\n21-state filter's bias and scale-factor σ; misalignment and noise terms unchanged; every field SI.")
+    toml = calibration_flight.sensor_set_toml(gyro, accel, dt, comment)
+    out = make_output_dir(args.out, "--out")
+    write_csv(out / "systematic.csv", rows)
+    with atomic_write(out / "systematic.md", "w") as fh:
+        fh.write("# Systematic calibration\n\n" + md)
+    write_text(out / "residual_sensors.toml", toml)
+    print(md)
+    print("calibrate: wrote " + ", ".join(str(out / n) for n in ("systematic.csv", "systematic.md",
+                                                                 "residual_sensors.toml")))
+    return 0
 
 
 def _read_log(args: argparse.Namespace, dt: float) -> None:
@@ -154,6 +221,8 @@ def _write_calibration(out: Path, run, source: str) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     dt = montecarlo.PAPER_T0
+    if args.method == "kf":
+        return _run_kf(args, dt)
     truth = trajectory.launch_vehicle_trajectory(dt=dt)
     if args.search:
         res = calibration_flight.shortest_plan(args.require_perigee * 1e3, math.radians(args.require_inclination),
