@@ -306,3 +306,44 @@ def test_command_method_kf_writes_the_library_result(tmp_path, capsys):
         assert math.isclose(float(x["sigma"]), w["sigma"], rel_tol=1e-9, abs_tol=1e-300)
         assert math.isclose(float(x["error"]), w["error"], rel_tol=1e-9, abs_tol=1e-300)
     assert (out / "systematic.md").read_text().startswith("# Systematic calibration")
+
+
+def test_the_measured_table_of_the_docs():
+    # docs/calibration.md §10's table, recomputed: every printed σ to its printed digits (half a unit
+    # of the last digit, or 5e-3 relative for the 3-4 digit entries; the least squares' 1.9·10⁹ ppm
+    # (an undetermined scale factor) to 5 %).
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "calibration.md").read_text(encoding="utf-8")
+    section = text.split("## 10.", 1)[1]
+    rows = [ln for ln in section.splitlines() if ln.startswith("| ") and (" filter |" in ln or " least squares |" in ln)]
+    assert len(rows) == 6, rows
+    plans = [cal.continuous_rotation(RATE), cal.six_position_sequence(30.0, RATE), cal.six_position_sequence(60.0, RATE)]
+    g, a = sensors()
+    deg_h, ug, ppm = math.radians(1.0) / 3600, 1e-6 * 9.80665, 1e-6
+
+    def numbers(cell: str):
+        out = []
+        for v in cell.split("/"):
+            v = v.strip().replace("·10⁹", "e9")
+            out.append(float(v))
+        return np.array(out)
+
+    for k, plan in enumerate(plans):
+        r = cal.systematic_calibration(plan, g, a, dt=0.01)
+        for row, route in ((rows[2 * k], "filter"), (rows[2 * k + 1], "least squares")):
+            cells = [c.strip() for c in row.strip("|").split("|")]
+            assert cells[1] == route
+            for sensor, p, cols in (("gyro", g, (2, 3)), ("accel", a, (4, 5))):
+                if route == "filter":
+                    sig = r.parameter_sigma(sensor)[:6]
+                else:
+                    sig = cal.residual_covariance(plan, SITE, p, sensor, 0.01, ("bias", "scale_factor")).sigma[:6]
+                unit = deg_h if sensor == "gyro" else ug
+                for c, got in ((cols[0], sig[:3] / unit), (cols[1], sig[3:6] / ppm)):
+                    want = numbers(cells[c])
+                    decimals = [len(re.sub(r"^[^.]*\.?", "", v.strip().split("·")[0])) for v in cells[c].split("/")]
+                    tol = np.maximum(0.5 * 10.0 ** -np.array(decimals, dtype=float), 5e-3 * np.abs(want))
+                    tol = np.where(want > 1e6, 0.05 * want, tol)
+                    assert np.all(np.abs(got - want) <= tol), (plan.name, route, sensor, c, got, want)
