@@ -85,6 +85,7 @@ int use_analysis_functions() {
     (void)&detail::gain_schedule<S, ErrorState15>;
     (void)&aided_replay<S, ErrorState15>;
     (void)&aided_replay<S, ErrorState18>;
+    (void)&aided_replay<S, ErrorState21>;  // the binding's scale_factors=True (the systematic calibration)
     (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
     (void)&closed_loop_guidance<S>;
     (void)&run_closed_loop<S>;
