@@ -1081,7 +1081,9 @@ def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt:
     else :func:`systematic_calibration` with ``options``: seed, fix_rate, sigma_* …); the filter's P
     depends on the data only through the linearisation (the measured increments in Φ), not on the
     realization's errors to first order. The filter's correlations (bias with scale factor, across
-    the triads) are dropped: a SensorErrorParams holds independent σ."""
+    the triads) are dropped: a SensorErrorParams holds independent σ. ValueError naming ``result``
+    when it was computed for another plan, site or ``dt`` (or with ``options``, which only a new run
+    takes)."""
     for name, p in (("gyro", gyro), ("accel", accel)):
         if not isinstance(p, _core.SensorErrorParams):
             raise TypeError(f"{name}: expected a SensorErrorParams, got {type(p).__name__}")
@@ -1089,6 +1091,16 @@ def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt:
         result = systematic_calibration(plan, gyro, accel, site=site, dt=dt, **options)
     elif not isinstance(result, SystematicCalibration):
         raise TypeError(f"result: expected a SystematicCalibration, got {type(result).__name__}")
+    else:
+        site = Site() if site is None else site
+        same = _check_plan(plan) is result.plan or (
+            len(plan) == len(result.plan) and all(
+                a.duration == b.duration and a.rate == b.rate and np.array_equal(a.C_N_S, b.C_N_S)
+                and np.array_equal(a.axis_N, b.axis_N) for a, b in zip(plan.segments, result.plan.segments)))
+        if not same or result.site != site or result.dt != dt or options:
+            raise ValueError(f"result: computed for the plan {result.plan.name!r} at {result.site} and dt = {result.dt!r} "
+                             f"s, not for the plan {plan.name!r} at {site} and dt = {dt!r} s"
+                             + (f" (and options {sorted(options)} apply to a new run only)" if options else ""))
     out = []
     for name, p in (("gyro", gyro), ("accel", accel)):
         q = p.copy()

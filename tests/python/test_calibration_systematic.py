@@ -273,6 +273,11 @@ def test_systematic_calibration_bad_input():
         cal.systematic_calibration(plan, "gyro", a)
     with pytest.raises(TypeError, match="result"):
         cal.calibrated_systematic(g, a, plan, result=object())
+    r = cal.systematic_calibration(plan, g, a, dt=0.01)
+    for kw in ({"plan": cal.continuous_rotation(2 * RATE), "dt": 0.01}, {"plan": plan, "dt": 0.005},
+               {"plan": plan, "dt": 0.01, "fix_rate": 5.0}):
+        with pytest.raises(ValueError, match="result: computed for"):
+            cal.calibrated_systematic(g, a, result=r, **kw)
 
 
 def test_command_method_kf_writes_the_library_result(tmp_path, capsys):
