@@ -352,3 +352,30 @@ def test_the_measured_table_of_the_docs():
                     tol = np.maximum(0.5 * 10.0 ** -np.array(decimals, dtype=float), 5e-3 * np.abs(want))
                     tol = np.where(want > 1e6, 0.05 * want, tol)
                     assert np.all(np.abs(got - want) <= tol), (plan.name, route, sensor, c, got, want)
+
+
+def test_the_residual_set_flies_the_paper_scenario():
+    # calibrated_systematic's set through the flight covariance (the default launch vehicle, 500 s),
+    # the seed paper's Table 1 IMU after the 126 s continuous rotation: the covariance is linear in each
+    # axis' bias variance, P = Σ_i σ_i²·A_i (A_i ⪰ 0), so each bias term's 3-D σ at cutoff shrinks by a
+    # factor between the smallest and the largest σ_i(after)/σ(before) (round-off: 1e-9 slack).
+    gyro, accel = sins.gyro_oius1000mm(0.005), sins.accel_ce1940(0.005)
+    g2, a2 = cal.calibrated_systematic(gyro, accel, cal.continuous_rotation(RATE), dt=0.005)
+    truth = sins.launch_vehicle_trajectory(dt=0.005)
+    for term, before_sigma, after_sigma in (("accel.bias", accel.bias_sigma, a2.bias_sigma),
+                                            ("gyro.bias", gyro.bias_sigma, g2.bias_sigma)):
+        before = sins.covariance(truth, gyro, accel, terms=[term], output_every=50.0)
+        after = sins.covariance(truth, g2, a2, terms=[term], output_every=50.0)
+        for key in ("sigma3d_R", "sigma3d_V"):
+            ratio = getattr(after, key)[-1] / getattr(before, key)[-1]
+            lo, hi = np.min(after_sigma / before_sigma), np.max(after_sigma / before_sigma)
+            assert lo * (1 - 1e-9) <= ratio <= hi * (1 + 1e-9), (term, key, ratio, lo, hi)
+        # docs/calibration.md §10's numbers, to their printed digits
+        want = {"accel.bias": (12189, 43.4), "gyro.bias": (1103, 531)}[term]
+        assert np.allclose([before.sigma3d_R[-1], after.sigma3d_R[-1]], want, rtol=2e-3, atol=0), term
+    # the filter sees a gyro bias through the tilt it leaves, read by the accelerometers: their white
+    # noise ten times lower takes the gyro-bias σ down by more than 4x (measured 5.6x)
+    quiet = accel.copy()
+    quiet.white_noise_density = np.asarray(accel.white_noise_density) / 10
+    r = cal.systematic_calibration(cal.continuous_rotation(RATE), gyro, quiet, dt=0.005)
+    assert np.all(r.sigma[0:3] < g2.bias_sigma / 4), r.sigma[0:3] / g2.bias_sigma
