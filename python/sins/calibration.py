@@ -18,6 +18,12 @@ A rate-table segment turns the IMU about a table axis ``u_N`` at rate Ω:
 ``C_N_S(t) = R(u_N, Ωt)·C_N_S0``, so ``ω_S = C_S_N(t)·ω_ie_N + Ω·u_S`` (``u_S = C_S_N0·u_N``, the IMU at
 the table's centre: no lever arm).
 
+Continuous rotation sequences (:func:`rotation_sequence`: turns about body axes, each segment
+starting where the one before ends) feed the systematic calibration (:func:`systematic_calibration`):
+the 21-state aided filter of ``flight/error_state_filter.hpp`` navigating the IMU at rest on the
+table with zero-velocity and known-position updates; :func:`calibrated_systematic` turns its final σ
+into a sensor set as :func:`calibrated` does for the least squares (docs/calibration.md §10).
+
 The library layer: everything here computes and returns; nothing parses arguments or writes files.
 """
 from __future__ import annotations
