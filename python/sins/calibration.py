@@ -614,8 +614,13 @@ def _gain(plan: Plan, x_means: np.ndarray, cols: np.ndarray, sensor: str) -> np.
     w = np.repeat([s.duration for s in plan.segments], 3)
     Hw = H * np.sqrt(w)[:, None]
     norms = np.linalg.norm(Hw, axis=0)
-    dead = norms == 0
-    Hn = Hw / np.where(dead, 1.0, norms)
+    # A column is dead when its regressor is nowhere above 1e-6 of the plan's largest mean input
+    # (a bias's regressor is 1): whole turns average gravity out of an axis (continuous_rotation
+    # leaves 5e-9 g on the accelerometer's x axis, the site's specific force off the vertical), and
+    # scaling that column to unit norm below would call it observable, with a σ of 10⁹ ppm.
+    scale = np.where(cols < 3, 1.0, np.max(np.linalg.norm(x_means, axis=1)))
+    dead = norms <= 1e-6 * scale * np.sqrt(np.sum(w) / 3.0)
+    Hn = np.where(dead, 0.0, Hw / np.where(dead, 1.0, norms))  # a dead column counts as none
     _, s, Vt = np.linalg.svd(Hn, full_matrices=True)
     s = np.concatenate([s, np.zeros(Hn.shape[1] - len(s))])
     null = Vt[s <= 1e-9 * max(s.max(), 1e-300)]

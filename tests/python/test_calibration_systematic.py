@@ -315,8 +315,9 @@ def test_command_method_kf_writes_the_library_result(tmp_path, capsys):
 
 def test_the_measured_table_of_the_docs():
     # docs/calibration.md §10's table, recomputed: every printed σ to its printed digits (half a unit
-    # of the last digit, or 5e-3 relative for the 3-4 digit entries; the least squares' 1.9·10⁹ ppm
-    # (an undetermined scale factor) to 5 %).
+    # of the last digit, or 5e-3 relative for the 3-4 digit entries); a "refused: NAME" cell: the least
+    # squares raises, naming NAME (continuous_rotation's accelerometer x scale factor, whose segment
+    # means average gravity out).
     import re
     from pathlib import Path
 
@@ -341,6 +342,12 @@ def test_the_measured_table_of_the_docs():
             cells = [c.strip() for c in row.strip("|").split("|")]
             assert cells[1] == route
             for sensor, p, cols in (("gyro", g, (2, 3)), ("accel", a, (4, 5))):
+                if cells[cols[0]].startswith("refused: "):
+                    name = cells[cols[0]].removeprefix("refused: ")
+                    assert route == "least squares" and cells[cols[1]] == cells[cols[0]]
+                    with pytest.raises(ValueError, match=re.escape(f"{sensor} parameters {name} ")):
+                        cal.residual_covariance(plan, SITE, p, sensor, 0.01, ("bias", "scale_factor"))
+                    continue
                 if route == "filter":
                     sig = r.parameter_sigma(sensor)[:6]
                 else:
@@ -350,7 +357,6 @@ def test_the_measured_table_of_the_docs():
                     want = numbers(cells[c])
                     decimals = [len(re.sub(r"^[^.]*\.?", "", v.strip().split("·")[0])) for v in cells[c].split("/")]
                     tol = np.maximum(0.5 * 10.0 ** -np.array(decimals, dtype=float), 5e-3 * np.abs(want))
-                    tol = np.where(want > 1e6, 0.05 * want, tol)
                     assert np.all(np.abs(got - want) <= tol), (plan.name, route, sensor, c, got, want)
 
 
