@@ -3,7 +3,9 @@ realization, fault injection as data, and the pacing loop (docs/hil.md, issue 29
 
 Library layer (docs/architecture.md): nothing here parses arguments or prints; the only sockets it
 opens are the ones it is asked for: the UDP sender (:func:`udp_sender`) and the solution receiver
-(:func:`udp_receiver`). It writes a file only when given its path (:func:`plot_loop_errors`).
+(:func:`udp_receiver`), and the pseudo-terminal of :class:`PtyStream` (the byte stream, with its
+deframer :class:`StreamDecoder`: docs/hil.md §9). It writes a file only when given its path
+(:func:`plot_loop_errors`).
 
 The frame ``sins48`` (48 bytes, little-endian, no padding)
 ---------------------------------------------------------
@@ -50,7 +52,9 @@ since the previous solution, uint32 CRC-32 of bytes 0–103. :func:`decode_solut
 from __future__ import annotations
 
 import math
+import os
 import random
+import select
 import socket
 import struct
 import time
@@ -75,7 +79,8 @@ __all__ = [
     "GNSS_FAULT_KINDS", "GNSS_SYNC", "GNSS_FRAME_SIZE", "GNSS_STATUS_POSITION", "GNSS_STATUS_VELOCITY", "GnssFrame",
     "encode_gnss_frame", "decode_gnss_frame", "gnss_frames_from_fixes", "gnss_frames_from_realization",
     "gnss_faults_by_fix", "SOLUTION_FORMATS", "SOLUTION108_SYNC", "SOLUTION108_SIZE", "LOOP_FAULT_FLAGS",
-    "fault_flag_names",
+    "fault_flag_names", "STREAM_SYNCS", "UART_BITS_PER_BYTE", "Deframed", "StreamDecoder", "deframe", "garbage_bytes",
+    "stream_load", "uart_sends", "PtyStream", "STREAM_FAULT_KINDS",
 ]
 
 #: Frame formats known to :func:`encode_frame` (``python -m sins emulate --format``).
@@ -332,8 +337,11 @@ def _jumped(fr: GnssFrame, metres: float) -> GnssFrame:
 # ---- faults, as data ---------------------------------------------------------------------------
 #: Fault kinds: drop (not sent), duplicate (sent twice, same bytes), late (sent ``value`` s after
 #: its slot), freeze (this and the next ``value`` − 1 frames carry the payload of the frame before,
-#: with their own counter, tag and a valid CRC), crc (one payload bit flipped after the CRC).
-FAULT_KINDS = ("drop", "duplicate", "late", "freeze", "crc")
+#: with their own counter, tag and a valid CRC), crc (one payload bit flipped after the CRC), and
+#: on a byte stream only (docs/hil.md §9) garbage (``value`` random bytes, default 16, before the frame).
+FAULT_KINDS = ("drop", "duplicate", "late", "freeze", "crc", "garbage")
+#: The faults that exist on a byte stream only (a datagram has no bytes between frames).
+STREAM_FAULT_KINDS = ("garbage",)
 #: Faults of the GNSS frames (``KIND@FIX[:VALUE]``, FIX the fix counter): gnss_drop (not sent),
 #: gnss_crc (one bit of r_E x flipped after the CRC), gnss_jump (r_E moved ``value`` m, default 100,
 #: along the local vertical before encoding: a valid frame with a grossly wrong position).
@@ -344,7 +352,7 @@ GNSS_FAULT_KINDS = ("gnss_drop", "gnss_crc", "gnss_jump")
 class Fault:
     """A fault at frame ``frame`` (or at the frame whose interval contains ``time`` [s] since the
     truth's start, when ``frame`` is None); ``value``: the delay [s] of ``late``, the length
-    [frames] of ``freeze``."""
+    [frames] of ``freeze``, the byte count of ``garbage``."""
 
     kind: str
     frame: int | None = None
@@ -357,7 +365,7 @@ class Fault:
         return int(math.floor(float(self.time) * 1e9 / period_ns))  # type: ignore[arg-type]
 
 
-_DEFAULT_VALUE = {"late": 0.002, "freeze": 10, "gnss_jump": 100.0}
+_DEFAULT_VALUE = {"late": 0.002, "freeze": 10, "gnss_jump": 100.0, "garbage": 16}
 
 
 def parse_fault(text: str) -> Fault:
@@ -390,9 +398,10 @@ def parse_fault(text: str) -> Fault:
             value = float(value_text)
         except ValueError:
             value = math.nan
-        ok = value > 0 and math.isfinite(value) and (kind != "freeze" or value == int(value))
+        ok = value > 0 and math.isfinite(value) and (kind not in ("freeze", "garbage") or value == int(value))
         if not ok:
-            what = {"freeze": "a whole number of frames", "gnss_jump": "a distance [m]"}.get(kind, "a delay [s]")
+            what = {"freeze": "a whole number of frames", "gnss_jump": "a distance [m]",
+                    "garbage": "a whole number of bytes"}.get(kind, "a delay [s]")
             raise ValueError(f"fault: {kind}'s :VALUE must be {what} > 0, got {text!r}")
     elif kind in _DEFAULT_VALUE:
         value = float(_DEFAULT_VALUE[kind])
@@ -403,7 +412,8 @@ def parse_fault(text: str) -> Fault:
 class Send:
     """One datagram of the schedule: frame ``index`` (its counter), ``offset_ns`` after the stream's
     start, the ``data``, the ``fault`` label ('' when clean) and the ``kind`` ('imu' for a sins48
-    frame, 'gnss' for a sinsgnss frame, whose ``index`` is the fix counter)."""
+    frame, 'gnss' for a sinsgnss frame, whose ``index`` is the fix counter, 'garbage' for the bytes
+    of a garbage fault)."""
 
     index: int
     offset_ns: int
@@ -432,7 +442,7 @@ def faults_by_frame(faults: Iterable[Fault], period_ns: int, n: int) -> dict[int
 
 
 def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = (),
-             gnss: tuple[Sequence[GnssFrame], Any] | None = None) -> list[Send]:
+             gnss: tuple[Sequence[GnssFrame], Any] | None = None, seed: int = 0) -> list[Send]:
     """The datagrams of ``frames`` with ``faults`` applied, in sending order: frame k at offset
     tag_k − tag_0 (its time tag from the first frame's: k·T for a uniform truth, without rounding the
     period to the nanosecond; ``period_ns`` only places a fault given by time) — a duplicate right
@@ -441,7 +451,8 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
     each sent at its arrival tag − tag_0, before the IMU frames of the same offset (a fix arriving
     at the end of frame k's interval precedes frame k, so that a loop applying fixes at the end of
     an update interval applies it there: the aided Monte Carlo's "at or after its arrival"), with
-    the GNSS faults applied.
+    the GNSS faults applied. ``garbage@k:N``: N bytes (:func:`garbage_bytes` of ``seed``, k, N) sent
+    at frame k's offset before it (a Send of kind 'garbage'; for a byte stream, docs/hil.md §9).
     ValueError naming ``fault`` for a frame or fix outside the stream or two faults on one."""
     faults = list(faults)
     n = len(frames)
@@ -464,6 +475,9 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
         offset = int(fr.time_ns) - int(frames[0].time_ns)
         if f is None or f.kind == "freeze":
             out.append((offset, 0, Send(k, offset, data, label)))
+        elif f.kind == "garbage":
+            out.append((offset, -2, Send(k, offset, garbage_bytes(seed, k, int(f.value or 1)), "garbage", "garbage")))
+            out.append((offset, 0, Send(k, offset, data)))
         elif f.kind == "drop":
             continue
         elif f.kind == "duplicate":
@@ -575,6 +589,225 @@ def random_overshoot_clock(seed: int, max_overshoot_ns: int, tick_ns: int = 1_00
 
 
 
+# ---- the byte stream: deframing, UART pacing, the pseudo-terminal (docs/hil.md §9) -------------
+#: The sync words a deframer hunts for, as they are on the wire, with the frame length each says.
+_IMU_SYNC_BYTES, _GNSS_SYNC_BYTES = struct.pack("<I", SYNC), struct.pack("<I", GNSS_SYNC)
+STREAM_SYNCS = {_IMU_SYNC_BYTES: ("imu", FRAME_SIZE), _GNSS_SYNC_BYTES: ("gnss", GNSS_FRAME_SIZE)}
+#: Bits on the line per byte with 8N1 framing (a start bit, 8 data bits, a stop bit).
+UART_BITS_PER_BYTE = 10
+
+
+@dataclass(frozen=True)
+class Deframed:
+    """One whole frame found in a byte stream by :class:`StreamDecoder`: its ``kind`` ('imu' for
+    sins48, 'gnss' for sinsgnss), its ``data`` (the frame's bytes, CRC verified), the ``offset`` of
+    its first byte in the stream, and ``skipped``/``bad_crc``: the bytes discarded since the previous
+    frame (0 when the stream was in sync) and, of them, the sync candidates whose CRC failed."""
+
+    kind: str
+    data: bytes
+    offset: int
+    skipped: int = 0
+    bad_crc: int = 0
+
+    @property
+    def frame(self) -> Frame | GnssFrame:
+        """The decoded :class:`Frame` or :class:`GnssFrame`."""
+        return decode_frame(self.data) if self.kind == "imu" else decode_gnss_frame(self.data)
+
+
+class StreamDecoder:
+    """The deframer of a serial-like byte stream of sins48 and sinsgnss frames (docs/hil.md §9):
+    :meth:`feed` it chunks of any size, split anywhere; it returns the whole frames found so far, in
+    order. The resync policy, a UART receiver's (and ``Deframer`` in flight_loop.cpp's, byte for byte):
+
+    1. *hunt*: find the first sync word (sins48 ``ISHL`` or sinsgnss ``GNSS``) in the bytes not yet
+       used; every byte before it is skipped (the last 3 bytes are kept while no sync is found: a sync
+       word may straddle two reads);
+    2. *length by kind*: the sync word says the frame's length (48 or 124 bytes); wait for that many;
+    3. *CRC*: verified, the frame is yielded and the hunt resumes after its last byte (so bytes inside
+       a good frame are never searched); failed, *one* byte (the sync's first) is skipped, counted in
+       ``bad_crc``, and the hunt resumes at the next byte — so a frame hidden behind a false sync in
+       line noise is still found, and a corrupted frame costs exactly its own bytes.
+
+    ``skipped`` counts every byte not part of a yielded frame (garbage, a corrupted frame's bytes,
+    and with :meth:`finish` a partial frame at the end); ``bad_crc`` the CRC failures; ``frames``
+    the frames yielded. No frame is yielded twice and none is reordered."""
+
+    def __init__(self) -> None:
+        self._buf = bytearray()
+        self._base = 0  # stream offset of self._buf[0]
+        self._skip = 0  # bytes skipped since the previous frame
+        self._bad = 0
+        self.skipped = 0
+        self.bad_crc = 0
+        self.frames = 0
+
+    def _discard(self, n: int) -> None:
+        del self._buf[:n]
+        self._base += n
+        self._skip += n
+        self.skipped += n
+
+    def feed(self, chunk: bytes) -> list[Deframed]:
+        """The frames completed by ``chunk`` (bytes of the stream that follow the previous chunk)."""
+        self._buf += chunk
+        out: list[Deframed] = []
+        while True:
+            i = self._buf.find(_IMU_SYNC_BYTES)
+            j = self._buf.find(_GNSS_SYNC_BYTES, 0, len(self._buf) if i < 0 else i + 3)  # only before i
+            first = min(k for k in (i, j, len(self._buf)) if k >= 0)
+            if first == len(self._buf):  # 1: no sync here; keep what may be the start of one
+                self._discard(max(0, len(self._buf) - 3))
+                return out
+            self._discard(first)
+            kind, size = STREAM_SYNCS[bytes(self._buf[:4])]
+            if len(self._buf) < size:  # 2: wait for the rest
+                return out
+            data = bytes(self._buf[:size])
+            try:  # 3: the frame's own decoder (size and sync hold here: it is the CRC)
+                (decode_frame if kind == "imu" else decode_gnss_frame)(data)
+            except ValueError:  # one byte, and hunt again
+                self._bad += 1
+                self.bad_crc += 1
+                self._discard(1)
+                continue
+            out.append(Deframed(kind, data, self._base, self._skip, self._bad))
+            del self._buf[:size]
+            self._base += size
+            self._skip = self._bad = 0
+            self.frames += 1
+
+    def finish(self) -> int:
+        """End of stream: the bytes left (a partial frame, or a tail of garbage) are skipped;
+        returns how many."""
+        n = len(self._buf)
+        self._discard(n)
+        return n
+
+
+def deframe(data: bytes, chunks: Iterable[int] | None = None) -> tuple[list[Deframed], StreamDecoder]:
+    """All the frames of a whole byte stream ``data`` (fed in pieces of the sizes ``chunks``, the
+    rest in one, when given) and the :class:`StreamDecoder`, finished, with its counts."""
+    dec = StreamDecoder()
+    out: list[Deframed] = []
+    pos = 0
+    for n in chunks or ():
+        out.extend(dec.feed(data[pos:pos + n]))
+        pos += n
+    out.extend(dec.feed(data[pos:]))
+    dec.finish()
+    return out, dec
+
+
+def garbage_bytes(seed: int, frame: int, n: int) -> bytes:
+    """The ``n`` bytes of ``garbage@frame:n`` (uniform, keyed by (``seed``, ``frame``): the same
+    bytes for the same keys)."""
+    return np.random.default_rng((int(seed), int(frame))).integers(0, 256, int(n), dtype=np.uint8).tobytes()
+
+
+def stream_load(rate_hz: float, gnss_rate_hz: float | None = None) -> float:
+    """The bytes per second of a stream of sins48 frames at ``rate_hz`` and sinsgnss frames at
+    ``gnss_rate_hz`` [Hz]; × :data:`UART_BITS_PER_BYTE` it is the lowest baud that carries it."""
+    return float(rate_hz) * FRAME_SIZE + float(gnss_rate_hz or 0.0) * GNSS_FRAME_SIZE
+
+
+def uart_sends(sends: Sequence[Send], baud: int, chunk_bytes: int = 1) -> list[Send]:
+    """``sends`` as a UART at ``baud`` (8N1: :data:`UART_BITS_PER_BYTE` bits a byte) delivers them:
+    byte j starts on the line at max(its frame's offset, the end of byte j − 1) and is received when
+    its stop bit ends, T_b = 10/``baud`` s later; the bytes go in pieces of ``chunk_bytes``, each at
+    the time its last byte is received [ns, rounded], with the send's index, fault and kind. A burst
+    faster than the line (a duplicate, garbage, a fix) queues, as in a UART's FIFO."""
+    if baud <= 0 or chunk_bytes < 1:
+        raise ValueError(f"baud, chunk_bytes: must be > 0, got {baud}, {chunk_bytes}")
+    bit_ns = 1e9 * UART_BITS_PER_BYTE / float(baud)  # one byte's time on the line
+    out: list[Send] = []
+    free = -math.inf  # when the line is free again [ns]
+    for s in sends:
+        start = max(float(s.offset_ns), free)
+        for i in range(0, len(s.data), chunk_bytes):
+            piece = s.data[i:i + chunk_bytes]
+            done = start + (i + len(piece)) * bit_ns
+            out.append(Send(s.index, int(round(done)), piece, s.fault, s.kind))
+        free = start + len(s.data) * bit_ns
+    return out
+
+
+class PtyStream:
+    """The master side of a pseudo-terminal pair, for a serial-like stream (docs/hil.md §9): the
+    slave is set raw (``tty.setraw``: 8 bits, no echo, no line editing or CR/LF mapping) and
+    :attr:`path` names it (``/dev/pts/N``) for the reader to open. :meth:`wait_for_reader` waits
+    until a process has it open (the master polls POLLHUP until then, as socat's ``wait-slave``),
+    then opens it once more itself and sets it raw again before anything is written (and holds it,
+    so that :meth:`close` sees when the reader has taken every byte). :meth:`write` writes every byte or
+    raises OSError (after ``timeout`` s with the reader not reading); :meth:`close` first lets the
+    reader take what is buffered (a pty's hangup discards it). POSIX only."""
+
+    def __init__(self, timeout: float = 5.0) -> None:
+        import fcntl  # POSIX only: imported here so that the rest of sins.hil imports everywhere
+        import termios
+        import tty
+
+        self._tty, self._fcntl, self._termios = tty, fcntl, termios
+        self.timeout = float(timeout)
+        self.master, slave = os.openpty()
+        self.path = os.ttyname(slave)
+        tty.setraw(slave)
+        os.close(slave)  # until a reader opens it, the master sees POLLHUP
+        os.set_blocking(self.master, False)
+        self._held = -1
+
+    def wait_for_reader(self, timeout: float, poll_s: float = 0.005) -> bool:
+        """True once a process has the slave open (within ``timeout`` s), the line raw again."""
+        p = select.poll()
+        p.register(self.master, select.POLLOUT)
+        end = time.monotonic() + float(timeout)
+        while True:
+            ev = dict(p.poll(0)).get(self.master, 0)
+            if ev and not ev & select.POLLHUP:
+                self._held = os.open(self.path, os.O_RDWR | os.O_NOCTTY)
+                self._tty.setraw(self._held)
+                return True
+            if time.monotonic() >= end:
+                return False
+            time.sleep(poll_s)
+
+    def write(self, data: bytes) -> None:
+        view = memoryview(data)
+        p = select.poll()
+        p.register(self.master, select.POLLOUT)
+        while view:
+            if not p.poll(int(self.timeout * 1000)):
+                raise TimeoutError(f"pty {self.path}: the reader took nothing for {self.timeout:g} s")
+            try:
+                n = os.write(self.master, view)
+            except BlockingIOError:
+                continue
+            view = view[n:]
+
+    def close(self, drain_timeout: float = 1.0) -> None:
+        """Wait (up to ``drain_timeout`` s) until the reader has taken every byte, then close both ends."""
+        if self._held >= 0:
+            end = time.monotonic() + float(drain_timeout)
+            buf = bytearray(4)
+            empty = 0  # twice, 20 ms apart: bytes still in the kernel's flip buffer show only once pushed
+            while time.monotonic() < end and empty < 2:
+                self._fcntl.ioctl(self._held, self._termios.FIONREAD, buf)
+                empty = empty + 1 if struct.unpack("i", buf)[0] == 0 else 0
+                time.sleep(0.02)
+            os.close(self._held)
+            self._held = -1
+        if self.master >= 0:
+            os.close(self.master)
+            self.master = -1
+
+    def __enter__(self) -> "PtyStream":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close(0.0 if exc[0] is not None else self.timeout)
+
+
 # ---- closing the loop: the returned solution ---------------------------------------------------
 #: Solution messages :func:`decode_solution` reads; the reference loop sends the last.
 SOLUTION_FORMATS = ("sinsnav100", "sinsnav108")
@@ -585,9 +818,10 @@ SOLUTION108_SIZE = 108
 #: The fault flags of sinsnav108, bit i for name i: what the loop reported since the previous
 #: solution (docs/hil.md §6): bad_frame (size/sync/crc of a sins48 frame), drop (held), duplicate,
 #: out_of_order, late, frozen, saturated, bad_gnss_frame (gnss_size/gnss_sync/gnss_crc),
-#: gnss_rejected (χ² gate), gnss_out_of_sequence (refused by the filter's latency check).
+#: gnss_rejected (χ² gate), gnss_out_of_sequence (refused by the filter's latency check), resync
+#: (bytes skipped by the byte-stream deframer, docs/hil.md §9).
 LOOP_FAULT_FLAGS = ("bad_frame", "drop", "duplicate", "out_of_order", "late", "frozen", "saturated", "bad_gnss_frame",
-                    "gnss_rejected", "gnss_out_of_sequence")
+                    "gnss_rejected", "gnss_out_of_sequence", "resync")
 _SOLUTION = struct.Struct("<II11d")
 _SOLUTION108 = struct.Struct("<II11dII")
 assert _SOLUTION.size + _CRC.size == SOLUTION_SIZE

@@ -900,3 +900,100 @@ def test_without_aided_gnss_frames_are_checked_counted_and_leave_the_sins_alone(
     _, nav = _nav_rows(r.stdout)
     off = _offline(truth, np.array([f.dtheta_S for f in frames[:n]]), np.array([f.dv_S for f in frames[:n]]))
     np.testing.assert_array_equal(nav, np.column_stack([off["t"][1:], off["R_B"][1:], off["V_B"][1:], off["q_B_S"][1:]]))
+
+# ---- the serial-like byte stream (docs/hil.md §9) ----------------------------------------------
+def _no_sync(b: bytes) -> bool:
+    return b"ISHL" not in b and b"GNSS" not in b
+
+
+def _noise(rng, n):
+    while True:  # line noise without an accidental sync word, so that its expected counts are exact
+        b = rng.integers(0, 256, n, dtype=np.uint8).tobytes()
+        if _no_sync(b):
+            return b
+
+
+def _garbled_stream(frames):
+    """A byte stream of 30 sins48 frames and one sinsgnss frame with, inserted: noise before frame 0,
+    noise holding a false sins48 sync before frame 10 and a false sinsgnss sync before 12, and frame 15
+    with one payload bit flipped after its CRC. Returns the stream, the good frames' (bytes, offset,
+    bytes skipped before it, false syncs before it), the noise inserted [bytes] and the false syncs."""
+    rng = np.random.default_rng(11)
+    g = hil.encode_gnss_frame(hil.GnssFrame(3, 25_000_000, 3, (6378137.0, 1.0, 2.0), (0.5, 0.0, -0.5),
+                                            (3.0,) * 3, (0.1,) * 3))
+    pieces = []  # (bytes, good?, noise bytes, false syncs)
+    pieces.append((_noise(rng, 7), False, 7, 0))
+    for k, f in enumerate(frames[:30]):
+        b = hil.encode_frame(f)
+        assert _no_sync(b[4:])  # a frame's own bytes hold no second sync word (so the counts are exact)
+        if k == 10:
+            pieces.append((_noise(rng, 3) + b"ISHL" + _noise(rng, 10), False, 17, 1))
+        if k == 12:
+            pieces.append((b"GNSS" + _noise(rng, 5), False, 9, 1))
+        if k == 15:
+            bad = bytearray(b)
+            bad[30] ^= 0x04
+            pieces.append((bytes(bad), False, 0, 0))
+            continue
+        pieces.append((b, True, 0, 0))
+        if k == 5:
+            pieces.append((g, True, 0, 0))
+    stream, good, pos, skip, false_syncs = b"", [], 0, 0, 0
+    for b, ok, _, fs in pieces:
+        if ok:
+            good.append((b, pos, skip))
+            skip = 0
+        else:
+            skip += len(b)
+        false_syncs += fs
+        stream += b
+        pos += len(b)
+    return stream, good, sum(p[2] for p in pieces), false_syncs
+
+
+def test_stream_decoder_finds_every_good_frame_through_noise_splits_and_a_bad_crc(frames):
+    stream, good, noise, false_syncs = _garbled_stream(frames)
+    out, dec = hil.deframe(stream)
+    assert [d.data for d in out] == [b for b, _, _ in good]  # exactly the good frames, in order
+    assert [d.offset for d in out] == [o for _, o, _ in good]
+    assert [d.skipped for d in out] == [s for _, _, s in good]  # each resync's bytes, before its frame
+    assert [d.kind for d in out].count("gnss") == 1 and out[6].frame.counter == 3
+    # every byte skipped is noise or the corrupted frame's: the noise plus 48
+    assert dec.skipped == noise + hil.FRAME_SIZE == len(stream) - sum(len(b) for b, _, _ in good)
+    # a CRC failure per false sync and one for the corrupted frame (the hunt moves one byte each time)
+    assert dec.bad_crc == false_syncs + 1 and sum(d.bad_crc for d in out) == dec.bad_crc
+    assert out[16].skipped == hil.FRAME_SIZE and out[16].frame.counter == 16  # frame 15 lost, 16 found
+    # split at every byte boundary, and fed one byte at a time: the same frames, offsets and counts
+    for p in range(len(stream) + 1):
+        again, d2 = hil.deframe(stream, [p])
+        assert again == out and (d2.skipped, d2.bad_crc) == (dec.skipped, dec.bad_crc), p
+    bytewise, d3 = hil.deframe(stream, [1] * len(stream))
+    assert bytewise == out and d3.skipped == dec.skipped
+    # a partial frame at the end is skipped by finish(), counted
+    tail, d4 = hil.deframe(stream + hil.encode_frame(frames[40])[:20])
+    assert tail == out and d4.skipped == dec.skipped + 20
+
+
+def test_garbage_fault_and_the_uart_timing_of_a_byte_stream(frames):
+    sends = hil.schedule(frames[:10], T_NS, [hil.parse_fault("garbage@4:9"), hil.parse_fault("duplicate@7")], seed=5)
+    assert [(s.index, s.kind) for s in sends][3:6] == [(3, "imu"), (4, "garbage"), (4, "imu")]
+    assert sends[4].data == hil.garbage_bytes(5, 4, 9) and len(sends[4].data) == 9 and sends[4].offset_ns == 4 * T_NS
+    assert hil.garbage_bytes(5, 4, 9) != hil.garbage_bytes(6, 4, 9)  # keyed by the seed
+    with pytest.raises(ValueError, match="garbage's :VALUE must be a whole number of bytes"):
+        hil.parse_fault("garbage@3:2.5")
+    baud = 115200
+    byte_ns = 1e9 * 10 / baud  # 8N1: 10 bits a byte
+    wire = hil.uart_sends(sends, baud, chunk_bytes=1)
+    assert b"".join(w.data for w in wire) == b"".join(s.data for s in sends) and len(wire) == sum(len(s.data) for s in sends)
+    # frame 0's last byte is received 48 byte-times after its slot; each byte one byte-time after the previous
+    assert wire[47].offset_ns == round(48 * byte_ns) and wire[0].offset_ns == round(byte_ns)
+    # the garbage queues frame 4 behind it; the duplicate of 7 follows the original back to back
+    ends = np.cumsum([len(s.data) for s in sends]) - 1
+    end = {(s.index, s.kind, i): wire[e].offset_ns for i, (s, e) in enumerate(zip(sends, ends))}
+    assert end[(4, "imu", 5)] == round(4 * T_NS + (9 + 48) * byte_ns)
+    assert end[(7, "imu", 9)] == round(7 * T_NS + 96 * byte_ns)
+    # two frames (8.3 ms of line) in a 5 ms slot: 8 and 9 queue behind them, back to back
+    assert end[(8, "imu", 10)] == round(7 * T_NS + 144 * byte_ns) and end[(9, "imu", 11)] == round(7 * T_NS + 192 * byte_ns)
+    assert end[(3, "imu", 3)] == round(3 * T_NS + 48 * byte_ns)  # before: each frame 48 byte-times after its slot
+    assert [len(w.data) for w in hil.uart_sends(sends[:1], baud, chunk_bytes=20)] == [20, 20, 8]
+    assert hil.stream_load(200.0, 5.0) == 200 * 48 + 5 * 124
