@@ -2,15 +2,17 @@
 // reads `sins48` IMU frames (48 bytes, little-endian: sync, counter, ns time tag, status, Δθ and
 // Δv as int32 with LSBs 2^-31 rad and 2^-26 m/s, CRC-32) and, interleaved on the same socket or in
 // the same file, `sinsgnss` GNSS frames (124 bytes: sync, counter, ns tag of validity, status,
-// r_E, v_E, σ_r, σ_v as doubles, CRC-32; docs/hil.md §8) from a UDP socket or from a file of
-// frames, checks them (size, sync, CRC, counter gaps, repeats, frozen payload, lateness), runs
-// sins::Mechanization<double> on the increments — or, with --aided, sins::ErrorStateFilter<double>
-// (the mechanization with the GNSS-aided error-state filter beside it) — and prints (and
-// optionally sends over UDP) its navigation solution every --every frames (--send: as a binary
-// `sinsnav108` datagram, below). It is meant to be copied into flight software.
+// r_E, v_E, σ_r, σ_v as doubles, CRC-32; docs/hil.md §8) from a UDP socket, from a file of
+// frames, or as a serial-like byte stream from a tty, pseudo-terminal, pipe or file (--serial:
+// deframed with resynchronisation, docs/hil.md §9), checks them (size, sync, CRC, counter gaps,
+// repeats, frozen payload, lateness), runs sins::Mechanization<double> on the increments — or,
+// with --aided, sins::ErrorStateFilter<double> (the mechanization with the GNSS-aided error-state
+// filter beside it) — and prints (and optionally sends over UDP) its navigation solution every
+// --every frames (--send: as a binary `sinsnav108` datagram, below). It is meant to be copied into
+// flight software.
 //
-//   flight_loop (--file FRAMES.bin | --udp [HOST:]PORT) --init t,qw,qx,qy,qz,Vx,Vy,Vz,Rx,Ry,Rz
-//               [--every N] [--send HOST:PORT] [--frames N] [--idle-timeout S] [--late-us US]
+//   flight_loop (--file FRAMES.bin | --udp [HOST:]PORT | --serial PATH)
+//               --init t,qw,qx,qy,qz,Vx,Vy,Vz,Rx,Ry,Rz [--every N] [--send HOST:PORT] [--frames N] [--idle-timeout S] [--late-us US]
 //               [--max-hold N]
 //               [--aided --site LAT,LON,AZIMUTH,EPOCH --gyro BIAS,WHITE,RRW --accel BIAS,WHITE,RRW
 //                [--sigma0 R,V,ATT]]
@@ -32,16 +34,28 @@
 // (χ²), and feeds the correction back (reset included): the aided Monte Carlo's rule
 // (aided_monte_carlo.hpp), the arrival being the datagram's place in the stream.
 //
+// --serial PATH (docs/hil.md §9): the path is opened O_RDONLY|O_NOCTTY and, if it is a tty (a
+// serial port, the slave of `python -m sins emulate --pty`), set raw (cfmakeraw, VMIN 1, VTIME 0;
+// the speed is left as the port has it: `stty -F PATH 115200`); the bytes go through Deframer
+// (below): hunt for a sync word, the length its kind says, the CRC verified by decode /
+// decode_gnss, one byte skipped on a failure. The frames found then go through on_datagram exactly
+// as a file's or a socket's (a tty's or pipe's arrival time is the read that completed the frame);
+// the stream ends at end of file, on a hangup, or after --idle-timeout s without a byte.
+//
 // Output (stdout, one line each; the numbers with %.17g so that they read back bit for bit):
 //   fault <kind> frame=<k> [...]   kind: size, sync, crc, drop, duplicate, out_of_order, late,
 //                                  frozen, saturated, step; gnss_size, gnss_sync, gnss_crc,
 //                                  gnss_rejected, gnss_out_of_sequence, gnss_invalid,
 //                                  gnss_overflow, gnss_update (k: the fix counter for gnss_*)
+//   fault resync skipped=<n> bad_crc=<m> at=<k>   (--serial) n bytes skipped before the next
+//                                  good frame (or the end), m of them sync candidates whose CRC
+//                                  failed; k the counter after the last good sins48 frame (0 first)
 //   nav <k> <t> <R_B x y z> <V_B x y z> <q_B_S w x y z>
 //   cov <k> <P of δR_B: xx xy xz yy yz zz>     (--aided, after each nav line) [m²]
 //   gnss frame=<i> t=<validity> at=<state time> nis=<NIS> dim=<3|6>   (--aided, a fix applied)
 //   gnss_summary frames=<n> applied=<n> rejected=<n> bad=<n> out_of_sequence=<n> ignored=<n>
 //                                  (when GNSS frames came or --aided)
+//   stream_summary bytes=<n> frames=<n> skipped=<n> bad_crc=<n> resyncs=<n>   (--serial)
 //   summary frames=<good> held=<n> rejected=<n> duplicate=<n> out_of_order=<n> late=<n> frozen=<n>
 //
 // Fault policy (docs/hil.md §4):
@@ -53,8 +67,9 @@
 //   --max-hold (default 50) ends the run with exit code 3;
 // - a counter equal to the last one is a duplicate (discarded); a counter below it arrives after
 //   its slot was held: reported out_of_order and discarded;
-// - UDP only: a frame received more than --late-us (default: half a frame period) after the slot
-//   its tag implies (first frame's arrival + tag difference) is reported late and used;
+// - UDP and --serial from a tty or a pipe (not a regular file): a frame received more than
+//   --late-us (default: half a frame period) after the slot its tag implies (first frame's arrival
+//   + tag difference) is reported late and used;
 // - a payload (all six words) equal to the previous frame's is reported frozen at the first
 //   repeat of a run and used (at these LSBs a live sensor's noise never repeats a word);
 // - status bits 0/1 (Δθ/Δv saturated) are reported and the frame is used;
@@ -67,10 +82,14 @@
 // allocates nothing and throws nothing: fixed buffers and fixed-size Eigen types, sins::Status
 // returns, snprintf into a stack buffer and stdout given a static buffer (setvbuf) before the loop.
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/time.h>
+#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -194,6 +213,86 @@ inline FrameError decode_gnss(const std::uint8_t* p, std::size_t n, GnssFrame& g
   return FrameError::ok;
 }
 
+/// The byte-stream deframer of docs/hil.md §9 (sins.hil.StreamDecoder's policy, byte for byte):
+/// 1. hunt for the first sync word (sins48 or sinsgnss) in the unused bytes, skipping those before
+///    it (the last 3 kept while none is found: a sync word may straddle two reads);
+/// 2. the sync word says the length (48 or 124 bytes): wait for that many;
+/// 3. the frame checked by decode / decode_gnss: good, it is returned and the hunt resumes after its
+///    last byte; a CRC failure skips one byte (counted in bad_crc) and the hunt resumes at the next.
+/// A fixed buffer: no heap, no exceptions.
+class Deframer {
+ public:
+  static constexpr std::size_t kCapacity = 4096;
+  struct Skipped {
+    long bytes{0}, bad_crc{0};
+  };
+  /// Where the next read goes (the unused bytes moved to the front first); call room() after it.
+  std::uint8_t* space() noexcept {
+    if (begin_ > 0) {
+      std::memmove(buf_, buf_ + begin_, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    return buf_ + end_;
+  }
+  std::size_t room() const noexcept { return kCapacity - end_; }
+  void commit(std::size_t n) noexcept {
+    end_ += n;
+    bytes_ += long(n);
+  }
+  /// The next whole frame with a good CRC in the bytes so far (valid until space() is called).
+  bool next(const std::uint8_t** frame, std::size_t* size) noexcept {
+    for (;;) {
+      std::size_t i = begin_;
+      while (i + 4 <= end_ && u32(buf_ + i) != kSync && u32(buf_ + i) != kGnssSync) ++i;
+      skip(i - begin_);                 // 1
+      if (i + 4 > end_) return false;   // no sync word yet
+      const bool gnss = u32(buf_ + i) == kGnssSync;
+      const std::size_t n = gnss ? kGnssFrameSize : kFrameSize;
+      if (end_ - i < n) return false;   // 2
+      const bool good = gnss ? decode_gnss(buf_ + i, n, gnss_) == FrameError::ok
+                             : decode(buf_ + i, n, frame_) == FrameError::ok;
+      if (!good) {                      // 3
+        ++pending_.bad_crc;
+        ++bad_crc_;
+        skip(1);
+        continue;
+      }
+      *frame = buf_ + i;
+      *size = n;
+      begin_ = i + n;
+      ++frames_;
+      return true;
+    }
+  }
+  /// End of stream: the bytes left (a partial frame, a tail of garbage) are skipped.
+  void finish() noexcept { skip(end_ - begin_); }
+  /// The bytes skipped (and the CRC failures among them) since the previous take().
+  Skipped take() noexcept {
+    const Skipped s = pending_;
+    pending_ = Skipped{};
+    return s;
+  }
+  bool skipping() const noexcept { return pending_.bytes > 0; }
+  long bytes() const noexcept { return bytes_; }
+  long frames() const noexcept { return frames_; }
+  long skipped() const noexcept { return skipped_; }
+  long bad_crc() const noexcept { return bad_crc_; }
+
+ private:
+  void skip(std::size_t n) noexcept {
+    begin_ += n;
+    pending_.bytes += long(n);
+    skipped_ += long(n);
+  }
+  std::uint8_t buf_[kCapacity]{};
+  std::size_t begin_{0}, end_{0};
+  Frame frame_{};
+  GnssFrame gnss_{};
+  Skipped pending_{};
+  long bytes_{0}, frames_{0}, skipped_{0}, bad_crc_{0};
+};
+
 // The solution message `sinsnav108` (docs/hil.md §6; sins.hil.decode_solution): 108 bytes,
 // little-endian: sync 0x324E4853 ("SHN2"), the counter of the frame just stepped (uint32), then
 // eleven IEEE-754 doubles t, R_B x y z, V_B x y z, q_B_S w x y z (the base frame B of
@@ -214,6 +313,7 @@ enum FaultFlag : std::uint32_t {
   kFaultBadGnss = 1u << 7,
   kFaultGnssRejected = 1u << 8,
   kFaultGnssOutOfSequence = 1u << 9,
+  kFaultResync = 1u << 10,
 };
 
 inline void put_u32(std::uint8_t* p, std::uint32_t v) noexcept {
@@ -240,6 +340,7 @@ inline void encode_solution(std::uint32_t k, const sins::NavState<double>& x, st
 struct Options {
   const char* file{nullptr};
   const char* udp{nullptr};
+  const char* serial{nullptr};
   const char* send{nullptr};
   long every{20};
   long frames{0};  // 0: until the end of the file / the idle timeout
@@ -278,6 +379,7 @@ class Output {
 struct Counts {
   long good{0}, held{0}, rejected{0}, duplicate{0}, out_of_order{0}, late{0}, frozen{0};
   long gnss{0}, gnss_applied{0}, gnss_rejected{0}, gnss_bad{0}, gnss_out_of_sequence{0}, gnss_ignored{0};
+  long resyncs{0};
 };
 
 using Filter = sins::ErrorStateFilter<double>;
@@ -425,6 +527,22 @@ class FlightLoop {
     fx.has_position = (g.status & kGnssStatusPosition) != 0;
     fx.has_velocity = (g.status & kGnssStatusVelocity) != 0;
     return 0;
+  }
+
+  /// Bytes the deframer skipped before the next frame (or the end): one fault line (docs/hil.md §9).
+  void on_resync(const Deframer::Skipped& s) noexcept {
+    ++counts_.resyncs;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "fault resync skipped=%ld bad_crc=%ld at=%" PRIu32 "\n", s.bytes, s.bad_crc,
+                  have_last_ ? last_.counter + 1u : 0u);
+    fault(kFaultResync, buf);
+  }
+
+  void stream_summary(const Deframer& d) noexcept {
+    char buf[192];
+    std::snprintf(buf, sizeof buf, "stream_summary bytes=%ld frames=%ld skipped=%ld bad_crc=%ld resyncs=%ld\n",
+                  d.bytes(), d.frames(), d.skipped(), d.bad_crc(), counts_.resyncs);
+    out_.line(buf);
   }
 
   void summary() noexcept {
@@ -622,6 +740,77 @@ int usage(const char* why) {
   return 2;
 }
 
+/// --serial PATH (docs/hil.md §9): the byte stream through the Deframer into loop.on_datagram.
+/// Returns the loop's exit code, or -1 when the path is refused (one line on stderr).
+int read_serial(const Options& o, FlightLoop& loop) noexcept {
+  const int fd = ::open(o.serial, O_RDONLY | O_NOCTTY);
+  if (fd < 0) {
+    std::fprintf(stderr, "flight_loop: error: --serial: cannot open %s: %s\n", o.serial, std::strerror(errno));
+    return -1;
+  }
+  struct stat st {};
+  const bool timed = ::fstat(fd, &st) == 0 && !S_ISREG(st.st_mode);  // a tty or a pipe: arrivals are times
+  if (::isatty(fd)) {
+    termios t{};
+    if (::tcgetattr(fd, &t) != 0) {
+      std::fprintf(stderr, "flight_loop: error: --serial: cannot read the modes of %s: %s\n", o.serial,
+                   std::strerror(errno));
+      ::close(fd);
+      return -1;
+    }
+    ::cfmakeraw(&t);  // 8 bits, no parity, no echo, no line editing, no CR/LF mapping
+    t.c_cflag |= CREAD | CLOCAL;
+    t.c_cc[VMIN] = 1;
+    t.c_cc[VTIME] = 0;
+    if (::tcsetattr(fd, TCSANOW, &t) != 0) {
+      std::fprintf(stderr, "flight_loop: error: --serial: cannot set %s raw: %s\n", o.serial, std::strerror(errno));
+      ::close(fd);
+      return -1;
+    }
+  }
+  static Deframer deframer;  // static: its buffer off the stack
+  const int idle_ms = int(o.idle_timeout * 1000.0);
+  int rc = 0;
+  bool done = false;
+  while (!done) {
+    if (timed) {
+      pollfd p{fd, POLLIN, 0};
+      const int r = ::poll(&p, 1, idle_ms);
+      if (r == 0) break;  // idle: the stream has ended
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        break;
+      }
+    }
+    std::uint8_t* dst = deframer.space();
+    const ssize_t n = ::read(fd, dst, deframer.room());
+    if (n == 0) break;  // end of file, or a pipe's writer gone
+    if (n < 0) {
+      if (errno == EINTR || errno == EAGAIN) continue;
+      break;  // EIO: the pseudo-terminal's master closed (the emulator is done)
+    }
+    deframer.commit(std::size_t(n));
+    const std::int64_t arrival = timed ? monotonic_ns() : -1;
+    const std::uint8_t* frame = nullptr;
+    std::size_t size = 0;
+    while (deframer.next(&frame, &size)) {
+      if (deframer.skipping()) loop.on_resync(deframer.take());
+      rc = loop.on_datagram(frame, size, arrival);
+      if (rc != 0 || (o.frames > 0 && loop.frames_seen() >= o.frames)) {
+        done = true;
+        break;
+      }
+    }
+  }
+  if (!done) {
+    deframer.finish();
+    if (deframer.skipping()) loop.on_resync(deframer.take());
+  }
+  ::close(fd);
+  loop.stream_summary(deframer);
+  return rc;
+}
+
 }  // namespace hil
 
 int main(int argc, char** argv) {
@@ -640,6 +829,7 @@ int main(int argc, char** argv) {
     double x = 0;
     if (!std::strcmp(a, "--file")) o.file = v;
     else if (!std::strcmp(a, "--udp")) o.udp = v;
+    else if (!std::strcmp(a, "--serial")) o.serial = v;
     else if (!std::strcmp(a, "--send")) o.send = v;
     else if (!std::strcmp(a, "--every")) {
       if (!parse_long(v, &o.every) || o.every < 1) return usage("--every: expected an integer >= 1");
@@ -672,7 +862,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if ((o.file == nullptr) == (o.udp == nullptr)) return usage("give one of --file FRAMES.bin or --udp [HOST:]PORT");
+  if ((o.file != nullptr) + (o.udp != nullptr) + (o.serial != nullptr) != 1)
+    return usage("give one of --file FRAMES.bin, --udp [HOST:]PORT or --serial PATH");
   if (!have_init) return usage("--init: the initial state is required");
   if (o.aided && !(o.have_site && o.have_gyro && o.have_accel))
     return usage("--aided: needs --site, --gyro and --accel (the filter's base frame and IMU model)");
@@ -715,6 +906,9 @@ int main(int argc, char** argv) {
       if (rc != 0 || (o.frames > 0 && loop.frames_seen() >= o.frames)) break;
     }
     std::fclose(in);
+  } else if (o.serial != nullptr) {
+    rc = read_serial(o, loop);
+    if (rc < 0) return 2;  // the path refused (reported)
   } else {
     sockaddr_storage addr{};
     socklen_t len = 0;

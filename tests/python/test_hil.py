@@ -997,3 +997,52 @@ def test_garbage_fault_and_the_uart_timing_of_a_byte_stream(frames):
     assert end[(3, "imu", 3)] == round(3 * T_NS + 48 * byte_ns)  # before: each frame 48 byte-times after its slot
     assert [len(w.data) for w in hil.uart_sends(sends[:1], baud, chunk_bytes=20)] == [20, 20, 8]
     assert hil.stream_load(200.0, 5.0) == 200 * 48 + 5 * 124
+
+
+def _run_serial(exe, path, truth, every, stdin=None, extra=()):
+    return subprocess.run([str(exe), "--serial", str(path), "--init", _init_arg(truth), "--every", str(every), *extra],
+                          input=stdin, capture_output=True, timeout=60)
+
+
+def test_serial_loop_resyncs_and_navigates_as_the_file_loop_bit_for_bit(flight_loop, frames, truth, tmp_path):
+    faults = [hil.parse_fault(f) for f in ("garbage@40:23", "crc@150", "garbage@151:5", "drop@300")]
+    sends = hil.schedule(frames, T_NS, faults, seed=2)
+    tail = hil.encode_frame(frames[0])[:20]  # a partial frame at the end
+    stream = b"".join(s.data for s in sends) + tail
+    (tmp_path / "stream.bin").write_bytes(stream)
+    (tmp_path / "frames.bin").write_bytes(b"".join(s.data for s in sends if s.kind != "garbage"))
+    ref = _run_loop(flight_loop, tmp_path / "frames.bin", truth, 2)  # the same frames, whole, from --file
+    assert ref.returncode == 0, ref.stderr
+    from_file = _run_serial(flight_loop, tmp_path / "stream.bin", truth, 2)
+    # a pipe: timed reads, so the lateness check runs; a pipe filled at once has no real-time meaning
+    # (a reader descheduled between two reads would find frames "late"), so it is switched off here
+    from_pipe = _run_serial(flight_loop, "/dev/stdin", truth, 2, stdin=stream, extra=["--late-us", "1e12"])
+    for r in (from_file, from_pipe):
+        assert r.returncode == 0, r.stderr
+        out = r.stdout.decode()
+        assert _lines(out, "nav") == _lines(ref.stdout, "nav") and len(_lines(out, "nav")) == N // 2  # as text
+        found = [line for line in out.splitlines() if line.startswith("fault")]
+        # the resyncs: 23 noise bytes before 40; the corrupted 150 (48 bytes, its CRC) and 5 noise bytes
+        # before 151; the 20-byte tail at the end; frame 150 then held as a drop, as the file's crc frame is
+        assert found == ["fault resync skipped=23 bad_crc=0 at=40", "fault resync skipped=53 bad_crc=1 at=150",
+                         "fault drop frame=150", "fault drop frame=300", "fault resync skipped=20 bad_crc=0 at=400"]
+        _, dec = hil.deframe(stream)
+        assert dec.skipped == 23 + hil.FRAME_SIZE + 5 + len(tail) == 96
+        assert out.splitlines()[-2] == f"stream_summary bytes={len(stream)} frames={N - 2} skipped=96 bad_crc=1 resyncs=3"
+        assert out.splitlines()[-1] == "summary frames=398 held=2 rejected=0 duplicate=0 out_of_order=0 late=0 frozen=0"
+    assert [line.split()[1:3] for line in ref.stdout.splitlines() if line.startswith("fault")] == [
+        ["crc", "frame=150"], ["drop", "frame=150"], ["drop", "frame=300"]]
+
+
+def test_a_resync_is_flagged_in_the_next_solution(flight_loop, frames, truth, tmp_path):
+    path = tmp_path / "stream.bin"
+    path.write_bytes(b"".join(s.data for s in hil.schedule(frames[:40], T_NS, [hil.parse_fault("garbage@12:3")])))
+    rx = _listener()
+    try:
+        r = _run_serial(flight_loop, path, truth, 10, extra=["--send", f"127.0.0.1:{rx.getsockname()[1]}"])
+        sols = [hil.decode_solution(rx.recv(2048)) for _ in range(4)]
+    finally:
+        rx.close()
+    assert r.returncode == 0, r.stderr
+    assert [(s.counter, hil.fault_flag_names(s.fault_flags), s.fault_count) for s in sols] == [
+        (9, "", 0), (19, "resync", 1), (29, "", 0), (39, "", 0)]
