@@ -3,7 +3,9 @@ frames of a realization against the offline corrupted increments after the docum
 each fault kind as the frames it makes, the pacing loop on a fake clock (deadlines k·T exactly, no
 drift), the command's bad inputs and a loopback run, and the reference flight loop
 (examples/cpp/flight_loop.cpp) compiled and run on a file of frames: every injected fault found
-by its frame number, and its solution equal bit for bit to the offline SINS on the same increments.
+by its frame number, and its solution equal bit for bit to the offline SINS on the same increments;
+the byte stream (§9): the deframer through noise, every split and a bad CRC, the UART timing, the
+loop's --serial on a file, a pipe and the emulator's pseudo-terminal against its --file run.
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ import shutil
 import socket
 import struct
 import subprocess
+import sys
 import threading
 import zlib
 from pathlib import Path
@@ -901,6 +904,7 @@ def test_without_aided_gnss_frames_are_checked_counted_and_leave_the_sins_alone(
     off = _offline(truth, np.array([f.dtheta_S for f in frames[:n]]), np.array([f.dv_S for f in frames[:n]]))
     np.testing.assert_array_equal(nav, np.column_stack([off["t"][1:], off["R_B"][1:], off["V_B"][1:], off["q_B_S"][1:]]))
 
+
 # ---- the serial-like byte stream (docs/hil.md §9) ----------------------------------------------
 def _no_sync(b: bytes) -> bool:
     return b"ISHL" not in b and b"GNSS" not in b
@@ -1046,3 +1050,66 @@ def test_a_resync_is_flagged_in_the_next_solution(flight_loop, frames, truth, tm
     assert r.returncode == 0, r.stderr
     assert [(s.counter, hil.fault_flag_names(s.fault_flags), s.fault_count) for s in sols] == [
         (9, "", 0), (19, "resync", 1), (29, "", 0), (39, "", 0)]
+
+
+def test_emulate_on_a_pty_feeds_the_serial_loop_as_a_file_would(flight_loop, tmp_path):
+    if not hasattr(os, "openpty") or not Path("/dev/ptmx").exists():
+        pytest.skip("no pseudo-terminals here")
+    n = 300
+    tr = _small_truth(tmp_path / "tr.npz", dt=0.001, n=n)
+    init = "0,1,0,0,0,0,0,0,0,6371000,0"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(sins.__file__).parents[1]),
+                                                        os.environ.get("PYTHONPATH", "")])}
+    emu = subprocess.Popen([sys.executable, "-m", "sins", "emulate", "--pty", "--rate", "1000", "--truth", str(tr),
+                            "--imu", "tactical_mems", "--seed", "4", "--realization", "2", "--baud", "921600",
+                            "--fault", "garbage@100:20", "--fault", "crc@200", "--record", str(tmp_path / "rec")],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        path = emu.stdout.readline().strip()
+        assert path.startswith("/dev/"), emu.stderr.read()
+        loop = subprocess.run([str(flight_loop), "--serial", path, "--init", init, "--every", "2", "--idle-timeout",
+                               "10"], capture_output=True, text=True, timeout=60)
+        out, err = emu.communicate(timeout=60)
+    finally:
+        if emu.poll() is None:
+            emu.kill()
+    assert emu.returncode == 0 and loop.returncode == 0, (err, loop.stderr)
+    assert f"301 writes ({n} frames, 2 faults) to {path} at 921600 baud" in out  # the garbage is one write
+    imu = sins.commands.common.sensor_set("tactical_mems", "--imu")
+    frames = hil.frames_from_realization(sins.trajectory.load_npz(tr), sins.sensors.params_from_state(imu["gyro"]),
+                                         sins.sensors.params_from_state(imu["accel"]), 4, 2)
+    ref_path = tmp_path / "frames.bin"
+    ref_path.write_bytes(b"".join(s.data for s in hil.schedule(frames, 1_000_000, [hil.parse_fault("crc@200")])))
+    ref = subprocess.run([str(flight_loop), "--file", str(ref_path), "--init", init, "--every", "2"],
+                         capture_output=True, text=True, timeout=60)
+    assert _lines(loop.stdout, "nav") == _lines(ref.stdout, "nav") and len(_lines(ref.stdout, "nav")) == n // 2
+    faults = [line for line in loop.stdout.splitlines() if line.startswith("fault") and "late" not in line]
+    assert faults == ["fault resync skipped=20 bad_crc=0 at=100", "fault resync skipped=48 bad_crc=1 at=200",
+                      "fault drop frame=200"]
+    rows = (tmp_path / "rec.csv").read_text().splitlines()
+    assert len(rows) == 1 + 301 and sum(",garbage," in r for r in rows) == 1
+
+
+def test_bad_serial_and_pty_options_are_one_line_exit_2(flight_loop, truth, tmp_path, capsys):
+    tr = _small_truth(tmp_path / "tr.npz")
+    base = ["emulate", "--rate", "1000", "--truth", str(tr)]
+    _one_line_exit_2(base + ["--pty", "--to", "127.0.0.1:9"], tmp_path, capsys, "not allowed with")
+    _one_line_exit_2(base + ["--pty", "--baud", "9600"], tmp_path, capsys,
+                     "--baud: 9600 baud carries 960 bytes/s (8N1), the stream needs 48000 (1000 Hz x 48 bytes): "
+                     "give at least 480000")
+    _one_line_exit_2(base + ["--to", "127.0.0.1:9", "--baud", "921600"], tmp_path, capsys, "--baud: applies with --pty")
+    _one_line_exit_2(base + ["--to", "127.0.0.1:9", "--fault", "garbage@3"], tmp_path, capsys,
+                     "--fault: garbage applies with --pty only")
+    _one_line_exit_2(base + ["--pty", "--bind", "127.0.0.1:0"], tmp_path, capsys, "--bind: applies with --to only")
+    _one_line_exit_2(base + ["--to", "127.0.0.1:9", "--pty-timeout", "1"], tmp_path, capsys,
+                     "--pty-timeout: applies with --pty only")
+    if Path("/dev/ptmx").exists():  # no reader: the path printed, then one line naming --pty
+        rc = main(base + ["--pty", "--pty-timeout", "0.2", "--record", str(tmp_path / "r.csv")])
+        out, err = capsys.readouterr()
+        assert rc == 2 and len(out.splitlines()) == 1 and out.startswith("/dev/"), (out, err)
+        assert err.strip() == f"sins emulate: error: --pty: no reader opened {out.strip()} within --pty-timeout 0.2 s"
+        assert not (tmp_path / "r.csv").exists()
+    _loop_exit_2(flight_loop, ["--serial", str(tmp_path / "missing"), "--init", _init_arg(truth)],
+                 f"--serial: cannot open {tmp_path / 'missing'}: No such file or directory")
+    _loop_exit_2(flight_loop, ["--serial", str(tr), "--file", str(tr), "--init", _init_arg(truth)],
+                 "give one of --file FRAMES.bin, --udp [HOST:]PORT or --serial PATH")

@@ -5,8 +5,8 @@ The command layer (docs/architecture.md, layer 7).
 Commands: paper (the seed paper's reproduction, the main job), study (a trade study from one TOML
 file, docs/studies.md), trajectory, montecarlo, budget, truth (a truth from your own poses or
 waypoints, docs/own_trajectories.md), replay (a recorded IMU log on the rotating Earth), calibrate
-(a calibration plan through the flight, docs/calibration.md), emulate (IMU frames over UDP in real
-time for hardware in the loop, docs/hil.md).
+(a calibration plan through the flight, docs/calibration.md), emulate (IMU frames over UDP or a
+pseudo-terminal in real time for hardware in the loop, docs/hil.md).
 
 One module per subcommand, ``sins.commands.<name>``, each ``add_arguments(parser)``, optionally
 ``validate(args)`` (checks across arguments, before any work), and ``run(args)``: parse → call the
@@ -37,7 +37,8 @@ COMMANDS: dict[str, tuple[ModuleType, str]] = {
     "replay": (replay, "navigate a recorded IMU log on the rotating Earth (.npz in lat/lon/height, NED, rpy)"),
     "calibrate": (calibrate, "a calibration plan's residual errors, its sensor set and the flight after it; or the "
                              "shortest plan meeting an injection requirement"),
-    "emulate": (emulate, "stream one realization's IMU frames over UDP in real time, with faults (hardware in the loop)"),
+    "emulate": (emulate, "stream one realization's IMU frames over UDP or a pseudo-terminal in real time, with "
+                         "faults (hardware in the loop)"),
 }
 
 

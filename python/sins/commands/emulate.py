@@ -1,5 +1,6 @@
-"""``python -m sins emulate --to HOST:PORT``: stream one realization's corrupted IMU increments as
-``sins48`` frames over UDP, paced by the monotonic clock at the IMU rate, with faults injected
+"""``python -m sins emulate --to HOST:PORT`` (or ``--pty``): stream one realization's corrupted IMU
+increments as ``sins48`` frames over UDP (or as a serial-like byte stream on a pseudo-terminal,
+docs/hil.md §9), paced by the monotonic clock at the IMU rate, with faults injected
 (:mod:`sins.hil`; docs/hil.md).
 
 One frame per truth sample: ``--rate`` must equal the truth's sample rate 1/T0 (with the built-in
@@ -24,6 +25,10 @@ from .common import (ArgumentError, add_gnss_arguments, gnss_options, input_file
                      positive_float, sensor_set)
 
 
+#: Default of --pty-timeout [s].
+PTY_TIMEOUT = 10.0
+
+
 def _address(text: str) -> tuple[str, int]:
     host, sep, port = text.rpartition(":")
     try:
@@ -44,10 +49,20 @@ def _fault(text: str) -> hil.Fault:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments of ``python -m sins emulate``."""
-    p.add_argument("--to", required=True, type=_address, metavar="HOST:PORT",
-                   help="where the frames go (UDP), e.g. 127.0.0.1:5600 or the flight computer's address")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--to", type=_address, metavar="HOST:PORT",
+                       help="where the frames go (UDP), e.g. 127.0.0.1:5600 or the flight computer's address")
+    where.add_argument("--pty", action="store_true",
+                       help="write the frames as a byte stream to a new pseudo-terminal instead, its device path "
+                            "printed on one line; the stream starts when a reader opens it (docs/hil.md §9)")
     p.add_argument("--bind", type=_address, default=None, metavar="HOST:PORT",
-                   help="local address to send from (default: any, an ephemeral port)")
+                   help="with --to: local address to send from (default: any, an ephemeral port)")
+    p.add_argument("--baud", type=int_at_least(1), default=None, metavar="N",
+                   help="with --pty: deliver the bytes as a UART at N baud would (8N1, N/10 bytes/s); refused when "
+                        "the rate needs more (default: each frame written whole at its time)")
+    p.add_argument("--pty-timeout", type=positive_float, default=None, metavar="S",
+                   help="with --pty: seconds to wait for a reader to open the device, and for it to take what is "
+                        "written (default 10)")
     p.add_argument("--format", choices=hil.FORMATS, default=hil.FORMATS[0],
                    help="frame format (docs/hil.md; default sins48: 48 bytes, fixed-point Δθ/Δv, CRC-32)")
     p.add_argument("--rate", type=positive_float, default=200.0,
@@ -63,7 +78,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"inject a fault (repeatable): KIND one of {', '.join(hil.FAULT_KINDS + hil.GNSS_FAULT_KINDS)}; "
                         "FRAME a frame number or a time like 2.5s (a fix counter for gnss_*); VALUE: late's delay [s] "
                         "(default 0.002), freeze's length [frames] (default 10), gnss_jump's height error [m] "
-                        "(default 100)")
+                        "(default 100), garbage's byte count (default 16; --pty only)")
     p.add_argument("--frames", type=int_at_least(1), default=None, help="stop after this many frames")
     p.add_argument("--duration", type=positive_float, default=None, help="stop after this many seconds of stream")
     p.add_argument("--record", type=output_file(".csv"), default=None, metavar="FILE.csv",
@@ -87,6 +102,18 @@ def validate(args: argparse.Namespace) -> None:
     lo, hi = hil.RATE_RANGE
     if not lo <= args.rate <= hi:
         raise ArgumentError("--rate", f"must be in {lo:g}..{hi:g} Hz, got {args.rate:g}")
+    if args.pty and args.bind is not None:
+        raise ArgumentError("--bind", "applies with --to only (UDP)")
+    if args.pty and args.pty_timeout is None:
+        args.pty_timeout = PTY_TIMEOUT
+    if not args.pty:
+        for name, v in (("--baud", args.baud), ("--pty-timeout", args.pty_timeout)):
+            if v is not None:
+                raise ArgumentError(name, "applies with --pty only (a byte stream)")
+        stream_only = [f.kind for f in args.fault if f.kind in hil.STREAM_FAULT_KINDS]
+        if stream_only:
+            raise ArgumentError("--fault", f"{stream_only[0]} applies with --pty only (a datagram has no bytes "
+                                "between frames)")
     if args.frames is not None and args.duration is not None:
         raise ArgumentError("--duration", "give --frames or --duration, not both")
     imu = sensor_set(args.imu, "--imu")
@@ -147,26 +174,48 @@ def validate(args: argparse.Namespace) -> None:
         except ValueError:
             raise ArgumentError("--gnss-rate", f"the truth {os.fspath(args.truth)!r} has no Earth-referenced base "
                                 "frame to place the fixes in") from None
+    if args.baud is not None:  # docs/hil.md §9: the line must carry the stream (8N1: 10 bits a byte)
+        load = hil.stream_load(args.rate, args.gnss_rate)
+        need = load * hil.UART_BITS_PER_BYTE
+        if need > args.baud:
+            gnss = f" + {args.gnss_rate:g} Hz x {hil.GNSS_FRAME_SIZE} bytes" if args.gnss_rate else ""
+            raise ArgumentError("--baud", f"{args.baud} baud carries {args.baud / hil.UART_BITS_PER_BYTE:g} bytes/s "
+                                f"(8N1), the stream needs {load:g} ({args.rate:g} Hz x {hil.FRAME_SIZE} bytes{gnss}): "
+                                f"give at least {math.ceil(need)}")
 
 
-def run(args: argparse.Namespace) -> int:
-    """Open the socket (before any work: a port in use is refused), build the frames, stream them,
-    write the record."""
+def _open_sink(args: argparse.Namespace) -> tuple[socket.socket | None, hil.PtyStream | None]:
+    """The UDP socket of --to, or the pseudo-terminal of --pty (its path printed at once, so that the
+    reader can open it while the frames are built)."""
+    if args.pty:
+        try:
+            pty = hil.PtyStream(args.pty_timeout)
+        except (OSError, ImportError) as exc:
+            raise ArgumentError("--pty", f"cannot open a pseudo-terminal: {exc}") from None
+        print(pty.path, flush=True)
+        return None, pty
     try:
-        sock = hil.udp_sender(args.to[0], args.to[1], args.bind)
+        return hil.udp_sender(args.to[0], args.to[1], args.bind), None
     except OSError as exc:
         which = "--bind" if args.bind is not None and exc.errno in (errno.EADDRINUSE, errno.EADDRNOTAVAIL, errno.EACCES) else "--to"
         raise ArgumentError(which, f"cannot use {':'.join(map(str, args.bind if which == '--bind' else args.to))}: "
                             f"{exc.strerror or exc}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the socket or the pseudo-terminal (before any work: a port in use is refused), build the
+    frames, stream them (over --pty when a reader has opened it), write the record."""
+    sock, pty = _open_sink(args)
+    sink = pty if pty is not None else sock
     rx = None
     if args.listen is not None:
         try:
             rx = hil.udp_receiver(*args.listen)
         except OSError as exc:
-            sock.close()
+            sink.close()  # type: ignore[union-attr]
             raise ArgumentError("--listen", f"cannot use {args.listen[0]}:{args.listen[1]}: {exc.strerror or exc}") from None
     received: list[bytes] = []
-    with sock:
+    with sink:  # type: ignore[union-attr]
         truth = args.truth_data if args.truth_data is not None else trajectory.launch_vehicle_trajectory(1.0 / args.rate)
         frames = hil.frames_from_realization(truth, args.gyro, args.accel, args.seed, args.realization,
                                              count=args.n_frames)
@@ -179,20 +228,34 @@ def run(args: argparse.Namespace) -> int:
             except ValueError as exc:  # a GNSS setting the simulation refuses (it names the field)
                 raise ArgumentError("--gnss-rate", str(exc)) from None
         try:
-            sends = hil.schedule(frames, period, args.fault, gnss=gnss)
+            sends = hil.schedule(frames, period, args.fault, gnss=gnss, seed=args.seed)
         except ValueError as exc:  # a gnss_* fault on a fix the stream does not have
             raise ArgumentError("--fault", str(exc).removeprefix("fault: ")) from None
+        wire, ends = sends, list(range(len(sends)))  # what pace writes; the index of each send's last piece
+        if args.baud is not None:  # docs/hil.md §9: pieces of at most ~1 ms of line time
+            chunk = max(1, args.baud // (hil.UART_BITS_PER_BYTE * 1000))
+            wire = hil.uart_sends(sends, args.baud, chunk)
+            ends = list(np.cumsum([-(-len(s.data) // chunk) for s in sends]) - 1)
         errors = []
 
         def send(data: bytes) -> None:
-            try:
-                sock.send(data)
-            except ConnectionRefusedError:  # no listener yet (ICMP port unreachable): UDP goes on
-                errors.append(1)
+            if pty is not None:
+                pty.write(data)
+            else:
+                try:
+                    sock.send(data)  # type: ignore[union-attr]
+                except ConnectionRefusedError:  # no listener yet (ICMP port unreachable): UDP goes on
+                    errors.append(1)
             if rx is not None:  # after the send, before waiting for the next deadline
                 hil.drain(rx, received)
 
-        sent = hil.pace(sends, send)
+        if pty is not None and not pty.wait_for_reader(args.pty_timeout):
+            raise ArgumentError("--pty", f"no reader opened {pty.path} within --pty-timeout {args.pty_timeout:g} s")
+        try:
+            pieces = hil.pace(wire, send)
+        except TimeoutError as exc:  # PtyStream.write: the reader stopped taking bytes
+            raise ArgumentError("--pty", str(exc)) from None
+    sent = [pieces[i] for i in ends if i < len(pieces)]
     if rx is not None:
         with rx:
             rx.settimeout(args.linger)
@@ -224,7 +287,9 @@ def run(args: argparse.Namespace) -> int:
                                        "fault": s.fault, "kind": s.kind} for s in sent])
         print(f"record -> {out}")
     fixes = f", {len(gnss[0])} GNSS fixes" if gnss is not None else ""
-    print(f"{len(sent)} datagrams ({args.n_frames} frames, {len(args.fault)} faults{fixes}) to {args.to[0]}:{args.to[1]} at "
+    what, to = ("writes", f"{pty.path}" + (f" at {args.baud} baud" if args.baud else "")) if pty is not None else \
+        ("datagrams", f"{args.to[0]}:{args.to[1]}")
+    print(f"{len(sent)} {what} ({args.n_frames} frames, {len(args.fault)} faults{fixes}) to {to} at "
           f"{args.rate:g} Hz; send time after deadline p50 {np.percentile(late, 50):.0f} us, "
           f"max {late.max():.0f} us" + (f"; {len(errors)} refused by the host" if errors else ""))
     return 0
