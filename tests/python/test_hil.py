@@ -1113,3 +1113,26 @@ def test_bad_serial_and_pty_options_are_one_line_exit_2(flight_loop, truth, tmp_
                  f"--serial: cannot open {tmp_path / 'missing'}: No such file or directory")
     _loop_exit_2(flight_loop, ["--serial", str(tr), "--file", str(tr), "--init", _init_arg(truth)],
                  "give one of --file FRAMES.bin, --udp [HOST:]PORT or --serial PATH")
+
+
+def test_emulate_pty_ends_in_one_line_when_its_reader_stops_reading(tmp_path):
+    if not hasattr(os, "openpty") or not Path("/dev/ptmx").exists():
+        pytest.skip("no pseudo-terminals here")
+    tr = _small_truth(tmp_path / "tr.npz", dt=0.0005, n=4000)  # 192 kB in 2 s: more than a pty buffers
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(sins.__file__).parents[1]),
+                                                        os.environ.get("PYTHONPATH", "")])}
+    emu = subprocess.Popen([sys.executable, "-m", "sins", "emulate", "--pty", "--rate", "2000", "--truth", str(tr),
+                            "--imu", "tactical_mems", "--pty-timeout", "0.5"], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        path = emu.stdout.readline().strip()
+        fd = os.open(path, os.O_RDONLY | os.O_NOCTTY)  # opened (the stream starts), never read
+        try:
+            out, err = emu.communicate(timeout=30)
+        finally:
+            os.close(fd)
+    finally:
+        if emu.poll() is None:
+            emu.kill()
+    assert emu.returncode == 2 and out == "", out
+    assert err.strip() == f"sins emulate: error: --pty: pty {path}: the reader took nothing for 0.5 s"
