@@ -861,18 +861,32 @@ def test_emulate_sends_the_realizations_fixes_by_arrival_over_loopback(truth, tm
     assert sum(r.endswith(",gnss") for r in rows) == 8 and sum(",gnss_crc," in r for r in rows) == 1
 
 
-def test_the_aided_per_frame_path_never_touches_the_heap(compiled, truth, sensors_paper, aided_stream, tmp_path):
+@pytest.fixture(scope="module")
+def heap_shim(tmp_path_factory):
+    """tests/python/heap_calls.c built as an LD_PRELOAD shim: it counts every malloc/calloc/realloc
+    of the process and prints heap_calls=<n> on stderr at exit (glibc)."""
+    gcc = shutil.which("gcc")
+    if gcc is None or platform.libc_ver()[0] != "glibc":
+        pytest.skip("the heap-call shim needs gcc and glibc")
+    shim = tmp_path_factory.mktemp("shim") / "heap_calls.so"
+    r = subprocess.run([gcc, "-O2", "-shared", "-fPIC", str(ROOT / "tests" / "python" / "heap_calls.c"), "-o",
+                        str(shim)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return shim
+
+
+def _heap_calls(r) -> int:
+    return int((r.stderr if isinstance(r.stderr, str) else r.stderr.decode()).strip().splitlines()[-1]
+               .removeprefix("heap_calls="))
+
+
+def test_the_aided_per_frame_path_never_touches_the_heap(compiled, truth, sensors_paper, aided_stream, heap_shim,
+                                                         tmp_path):
     # Every malloc/calloc/realloc of the process counted (an LD_PRELOAD shim, glibc): a run of 400
     # frames with 2 fixes and one of 4 000 with 10 (fix 1 rejected in both) make the same number of
     # calls — the set-up's (fopen's FILE and buffer: 3 here) — so the per-frame path, the filter's
     # time and GNSS updates and the fault lines included, allocates nothing.
-    gcc = shutil.which("gcc")
-    if gcc is None or platform.libc_ver()[0] != "glibc":
-        pytest.skip("the heap-call shim needs gcc and glibc")
-    shim = tmp_path / "heap_calls.so"
-    r = subprocess.run([gcc, "-O2", "-shared", "-fPIC", str(ROOT / "tests" / "python" / "heap_calls.c"), "-o",
-                        str(shim)], capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0, r.stderr
+    shim = heap_shim
     frames, _, _ = aided_stream
     calls = []
     for n in (400, AIDED_N):
@@ -884,7 +898,7 @@ def test_the_aided_per_frame_path_never_touches_the_heap(compiled, truth, sensor
                 *_aided_args(truth, *sensors_paper)]
         r = subprocess.run(argv, capture_output=True, text=True, timeout=60, env={**os.environ, "LD_PRELOAD": str(shim)})
         assert r.returncode == 0 and "fault gnss_rejected frame=1" in r.stdout, r.stderr
-        calls.append(int(r.stderr.strip().splitlines()[-1].removeprefix("heap_calls=")))
+        calls.append(_heap_calls(r))
     assert calls[0] > 0 and calls[0] == calls[1], calls  # the shim counts; the length adds nothing
 
 
@@ -1003,9 +1017,9 @@ def test_garbage_fault_and_the_uart_timing_of_a_byte_stream(frames):
     assert hil.stream_load(200.0, 5.0) == 200 * 48 + 5 * 124
 
 
-def _run_serial(exe, path, truth, every, stdin=None, extra=()):
+def _run_serial(exe, path, truth, every, stdin=None, extra=(), env=None):
     return subprocess.run([str(exe), "--serial", str(path), "--init", _init_arg(truth), "--every", str(every), *extra],
-                          input=stdin, capture_output=True, timeout=60)
+                          input=stdin, capture_output=True, timeout=60, env=env)
 
 
 def test_serial_loop_resyncs_and_navigates_as_the_file_loop_bit_for_bit(flight_loop, frames, truth, tmp_path):
@@ -1136,3 +1150,21 @@ def test_emulate_pty_ends_in_one_line_when_its_reader_stops_reading(tmp_path):
             emu.kill()
     assert emu.returncode == 2 and out == "", out
     assert err.strip() == f"sins emulate: error: --pty: pty {path}: the reader took nothing for 0.5 s"
+
+
+def test_the_serial_per_frame_path_never_touches_the_heap(flight_loop, truth, aided_stream, heap_shim, tmp_path):
+    # As the aided loop's (above): --serial on byte streams of 400 and 4 000 frames, each with noise
+    # every 100 frames and a corrupted frame every 500 (so the hunt, the CRC failures and the resync
+    # lines run), make the same number of heap calls: the deframer and its reports allocate nothing.
+    frames, _, _ = aided_stream
+    calls = []
+    for n in (400, AIDED_N):
+        faults = [hil.parse_fault(f"garbage@{k}:{17 + k % 7}") for k in range(50, n, 100)]
+        faults += [hil.parse_fault(f"crc@{k}") for k in range(300, n, 500)]
+        path = tmp_path / f"s{n}.bin"
+        path.write_bytes(b"".join(s.data for s in hil.schedule(frames[:n], T_NS, faults, seed=3)))
+        r = _run_serial(flight_loop, path, truth, 20, env={**os.environ, "LD_PRELOAD": str(heap_shim)})
+        out = r.stdout.decode()
+        assert r.returncode == 0 and out.count("fault resync") == len(faults), r.stderr
+        calls.append(_heap_calls(r))
+    assert calls[0] > 0 and calls[0] == calls[1], calls
