@@ -11,4 +11,8 @@ target_link_libraries(sins_example_ideal_mode PRIVATE sins::sins)
 if(UNIX)
   add_executable(sins_example_flight_loop flight_loop.cpp)
   target_link_libraries(sins_example_flight_loop PRIVATE sins::sins)
+  # The emulator's C++ pacer (docs/hil.md §3, `python -m sins emulate --pacer cpp`): POSIX sockets
+  # and clocks only, no sins header (it sends the bytes the Python side encoded).
+  add_executable(sins_example_imu_emulator imu_emulator.cpp)
+  target_compile_features(sins_example_imu_emulator PRIVATE cxx_std_17)
 endif()
