@@ -1,11 +1,14 @@
 """Hardware in the loop: the IMU frame that ``python -m sins emulate`` streams, the frames of one
-realization, fault injection as data, and the pacing loop (docs/hil.md, issue 29).
+realization, fault injection as data, and the pacing loop, in Python (:func:`pace`) or handed to
+the C++ pacer (:func:`pace_cpp`) (docs/hil.md, issue 29).
 
 Library layer (docs/architecture.md): nothing here parses arguments or prints; the only sockets it
 opens are the ones it is asked for: the UDP sender (:func:`udp_sender`) and the solution receiver
 (:func:`udp_receiver`), and the pseudo-terminal of :class:`PtyStream` (the byte stream, with its
 deframer :class:`StreamDecoder`: docs/hil.md §9). It writes a file only when given its path
-(:func:`plot_loop_errors`).
+(:func:`plot_loop_errors`; the schedule and record of :func:`pace_cpp`, in the folder it is given)
+and starts a process only when asked: :func:`pace_cpp` runs the compiled pacer
+(examples/cpp/imu_emulator.cpp) it is given.
 
 The frame ``sins48`` (48 bytes, little-endian, no padding)
 ---------------------------------------------------------
@@ -57,15 +60,17 @@ import random
 import select
 import socket
 import struct
+import subprocess
 import time
 import zlib
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
 from . import _core, sensors
-from .io import save_figure
+from .io import atomic_write, save_figure
 from .replay import compare_reference
 from .trajectory import truth_base_frame
 
@@ -80,7 +85,8 @@ __all__ = [
     "encode_gnss_frame", "decode_gnss_frame", "gnss_frames_from_fixes", "gnss_frames_from_realization",
     "gnss_faults_by_fix", "SOLUTION_FORMATS", "SOLUTION108_SYNC", "SOLUTION108_SIZE", "LOOP_FAULT_FLAGS",
     "fault_flag_names", "STREAM_SYNCS", "UART_BITS_PER_BYTE", "Deframed", "StreamDecoder", "deframe", "garbage_bytes",
-    "stream_load", "uart_sends", "PtyStream", "STREAM_FAULT_KINDS",
+    "stream_load", "uart_sends", "PtyStream", "STREAM_FAULT_KINDS", "SCHEDULE_MAGIC", "RECORD_MAGIC", "MAX_DATAGRAM", "encode_schedule", "decode_pacer_record",
+    "pace_cpp", "PACER_EXE",
 ]
 
 #: Frame formats known to :func:`encode_frame` (``python -m sins emulate --format``).
@@ -515,15 +521,18 @@ def schedule(frames: Sequence[Frame], period_ns: int, faults: Iterable[Fault] = 
 # ---- pacing ----------------------------------------------------------------------------------
 @dataclass
 class Sent:
-    """What :func:`pace` did for one datagram: the frame ``index``, its ``deadline_ns`` and the
-    clock's reading ``sent_ns`` just before the send (both on the injected clock), the ``fault``
-    and the ``kind`` ('imu' or 'gnss', as :class:`Send`)."""
+    """What :func:`pace` (or :func:`pace_cpp`) did for one datagram: the frame ``index``, its
+    ``deadline_ns`` and the clock's reading ``sent_ns`` just before the send (both on the injected
+    clock; CLOCK_MONOTONIC for :func:`pace_cpp`), the ``fault``, the ``kind`` ('imu' or 'gnss', as
+    :class:`Send`) and ``error``: the errno of the send as :func:`pace_cpp` records it (0 when it
+    went; :func:`pace` leaves 0, its ``send`` callable handles errors)."""
 
     index: int
     deadline_ns: int
     sent_ns: int
     fault: str = ""
     kind: str = "imu"
+    error: int = 0
 
 
 def pace(sends: Sequence[Send], send: Callable[[bytes], Any], clock: Callable[[], int] = time.monotonic_ns,
@@ -806,6 +815,101 @@ class PtyStream:
 
     def __exit__(self, *exc: Any) -> None:
         self.close(0.0 if exc[0] is not None else self.timeout)
+# ---- the C++ pacer (examples/cpp/imu_emulator.cpp; docs/hil.md §3) ---------------------------
+#: The compiled pacer's name (the CMake target of examples/cpp/imu_emulator.cpp).
+PACER_EXE = "sins_example_imu_emulator"
+SCHEDULE_MAGIC = b"SINSSCH1"
+RECORD_MAGIC = b"SINSREC1"
+#: The largest datagram a schedule holds [bytes] (the largest UDP payload over IPv4).
+MAX_DATAGRAM = 65507
+_FILE_HEADER = struct.Struct("<8sII")   # magic, count, 0
+_SCHEDULE_ENTRY = struct.Struct("<qI")  # offset_ns, length (then the bytes)
+_RECORD_ENTRY = struct.Struct("<qqiI")  # deadline_ns, sent_ns, errno, 0
+_MAX_OFFSET = 2 ** 62
+
+
+def encode_schedule(sends: Sequence[Send]) -> bytes:
+    """The ``sinssched1`` bytes of ``sends`` (docs/hil.md §3, little-endian): "SINSSCH1", uint32
+    n, uint32 0, then per datagram int64 ``offset_ns``, uint32 its length L (1 … :data:`MAX_DATAGRAM`)
+    and its L bytes. What the C++ pacer reads; ValueError naming ``sends[i]``."""
+    if len(sends) >= 2 ** 32:
+        raise ValueError(f"sends: {len(sends)} datagrams, at most 2^32 - 1 in a schedule")
+    parts = [_FILE_HEADER.pack(SCHEDULE_MAGIC, len(sends), 0)]
+    for i, s in enumerate(sends):
+        data = bytes(s.data)
+        if not 1 <= len(data) <= MAX_DATAGRAM:
+            raise ValueError(f"sends[{i}]: {len(data)} bytes, expected 1..{MAX_DATAGRAM}")
+        if not -_MAX_OFFSET <= int(s.offset_ns) <= _MAX_OFFSET:
+            raise ValueError(f"sends[{i}]: offset {s.offset_ns} ns, expected |offset| <= 2^62")
+        parts += [_SCHEDULE_ENTRY.pack(int(s.offset_ns), len(data)), data]
+    return b"".join(parts)
+
+
+def decode_pacer_record(data: bytes, sends: Sequence[Send]) -> list[Sent]:
+    """The :class:`Sent` of each datagram in the C++ pacer's ``sinsrec1`` record ``data`` of the
+    schedule ``sends`` (docs/hil.md §3): "SINSREC1", uint32 m (the datagrams sent, in schedule
+    order), uint32 0, then per datagram int64 deadline_ns, int64 sent_ns (CLOCK_MONOTONIC),
+    int32 errno, uint32 0; index, fault and kind from ``sends``. ValueError naming ``pacer record``."""
+    data = bytes(data)
+    if len(data) < _FILE_HEADER.size:
+        raise ValueError(f"pacer record: {len(data)} bytes, shorter than its {_FILE_HEADER.size}-byte header")
+    magic, m, _ = _FILE_HEADER.unpack_from(data)
+    if magic != RECORD_MAGIC:
+        raise ValueError(f"pacer record: byte 0: magic {magic!r}, expected {RECORD_MAGIC!r}")
+    if m > len(sends):
+        raise ValueError(f"pacer record: byte 8: {m} datagrams sent, the schedule has {len(sends)}")
+    want = _FILE_HEADER.size + m * _RECORD_ENTRY.size
+    if len(data) != want:
+        raise ValueError(f"pacer record: {len(data)} bytes, expected {want} for {m} datagrams")
+    return [Sent(s.index, deadline, sent, s.fault, s.kind, err)
+            for s, (deadline, sent, err, _) in zip(sends, _RECORD_ENTRY.iter_unpack(data[_FILE_HEADER.size:]))]
+
+
+def pace_cpp(sends: Sequence[Send], sock: socket.socket, exe: str | os.PathLike, workdir: str | os.PathLike,
+             spin_ns: int = 200_000, lead_ns: int = 10_000_000, fifo: int | None = None,
+             between: Callable[[], Any] | None = None, poll_s: float = 0.05) -> list[Sent]:
+    """:func:`pace` in C++: the compiled ``exe`` (examples/cpp/imu_emulator.cpp) sends ``sends``
+    on the connected UDP socket ``sock`` (inherited: its file descriptor is passed) at t0 +
+    ``offset_ns`` on CLOCK_MONOTONIC, t0 = its clock at the start + ``lead_ns``, sleeping with
+    clock_nanosleep (absolute) until ``spin_ns`` before each deadline and spinning for the rest;
+    ``fifo``: its SCHED_FIFO priority. The schedule (:func:`encode_schedule`) and the record
+    (:func:`decode_pacer_record`) are files in ``workdir`` (the caller's folder; nothing else is
+    written). ``between`` is called every ``poll_s`` seconds while the pacer runs, and once after
+    (``emulate --listen`` drains the solutions there). Returns one :class:`Sent` per datagram.
+    ValueError with the pacer's one line (it names its option, e.g. ``--fifo``) if it fails."""
+    for name, v in (("spin_ns", spin_ns), ("lead_ns", lead_ns)):
+        if int(v) < 0 or int(v) % 1000:
+            raise ValueError(f"{name}: must be a whole number of microseconds >= 0, got {v} ns")
+    workdir = Path(workdir)
+    schedule_path, record_path = workdir / "schedule.sinssched1", workdir / "record.sinsrec1"
+    with atomic_write(schedule_path, "wb") as fh:
+        fh.write(encode_schedule(sends))
+    fd = sock.fileno()
+    argv = [os.fspath(exe), "--schedule", os.fspath(schedule_path), "--fd", str(fd), "--record",
+            os.fspath(record_path), "--spin-us", str(int(spin_ns) // 1000), "--lead-us", str(int(lead_ns) // 1000)]
+    if fifo is not None:
+        argv += ["--fifo", str(int(fifo))]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, pass_fds=(fd,))
+    try:
+        while True:
+            try:
+                proc.wait(timeout=poll_s if between is not None else None)
+                break
+            except subprocess.TimeoutExpired:
+                between()  # type: ignore[misc]
+        if between is not None:
+            between()
+        err = proc.stderr.read().decode(errors="replace")  # type: ignore[union-attr]
+    finally:
+        if proc.poll() is None:  # interrupted: end the pacer this call started
+            proc.kill()
+            proc.wait()
+        proc.stderr.close()  # type: ignore[union-attr]
+    if proc.returncode != 0:
+        lines = err.strip().splitlines()
+        why = lines[-1].removeprefix("imu_emulator: error: ") if lines else f"exit status {proc.returncode}"
+        raise ValueError(why if proc.returncode == 2 else f"the C++ pacer {os.fspath(exe)!r} failed: {why}")
+    return decode_pacer_record(record_path.read_bytes(), sends)
 
 
 # ---- closing the loop: the returned solution ---------------------------------------------------
