@@ -158,6 +158,12 @@ BAD_INPUTS = [
     ("emulate --to 127.0.0.1:9 --imu bogus", "--imu"),
     ("emulate --to 127.0.0.1:9 --record /proc/forbidden.csv", "--record"),
     ("emulate --to 127.0.0.1:9 --record {tmp}/nonexistent/r.csv", "--record"),
+    ("emulate --to 127.0.0.1:9 --pacer rust", "--pacer"),
+    ("emulate --to 127.0.0.1:9 --pacer cpp --pacer-exe {tmp}/file.txt", "--pacer-exe"),
+    ("emulate --to 127.0.0.1:9 --pacer cpp --fifo 0", "--fifo"),
+    ("emulate --pty --pacer cpp", "--pacer"),
+    ("emulate --to 127.0.0.1:9 --fifo 10", "--fifo"),
+    ("emulate --to 127.0.0.1:9 --spin-us -1", "--spin-us"),
 ]
 
 #: Plan files the calibrate command refuses (text, the key path the one line must name).

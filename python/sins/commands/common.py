@@ -102,6 +102,17 @@ def int_at_least(low: int) -> Callable[[str], int]:
 nonneg_int = int_at_least(0)
 
 
+def int_in(low: int, high: int) -> Callable[[str], int]:
+    """``type=`` for an integer in ``low``..``high`` (e.g. ``emulate --fifo``: ``int_in(1, 99)``)."""
+    def check(text: str) -> int:
+        v = _int(text)
+        if not low <= v <= high:
+            raise argparse.ArgumentTypeError(f"must be an integer in {low}..{high}, got {v}")
+        return v
+    check.__name__ = f"int_in_{low}_{high}"
+    return check
+
+
 def number(text: str, unit: str = "") -> float:
     """``float(text)``, or argparse's "expected a number [unit]" error; the other number types'
     first step."""

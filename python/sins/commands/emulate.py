@@ -7,6 +7,8 @@ One frame per truth sample: ``--rate`` must equal the truth's sample rate 1/T0 (
 launch vehicle, the truth is sampled at 1/``--rate``, so the rate must divide its flight time).
 With ``--gnss-rate`` the realization's GNSS fixes go too, as ``sinsgnss`` frames on the same socket,
 each sent at its arrival (time of validity + ``--gnss-latency``) among the IMU frames.
+With ``--pacer cpp`` the per-frame send loop is the compiled examples/cpp/imu_emulator.cpp
+(:func:`sins.hil.pace_cpp`) instead of :func:`sins.hil.pace`: the same schedule, socket and outputs.
 """
 from __future__ import annotations
 
@@ -14,15 +16,17 @@ import argparse
 import errno
 import math
 import os
+import shutil
 import socket
+import tempfile
 
 import numpy as np
 
 from .. import hil, trajectory
 from ..io import write_csv
 from ..sensors import params_from_state
-from .common import (ArgumentError, add_gnss_arguments, gnss_options, input_file, int_at_least, nonneg_int, output_file,
-                     positive_float, sensor_set)
+from .common import (ArgumentError, add_gnss_arguments, gnss_options, input_file, int_at_least, int_in, nonneg_int,
+                     output_file, positive_float, sensor_set)
 
 
 #: Default of --pty-timeout [s].
@@ -94,11 +98,43 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "with .png)")
     p.add_argument("--linger", type=positive_float, default=0.5,
                    help="with --listen: seconds to keep receiving after the last frame (default 0.5)")
+    p.add_argument("--pacer", choices=("python", "cpp"), default="python",
+                   help="the per-frame send loop: python (sins.hil.pace, the default) or cpp (the compiled "
+                        f"examples/cpp/imu_emulator.cpp, {hil.PACER_EXE}; docs/hil.md §3)")
+    p.add_argument("--pacer-exe", default=None, metavar="PATH",
+                   help=f"with --pacer cpp: the compiled pacer (default: {hil.PACER_EXE} on the PATH)")
+    p.add_argument("--spin-us", type=int_in(0, 1_000_000), default=200, metavar="US",
+                   help="sleep until US microseconds before each deadline, then spin on the clock (default 200)")
+    p.add_argument("--fifo", type=int_in(1, 99), default=None, metavar="PRIO",
+                   help="with --pacer cpp: run the pacer at SCHED_FIFO priority PRIO, 1-99 (needs root, CAP_SYS_NICE "
+                        "or an RLIMIT_RTPRIO; for the Python pacer: chrt -f PRIO python -m sins emulate ...)")
     add_gnss_arguments(p, "also simulate the realization's GNSS fixes (the aided Monte Carlo's draws) and send "
                           "them as sinsgnss frames on the same socket, each at its arrival (docs/hil.md §8)")
 
 
+def _pacer_exe(args: argparse.Namespace) -> str | None:
+    """The compiled pacer's path (``--pacer cpp``), checked before any work; None for the Python pacer."""
+    if args.pacer != "cpp":
+        for option, v in (("--pacer-exe", args.pacer_exe), ("--fifo", args.fifo)):
+            if v is not None:
+                raise ArgumentError(option, "applies with --pacer cpp only")
+        return None
+    if args.pacer_exe is None:
+        found = shutil.which(hil.PACER_EXE)
+        if found is None:
+            raise ArgumentError("--pacer-exe", f"{hil.PACER_EXE} is not on the PATH: build examples/cpp (its target "
+                                f"{hil.PACER_EXE}) and give its path")
+        return found
+    path = os.path.expanduser(args.pacer_exe)
+    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
+        raise ArgumentError("--pacer-exe", f"no executable file at {args.pacer_exe!r}")
+    return path
+
+
 def validate(args: argparse.Namespace) -> None:
+    if args.pty and args.pacer == "cpp":
+        raise ArgumentError("--pacer", "cpp sends UDP datagrams only: with --pty the Python pacer writes the stream")
+    args.pacer_exe = _pacer_exe(args)
     lo, hi = hil.RATE_RANGE
     if not lo <= args.rate <= hi:
         raise ArgumentError("--rate", f"must be in {lo:g}..{hi:g} Hz, got {args.rate:g}")
@@ -231,31 +267,37 @@ def run(args: argparse.Namespace) -> int:
             sends = hil.schedule(frames, period, args.fault, gnss=gnss, seed=args.seed)
         except ValueError as exc:  # a gnss_* fault on a fix the stream does not have
             raise ArgumentError("--fault", str(exc).removeprefix("fault: ")) from None
-        wire, ends = sends, list(range(len(sends)))  # what pace writes; the index of each send's last piece
-        if args.baud is not None:  # docs/hil.md §9: pieces of at most ~1 ms of line time
-            chunk = max(1, args.baud // (hil.UART_BITS_PER_BYTE * 1000))
-            wire = hil.uart_sends(sends, args.baud, chunk)
-            ends = list(np.cumsum([-(-len(s.data) // chunk) for s in sends]) - 1)
-        errors = []
+        errors: list[int] = []
+        if args.pacer_exe is not None:  # the C++ pacer: UDP only (--pty refused in validation)
+            with tempfile.TemporaryDirectory(prefix="sins-emulate-") as work:  # the schedule and record
+                sent = hil.pace_cpp(sends, sock, args.pacer_exe, work, spin_ns=args.spin_us * 1000, fifo=args.fifo,
+                                    between=None if rx is None else (lambda: hil.drain(rx, received)))
+            errors.extend(1 for s in sent if s.error == errno.ECONNREFUSED)  # UDP went on, as below
+        else:
+            wire, ends = sends, list(range(len(sends)))  # what pace writes; the index of each send's last piece
+            if args.baud is not None:  # docs/hil.md §9: pieces of at most ~1 ms of line time
+                chunk = max(1, args.baud // (hil.UART_BITS_PER_BYTE * 1000))
+                wire = hil.uart_sends(sends, args.baud, chunk)
+                ends = list(np.cumsum([-(-len(s.data) // chunk) for s in sends]) - 1)
 
-        def send(data: bytes) -> None:
-            if pty is not None:
-                pty.write(data)
-            else:
-                try:
-                    sock.send(data)  # type: ignore[union-attr]
-                except ConnectionRefusedError:  # no listener yet (ICMP port unreachable): UDP goes on
-                    errors.append(1)
-            if rx is not None:  # after the send, before waiting for the next deadline
-                hil.drain(rx, received)
+            def send(data: bytes) -> None:
+                if pty is not None:
+                    pty.write(data)
+                else:
+                    try:
+                        sock.send(data)  # type: ignore[union-attr]
+                    except ConnectionRefusedError:  # no listener yet (ICMP port unreachable): UDP goes on
+                        errors.append(1)
+                if rx is not None:  # after the send, before waiting for the next deadline
+                    hil.drain(rx, received)
 
-        if pty is not None and not pty.wait_for_reader(args.pty_timeout):
-            raise ArgumentError("--pty", f"no reader opened {pty.path} within --pty-timeout {args.pty_timeout:g} s")
-        try:
-            pieces = hil.pace(wire, send)
-        except TimeoutError as exc:  # PtyStream.write: the reader stopped taking bytes
-            raise ArgumentError("--pty", str(exc)) from None
-    sent = [pieces[i] for i in ends if i < len(pieces)]
+            if pty is not None and not pty.wait_for_reader(args.pty_timeout):
+                raise ArgumentError("--pty", f"no reader opened {pty.path} within --pty-timeout {args.pty_timeout:g} s")
+            try:
+                pieces = hil.pace(wire, send, spin_ns=args.spin_us * 1000)
+            except TimeoutError as exc:  # PtyStream.write: the reader stopped taking bytes
+                raise ArgumentError("--pty", str(exc)) from None
+            sent = [pieces[i] for i in ends if i < len(pieces)]
     if rx is not None:
         with rx:
             rx.settimeout(args.linger)
