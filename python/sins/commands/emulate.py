@@ -106,8 +106,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--spin-us", type=int_in(0, 1_000_000), default=200, metavar="US",
                    help="sleep until US microseconds before each deadline, then spin on the clock (default 200)")
     p.add_argument("--fifo", type=int_in(1, 99), default=None, metavar="PRIO",
-                   help="with --pacer cpp: run the pacer at SCHED_FIFO priority PRIO, 1-99 (needs root, CAP_SYS_NICE "
-                        "or an RLIMIT_RTPRIO; for the Python pacer: chrt -f PRIO python -m sins emulate ...)")
+                   help="with --pacer cpp: run the pacer at SCHED_FIFO priority PRIO, 1-99 (needs CAP_SYS_NICE "
+                        "or an RLIMIT_RTPRIO >= PRIO; for the Python pacer: chrt -f PRIO python -m sins emulate ...)")
     add_gnss_arguments(p, "also simulate the realization's GNSS fixes (the aided Monte Carlo's draws) and send "
                           "them as sinsgnss frames on the same socket, each at its arrival (docs/hil.md §8)")
 
