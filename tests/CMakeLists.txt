@@ -80,7 +80,7 @@ foreach(exe sins_tests sins_lane_tests)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 endforeach()
 # SINS_TEST_CACHE: where the test processes of one ctest run share the default launch scenario
-# (tests/cpp/launch_vehicle_fixture.hpp: computed by the first process that needs it, ≈ 4 s each
+# (tests/cpp/launch_vehicle_fixture.hpp: computed by the first process that needs it, 5.4 s each
 # under ASan otherwise); emptied by every build of the executables, so never older than the code.
 set(_cache ${CMAKE_CURRENT_BINARY_DIR}/fixture_cache)
 foreach(exe sins_tests sins_lane_tests)

@@ -30,7 +30,7 @@ namespace detail {
 
 // A cache of default_launch() shared by the test processes of one ctest run. ctest starts every
 // test case as its own process, and the solve + run costs 0.5 s per process in the release build
-// and ≈ 4 s under ASan + UBSan (≈ 25 processes use it). ctest sets SINS_TEST_CACHE to a directory
+// and 5.4 s under ASan + UBSan (0.33 s read from the file). ctest sets SINS_TEST_CACHE to a directory
 // of the build tree that the build of the test executable empties (tests/CMakeLists.txt), so
 // the file is never older than the code that wrote it; without the variable (the executable run
 // by hand) every process computes its own. The file holds the computed values bit for bit
