@@ -145,18 +145,26 @@ def encode_frame(frame: Frame) -> bytes:
     return body + _CRC.pack(crc32(body))
 
 
+def _checked_fields(data: bytes, what: str, body: struct.Struct, sync_word: int) -> tuple:
+    """The fields of a frame whose ``body`` is followed by its CRC-32, after the checks of §1 in
+    their order (size, then sync, then CRC), each failure a ValueError naming it and ``what``."""
+    data = bytes(data)
+    size = body.size + _CRC.size
+    if len(data) != size:
+        raise ValueError(f"{what}: size {len(data)} bytes, expected {size}")
+    fields = body.unpack_from(data)
+    if fields[0] != sync_word:
+        raise ValueError(f"{what}: sync word 0x{fields[0]:08X}, expected 0x{sync_word:08X}")
+    (crc,) = _CRC.unpack_from(data, body.size)
+    computed = crc32(data[:body.size])
+    if crc != computed:
+        raise ValueError(f"{what} {fields[1]}: CRC 0x{crc:08X} does not match the computed 0x{computed:08X}")
+    return fields
+
+
 def decode_frame(data: bytes) -> Frame:
     """The :class:`Frame` of 48 bytes; ValueError naming what is wrong (``size``, ``sync``, ``CRC``)."""
-    data = bytes(data)
-    if len(data) != FRAME_SIZE:
-        raise ValueError(f"frame: size {len(data)} bytes, expected {FRAME_SIZE}")
-    sync, counter, time_ns, status, *words = _BODY.unpack_from(data)
-    if sync != SYNC:
-        raise ValueError(f"frame: sync word 0x{sync:08X}, expected 0x{SYNC:08X}")
-    (crc,) = _CRC.unpack_from(data, _BODY.size)
-    computed = crc32(data[:_BODY.size])
-    if crc != computed:
-        raise ValueError(f"frame {counter}: CRC 0x{crc:08X} does not match the computed 0x{computed:08X}")
+    sync, counter, time_ns, status, *words = _checked_fields(data, "frame", _BODY, SYNC)
     return Frame(counter, time_ns, status, tuple(words[:3]), tuple(words[3:]))  # type: ignore[arg-type]
 
 
@@ -266,16 +274,7 @@ def encode_gnss_frame(frame: GnssFrame) -> bytes:
 def decode_gnss_frame(data: bytes) -> GnssFrame:
     """The :class:`GnssFrame` of 124 bytes; ValueError naming what is wrong (``size``, ``sync``,
     ``CRC``), as :func:`decode_frame`."""
-    data = bytes(data)
-    if len(data) != GNSS_FRAME_SIZE:
-        raise ValueError(f"gnss frame: size {len(data)} bytes, expected {GNSS_FRAME_SIZE}")
-    sync, counter, time_ns, status, _, *x = _GNSS_BODY.unpack_from(data)
-    if sync != GNSS_SYNC:
-        raise ValueError(f"gnss frame: sync word 0x{sync:08X}, expected 0x{GNSS_SYNC:08X}")
-    (crc,) = _CRC.unpack_from(data, _GNSS_BODY.size)
-    computed = crc32(data[:_GNSS_BODY.size])
-    if crc != computed:
-        raise ValueError(f"gnss frame {counter}: CRC 0x{crc:08X} does not match the computed 0x{computed:08X}")
+    sync, counter, time_ns, status, _, *x = _checked_fields(data, "gnss frame", _GNSS_BODY, GNSS_SYNC)
     return GnssFrame(counter, time_ns, status, tuple(x[0:3]), tuple(x[3:6]), tuple(x[6:9]),  # type: ignore[arg-type]
                      tuple(x[9:12]))  # type: ignore[arg-type]
 

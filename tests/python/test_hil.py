@@ -227,9 +227,8 @@ def _listener():
     return r
 
 
-def test_emulate_streams_the_realization_over_loopback_and_records_it(tmp_path, capsys):
-    tr = _small_truth(tmp_path / "tr.npz")
-    rx = _listener()
+def _receive_in_background(rx: socket.socket) -> tuple[list[bytes], threading.Thread]:
+    """Every datagram rx receives until it times out, appended to the list by a started thread."""
     got: list[bytes] = []
 
     def receive():
@@ -241,6 +240,13 @@ def test_emulate_streams_the_realization_over_loopback_and_records_it(tmp_path, 
 
     th = threading.Thread(target=receive)
     th.start()
+    return got, th
+
+
+def test_emulate_streams_the_realization_over_loopback_and_records_it(tmp_path, capsys):
+    tr = _small_truth(tmp_path / "tr.npz")
+    rx = _listener()
+    got, th = _receive_in_background(rx)
     rc = main(["emulate", "--to", f"127.0.0.1:{rx.getsockname()[1]}", "--rate", "1000", "--truth", str(tr),
                "--imu", "tactical_mems", "--seed", "4", "--realization", "2", "--fault", "drop@10",
                "--fault", "duplicate@20", "--record", str(tmp_path / "rec")])
@@ -311,7 +317,7 @@ def compiled(tmp_path_factory):
                                  "-isystem", "/usr/include/eigen3", str(src), "-o", str(out / k)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for k, src in srcs.items()}
     for k, j in jobs.items():
-        _, err = j.communicate(timeout=300)
+        _, err = j.communicate(timeout=1800)  # a hang guard, not a check: a loaded host compiles slowly
         assert j.returncode == 0, err
     return {k: out / k for k in srcs}
 
@@ -817,17 +823,7 @@ def test_emulate_sends_the_realizations_fixes_by_arrival_over_loopback(truth, tm
                  else np.asarray(v)[:n] if k in ("dtheta_S", "dv_S") else v) for k, v in truth.items()}
     tr = sins.trajectory.save_npz(short, tmp_path / "short.npz")
     rx = _listener()
-    got: list[bytes] = []
-
-    def receive():
-        try:
-            while True:
-                got.append(rx.recv(256))
-        except socket.timeout:
-            pass
-
-    th = threading.Thread(target=receive)
-    th.start()
+    got, th = _receive_in_background(rx)
     rc = main(["emulate", "--to", f"127.0.0.1:{rx.getsockname()[1]}", "--rate", "200", "--truth", str(tr),
                "--seed", "7", "--realization", "3", "--gnss-rate", "5", "--gnss-sigma", "3,0.1", "--gnss-latency",
                "0.05", "--gnss-outage", "0.5,1.0", "--fault", "gnss_crc@6", "--record", str(tmp_path / "rec")])

@@ -41,7 +41,8 @@ def pacer(tmp_path_factory):
     if gxx is None:
         pytest.skip("g++ not found: the C++ pacer is not compiled")
     exe = tmp_path_factory.mktemp("pacer") / "imu_emulator"
-    r = subprocess.run([gxx, *FLAGS, str(SOURCE), "-o", str(exe)], capture_output=True, text=True, timeout=120)
+    # timeout: a hang guard, not a check (a loaded host compiles slowly)
+    r = subprocess.run([gxx, *FLAGS, str(SOURCE), "-o", str(exe)], capture_output=True, text=True, timeout=1800)
     assert r.returncode == 0, r.stderr
     return exe
 
