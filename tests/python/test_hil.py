@@ -419,11 +419,12 @@ def _solutions_of(off, every, n_steps, fault_counts=None):
             for i, k in enumerate(range(every - 1, n_steps, every))]
 
 
-def _run_loop_sending(exe, path, truth, every):
+def _run_sending(argv):
+    """Run a flight loop with --send to a local listener; its result and the solutions it sent."""
     rx = _listener()
     try:
-        r = subprocess.run([str(exe), "--file", str(path), "--init", _init_arg(truth), "--every", str(every),
-                            "--send", f"127.0.0.1:{rx.getsockname()[1]}"], capture_output=True, text=True, timeout=60)
+        r = subprocess.run(argv + ["--send", f"127.0.0.1:{rx.getsockname()[1]}"], capture_output=True, text=True,
+                           timeout=60)
         got = []
         rx.settimeout(0.2)
         try:
@@ -434,6 +435,10 @@ def _run_loop_sending(exe, path, truth, every):
     finally:
         rx.close()
     return r, [hil.decode_solution(b) for b in got]
+
+
+def _run_loop_sending(exe, path, truth, every):
+    return _run_sending([str(exe), "--file", str(path), "--init", _init_arg(truth), "--every", str(every)])
 
 
 def test_returned_solutions_equal_the_offline_sins_bit_for_bit_and_so_do_their_errors(flight_loop, frames, truth,
@@ -634,20 +639,7 @@ def _run_aided(exe, path, truth, sensors, every, send=None):
             *_aided_args(truth, *sensors)]
     if send is None:
         return subprocess.run(argv, capture_output=True, text=True, timeout=60), []
-    rx = _listener()
-    try:
-        r = subprocess.run(argv + ["--send", f"127.0.0.1:{rx.getsockname()[1]}"], capture_output=True, text=True,
-                           timeout=60)
-        got = []
-        rx.settimeout(0.2)
-        try:
-            while True:
-                got.append(rx.recv(2048))
-        except socket.timeout:
-            pass
-    finally:
-        rx.close()
-    return r, [hil.decode_solution(b) for b in got]
+    return _run_sending(argv)
 
 
 def _reference(exe, tmp_path, truth, sensors, frames, gframes, arrival, every, on_arrival=False, chi2_scale=1.0):
