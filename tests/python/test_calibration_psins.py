@@ -7,7 +7,7 @@ own definitions (not from sins' code), takes the static segment means of the rec
 removes the two injected terms sins does not model (the quadratic ``Ka2`` and the gyro-accelerometer
 time asynchrony ``tGA``), estimates the 24 triad parameters with the public ``sins.calibration``
 API, and compares them with PSINS's injected values; every difference is predicted, with its
-bound derived next to the assertion.
+bound derived next to the assertion (docs/calibration.md §12, whose table the last test checks).
 
 References to PSINS are to its files at commit b01d769 (the one that added the record):
 base/glvf.m (constants), base/base1/earth.m (gravity), base/base0/a2mat.m, base/base0/rv2m.m,
@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import lzma
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -306,3 +307,44 @@ def test_without_the_ka2_correction_the_accel_estimates_are_off_by_the_predicted
     no_tga = cal.estimate(record["plan"], record["site"], corrected_accel(record, tga=False), "accel")
     assert np.all(np.abs(no_tga.theta - with_ka2.theta)[:3] <= 0.061 * UG)
 
+
+def table(record) -> list[str]:
+    """docs/calibration.md §12's table rows: parameter, injected, expected (ρ-scaled), estimated,
+    estimated − expected, bound."""
+    rows = []
+    for sensor in ("gyro", "accel"):
+        y = corrected_accel(record) if sensor == "accel" else record["means"]["gyro"]
+        e = cal.estimate(record["plan"], record["site"], y, sensor)
+        want, _rho, bound, _G = expected(record, sensor)
+        s = scales(sensor)
+        unit = [UNITS[sensor][1]] * 3 + ["ppm"] * 3 + ["″"] * 6
+        for c, name in enumerate(cal.PARAMETER_NAMES):
+            rows.append(f"| {sensor} | {name} [{unit[c]}] | {INJECTED[sensor][c] / s[c]:.6g} | {want[c] / s[c]:.6f} | "
+                        f"{e.theta[c] / s[c]:.6f} | {(e.theta[c] - want[c]) / s[c]:+.2e} | {bound[c] / s[c]:.1e} |")
+    return rows
+
+
+def test_the_table_of_the_docs(record, capsys):
+    # docs/calibration.md §12's table, recomputed: every number to half a unit of its last printed
+    # digit (the differences to 2 %, the bounds to 6 %: 2–3 significant digits). Run with -s to print it.
+    rows = table(record)
+    with capsys.disabled():
+        print("\n" + "\n".join(rows))
+    text = (ROOT / "docs" / "calibration.md").read_text(encoding="utf-8")
+    section = text.split("## 12.", 1)[1]
+    doc = [ln for ln in section.splitlines() if re.match(r"^\| (gyro|accel) \| ", ln)]
+    assert len(doc) == 24, doc
+
+    def cells(line):
+        return [c.strip() for c in line.strip().strip("|").split("|")]
+
+    for mine, theirs in zip(rows, doc):
+        a, b = cells(mine), cells(theirs)
+        assert a[:2] == b[:2], (a, b)
+        for k, (x, y) in enumerate(zip(a[2:], b[2:])):
+            xv, yv = float(x.replace("−", "-")), float(y.replace("−", "-"))
+            digits = y.replace("−", "-").lower().split("e")[0]
+            half = 0.5 * 10.0 ** -(len(digits.split(".")[1]) if "." in digits else 0)
+            if "e" in y.lower():
+                half *= 10.0 ** int(y.lower().split("e")[1])
+            assert abs(xv - yv) <= half * 1.0001 + 1e-12, (a[:2], k, x, y)
