@@ -146,8 +146,8 @@ def record():
     plan = cal.static_plan([ENU_TO_NED @ C for C in C_b], [(b - a) * TS for a, b in windows], name="PSINS 19-position")
     rows = np.concatenate([np.arange(a, b) for a, b in windows])
     means = {"gyro": cal.segment_means(plan, d[rows, 0:3], TS), "accel": cal.segment_means(plan, d[rows, 3:6], TS)}
-    # half the float32 spacing of the largest |increment| of each window and axis, as a rate: the
-    # record's rounding of each mean (spacing is non-decreasing in |x|)
+    # the float32 spacing of the largest |increment| of each window and axis, as a rate (spacing is
+    # non-decreasing in |x|): the record rounds every increment of the window to half of it
     ulp = {s: np.array([np.spacing(np.abs(d[a:b, cols]).max(axis=0)).astype(float) / TS for a, b in windows])
            for s, cols in (("gyro", slice(0, 3)), ("accel", slice(3, 6)))}
     return dict(data=d, site=site, C_b=C_b, windows=windows, plan=plan, means=means, ulp=ulp)
@@ -249,10 +249,10 @@ def test_the_record_matches_the_psins_model_to_its_float32_rounding(record):
     # The 19 attitudes built here from a2mat/rv2m/attrottt and imuclbt.m's errors with PSINS's
     # gravity and Earth rate reproduce every one of the 114 rest means to the float32 rounding of the
     # increments (half a spacing) plus PSINS's double arithmetic: ≤ 0.55 of a float32 spacing. The
-    # ±90° turns being right is what this checks: a wrong attitude is off by ~g, 10⁸ spacings.
+    # ±90° turns being right is what this checks: a wrong attitude is off by ~g, 10⁷ spacings.
     model = psins_means(record["C_b"])
     for sensor in ("gyro", "accel"):
-        off = np.abs(record["means"][sensor] - model[sensor]) / (2.0 * record["ulp"][sensor])
+        off = np.abs(record["means"][sensor] - model[sensor]) / record["ulp"][sensor]  # gyro 0.47, accel 0.52
         assert off.max() <= 0.55, (sensor, off.max())
 
 
