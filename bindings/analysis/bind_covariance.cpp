@@ -35,10 +35,10 @@ sins::SensorErrorParams<double> params_arg(const py::handle& obj, const char* na
   P p;
   const char* vec_fields[] = {"bias_sigma",          "white_noise_density", "rate_random_walk", "bias_instability_sigma",
                               "quantization",        "scale_factor",        "scale_factor_sigma"};
-  const char* scalar_fields[] = {"bias_instability_time", "range", "misalignment_sigma"};
+  const char* scalar_fields[] = {"bias_instability_time", "range", "misalignment_sigma", "g_sensitivity_sigma"};
   sins::Vec3<double>* vec_dst[] = {&p.bias_sigma,   &p.white_noise_density, &p.rate_random_walk, &p.bias_instability_sigma,
                                    &p.quantization, &p.scale_factor,        &p.scale_factor_sigma};
-  double* scalar_dst[] = {&p.bias_instability_time, &p.range, &p.misalignment_sigma};
+  double* scalar_dst[] = {&p.bias_instability_time, &p.range, &p.misalignment_sigma, &p.g_sensitivity_sigma};
   const bool is_map = py::isinstance<py::dict>(obj);
   auto get = [&](const char* key, py::object& out) {
     if (is_map) {
@@ -54,7 +54,7 @@ sins::SensorErrorParams<double> params_arg(const py::handle& obj, const char* na
   if (is_map) {
     for (auto item : py::reinterpret_borrow<py::dict>(obj)) {
       const std::string k = py::cast<std::string>(py::str(item.first));
-      bool known = k == "misalignment";
+      bool known = k == "misalignment" || k == "g_sensitivity";
       for (const char* f : vec_fields) known = known || k == f;
       for (const char* f : scalar_fields) known = known || k == f;
       if (!known) throw py::value_error(std::string(name) + ": unknown sensor parameter '" + k + "'");
@@ -66,12 +66,14 @@ sins::SensorErrorParams<double> params_arg(const py::handle& obj, const char* na
   py::object v;
   for (std::size_t i = 0; i < 7; ++i)
     if (get(vec_fields[i], v)) set_vec3(*vec_dst[i], v, std::string(name) + "." + vec_fields[i]);
-  for (std::size_t i = 0; i < 3; ++i)
+  for (std::size_t i = 0; i < 4; ++i)
     if (get(scalar_fields[i], v)) *scalar_dst[i] = py::cast<double>(v);
-  if (get("misalignment", v)) {
-    array_d a = checked(py::array::ensure(v, py::array::forcecast), (std::string(name) + ".misalignment").c_str(), 3, 3);
+  for (const char* f : {"misalignment", "g_sensitivity"}) {
+    if (!get(f, v)) continue;
+    array_d a = checked(py::array::ensure(v, py::array::forcecast), (std::string(name) + "." + f).c_str(), 3, 3);
+    sins::Mat3<double>& dst = f[0] == 'm' ? p.misalignment : p.g_sensitivity;
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) p.misalignment(r, c) = a.data()[3 * r + c];
+      for (int c = 0; c < 3; ++c) dst(r, c) = a.data()[3 * r + c];
   }
   return p;
 }

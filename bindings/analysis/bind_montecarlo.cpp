@@ -151,12 +151,14 @@ void bind_montecarlo(py::module_& m) {
         "`stride` (2**64 - 1 on overflow); refused above max_curves_bytes.");
   m.def("term_names", [] {
     std::vector<std::string> names;
-    for (const char* s : {"gyro", "accel"})
-      for (const char* k : sins::term_kind_names) names.push_back(std::string(s) + "." + k);
+    for (int s = 0; s < 2; ++s)
+      for (int k = 0; k < sins::term_kind_count; ++k)
+        if (sins::is_sensor_term(s, sins::TermKind(k)))
+          names.push_back(std::string(s == 0 ? "gyro" : "accel") + "." + sins::term_kind_names[k]);
     for (const char* k : sins::init_kind_names) names.push_back(std::string("init.") + k);
     return names;
-  }, "All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization',\n"
-     "'init.attitude', 'init.velocity', 'init.position', 'init.azimuth').");
+  }, "All error-term names accepted by monte_carlo ('gyro.bias', ..., 'gyro.g_sensitivity', 'accel.bias', ...,\n"
+     "'accel.quantization', 'init.attitude', 'init.velocity', 'init.position', 'init.azimuth').");
 
   m.def(
       "_monte_carlo_moments",

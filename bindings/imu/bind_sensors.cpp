@@ -72,7 +72,8 @@ double scalar_field(const py::handle& obj, const std::string& name, bool nonneg,
   return v;
 }
 
-Md mat3_field(const py::handle& obj, const std::string& name) {
+// A (3, 3) field; `zero_diagonal` for the misalignment (its diagonal is the scale factor's).
+Md mat3_field(const py::handle& obj, const std::string& name, bool zero_diagonal = true) {
   py::array a = real_array(obj, name);
   if (!(a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3))
     throw py::value_error(name + ": expected shape (3, 3)");
@@ -81,7 +82,7 @@ Md mat3_field(const py::handle& obj, const std::string& name) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m(r, c) = p[3 * r + c];
   require_all_finite(m.data(), 9, name);
-  if (m.diagonal().cwiseAbs().maxCoeff() != 0.0)
+  if (zero_diagonal && m.diagonal().cwiseAbs().maxCoeff() != 0.0)
     throw py::value_error(name + ": the diagonal must be zero (scale-factor errors go in scale_factor)");
   return m;
 }
@@ -133,18 +134,38 @@ void configure_or_raise(sins::SensorErrorModel<double>& m, const P& p, double dt
                           (std::string(what) == "dt" ? "dt must be finite and > 0" : "negative, non-finite or out of domain") + ")");
 }
 
-// (N, 3) in → (N, 3) out through one realization of the model; GIL released for the loop.
-array_d corrupt_array(sins::SensorErrorModel<double>& m, const py::handle& x, const char* name, bool increment) {
+// (N, 3) in → (N, 3) out through one realization of the model; GIL released for the loop. `f`
+// (None or (N, 3)): the specific force (increments Δv / rates f) of the same samples for G·f.
+array_d corrupt_array(sins::SensorErrorModel<double>& m, const py::handle& x, const char* name, bool increment,
+                      const py::handle& f = py::none(), const char* f_name = "dv") {
   array_d a = checked(x, name, -1, 3);
   const py::ssize_t n = a.shape(0);
+  array_d fa;
+  const bool has_f = !f.is_none();
+  if (!has_f && !m.g_sensitivity().isZero(0.0))
+    throw py::value_error(std::string(f_name) + ": required: the model has a g-sensitivity G (its G*" + f_name +
+                          " needs the true specific force of the same samples)");
+  if (has_f) {
+    fa = checked(f, f_name, -1, 3);
+    if (fa.shape(0) != n)
+      throw py::value_error(std::string(f_name) + ": expected " + std::to_string(n) + " rows (as " + name + "), got " +
+                            std::to_string(fa.shape(0)));
+  }
   array_d out = new_array(n, 3);
   const double* in = a.data();
+  const double* fin = has_f ? fa.data() : nullptr;
   double* o = out.mutable_data();
   {
     py::gil_scoped_release release;
     for (py::ssize_t k = 0; k < n; ++k) {
       const Vd v(in[3 * k], in[3 * k + 1], in[3 * k + 2]);
-      const Vd y = increment ? m.corrupt_increment(v) : m.corrupt_rate(v);
+      Vd y;
+      if (fin != nullptr) {
+        const Vd fv(fin[3 * k], fin[3 * k + 1], fin[3 * k + 2]);
+        y = increment ? m.corrupt_increment(v, fv) : m.corrupt_rate(v, fv);
+      } else {
+        y = increment ? m.corrupt_increment(v) : m.corrupt_rate(v);
+      }
       o[3 * k] = y[0];
       o[3 * k + 1] = y[1];
       o[3 * k + 2] = y[2];
@@ -172,6 +193,8 @@ py::dict params_to_dict(const P& p) {
   d["misalignment"] = mat_out(p.misalignment);
   d["scale_factor_sigma"] = vec_out(p.scale_factor_sigma);
   d["misalignment_sigma"] = p.misalignment_sigma;
+  d["g_sensitivity"] = mat_out(p.g_sensitivity);
+  d["g_sensitivity_sigma"] = p.g_sensitivity_sigma;
   return d;
 }
 
@@ -187,6 +210,8 @@ void set_field(P& p, const std::string& k, const py::handle& v) {
   else if (k == "misalignment") p.misalignment = mat3_field(v, k);
   else if (k == "scale_factor_sigma") p.scale_factor_sigma = vec3_field(v, k, true);
   else if (k == "misalignment_sigma") p.misalignment_sigma = scalar_field(v, k, true);
+  else if (k == "g_sensitivity") p.g_sensitivity = mat3_field(v, k, false);
+  else if (k == "g_sensitivity_sigma") p.g_sensitivity_sigma = scalar_field(v, k, true);
   else throw py::type_error("SensorErrorParams: unknown field '" + k + "'");
 }
 
@@ -210,6 +235,7 @@ void bind_sensors(py::module_& m) {
       .value("gauss_markov", sins::ErrorTerm::gauss_markov)
       .value("scale_factor", sins::ErrorTerm::scale_factor)
       .value("misalignment", sins::ErrorTerm::misalignment)
+      .value("g_sensitivity", sins::ErrorTerm::g_sensitivity)
       .value("init_attitude", sins::ErrorTerm::init_attitude)
       .value("init_velocity", sins::ErrorTerm::init_velocity)
       .value("init_position", sins::ErrorTerm::init_position)
@@ -251,6 +277,11 @@ scale_factor_sigma : (3,) ndarray
     Sigma of the per-run scale-factor error [-].
 misalignment_sigma : float
     Sigma of each per-run off-diagonal misalignment [rad].
+g_sensitivity : (3, 3) ndarray
+    Gyro only: fixed g-sensitivity G, rate error G f [rad/s per m/s^2] (f the true specific force
+    in the sensor frame; G_ii axial, G_ij cross-axis). Must be zero for an accelerometer.
+g_sensitivity_sigma : float
+    Gyro only: sigma of each of G's 9 elements drawn per run [rad/s per m/s^2].
 )doc");
   cp.def(py::init<>(), "All terms off.")
       .def(py::init([](const py::kwargs& kw) {
@@ -283,6 +314,11 @@ misalignment_sigma : float
       "(3, 3) fixed misalignment [rad], zero diagonal.");
   vec_prop("scale_factor_sigma", &P::scale_factor_sigma, true, "(3,) per-run scale-factor sigma [-].");
   sc_prop("misalignment_sigma", &P::misalignment_sigma, false, "Per-run misalignment sigma [rad].");
+  cp.def_property(
+      "g_sensitivity", [](const P& p) { return mat_out(p.g_sensitivity); },
+      [](P& p, const py::object& v) { p.g_sensitivity = mat3_field(v, "g_sensitivity", false); },
+      "(3, 3) fixed g-sensitivity G [rad/s per m/s^2] (gyro only).");
+  sc_prop("g_sensitivity_sigma", &P::g_sensitivity_sigma, false, "Per-run sigma of each element of G [rad/s per m/s^2] (gyro only).");
   cp.def(
         "validate",
         [](const P& p) {
@@ -307,7 +343,8 @@ misalignment_sigma : float
                     a.rate_random_walk == b.rate_random_walk && a.bias_instability_sigma == b.bias_instability_sigma &&
                     a.bias_instability_time == b.bias_instability_time && a.quantization == b.quantization &&
                     a.range == b.range && a.scale_factor == b.scale_factor && a.misalignment == b.misalignment &&
-                    a.scale_factor_sigma == b.scale_factor_sigma && a.misalignment_sigma == b.misalignment_sigma;
+                    a.scale_factor_sigma == b.scale_factor_sigma && a.misalignment_sigma == b.misalignment_sigma &&
+                    a.g_sensitivity == b.g_sensitivity && a.g_sensitivity_sigma == b.g_sensitivity_sigma;
            })
       .def("__repr__", [](const P& p) {
         std::string s = "SensorErrorParams(";
@@ -470,10 +507,11 @@ numbers are the same on every platform, standard library and thread count.
 The error model of one sensor triad for one realization (sensor_model.hpp).
 
 Per sample k (period T0 = dt), rate form
-    x~_k = (I + diag(k) + M) x_k + b_S + eps_RW[k] + b_GM[k] + (N/sqrt(T0)) w_k,
+    x~_k = (I + diag(k) + M) x_k + G f_k + b_S + eps_RW[k] + b_GM[k] + (N/sqrt(T0)) w_k,
 increment form
-    dx~_k = (I + diag(k) + M) dx_k + T0 (b_S + eps_RW[k] + b_GM[k]) + N sqrt(T0) w_k,
-then saturation and quantisation (residual carried). See docs/sensor_model.md.
+    dx~_k = (I + diag(k) + M) dx_k + G dv_k + T0 (b_S + eps_RW[k] + b_GM[k]) + N sqrt(T0) w_k,
+then saturation and quantisation (residual carried). G f is a gyro's g-sensitivity (f, dv the true
+specific force / its increment, passed as the second argument). See docs/sensor_model.md.
 )doc")
       .def(py::init<>())
       .def(py::init([](const P& p, double dt) {
@@ -492,17 +530,35 @@ then saturation and quantisation (residual carried). See docs/sensor_model.md.
           py::arg("seed"), py::arg("realization"), py::arg("sensor"),
           "Start realization `realization` of study `seed` for `sensor` ('gyro' | 'accel').")
       .def(
-          "corrupt_increment", [](M& mm, const py::object& v) { return vec_out(mm.corrupt_increment(row3(checked(v, "dx", 3, -1), 0))); },
-          py::arg("dx"), "One sample, increment form: (3,) true increment [unit*s] -> measured.")
+          "corrupt_increment",
+          [](M& mm, const py::object& v, const py::object& dv) {
+            const Vd x = row3(checked(v, "dx", 3, -1), 0);
+            return vec_out(dv.is_none() ? mm.corrupt_increment(x) : mm.corrupt_increment(x, row3(checked(dv, "dv", 3, -1), 0)));
+          },
+          py::arg("dx"), py::arg("dv") = py::none(),
+          "One sample, increment form: (3,) true increment [unit*s] -> measured; dv (3,) the true\n"
+          "specific-force increment [m/s] for the gyro's g-sensitivity G*dv (None: no G term).")
       .def(
-          "corrupt_rate", [](M& mm, const py::object& v) { return vec_out(mm.corrupt_rate(row3(checked(v, "x", 3, -1), 0))); },
-          py::arg("x"), "One sample, rate form: (3,) true rate [unit] -> measured.")
+          "corrupt_rate",
+          [](M& mm, const py::object& v, const py::object& f) {
+            const Vd x = row3(checked(v, "x", 3, -1), 0);
+            return vec_out(f.is_none() ? mm.corrupt_rate(x) : mm.corrupt_rate(x, row3(checked(f, "f", 3, -1), 0)));
+          },
+          py::arg("x"), py::arg("f") = py::none(),
+          "One sample, rate form: (3,) true rate [unit] -> measured; f (3,) the true specific force\n"
+          "[m/s^2] for the gyro's g-sensitivity G*f (None: no G term).")
       .def(
-          "corrupt_increments", [](M& mm, const py::object& x) { return corrupt_array(mm, x, "dx", true); }, py::arg("dx"),
-          "(N, 3) true increments -> (N, 3) measured, continuing the current run.")
+          "corrupt_increments",
+          [](M& mm, const py::object& x, const py::object& dv) { return corrupt_array(mm, x, "dx", true, dv, "dv"); },
+          py::arg("dx"), py::arg("dv") = py::none(),
+          "(N, 3) true increments -> (N, 3) measured, continuing the current run; dv (N, 3) the true\n"
+          "specific-force increments for the gyro's g-sensitivity (None: no G term).")
       .def(
-          "corrupt_rates", [](M& mm, const py::object& x) { return corrupt_array(mm, x, "x", false); }, py::arg("x"),
-          "(N, 3) true rates -> (N, 3) measured, continuing the current run.")
+          "corrupt_rates",
+          [](M& mm, const py::object& x, const py::object& f) { return corrupt_array(mm, x, "x", false, f, "f"); },
+          py::arg("x"), py::arg("f") = py::none(),
+          "(N, 3) true rates -> (N, 3) measured, continuing the current run; f (N, 3) the true specific\n"
+          "force for the gyro's g-sensitivity (None: no G term).")
       .def("is_zero", &M::is_zero, "True when no term is on (output = input).")
       .def_property_readonly("params", &M::params)
       .def_property_readonly("dt", &M::dt)
@@ -511,6 +567,7 @@ then saturation and quantisation (residual carried). See docs/sensor_model.md.
       .def_property_readonly("scale_factor", [](const M& mm) { return vec_out(mm.scale_factor()); })
       .def_property_readonly("misalignment", [](const M& mm) { return mat_out(mm.misalignment()); })
       .def_property_readonly("sensor_matrix", [](const M& mm) { return mat_out(mm.sensor_matrix()); })
+      .def_property_readonly("g_sensitivity", [](const M& mm) { return mat_out(mm.g_sensitivity()); })
       .def_property_readonly("random_walk_state", [](const M& mm) { return vec_out(mm.random_walk_state()); })
       .def_property_readonly("gauss_markov_state", [](const M& mm) { return vec_out(mm.gauss_markov_state()); })
       .def_property_readonly("quantization_residual", [](const M& mm) { return vec_out(mm.quantization_residual()); });
@@ -518,15 +575,15 @@ then saturation and quantisation (residual carried). See docs/sensor_model.md.
   m.def(
       "corrupt",
       [](const py::object& truth, const P& params, double dt, const py::object& seed, const py::object& realization,
-         const py::object& sensor, const std::string& form) {
+         const py::object& sensor, const std::string& form, const py::object& specific_force) {
         const bool inc = form_arg(form);
         M mm;
         configure_or_raise(mm, params, checked_scalar(dt, "dt", true));
         mm.start_run(u64_arg(seed, "seed"), u64_arg(realization, "realization"), sensor_arg(sensor));
-        return corrupt_array(mm, truth, "truth", inc);
+        return corrupt_array(mm, truth, "truth", inc, specific_force, "specific_force");
       },
       py::arg("truth"), py::arg("params"), py::arg("dt"), py::arg("seed") = 0, py::arg("realization") = 0,
-      py::arg("sensor") = "gyro", py::arg("form") = "increment", R"doc(
+      py::arg("sensor") = "gyro", py::arg("form") = "increment", py::arg("specific_force") = py::none(), R"doc(
 Corrupt a truth array with one realization of a sensor triad's errors.
 
 Parameters
@@ -542,6 +599,9 @@ seed, realization : int
 sensor : {'gyro', 'accel'} or SensorId
     Which stream family (the same seed gives independent gyro and accel errors).
 form : {'increment', 'rate'}
+specific_force : (N, 3) float64 ndarray, optional
+    The true specific force of the same samples (increments [m/s] or rates [m/s^2], as `form`),
+    for a gyro's g-sensitivity G*f; required when params has a g-sensitivity.
 
 Returns
 -------

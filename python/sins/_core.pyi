@@ -161,6 +161,8 @@ class ErrorTerm:
     
       misalignment
     
+      g_sensitivity
+    
       init_attitude
     
       init_velocity
@@ -177,6 +179,7 @@ class ErrorTerm:
     """
     __members__: typing.ClassVar[dict[str, ErrorTerm]]
     bias: typing.ClassVar[ErrorTerm]
+    g_sensitivity: typing.ClassVar[ErrorTerm]
     gauss_markov: typing.ClassVar[ErrorTerm]
     gnss_position_gm: typing.ClassVar[ErrorTerm]
     gnss_position_white: typing.ClassVar[ErrorTerm]
@@ -256,6 +259,11 @@ class SensorErrorParams:
         Sigma of the per-run scale-factor error [-].
     misalignment_sigma : float
         Sigma of each per-run off-diagonal misalignment [rad].
+    g_sensitivity : (3, 3) ndarray
+        Gyro only: fixed g-sensitivity G, rate error G f [rad/s per m/s^2] (f the true specific force
+        in the sensor frame; G_ii axial, G_ij cross-axis). Must be zero for an accelerometer.
+    g_sensitivity_sigma : float
+        Gyro only: sigma of each of G's 9 elements drawn per run [rad/s per m/s^2].
     """
     __hash__: typing.ClassVar[None] = None
     def __copy__(self) -> SensorErrorParams:
@@ -313,6 +321,22 @@ class SensorErrorParams:
         """
     @bias_sigma.setter
     def bias_sigma(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def g_sensitivity(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (3, 3) fixed g-sensitivity G [rad/s per m/s^2] (gyro only).
+        """
+    @g_sensitivity.setter
+    def g_sensitivity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def g_sensitivity_sigma(self) -> float:
+        """
+        Per-run sigma of each element of G [rad/s per m/s^2] (gyro only).
+        """
+    @g_sensitivity_sigma.setter
+    def g_sensitivity_sigma(self, arg1: typing.Any) -> None:
         ...
     @property
     def misalignment(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -416,10 +440,11 @@ class SensorErrorModel:
     The error model of one sensor triad for one realization (sensor_model.hpp).
     
     Per sample k (period T0 = dt), rate form
-        x~_k = (I + diag(k) + M) x_k + b_S + eps_RW[k] + b_GM[k] + (N/sqrt(T0)) w_k,
+        x~_k = (I + diag(k) + M) x_k + G f_k + b_S + eps_RW[k] + b_GM[k] + (N/sqrt(T0)) w_k,
     increment form
-        dx~_k = (I + diag(k) + M) dx_k + T0 (b_S + eps_RW[k] + b_GM[k]) + N sqrt(T0) w_k,
-    then saturation and quantisation (residual carried). See docs/sensor_model.md.
+        dx~_k = (I + diag(k) + M) dx_k + G dv_k + T0 (b_S + eps_RW[k] + b_GM[k]) + N sqrt(T0) w_k,
+    then saturation and quantisation (residual carried). G f is a gyro's g-sensitivity (f, dv the true
+    specific force / its increment, passed as the second argument). See docs/sensor_model.md.
     """
     @typing.overload
     def __init__(self) -> None:
@@ -431,21 +456,25 @@ class SensorErrorModel:
         """
         Validate and adopt params at sample period dt [s]; ValueError names the bad field.
         """
-    def corrupt_increment(self, dx: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    def corrupt_increment(self, dx: typing.Any, dv: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
-        One sample, increment form: (3,) true increment [unit*s] -> measured.
+        One sample, increment form: (3,) true increment [unit*s] -> measured; dv (3,) the true
+        specific-force increment [m/s] for the gyro's g-sensitivity G*dv (None: no G term).
         """
-    def corrupt_increments(self, dx: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    def corrupt_increments(self, dx: typing.Any, dv: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
-        (N, 3) true increments -> (N, 3) measured, continuing the current run.
+        (N, 3) true increments -> (N, 3) measured, continuing the current run; dv (N, 3) the true
+        specific-force increments for the gyro's g-sensitivity (None: no G term).
         """
-    def corrupt_rate(self, x: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    def corrupt_rate(self, x: typing.Any, f: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
-        One sample, rate form: (3,) true rate [unit] -> measured.
+        One sample, rate form: (3,) true rate [unit] -> measured; f (3,) the true specific force
+        [m/s^2] for the gyro's g-sensitivity G*f (None: no G term).
         """
-    def corrupt_rates(self, x: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    def corrupt_rates(self, x: typing.Any, f: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
-        (N, 3) true rates -> (N, 3) measured, continuing the current run.
+        (N, 3) true rates -> (N, 3) measured, continuing the current run; f (N, 3) the true specific
+        force for the gyro's g-sensitivity (None: no G term).
         """
     def is_zero(self) -> bool:
         """
@@ -457,6 +486,9 @@ class SensorErrorModel:
         """
     @property
     def dt(self) -> float:
+        ...
+    @property
+    def g_sensitivity(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
     def gauss_markov_state(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -1132,7 +1164,7 @@ def closed_loop_record_names() -> list[str]:
     vehicle.thrust.stage1/2, vehicle.isp.stage1/2 [relative], vehicle.payload_mass [kg],
     vehicle.liftoff_attitude.x..z [rad, rotation vector in B].
     """
-def corrupt(truth: typing.Any, params: SensorErrorParams, dt: typing.SupportsFloat | typing.SupportsIndex, seed: typing.Any = 0, realization: typing.Any = 0, sensor: typing.Any = 'gyro', form: str = 'increment') -> numpy.typing.NDArray[numpy.float64]:
+def corrupt(truth: typing.Any, params: SensorErrorParams, dt: typing.SupportsFloat | typing.SupportsIndex, seed: typing.Any = 0, realization: typing.Any = 0, sensor: typing.Any = 'gyro', form: str = 'increment', specific_force: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Corrupt a truth array with one realization of a sensor triad's errors.
     
@@ -1149,6 +1181,9 @@ def corrupt(truth: typing.Any, params: SensorErrorParams, dt: typing.SupportsFlo
     sensor : {'gyro', 'accel'} or SensorId
         Which stream family (the same seed gives independent gyro and accel errors).
     form : {'increment', 'rate'}
+    specific_force : (N, 3) float64 ndarray, optional
+        The true specific force of the same samples (increments [m/s] or rates [m/s^2], as `form`),
+        for a gyro's g-sensitivity G*f; required when params has a g-sensitivity.
     
     Returns
     -------
@@ -1472,8 +1507,8 @@ def stationary_specific_force_ned(lat: typing.SupportsFloat | typing.SupportsInd
     """
 def term_names() -> list[str]:
     """
-    All error-term names accepted by monte_carlo and covariance ('gyro.bias', ..., 'accel.quantization',
-    'init.attitude', 'init.velocity', 'init.position', 'init.azimuth').
+    All error-term names accepted by monte_carlo ('gyro.bias', ..., 'gyro.g_sensitivity', 'accel.bias', ...,
+    'accel.quantization', 'init.attitude', 'init.velocity', 'init.position', 'init.azimuth').
     """
 def to_arcsec(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """

@@ -54,12 +54,13 @@ __all__ = [
     "AIDED_UNITS",
 ]
 
-#: Every term the linear covariance analysis models (all but quantization), in budget order.
+#: Every term the linear covariance analysis models (all but quantization), in budget order
+#: (the gyro's g-sensitivity last, as in the C++ budget's term indices).
 MODELLED_TERMS = tuple(
     f"{s}.{k}"
     for s in ("gyro", "accel")
     for k in ("bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment")
-)
+) + ("gyro.g_sensitivity",)
 #: The initial-condition terms (docs/alignment.md); init.azimuth needs the optical pad alignment.
 INIT_TERMS = ("init.attitude", "init.velocity", "init.position", "init.azimuth")
 _RAD2DEG = 180.0 / math.pi

@@ -83,7 +83,7 @@ def _active_terms(gyro, accel) -> tuple[str, ...]:
     """The modelled terms whose parameter is not zero for this IMU (the others contribute nothing)."""
     field_of = {"bias": "bias_sigma", "white_noise": "white_noise_density", "random_walk": "rate_random_walk",
                 "bias_instability": "bias_instability_sigma", "scale_factor": "scale_factor_sigma",
-                "misalignment": "misalignment_sigma"}
+                "misalignment": "misalignment_sigma", "g_sensitivity": "g_sensitivity_sigma"}
     out = []
     for term in _budget.MODELLED_TERMS:
         sensor, kind = term.split(".", 1)

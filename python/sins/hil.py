@@ -227,7 +227,8 @@ def realization_increments(truth: Any, gyro: Any, accel: Any, seed: int = 0, rea
     dv = np.asarray(truth["dv_S"], dtype=float)
     if count is not None:
         dth, dv = dth[:count], dv[:count]
-    g = sensors.corrupt(dth, gyro, dt, seed=seed, realization=realization, sensor="gyro") if gyro is not None else dth
+    g = (sensors.corrupt(dth, gyro, dt, seed=seed, realization=realization, sensor="gyro", specific_force=dv)
+         if gyro is not None else dth)
     a = sensors.corrupt(dv, accel, dt, seed=seed, realization=realization, sensor="accel") if accel is not None else dv
     return np.asarray(g), np.asarray(a)
 

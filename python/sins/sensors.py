@@ -37,6 +37,9 @@ scale_factor,              relative scale-factor error, fixed /   ppm, %, - (fra
 scale_factor_sigma         σ per run
 misalignment,              misalignment matrix (3, 3) fixed /     arcsec, arcmin, deg, mrad, rad
 misalignment_sigma         σ per run of each off-diagonal
+g_sensitivity,             gyro only: g-sensitivity G (3, 3),     deg/h/g, deg/s/g, rad/s/g,
+g_sensitivity_sigma        rate error G·f; fixed / σ per run of   rad/s/(m/s^2) | (none)
+                           each of its 9 elements
 sigma_wn                   seed paper: white σ per sample of dt   as bias_sigma (needs dt)
 sigma_star                 seed paper: σ* of eq. (10)             as bias_sigma (needs dt)
 =========================  =====================================  ================================
@@ -70,6 +73,8 @@ PARAM_FIELDS = (
     "misalignment",
     "scale_factor_sigma",
     "misalignment_sigma",
+    "g_sensitivity",
+    "g_sensitivity_sigma",
 )
 
 
@@ -121,6 +126,9 @@ UNITS: dict[str, dict[str, float]] = {
     "density": {"kg/m^3": 1.0, "g/cm^3": 1e3},
     "frequency": {"hz": 1.0, "khz": 1e3},
     "inverse_time": {"1/s": 1.0, "1/min": 1.0 / 60.0, "1/h": 1.0 / 3600.0},
+    # The gyro's g-sensitivity: rate error per unit specific force (g = the standard 9.80665 m/s²).
+    "gyro_g_sensitivity": {"rad/s/(m/s^2)": 1.0, "rad/s/g": 1.0 / _G0, "deg/s/g": _DEG / _G0,
+                           "deg/h/g": _DEG / 3600.0 / _G0},
 }
 
 # field -> (dimension for gyro, dimension for accel)
@@ -138,6 +146,8 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "scale_factor_sigma": ("relative", "relative"),
     "misalignment": ("angle", "angle"),
     "misalignment_sigma": ("angle", "angle"),
+    "g_sensitivity": ("gyro_g_sensitivity", "gyro_g_sensitivity"),  # refused for an accelerometer (field_si)
+    "g_sensitivity_sigma": ("gyro_g_sensitivity", "gyro_g_sensitivity"),
     "sigma_wn": ("gyro_rate", "accel_rate"),
     "sigma_star": ("gyro_rate", "accel_rate"),
 }
@@ -148,7 +158,8 @@ _ALIASES = {
     "correlation_time": "bias_instability_time",
     "quantization_step": "quantization",
 }
-_SCALAR_FIELDS = {"bias_instability_time", "range", "misalignment_sigma"}
+_SCALAR_FIELDS = {"bias_instability_time", "range", "misalignment_sigma", "g_sensitivity_sigma"}
+_GYRO_ONLY = {"g_sensitivity", "g_sensitivity_sigma"}
 
 
 def normalise_unit(u: str) -> str:
@@ -229,6 +240,8 @@ def field_si(kind: str, name: str, value: Any, dt: float | None = None) -> tuple
         raise TypeError(f"sensor_params: unknown field {raw_name!r}; known: "
                         f"{', '.join(sorted(set(_FIELDS) | set(_ALIASES)))}")
     arr = parse_quantity(value, _FIELDS[name][col], raw_name)
+    if name in _GYRO_ONLY and kind == "accel" and np.any(arr != 0):
+        raise ValueError(f"{raw_name}: the gyro's g-sensitivity; an accelerometer has none (only 0 is accepted)")
     if name in ("sigma_wn", "sigma_star"):
         if dt is None:
             raise ValueError(f"{raw_name}: the seed paper's per-sample form needs dt (the sample period T0 [s])")
@@ -264,7 +277,8 @@ def sensor_params(kind: str = "gyro", dt: float | None = None, **fields: Any) ->
         ``sigma_star`` (N = σ_WN·√T0, K = σ*·√T0).
     **fields
         See the module docstring for names, aliases and units. Scalars apply to the three axes;
-        (3,) values are per axis; ``misalignment`` is (3, 3) with a zero diagonal.
+        (3,) values are per axis; ``misalignment`` is (3, 3) with a zero diagonal; ``g_sensitivity``
+        (gyro only) is the full (3, 3) G.
 
     Returns
     -------
@@ -315,7 +329,7 @@ def imu_params(gyro: Mapping[str, Any] | Any | None = None, accel: Mapping[str, 
 
 
 def corrupt(truth: np.ndarray, params: Any, dt: float, seed: int = 0, realization: int = 0, sensor: str = "gyro",
-            form: str = "increment") -> np.ndarray:
+            form: str = "increment", specific_force: np.ndarray | None = None) -> np.ndarray:
     """Corrupt a truth array with one realization of a sensor triad's errors.
 
     Parameters
@@ -332,6 +346,9 @@ def corrupt(truth: np.ndarray, params: Any, dt: float, seed: int = 0, realizatio
     sensor : {'gyro', 'accel'}
         Stream family (and unit table for a dict).
     form : {'increment', 'rate'}
+    specific_force : (N, 3) float64 ndarray, optional
+        The true specific force of the same samples (increments [m/s] or rates [m/s²], as
+        ``form``) for a gyro's g-sensitivity G·f; required (ValueError) when ``params`` has one.
 
     Returns
     -------
@@ -341,4 +358,4 @@ def corrupt(truth: np.ndarray, params: Any, dt: float, seed: int = 0, realizatio
         params = sensor_params(sensor if isinstance(sensor, str) else str(sensor).split(".")[-1], dt=dt, **params)
     elif not isinstance(params, _core.SensorErrorParams):
         raise TypeError(f"params: expected a SensorErrorParams or a dict of fields, got {type(params).__name__}")
-    return _core.corrupt(truth, params, dt, seed, realization, sensor, form)
+    return _core.corrupt(truth, params, dt, seed, realization, sensor, form, specific_force)

@@ -312,3 +312,52 @@ def test_monte_carlo_agrees_with_covariance(lv_coarse):
 def test_monte_carlo_agrees_with_covariance_at_paper_T0():
     """The same at the paper's T0 = 0.005 s (100 000 steps: 1e8 steps per term, ~1 min)."""
     monte_carlo_cross_check(sins.launch_vehicle_trajectory(dt=0.005), runs=1000, seed=7)
+
+
+def test_gyro_g_sensitivity_monte_carlo_agrees_with_covariance(lv_coarse):
+    """The gyro's g-sensitivity (sensor_model.hpp: ω̃ += G·f, the nine elements of G drawn per run
+    with σ_G) through the two independent routes: the Monte Carlo feeds each realization's G·Δv to
+    the mechanization, the covariance carries nine constant states with the input Γθ·G_ij·Δv_j
+    (covariance.hpp). σ_G = 1 °/h/g, about a navigation-grade FOG's; along the ascent the axial
+    specific force reaches ~4 g, so G·f is the size of the gyro bias term. 400 realizations: the
+    family-wise 99 % band on s/σ over the 27 checks (R, V, φ × 3 times × 3 axes) is given by
+    :func:`bands` (≈ [0.87, 1.14]): a covariance input on the wrong axis of f, or G·Δθ in place of
+    G·Δv, moves the ratios by far more."""
+    g = sins.sensor_params("gyro", g_sensitivity_sigma="1 deg/h/g")
+    assert g.g_sensitivity_sigma == pytest.approx(math.radians(1.0) / 3600.0 / 9.80665, rel=1e-15)
+    runs, times = 400, (100.0, 250.0, 500.0)
+    mc = sins.monte_carlo(lv_coarse, gyro=g, terms=("gyro.g_sensitivity",), runs=runs, seed=99,
+                          output_every=50.0, progress=False)
+    cov = sins.covariance(lv_coarse, gyro=g, terms=("gyro.g_sensitivity",), output_every=50.0)
+    np.testing.assert_array_equal(mc.t, cov.t)
+    idx = [int(np.argmin(np.abs(cov.t - t))) for t in times]
+    ratios = np.array([getattr(mc, f"std_{key}")[j, axis] / getattr(cov, f"sigma_{key}")[j, axis]
+                       for key in ("R_B", "V_B", "phi_B") for j in idx for axis in range(3)])
+    _per, bonf = bands(runs, ratios.size)
+    assert np.all((ratios >= bonf[0]) & (ratios <= bonf[1])), (bonf, ratios)
+    # The term matters at all: σφ at 500 s well above the ideal mode's round-off.
+    assert cov.sigma_phi_B[idx[-1]].max() > 1e-6
+
+
+def test_g_sensitivity_is_a_gyro_field():
+    with pytest.raises(ValueError, match=r"g_sensitivity: the gyro's g-sensitivity; an accelerometer has none \(only 0 is accepted\)"):
+        sins.sensor_params("accel", g_sensitivity=np.eye(3) * 1e-7)
+    with pytest.raises(ValueError, match="g_sensitivity_sigma: unit 'deg/h' is not a gyro g sensitivity unit"):
+        sins.sensor_params("gyro", g_sensitivity_sigma="1 deg/h")
+    g = sins.sensor_params("gyro", g_sensitivity=(np.diag([1.0, 2.0, 3.0]), "deg/h/g"))
+    np.testing.assert_allclose(np.diag(g.g_sensitivity), np.array([1.0, 2.0, 3.0]) * math.pi / 180 / 3600 / 9.80665,
+                               rtol=1e-15)
+    # One-sensor corruption: G·f needs the specific force of the same samples, and adds exactly it.
+    dth = np.tile([1e-4, -2e-4, 5e-5], (5, 1))
+    dv = np.tile([0.01, -0.049, 0.003], (5, 1))
+    with pytest.raises(ValueError, match="specific_force: required: the model has a g-sensitivity"):
+        sins.corrupt(dth, g, 0.005)
+    out = sins.corrupt(dth, g, 0.005, specific_force=dv)
+    np.testing.assert_allclose(out, dth + dv @ g.g_sensitivity.T, rtol=0, atol=4e-16 * 5e-4)  # ½ ulp of |Δθ| + G·Δv
+    bad = sins.SensorErrorParams()
+    bad.g_sensitivity = np.eye(3) * 1e-7
+    with pytest.raises(ValueError, match="accel.g_sensitivity"):
+        sins.monte_carlo(sins.launch_vehicle_trajectory(dt=0.05), accel=bad, terms=("gyro.bias",), runs=2,
+                         progress=False)
+    with pytest.raises(ValueError, match="accel.g_sensitivity"):
+        sins.covariance(sins.launch_vehicle_trajectory(dt=0.05), accel=bad, terms=("gyro.bias",))

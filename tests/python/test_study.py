@@ -251,7 +251,8 @@ def test_site_latitude_sets_the_launch_frame(lat_deg, az_deg):
 
 def test_each_expands_over_the_active_terms():
     # Table 1 has bias, white noise and random walk on both sensors and nothing else; the tactical
-    # MEMS preset has every term (quantization included: LSB 0.02 arcsec, 1e-5 m/s).
+    # MEMS preset has every term (quantization included: LSB 0.02 arcsec, 1e-5 m/s) but the gyro's
+    # g-sensitivity (its datasheet gives none: the term stays off, so the plan leaves it out).
     raw = study.loads(MINI)
     raw["sensors"]["m"] = {"preset": "tactical_mems"}
     raw["experiment"] = [{"sensors": "s", "terms": "all", "mode": "each_then_all", "runs": 2},
@@ -260,7 +261,8 @@ def test_each_expands_over_the_active_terms():
     kinds = ("bias", "white_noise", "random_walk")
     assert set(p.active["s"]) == {f"{s}.{k}" for s in ("gyro", "accel") for k in kinds}
     sensor_terms = {t for t in sins.term_names() if t.split(".")[0] in ("gyro", "accel")}
-    assert set(p.active["m"]) == sensor_terms and len(sensor_terms) == 14
+    assert len(sensor_terms) == 15 and "gyro.g_sensitivity" in sensor_terms
+    assert set(p.active["m"]) == sensor_terms - {"gyro.g_sensitivity"}
     names = [e.name for e in p.experiments]
     assert names[:7] == [f"s:{t}" for t in p.active["s"]] + ["s:all"]
     assert names[7:] == [f"m:{t}" for t in p.active["m"]]

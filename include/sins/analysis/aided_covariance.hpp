@@ -73,6 +73,10 @@ struct AidedCovarianceConfig {
     if (!is_ok(filter.validate(&w))) return fail(w);
     if (!is_ok(truth_imu.gyro.validate(&w))) return fail("truth_imu.gyro");
     if (!is_ok(truth_imu.accel.validate(&w))) return fail("truth_imu.accel");
+    if (!truth_imu.gyro.g_sensitivity.isZero(0.0) || truth_imu.gyro.g_sensitivity_sigma != 0.0)
+      return fail("truth_imu.gyro.g_sensitivity (not modelled by the aided covariance)");
+    if (!truth_imu.accel.g_sensitivity.isZero(0.0) || truth_imu.accel.g_sensitivity_sigma != 0.0)
+      return fail("truth_imu.accel.g_sensitivity (a gyro term: an accelerometer has none)");
     if (!is_ok(gnss.validate(&w))) return fail(w);
     auto nonneg = [](const Vec3<double>& v) { return v.allFinite() && (v.array() >= 0.0).all(); };
     if (!nonneg(truth_sigma_position_B)) return fail("truth_sigma_position_B");

@@ -139,7 +139,7 @@ class AidedRealizationKernel {
       if (cfg_.form == ImuForm::increments) {
         Vec3<Scalar> dth = truth_.dtheta_S[k].template cast<Scalar>();
         Vec3<Scalar> dv = truth_.dv_S[k].template cast<Scalar>();
-        if (base_.gyro_on_) dth = base_.gyro_.corrupt_increment(dth);
+        if (base_.gyro_on_) dth = base_.gyro_.corrupt_increment(dth, dv);  // dv: the true Δv (G·Δv)
         if (base_.accel_on_) dv = base_.accel_.corrupt_increment(dv);
         s = filter_.step_increment(dth, dv, dt);
       } else {

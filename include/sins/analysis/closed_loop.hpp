@@ -204,8 +204,7 @@ Status validate(const ClosedLoopConfig<Scalar>& cfg, const char** what) {
   if (!(cfg.trajectory_every >= 0.0 && std::isfinite(cfg.trajectory_every) &&
         (cfg.trajectory_every == 0.0 || cfg.trajectory_every >= cfg.dt)))
     return fail(Status::bad_parameter, "trajectory_every");
-  if (!is_ok(cfg.imu.gyro.validate(&field))) return fail(Status::bad_parameter, "gyro");
-  if (!is_ok(cfg.imu.accel.validate(&field))) return fail(Status::bad_parameter, "accel");
+  if (!is_ok(cfg.imu.validate(&field))) return fail(Status::bad_parameter, field);
   if (!is_ok(cfg.init.validate(&field))) return fail(Status::bad_parameter, field);
   if (cfg.terms.has(InitKind::azimuth)) return fail(Status::bad_parameter, "terms (init.azimuth needs the pad alignment)");
   if (!is_ok(cfg.dispersions.validate(&field))) return fail(Status::bad_parameter, field);
@@ -357,7 +356,7 @@ class ClosedLoopKernel {
       Vec3<Scalar> dth = x.template segment<3>(16).template cast<Scalar>();
       Vec3<Scalar> dvs = x.template segment<3>(19).template cast<Scalar>();
       const Vec3<double> dv_true = x.template segment<3>(19);
-      if (gyro_on_) dth = gyro_.corrupt_increment(dth);
+      if (gyro_on_) dth = gyro_.corrupt_increment(dth, dvs);  // dvs: the true Δv (G·Δv)
       if (accel_on_) dvs = accel_.corrupt_increment(dvs);
       s = mech_.step_increment(dth, dvs, NavScalar(dt));
       if (!is_ok(s)) return s;

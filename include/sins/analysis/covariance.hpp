@@ -24,7 +24,8 @@
 // are far below Monte Carlo resolution.
 //
 // Sensor errors follow the shared discretisation convention (sensor_params.hpp, docs §1): per
-// sample k the increment error is (diag(k) + M)·Δx_k + T0·(b_S + ε_RW[k] + b_GM[k]) + N·√T0·w_k,
+// sample k the increment error is (diag(k) + M)·Δx_k + T0·(b_S + ε_RW[k] + b_GM[k]) + N·√T0·w_k
+// (+ G·Δv_k for the gyro's g-sensitivity, Δv_k the true specific-force increment),
 // the random walk and Gauss–Markov states being advanced first and then used ("update, then
 // use"): ε_RW[k] = ε_RW[k−1] + K·√T0·w (ε_RW[−1] = 0), b_GM[k] = φ·b_GM[k−1] + σ_b·√(1−φ²)·w,
 // φ = exp(−T0/T_c), b_GM[−1] ~ N(0, σ_b²). The rate form has the same statistics (increment =
@@ -33,7 +34,7 @@
 //
 // Each sensor state evolves on its own (diagonal dynamics, independent noise), so its covariance
 // stays diagonal; the augmented covariance is kept as the blocks P_xx (9×9), P_xs (9×m) and
-// diag(p_ss) (m), m ≤ 36 (error_budget.hpp propagates the terms separately, sharing the
+// diag(p_ss) (m), m ≤ 45 (error_budget.hpp propagates the terms separately, sharing the
 // products by F between them).
 //
 // Initial conditions (docs/alignment.md §2): the init.* terms are diagonal initial blocks of P_xx;
@@ -64,39 +65,47 @@
 namespace sins {
 
 /// One error term, named as everywhere else (error_terms.hpp): "gyro.bias", "gyro.white_noise", …,
-/// "accel.misalignment", "init.attitude", …, "init.azimuth". The covariance analysis models the
-/// six linear kinds bias … misalignment of each triad (12 terms; quantization is not modelled)
-/// and the four init.* terms (group 2, `kind` holding the InitKind value).
+/// "accel.misalignment", "init.attitude", …, "init.azimuth", "gyro.g_sensitivity". The covariance
+/// analysis models the six linear kinds bias … misalignment of each triad (12 terms; quantization
+/// is not modelled), the four init.* terms (group 2, `kind` holding the InitKind value) and the
+/// gyro's g-sensitivity (index 16: appended, so that the older indices stay as they were).
 struct BudgetTerm {
   int sensor{0};                  ///< 0 = gyro, 1 = accelerometer, 2 = init (TermMask's numbering)
-  TermKind kind{TermKind::bias};  ///< bias … misalignment; for init, the InitKind value
+  TermKind kind{TermKind::bias};  ///< bias … misalignment, g_sensitivity; for init, the InitKind value
 
-  constexpr int index() const noexcept { return sensor * 6 + static_cast<int>(kind); }
-  static constexpr BudgetTerm from_index(int i) noexcept { return {i / 6, static_cast<TermKind>(i % 6)}; }
+  constexpr int index() const noexcept {
+    return kind == TermKind::g_sensitivity && sensor == 0 ? 16 : sensor * 6 + static_cast<int>(kind);
+  }
+  static constexpr BudgetTerm from_index(int i) noexcept {
+    return i == 16 ? BudgetTerm{0, TermKind::g_sensitivity} : BudgetTerm{i / 6, static_cast<TermKind>(i % 6)};
+  }
   constexpr bool is_accel() const noexcept { return sensor == 1; }
   constexpr bool is_init() const noexcept { return sensor == init_group; }
   constexpr InitKind init_kind() const noexcept { return static_cast<InitKind>(kind); }
-  /// "gyro.bias", …, "accel.misalignment", "init.attitude", …, "init.azimuth".
+  /// "gyro.bias", …, "accel.misalignment", "init.attitude", …, "init.azimuth", "gyro.g_sensitivity".
   const char* name() const noexcept {
-    static constexpr const char* names[16] = {
+    static constexpr const char* names[17] = {
         "gyro.bias",        "gyro.white_noise",  "gyro.random_walk",  "gyro.bias_instability",
         "gyro.scale_factor", "gyro.misalignment", "accel.bias",        "accel.white_noise",
         "accel.random_walk", "accel.bias_instability", "accel.scale_factor", "accel.misalignment",
-        "init.attitude",    "init.velocity",     "init.position",     "init.azimuth"};
+        "init.attitude",    "init.velocity",     "init.position",     "init.azimuth",
+        "gyro.g_sensitivity"};
     const int i = index();
-    return i >= 0 && i < 16 ? names[i] : "unknown";
+    return i >= 0 && i < 17 ? names[i] : "unknown";
   }
   friend constexpr bool operator==(BudgetTerm a, BudgetTerm b) noexcept { return a.index() == b.index(); }
 };
 
-/// Terms indexed 0 … 15: the 12 sensor terms, then init.attitude, .velocity, .position, .azimuth.
-constexpr int budget_term_count = 16;
+/// Terms indexed 0 … 16: the 12 sensor terms, init.attitude, .velocity, .position, .azimuth, then
+/// gyro.g_sensitivity.
+constexpr int budget_term_count = 17;
 
-/// The mask of every term the covariance analysis models (all but quantization).
+/// The mask of every sensor term the covariance analysis models (all but quantization).
 constexpr TermMask covariance_terms() noexcept {
   TermMask m;
   for (int s = 0; s < 2; ++s)
     for (int k = 0; k < 6; ++k) m.bits |= TermMask::bit(s, static_cast<TermKind>(k));
+  m.bits |= TermMask::bit(0, TermKind::g_sensitivity);
   return m;
 }
 
@@ -316,18 +325,20 @@ class ErrorStepper {
 };
 
 /// Increment-error coupling E of a term whose states s enter as δx = E·s (3 × dim):
-/// bias / random walk / Gauss–Markov T0·I, scale factor diag(Δx), misalignment M_ij·Δx_j.
-/// Misalignment states are the off-diagonals in the order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1).
+/// bias / random walk / Gauss–Markov T0·I, scale factor diag(Δx), misalignment M_ij·Δx_j,
+/// g-sensitivity G_ij·Δv_j (the gyro's error from the true specific-force increment Δv).
+/// Misalignment states are the off-diagonals in the order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1);
+/// g-sensitivity states the nine elements of G row-major (state 3i + j is G_ij).
 constexpr int misalignment_row(int s) noexcept { return s / 2; }
 constexpr int misalignment_col(int s) noexcept { return s % 2 >= s / 2 ? s % 2 + 1 : s % 2; }
 
 /// Per-state discrete dynamics of a term: s_k = a·s_{k−1} + √q·w (diagonal), s_{−1} ~ N(0, p0).
 template <class Scalar>
 struct TermDynamics {
-  int dim{0};             ///< 0 (white noise), 3, or 6 (misalignment)
+  int dim{0};             ///< 0 (white noise), 3, 6 (misalignment) or 9 (g-sensitivity)
   Scalar a{Scalar(1)};    ///< transition (1, or φ = exp(−T0/T_c))
-  Eigen::Matrix<Scalar, 6, 1> q{Eigen::Matrix<Scalar, 6, 1>::Zero()};   ///< process noise per step
-  Eigen::Matrix<Scalar, 6, 1> p0{Eigen::Matrix<Scalar, 6, 1>::Zero()};  ///< variance of s_{−1}
+  Eigen::Matrix<Scalar, 9, 1> q{Eigen::Matrix<Scalar, 9, 1>::Zero()};   ///< process noise per step
+  Eigen::Matrix<Scalar, 9, 1> p0{Eigen::Matrix<Scalar, 9, 1>::Zero()};  ///< variance of s_{−1}
   Vec3<Scalar> white{Vec3<Scalar>::Zero()};  ///< white increment-error variance per sample (N²·T0)
   bool constant{false};                      ///< a = 1, q = 0 (sensitivity propagation suffices)
 };
@@ -362,10 +373,15 @@ inline TermDynamics<Scalar> term_dynamics(BudgetTerm t, const ImuErrorParams<Sca
       d.constant = true;
       d.p0.template head<3>() = p.scale_factor_sigma.cwiseAbs2();
       break;
-    default:  // misalignment: six off-diagonals, each σ_M
+    case 5:  // misalignment: six off-diagonals, each σ_M
       d.dim = 6;
       d.constant = true;
-      d.p0.setConstant(p.misalignment_sigma * p.misalignment_sigma);
+      d.p0.template head<6>().setConstant(p.misalignment_sigma * p.misalignment_sigma);
+      break;
+    default:  // g-sensitivity (the gyro's): nine elements, each σ_G
+      d.dim = 9;
+      d.constant = true;
+      d.p0.setConstant(p.g_sensitivity_sigma * p.g_sensitivity_sigma);
       break;
   }
   return d;
@@ -373,10 +389,10 @@ inline TermDynamics<Scalar> term_dynamics(BudgetTerm t, const ImuErrorParams<Sca
 
 /// Writes the columns Γ·E of the term's states into H (9 × dim, at column `offset`), given the
 /// term's sensor response `gam` (Γθ or Γa, or a transformed one: error_budget.hpp), the truth
-/// increment dx (Δθ or Δv) and T0.
+/// increment dx (Δθ or Δv), the true specific-force increment dv (the g-sensitivity's input) and T0.
 template <class Scalar, class Derived>
-inline void term_input_columns(BudgetTerm t, const Eigen::Matrix<Scalar, 9, 3>& gam, const Vec3<Scalar>& dx, Scalar T0,
-                               Eigen::MatrixBase<Derived>& H, int offset) noexcept {
+inline void term_input_columns(BudgetTerm t, const Eigen::Matrix<Scalar, 9, 3>& gam, const Vec3<Scalar>& dx,
+                               const Vec3<Scalar>& dv, Scalar T0, Eigen::MatrixBase<Derived>& H, int offset) noexcept {
   switch (static_cast<int>(t.kind)) {
     case 0:
     case 2:
@@ -389,6 +405,9 @@ inline void term_input_columns(BudgetTerm t, const Eigen::Matrix<Scalar, 9, 3>& 
     case 5:
       for (int s = 0; s < 6; ++s) H.col(offset + s) = gam.col(misalignment_row(s)) * dx[misalignment_col(s)];
       break;
+    case 7:
+      for (int s = 0; s < 9; ++s) H.col(offset + s) = gam.col(s / 3) * dv[s % 3];
+      break;
     default:
       break;
   }
@@ -399,14 +418,17 @@ template <class Scalar, class Derived>
 inline void term_input_columns(BudgetTerm t, const ErrorStep<Scalar>& st, Eigen::MatrixBase<Derived>& H,
                                int offset) noexcept {
   const bool acc = t.is_accel();
-  term_input_columns(t, acc ? st.gam_accel : st.gam_theta, acc ? st.dv_S : st.dtheta_S, st.T0, H, offset);
+  term_input_columns(t, acc ? st.gam_accel : st.gam_theta, acc ? st.dv_S : st.dtheta_S, st.dv_S, st.T0, H, offset);
 }
 
-/// Increment error (diag(k) + M)·Δx of the fixed scale factor / misalignment of a term.
+/// Increment error (diag(k) + M)·Δx of the fixed scale factor / misalignment of a term, or G·Δv
+/// of the fixed g-sensitivity (dv the true specific-force increment).
 template <class Scalar>
-inline Vec3<Scalar> fixed_error(BudgetTerm t, const ImuErrorParams<Scalar>& imu, const Vec3<Scalar>& dx) noexcept {
+inline Vec3<Scalar> fixed_error(BudgetTerm t, const ImuErrorParams<Scalar>& imu, const Vec3<Scalar>& dx,
+                                const Vec3<Scalar>& dv) noexcept {
   const SensorErrorParams<Scalar>& p = t.is_accel() ? imu.accel : imu.gyro;
   Vec3<Scalar> e = Vec3<Scalar>::Zero();
+  if (t.kind == TermKind::g_sensitivity) e = p.g_sensitivity * dv;
   if (t.kind == TermKind::scale_factor) e = p.scale_factor.cwiseProduct(dx);
   if (t.kind == TermKind::misalignment) {
     Mat3<Scalar> M = p.misalignment;
@@ -416,12 +438,12 @@ inline Vec3<Scalar> fixed_error(BudgetTerm t, const ImuErrorParams<Scalar>& imu,
   return e;
 }
 
-/// Deterministic input of the fixed scale factor / misalignment: Γ·(diag(k) + M)·Δx.
+/// Deterministic input of the fixed scale factor / misalignment / g-sensitivity: Γ·(diag(k) + M)·Δx, Γθ·G·Δv.
 template <class Scalar>
 inline Eigen::Matrix<Scalar, 9, 1> fixed_input(BudgetTerm t, const ImuErrorParams<Scalar>& imu,
                                               const ErrorStep<Scalar>& st) noexcept {
   const bool acc = t.is_accel();
-  return (acc ? st.gam_accel : st.gam_theta) * fixed_error(t, imu, acc ? st.dv_S : st.dtheta_S);
+  return (acc ? st.gam_accel : st.gam_theta) * fixed_error(t, imu, acc ? st.dv_S : st.dtheta_S, st.dv_S);
 }
 
 /// True if the fixed (deterministic) part of a term is non-zero.
@@ -434,22 +456,27 @@ inline bool has_fixed_part(BudgetTerm t, const ImuErrorParams<Scalar>& imu) noex
     M.diagonal().setZero();
     return !M.isZero(Scalar(0));
   }
+  if (t.kind == TermKind::g_sensitivity) return !p.g_sensitivity.isZero(Scalar(0));
   return false;
 }
 
 /// Coupling of a sensor term's states into the window-mean rate error of the pad alignment,
 /// δx̄ = E_pad·s (3 × dim): bias / random walk / Gauss–Markov I (their mean is handled by
-/// pad_markov_moments), scale factor diag(x), misalignment M_ij·x_j, x the true pad rate.
+/// pad_markov_moments), scale factor diag(x), misalignment M_ij·x_j, x the true pad rate,
+/// g-sensitivity G_ij·f_j, f the true pad specific force.
 template <class Scalar>
-inline Eigen::Matrix<Scalar, 3, 6> pad_coupling(BudgetTerm t, const AlignmentModel<Scalar>& al) noexcept {
+inline Eigen::Matrix<Scalar, 3, 9> pad_coupling(BudgetTerm t, const AlignmentModel<Scalar>& al) noexcept {
   const Vec3<Scalar>& x = t.is_accel() ? al.f_S : al.omega_S;
-  Eigen::Matrix<Scalar, 3, 6> E = Eigen::Matrix<Scalar, 3, 6>::Zero();
+  Eigen::Matrix<Scalar, 3, 9> E = Eigen::Matrix<Scalar, 3, 9>::Zero();
   switch (static_cast<int>(t.kind)) {
     case 4:
       for (int i = 0; i < 3; ++i) E(i, i) = x[i];
       break;
     case 5:
       for (int j = 0; j < 6; ++j) E(misalignment_row(j), j) = x[misalignment_col(j)];
+      break;
+    case 7:
+      for (int s = 0; s < 9; ++s) E(s / 3, s) = al.f_S[s % 3];
       break;
     default:
       E.template leftCols<3>().setIdentity();
@@ -458,11 +485,13 @@ inline Eigen::Matrix<Scalar, 3, 6> pad_coupling(BudgetTerm t, const AlignmentMod
   return E;
 }
 
-/// The fixed (deterministic) scale factor / misalignment's rate error on the pad: (diag(k) + M)·x.
+/// The fixed (deterministic) scale factor / misalignment's rate error on the pad: (diag(k) + M)·x;
+/// the fixed g-sensitivity's G·f.
 template <class Scalar>
 inline Vec3<Scalar> pad_fixed_error(BudgetTerm t, const ImuErrorParams<Scalar>& imu, const AlignmentModel<Scalar>& al) noexcept {
   const SensorErrorParams<Scalar>& p = t.is_accel() ? imu.accel : imu.gyro;
   const Vec3<Scalar>& x = t.is_accel() ? al.f_S : al.omega_S;
+  if (t.kind == TermKind::g_sensitivity) return p.g_sensitivity * al.f_S;
   if (t.kind == TermKind::scale_factor) return p.scale_factor.cwiseProduct(x);
   if (t.kind == TermKind::misalignment) {
     Mat3<Scalar> M = p.misalignment;
@@ -510,6 +539,7 @@ inline Status validate_inputs(const TruthTrajectory<Scalar>& truth, const ImuErr
   if (Status s = cfg.validate(&w); !is_ok(s)) return fail(s, w);
   if (Status s = imu.gyro.validate(&w); !is_ok(s)) return fail(s, "imu.gyro");
   if (Status s = imu.accel.validate(&w); !is_ok(s)) return fail(s, "imu.accel");
+  if (Status s = imu.validate(&w); !is_ok(s)) return fail(s, "imu.accel.g_sensitivity (a gyro term: an accelerometer has none)");
   if (!truth.consistent()) return fail(Status::size_mismatch, "truth");
   if (!(std::isfinite(truth.dt) && truth.dt > Scalar(0))) return fail(Status::bad_time_step, "truth.dt");
   const std::size_t n = truth.size();
@@ -572,7 +602,7 @@ inline void record_output(CovarianceResult<Scalar>& r, const Eigen::Matrix<Scala
 /// Joint linear covariance propagation of all the selected terms together (one augmented state).
 ///
 /// Returns Status::ok and fills *out, or an error status (with `what` naming the offending input)
-/// and leaves *out unchanged. Cost O(n·(9 + m)²), m ≤ 36 the number of sensor states; for the
+/// and leaves *out unchanged. Cost O(n·(9 + m)²), m ≤ 45 the number of sensor states; for the
 /// per-term budget of many terms error_budget() is faster. The truth must be sampled uniformly at
 /// truth.dt (= the IMU period T0), increments over each interval as in truth.hpp.
 template <class Scalar>
@@ -585,7 +615,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
   }
   if (Status s = detail::validate_inputs(truth, imu, cfg, what); !is_ok(s)) return s;
 
-  constexpr int kMax = 36;
+  constexpr int kMax = 45;  // 12 sensor terms' 36 states + the g-sensitivity's 9
   using StateCols = Eigen::Matrix<Scalar, 9, Eigen::Dynamic, 0, 9, kMax>;
   using StateVec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1, 0, kMax, 1>;
   using Vec9 = Eigen::Matrix<Scalar, 9, 1>;
@@ -605,7 +635,9 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
     const detail::TermDynamics<Scalar> d = detail::term_dynamics(t, imu, T0);
     (t.is_accel() ? white_accel : white_theta) += d.white;
     if (detail::has_fixed_part(t, imu)) fixed_terms[n_fixed++] = t;
-    if (d.dim == 0) continue;
+    // White noise has no state; a constant term with zero σ keeps zero states (their columns of
+    // P_xs stay exactly 0, so leaving them out changes no bit of P_xx).
+    if (d.dim == 0 || (d.constant && d.p0.isZero(Scalar(0)))) continue;
     group_term[n_groups] = t;
     group_offset[n_groups++] = m;
     for (int j = 0; j < d.dim; ++j) {
@@ -644,7 +676,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
       const int o = group_offset[g];
       const Mat3<Scalar>& J = detail::pad_jacobian(t, al);
       if (d.constant) {  // mean = E_pad·s exactly
-        const Eigen::Matrix<Scalar, 3, 6> JE = J * detail::pad_coupling(t, al);
+        const Eigen::Matrix<Scalar, 3, 9> JE = J * detail::pad_coupling(t, al);
         for (int j = 0; j < d.dim; ++j) {
           Pxs.col(o + j).template tail<3>() = JE.col(j) * d.p0[j];
           Pxx.template bottomRightCorner<3, 3>() += (d.p0[j] * JE.col(j)) * JE.col(j).transpose();
@@ -677,10 +709,10 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
     Pxx = Ps;
   }
 
-  // Every sensor term has 3 or 6 states, so the sensor columns come in m/3 blocks of three, and
+  // Every sensor term has 3, 6 or 9 states, so the sensor columns come in m/3 blocks of three, and
   // each block's states share one transition a (a group's). The products below are taken block by
   // block on fixed-size 9×3 matrices (coefficient-based, unrolled) rather than on the dynamic 9×m
-  // ones, which Eigen would hand to its blocked GEMM (set-up costlier than the product at m ≤ 36).
+  // ones, which Eigen would hand to its blocked GEMM (set-up costlier than the product at m ≤ 45).
   const int n_blocks = m / 3;
   Eigen::Matrix<Scalar, 9, 3> Yb, HDb;
 

@@ -158,11 +158,15 @@ class TermPropagator {
     if (dyn_.constant) {
       if (dyn_.dim == 3) {
         Eigen::Matrix<Scalar, 9, 3> H = Eigen::Matrix<Scalar, 9, 3>::Zero();
-        term_input_columns(term_, B, dx, fr.T0, H, 0);
+        term_input_columns(term_, B, dx, fr.dv_S, fr.T0, H, 0);
         sens_.template leftCols<3>() += H;
-      } else {
+      } else if (dyn_.dim == 6) {
         Eigen::Matrix<Scalar, 9, 6> H = Eigen::Matrix<Scalar, 9, 6>::Zero();
-        term_input_columns(term_, B, dx, fr.T0, H, 0);
+        term_input_columns(term_, B, dx, fr.dv_S, fr.T0, H, 0);
+        sens_.template leftCols<6>() += H;
+      } else {
+        Eigen::Matrix<Scalar, 9, 9> H = Eigen::Matrix<Scalar, 9, 9>::Zero();
+        term_input_columns(term_, B, dx, fr.dv_S, fr.T0, H, 0);
         sens_ += H;
       }
     } else if (dyn_.dim == 0) {  // white noise: M += B·W·Bᵀ
@@ -193,7 +197,7 @@ class TermPropagator {
         Pxs6_ += HD;
       }
     }
-    if (fixed_) mean_.noalias() += B * fixed_error(term_, *imu_, dx);
+    if (fixed_) mean_.noalias() += B * fixed_error(term_, *imu_, dx, fr.dv_S);
   }
 
   /// Ends the window: back to the navigation errors, x = Φ·z (P = Φ·M·Φᵀ, made exactly
@@ -211,7 +215,7 @@ class TermPropagator {
       }
     }
     if (dyn_.constant) {
-      const Eigen::Matrix<Scalar, 9, 6> S = Phi * sens_;
+      const Eigen::Matrix<Scalar, 9, 9> S = Phi * sens_;
       sens_ = S;
     } else if (full_) {
       const NavCovariance<Scalar> Y = Phi * P_;
@@ -268,7 +272,7 @@ class TermPropagator {
   bool fixed_{false};
   bool full_{true};  // full 9×9 path (gyro terms; accelerometer terms with the pad alignment)
   const ImuErrorParams<Scalar>* imu_{nullptr};
-  Eigen::Matrix<Scalar, 9, 6> sens_;      // constant terms (3 or 6 columns used)
+  Eigen::Matrix<Scalar, 9, 9> sens_;      // constant terms (3, 6 or 9 columns used)
   Eigen::Matrix<Scalar, 6, 6> P6_;        // accelerometer white / Markov terms
   Eigen::Matrix<Scalar, 6, 3> Pxs6_;
   Eigen::Matrix<Scalar, 6, 6> A6_;        // Markov terms: the window's Σ H·Uᵀ (step)

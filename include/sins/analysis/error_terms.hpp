@@ -9,6 +9,7 @@
 //   scale_factor     fixed + per-run scale-factor error (seed eq. 1, K)
 //   misalignment     fixed + per-run misalignment       (seed eq. 1, M×)
 //   quantization     increment quantum Q                (IEEE 952)
+//   g_sensitivity    fixed + per-run g-sensitivity G·f  (gyro only; IEEE 952 acceleration-sensitive drift)
 // and the initial-condition group "init.<kind>" (analysis/initial_errors.hpp, docs/alignment.md):
 //   attitude         initial attitude error φ_B(0), σ per base axis
 //   velocity         initial velocity error δV_B(0), σ per base axis
@@ -33,10 +34,16 @@ enum class TermKind : std::uint32_t {
   scale_factor = 4,
   misalignment = 5,
   quantization = 6,
+  g_sensitivity = 7,  ///< the gyro's only: "accel.g_sensitivity" is not a term (TermMask::add refuses it)
 };
-inline constexpr int term_kind_count = 7;
+inline constexpr int term_kind_count = 8;
 inline constexpr const char* term_kind_names[term_kind_count] = {
-    "bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment", "quantization"};
+    "bias", "white_noise", "random_walk", "bias_instability", "scale_factor", "misalignment", "quantization",
+    "g_sensitivity"};
+
+/// True if "<sensor>.<kind>" names a term (every kind of the gyro; all but g_sensitivity of the
+/// accelerometer).
+constexpr bool is_sensor_term(int sensor, TermKind k) noexcept { return !(sensor == 1 && k == TermKind::g_sensitivity); }
 
 /// Kinds of the initial-condition group "init.<kind>" (group index 2 of TermMask).
 enum class InitKind : std::uint32_t { attitude = 0, velocity = 1, position = 2, azimuth = 3 };
@@ -55,7 +62,8 @@ struct TermMask {
   static constexpr TermMask all() noexcept {
     TermMask m;
     for (int s = 0; s < 2; ++s)
-      for (int k = 0; k < term_kind_count; ++k) m.bits |= bit(s, TermKind(k));
+      for (int k = 0; k < term_kind_count; ++k)
+        if (is_sensor_term(s, TermKind(k))) m.bits |= bit(s, TermKind(k));
     return m;
   }
   static constexpr std::uint32_t bit(InitKind k) noexcept { return std::uint32_t(1) << (init_group * 8 + int(k)); }
@@ -90,7 +98,7 @@ struct TermMask {
       return Status::bad_parameter;
     }
     for (int k = 0; k < term_kind_count; ++k)
-      if (std::strcmp(rest, term_kind_names[k]) == 0) {
+      if (is_sensor_term(sensor, TermKind(k)) && std::strcmp(rest, term_kind_names[k]) == 0) {
         bits |= bit(sensor, TermKind(k));
         return Status::ok;
       }
@@ -115,6 +123,10 @@ SensorErrorParams<Scalar> masked(const SensorErrorParams<Scalar>& p, TermMask ma
     o.misalignment_sigma = Scalar(0);
   }
   if (!mask.has(sensor, TermKind::quantization)) o.quantization.setZero();
+  if (!mask.has(sensor, TermKind::g_sensitivity)) {
+    o.g_sensitivity.setZero();
+    o.g_sensitivity_sigma = Scalar(0);
+  }
   return o;
 }
 

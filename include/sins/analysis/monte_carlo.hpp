@@ -111,8 +111,7 @@ Status validate(const TruthTrajectory<double>& truth, const MonteCarloConfig<Sca
   if (cfg.first_block >= cfg.chunk_end() || cfg.chunk_end() > cfg.n_blocks())
     return fail(Status::bad_parameter, "first_block/end_block");
   const char* field = nullptr;
-  if (!is_ok(cfg.imu.gyro.validate(&field))) return fail(Status::bad_parameter, "gyro");
-  if (!is_ok(cfg.imu.accel.validate(&field))) return fail(Status::bad_parameter, "accel");
+  if (!is_ok(cfg.imu.validate(&field))) return fail(Status::bad_parameter, field);
   if (!is_ok(cfg.init.validate(&field))) return fail(Status::bad_parameter, field);
   if (cfg.terms.has(InitKind::azimuth) && !(cfg.alignment.enabled && cfg.alignment.azimuth == AzimuthSource::optical))
     return fail(Status::bad_parameter, "terms (init.azimuth needs alignment with the optical azimuth)");
@@ -188,7 +187,7 @@ class RealizationKernel {
       for (std::size_t k = 0; k + 1 < n; ++k) {
         Vec3<Scalar> dth = truth_.dtheta_S[k].template cast<Scalar>();
         Vec3<Scalar> dv = truth_.dv_S[k].template cast<Scalar>();
-        if (gyro_on_) dth = gyro_.corrupt_increment(dth);
+        if (gyro_on_) dth = gyro_.corrupt_increment(dth, dv);  // dv: the true Δv (G·Δv)
         if (accel_on_) dv = accel_.corrupt_increment(dv);
         s = mech_.step_increment(dth, dv, dt);
         if (!is_ok(s)) return s;
@@ -256,7 +255,7 @@ class RealizationKernel {
     if (cfg_.form == ImuForm::increments) {
       for (std::size_t k = k0; k < k0 + n; ++k) {
         const Vec3<Scalar> dth = pad.dtheta_S[k].template cast<Scalar>(), dv = pad.dv_S[k].template cast<Scalar>();
-        sw += (gyro_on_ ? gyro_.corrupt_increment(dth) : dth).template cast<double>();
+        sw += (gyro_on_ ? gyro_.corrupt_increment(dth, dv) : dth).template cast<double>();
         sf += (accel_on_ ? accel_.corrupt_increment(dv) : dv).template cast<double>();
       }
       sw /= double(n) * pad.dt;
@@ -264,7 +263,7 @@ class RealizationKernel {
     } else {
       for (std::size_t k = k0; k < k0 + n; ++k) {
         const Vec3<Scalar> w = pad.omega_S[k].template cast<Scalar>(), f = pad.f_S[k].template cast<Scalar>();
-        sw += (gyro_on_ ? gyro_.corrupt_rate(w) : w).template cast<double>();
+        sw += (gyro_on_ ? gyro_.corrupt_rate(w, f) : w).template cast<double>();
         sf += (accel_on_ ? accel_.corrupt_rate(f) : f).template cast<double>();
       }
       sw /= double(n);
@@ -279,7 +278,7 @@ class RealizationKernel {
   Vec3<Scalar> sample_rate(std::size_t k, bool gyro) noexcept {
     if (gyro) {
       const Vec3<Scalar> w = truth_.omega_S[k].template cast<Scalar>();
-      return gyro_on_ ? gyro_.corrupt_rate(w) : w;
+      return gyro_on_ ? gyro_.corrupt_rate(w, truth_.f_S[k].template cast<Scalar>()) : w;
     }
     const Vec3<Scalar> f = truth_.f_S[k].template cast<Scalar>();
     return accel_on_ ? accel_.corrupt_rate(f) : f;

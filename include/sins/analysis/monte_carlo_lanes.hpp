@@ -53,11 +53,13 @@ class LaneSensors {
     for (std::size_t l = 0; l < std::size_t(W); ++l) {
       const SensorErrorModel<S>& m = *models[l];
       for (int i = 0; i < 9; ++i) st_.A[i].set(l, m.A_(i / 3, i % 3));
+      for (int i = 0; i < 9; ++i) st_.G[i].set(l, m.G_(i / 3, i % 3));
       set(st_.bias, l, m.bias_);
       set(st_.rw, l, m.rw_);
       set(st_.gm, l, m.gm_);
       set(st_.residual, l, m.residual_);
       st_.has_matrix.v[l] = m.has_matrix_ ? -1 : 0;
+      st_.has_g.v[l] = m.has_g_ ? -1 : 0;
       white[l] = &models[l]->white_;
       walk[l] = &models[l]->walk_;
       markov[l] = &models[l]->markov_;
@@ -67,15 +69,16 @@ class LaneSensors {
     markov_.attach(markov);
   }
 
+  /// One sample of the W lanes; `f` as corrupt_sample_lanes (the gyro's specific force, or null).
   template <bool increment>
-  SINS_ALWAYS_INLINE V3<T> corrupt(const V3<T>& x) noexcept {
+  SINS_ALWAYS_INLINE V3<T> corrupt(const V3<T>& x, const V3<T>* f = nullptr) noexcept {
     auto draw = [this](ErrorTerm t) {
       NormalLanes<W>& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
       Pack<double, W> a{}, b{}, c{};
       s.next3(a, b, c);
       return V3<T>{to_lane<T>(a), to_lane<T>(b), to_lane<T>(c)};
     };
-    return corrupt_sample_lanes<increment>(k_, st_, x, draw);
+    return corrupt_sample_lanes<increment>(k_, st_, x, f, draw);
   }
 
  private:
@@ -177,7 +180,7 @@ class LaneKernel {
       const Vec3<double>& b = truth_.dv_S[k];
       V3<T> dth{T(S(a.x())), T(S(a.y())), T(S(a.z()))};
       V3<T> dv{T(S(b.x())), T(S(b.y())), T(S(b.z()))};
-      if (gyro_on_) dth = gyro_.template corrupt<true>(dth);
+      if (gyro_on_) dth = gyro_.template corrupt<true>(dth, &dv);  // dv: the true Δv, for G·Δv
       if (accel_on_) dv = accel_.template corrupt<true>(dv);
       // Mechanization::check_sample: finite samples (x − x is 0 for a finite x, NaN otherwise;
       // the sum keeps a NaN, checked at each output: a failed group is redone anyway); dt was

@@ -1,7 +1,9 @@
 // sins/flight/sensor_params.hpp — parameters of one sensor triad's error model (docs/conventions.md §2, seed eq. 1–10).
 //
 // Measurement (gyro eq. 1, 2, 8; accelerometer eq. 5, 6), rate form, per sample of period T0:
-//   x̃ = (I + diag(k) + M)·x + b_S + b_WN + b_RW + b_GM   (then quantisation and saturation)
+//   x̃ = (I + diag(k) + M)·x + G·f + b_S + b_WN + b_RW + b_GM   (then quantisation and saturation)
+// with G·f the gyro's g-sensitivity (f the true specific force in the sensor frame; an
+// accelerometer has none: its G must be zero, ImuErrorParams::validate).
 // All values SI: for a gyro the "unit" is rad/s, for an accelerometer m/s². Every term is off
 // when its σ is zero, so one experiment can switch on a single term.
 //
@@ -35,6 +37,9 @@ struct SensorErrorParams {
   Mat3<Scalar> misalignment{Mat3<Scalar>::Zero()};        ///< fixed M (zero diagonal) [rad]
   Vec3<Scalar> scale_factor_sigma{Vec3<Scalar>::Zero()};  ///< σ of k drawn per run [-]
   Scalar misalignment_sigma{Scalar(0)};                   ///< σ of each off-diagonal of M drawn per run [rad]
+  // --- g-sensitivity (gyro only; IEEE Std 952 "acceleration-sensitive drift", first order) ---
+  Mat3<Scalar> g_sensitivity{Mat3<Scalar>::Zero()};       ///< fixed G: rate error G·f [rad/s per m/s²]; G_ii axial, G_ij cross-axis
+  Scalar g_sensitivity_sigma{Scalar(0)};                  ///< σ of each of G's 9 elements drawn per run [rad/s per m/s²]
 
   /// Full configuration-time validation ("bad input gets a clear error").
   /// Returns Status::ok or Status::bad_parameter; `what` names the offending field.
@@ -57,6 +62,8 @@ struct SensorErrorParams {
     if (!nonneg(scale_factor_sigma)) return fail("scale_factor_sigma");
     if (!(std::isfinite(misalignment_sigma) && misalignment_sigma >= Scalar(0)))
       return fail("misalignment_sigma");
+    if (!g_sensitivity.allFinite()) return fail("g_sensitivity");
+    if (!(std::isfinite(g_sensitivity_sigma) && g_sensitivity_sigma >= Scalar(0))) return fail("g_sensitivity_sigma");
     if (what) *what = "";
     return Status::ok;
   }
@@ -75,6 +82,8 @@ struct SensorErrorParams {
     o.misalignment = misalignment.template cast<Other>();
     o.scale_factor_sigma = scale_factor_sigma.template cast<Other>();
     o.misalignment_sigma = Other(misalignment_sigma);
+    o.g_sensitivity = g_sensitivity.template cast<Other>();
+    o.g_sensitivity_sigma = Other(g_sensitivity_sigma);
     return o;
   }
 };
@@ -84,6 +93,18 @@ template <class Scalar>
 struct ImuErrorParams {
   SensorErrorParams<Scalar> gyro;   ///< unit rad/s
   SensorErrorParams<Scalar> accel;  ///< unit m/s²
+
+  /// Both triads' validate() (`what` = "gyro" / "accel"), then: the accelerometer has no
+  /// g-sensitivity (`what` = "accel.g_sensitivity").
+  Status validate(const char** what = nullptr) const noexcept {
+    const char* name = "";
+    if (!is_ok(gyro.validate())) name = "gyro";
+    else if (!is_ok(accel.validate())) name = "accel";
+    else if (!accel.g_sensitivity.isZero(Scalar(0)) || accel.g_sensitivity_sigma != Scalar(0))
+      name = "accel.g_sensitivity";
+    if (what) *what = name;
+    return *name ? Status::bad_parameter : Status::ok;
+  }
 };
 
 }  // namespace sins

@@ -72,6 +72,8 @@ enum class ErrorTerm : std::uint32_t {
   vehicle_isp = 14,       ///< stage 1, stage 2 specific impulse (third unused)
   vehicle_mass = 15,      ///< payload mass (first; the others unused)
   vehicle_attitude = 16,  ///< lift-off attitude per base axis
+  // The gyro's g-sensitivity (sensor_model.hpp), appended so that no other stream's key changes:
+  g_sensitivity = 17,  ///< per-run elements of G, 9 normals per run (row-major)
 };
 
 /// Identity of one stream: every draw of the whole study is the k-th normal of exactly one key.

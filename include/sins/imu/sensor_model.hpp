@@ -1,15 +1,21 @@
 // sins/imu/sensor_model.hpp — the stochastic error model of one sensor triad, one realization.
 //
 // Measurement, seed paper eq. (1), (2), (8) for the gyro and (5), (6) for the accelerometer,
-// ω̃ = ω + 10⁻²K·ω + M×·ω + ε, discretised per IMU sample k of period T0 covering (t_k, t_k + T0]
-// as follows (docs/sensor_model.md; shared with the Monte Carlo engine and the covariance analysis):
+// ω̃ = ω + 10⁻²K·ω + M×·ω + ε, and for a gyro the g-sensitivity G·f (f the true specific force in
+// the sensor frame; IEEE Std 952's acceleration-sensitive drift, first order), discretised per IMU
+// sample k of period T0 covering (t_k, t_k + T0] as follows (docs/sensor_model.md; shared with the
+// Monte Carlo engine and the covariance analysis):
 //   per run      b_S ~ σ_S·N(0,1) per axis (eq. 3, 9); k = k_fixed + σ_k·N(0,1) per axis;
-//                M = M_fixed + σ_M·N(0,1) on each off-diagonal; b_GM[−1] ~ σ_b·N(0,1) (stationary);
+//                M = M_fixed + σ_M·N(0,1) on each off-diagonal; G = G_fixed + σ_G·N(0,1) on each
+//                of its 9 elements (row-major); b_GM[−1] ~ σ_b·N(0,1) (stationary);
 //   per sample   ε_RW[k] = ε_RW[k−1] + K·√T0·w           (eq. 4, 10 with K = σ*·√T0; ε_RW[−1] = 0)
 //                b_GM[k] = φ·b_GM[k−1] + σ_b·√(1−φ²)·w,  φ = exp(−T0/T_c)   (exact discretisation)
 //                — both advanced first and then used ("update, then use");
-//   rate         x̃_k = (I + diag(k) + M)·x_k + b_S + ε_RW[k] + b_GM[k] + (N/√T0)·w_k
-//   increment    Δx̃_k = (I + diag(k) + M)·Δx_k + T0·(b_S + ε_RW[k] + b_GM[k]) + N·√T0·w_k
+//   rate         x̃_k = (I + diag(k) + M)·x_k + G·f_k + b_S + ε_RW[k] + b_GM[k] + (N/√T0)·w_k
+//   increment    Δx̃_k = (I + diag(k) + M)·Δx_k + G·Δv_k + T0·(b_S + ε_RW[k] + b_GM[k]) + N·√T0·w_k
+//                (f_k, Δv_k the true specific force / its increment over the same sample: the
+//                two-argument corrupt_*; the one-argument form has no G term and is for the
+//                accelerometer, whose G must be zero, ImuErrorParams::validate)
 //   then         saturation |x̃_i| ≤ range (increments: range·T0), then quantisation of the
 //                increment with step q and the residual carried to the next sample (rate form:
 //                the quantised increment / T0).
@@ -44,27 +50,38 @@ struct SensorSampleConstants {
 };
 
 /// The per-sample state of one realization (one per lane for a Pack T): sensor matrix
-/// A = I + diag(k) + M (row-major), b_S, ε_RW, b_GM, the quantiser residual, and whether A ≠ I.
+/// A = I + diag(k) + M and g-sensitivity G (row-major), b_S, ε_RW, b_GM, the quantiser residual,
+/// and whether A ≠ I and G ≠ 0.
 template <class T>
 struct SensorSampleState {
   T A[9];
+  T G[9];
   V3<T> bias, rw, gm, residual;
   lane_mask_t<T> has_matrix;
+  lane_mask_t<T> has_g;
 };
 
 /// One sample of the measurement model (header comment), increment form (Δx̃ from Δx) or rate
 /// form (x̃ from x), over a value type T (scalar or Pack, flight/lanes.hpp). The one
 /// implementation: SensorErrorModel::corrupt_increment/corrupt_rate and the Monte Carlo lane
-/// kernel call it. `draw(term)` returns the next three normals of that term's stream.
+/// kernel call it. `draw(term)` returns the next three normals of that term's stream; `f` is the
+/// true specific force (rate form) or its increment Δv (increment form) of the same sample for the
+/// g-sensitivity G·f, or null (no G term).
 template <bool increment, class T, class S, class Draw>
 SINS_ALWAYS_INLINE V3<T> corrupt_sample_lanes(const SensorSampleConstants<S>& c, SensorSampleState<T>& st,
-                                              const V3<T>& x, Draw&& draw) noexcept {
+                                              const V3<T>& x, const V3<T>* f, Draw&& draw) noexcept {
   V3<T> y = x;
   if (any(st.has_matrix)) {
     const T* A = st.A;
     const V3<T> Ax{A[0] * x.x + A[1] * x.y + A[2] * x.z, A[3] * x.x + A[4] * x.y + A[5] * x.z,
                    A[6] * x.x + A[7] * x.y + A[8] * x.z};
     y = select(st.has_matrix, Ax, x);
+  }
+  if (f != nullptr && any(st.has_g)) {  // + G·f (increment form: G·Δv)
+    const T* G = st.G;
+    const V3<T> Gf{G[0] * f->x + G[1] * f->y + G[2] * f->z, G[3] * f->x + G[4] * f->y + G[5] * f->z,
+                   G[6] * f->x + G[7] * f->y + G[8] * f->z};
+    y = select(st.has_g, y + Gf, y);
   }
   if (c.has_offset) {  // b_S + ε_RW[k] + b_GM[k], advancing the walk and the Gauss–Markov state first
     V3<T> e = st.bias;
@@ -140,7 +157,7 @@ class SensorErrorModel {
   }
 
   /// Starts realization `realization` of the study `seed` for sensor `id`: draws the turn-on
-  /// bias, the per-run scale factors and misalignments and the Gauss–Markov start, and resets
+  /// bias, the per-run scale factors, misalignments and g-sensitivity and the Gauss–Markov start, and resets
   /// the random walk and the quantiser residual.
   void start_run(std::uint64_t seed, std::uint64_t realization, SensorId id) noexcept {
     seed_ = seed;
@@ -177,13 +194,30 @@ class SensorErrorModel {
     A_ = Mat3<S>::Identity() + mis_;
     A_.diagonal() += scale_;
     has_matrix_ = !(scale_.isZero(S(0)) && mis_.isZero(S(0)));
+    G_ = p_.g_sensitivity;
+    if (has_g_sigma_) {
+      NormalStream g(key(ErrorTerm::g_sensitivity));
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) G_(r, c) += p_.g_sensitivity_sigma * g.next<S>();
+    }
+    has_g_ = !G_.isZero(S(0));
   }
 
-  /// One sample, increment form: Δx_true [unit·s] over (t_k, t_k + T0] → measured Δx̃.
-  SINS_ALWAYS_INLINE Vec3<S> corrupt_increment(const Vec3<S>& dx_true) noexcept { return corrupt<true>(dx_true); }
+  /// One sample, increment form: Δx_true [unit·s] over (t_k, t_k + T0] → measured Δx̃ (no G term).
+  SINS_ALWAYS_INLINE Vec3<S> corrupt_increment(const Vec3<S>& dx_true) noexcept {
+    return corrupt<true>(dx_true, nullptr);
+  }
+  /// The same with the g-sensitivity G·Δv of the sample's true specific-force increment Δv [m/s].
+  SINS_ALWAYS_INLINE Vec3<S> corrupt_increment(const Vec3<S>& dx_true, const Vec3<S>& dv_true) noexcept {
+    return corrupt<true>(dx_true, &dv_true);
+  }
 
-  /// One sample, rate form: x_true [unit] at sample k → measured x̃.
-  SINS_ALWAYS_INLINE Vec3<S> corrupt_rate(const Vec3<S>& x_true) noexcept { return corrupt<false>(x_true); }
+  /// One sample, rate form: x_true [unit] at sample k → measured x̃ (no G term).
+  SINS_ALWAYS_INLINE Vec3<S> corrupt_rate(const Vec3<S>& x_true) noexcept { return corrupt<false>(x_true, nullptr); }
+  /// The same with the g-sensitivity G·f of the sample's true specific force f [m/s²].
+  SINS_ALWAYS_INLINE Vec3<S> corrupt_rate(const Vec3<S>& x_true, const Vec3<S>& f_true) noexcept {
+    return corrupt<false>(x_true, &f_true);
+  }
 
   /// n samples of either form, in[j] → out[j] (in and out may alias).
   void corrupt_increments(const Vec3<S>* in, Vec3<S>* out, std::size_t n) noexcept {
@@ -192,11 +226,18 @@ class SensorErrorModel {
   void corrupt_rates(const Vec3<S>* in, Vec3<S>* out, std::size_t n) noexcept {
     for (std::size_t j = 0; j < n; ++j) out[j] = corrupt_rate(in[j]);
   }
+  /// n samples with the specific force (increments Δv / rates f) for the G term, f[j] with in[j].
+  void corrupt_increments(const Vec3<S>* in, const Vec3<S>* dv, Vec3<S>* out, std::size_t n) noexcept {
+    for (std::size_t j = 0; j < n; ++j) out[j] = corrupt_increment(in[j], dv[j]);
+  }
+  void corrupt_rates(const Vec3<S>* in, const Vec3<S>* f, Vec3<S>* out, std::size_t n) noexcept {
+    for (std::size_t j = 0; j < n; ++j) out[j] = corrupt_rate(in[j], f[j]);
+  }
 
   /// True when no term is on: the output equals the input and the engine may skip the model.
   bool is_zero() const noexcept {
-    return !(has_matrix_ || has_bias_ || has_white_ || has_rw_ || has_gm_ || has_range_ || has_quant_ ||
-             has_sf_sigma_ || has_mis_sigma_);
+    return !(has_matrix_ || has_g_ || has_bias_ || has_white_ || has_rw_ || has_gm_ || has_range_ || has_quant_ ||
+             has_sf_sigma_ || has_mis_sigma_ || has_g_sigma_);
   }
 
   // ---- inspection ----
@@ -210,6 +251,7 @@ class SensorErrorModel {
   const Vec3<S>& scale_factor() const noexcept { return scale_; }          ///< k of this run
   const Mat3<S>& misalignment() const noexcept { return mis_; }            ///< M of this run
   const Mat3<S>& sensor_matrix() const noexcept { return A_; }             ///< I + diag(k) + M
+  const Mat3<S>& g_sensitivity() const noexcept { return G_; }             ///< G of this run
   const Vec3<S>& random_walk_state() const noexcept { return rw_; }        ///< ε_RW after the last sample
   const Vec3<S>& gauss_markov_state() const noexcept { return gm_; }       ///< b_GM after the last sample
   const Vec3<S>& quantization_residual() const noexcept { return residual_; }
@@ -221,20 +263,23 @@ class SensorErrorModel {
   template <class, int> friend class LaneSensors;  // the Monte Carlo lane kernel reads the run's state
 
   template <bool increment>
-  SINS_ALWAYS_INLINE Vec3<S> corrupt(const Vec3<S>& x) noexcept {
+  SINS_ALWAYS_INLINE Vec3<S> corrupt(const Vec3<S>& x, const Vec3<S>* f) noexcept {
     SensorSampleState<S> st{{A_(0, 0), A_(0, 1), A_(0, 2), A_(1, 0), A_(1, 1), A_(1, 2), A_(2, 0), A_(2, 1), A_(2, 2)},
+                            {G_(0, 0), G_(0, 1), G_(0, 2), G_(1, 0), G_(1, 1), G_(1, 2), G_(2, 0), G_(2, 1), G_(2, 2)},
                             V3<S>{bias_.x(), bias_.y(), bias_.z()},
                             V3<S>{rw_.x(), rw_.y(), rw_.z()},
                             V3<S>{gm_.x(), gm_.y(), gm_.z()},
                             V3<S>{residual_.x(), residual_.y(), residual_.z()},
-                            has_matrix_};
+                            has_matrix_,
+                            has_g_};
     auto draw = [this](ErrorTerm t) {
       NormalStream& s = t == ErrorTerm::white_noise ? white_ : (t == ErrorTerm::random_walk ? walk_ : markov_);
       V3<S> w{};
       s.next3<S>(w.x, w.y, w.z);
       return w;
     };
-    const V3<S> y = corrupt_sample_lanes<increment>(k_, st, V3<S>{x.x(), x.y(), x.z()}, draw);
+    const V3<S> fv = f ? V3<S>{f->x(), f->y(), f->z()} : V3<S>{S(0), S(0), S(0)};
+    const V3<S> y = corrupt_sample_lanes<increment>(k_, st, V3<S>{x.x(), x.y(), x.z()}, f ? &fv : nullptr, draw);
     if (k_.has_rw) rw_ = Vec3<S>(st.rw.x, st.rw.y, st.rw.z);
     if (k_.has_gm) gm_ = Vec3<S>(st.gm.x, st.gm.y, st.gm.z);
     if (k_.has_quant) residual_ = Vec3<S>(st.residual.x, st.residual.y, st.residual.z);
@@ -265,6 +310,7 @@ class SensorErrorModel {
     has_range_ = p.range > S(0);
     has_sf_sigma_ = !p.scale_factor_sigma.isZero(S(0));
     has_mis_sigma_ = p.misalignment_sigma > S(0);
+    has_g_sigma_ = p.g_sensitivity_sigma > S(0);
     auto v3 = [](const Vec3<S>& v) { return V3<S>{v.x(), v.y(), v.z()}; };
     k_ = SensorSampleConstants<S>{dt_, v3(white_rate_), v3(white_inc_), v3(rw_step_), v3(gm_drive_),
                                   v3(p.quantization), phi_, p.range, range_inc_, has_white_, has_rw_, has_gm_,
@@ -277,8 +323,8 @@ class SensorErrorModel {
   Vec3<S> gm_drive_{Vec3<S>::Zero()};
   S phi_{S(0)}, range_inc_{S(0)};
   bool has_bias_{false}, has_white_{false}, has_rw_{false}, has_gm_{false}, has_offset_{false};
-  bool has_quant_{false}, has_range_{false}, has_sf_sigma_{false}, has_mis_sigma_{false};
-  bool has_matrix_{false};
+  bool has_quant_{false}, has_range_{false}, has_sf_sigma_{false}, has_mis_sigma_{false}, has_g_sigma_{false};
+  bool has_matrix_{false}, has_g_{false};
   SensorSampleConstants<S> k_{};
 
   std::uint64_t seed_{0}, realization_{0};
@@ -286,7 +332,7 @@ class SensorErrorModel {
   std::uint64_t samples_{0};
   Vec3<S> bias_{Vec3<S>::Zero()}, scale_{Vec3<S>::Zero()}, rw_{Vec3<S>::Zero()}, gm_{Vec3<S>::Zero()};
   Vec3<S> residual_{Vec3<S>::Zero()};
-  Mat3<S> mis_{Mat3<S>::Zero()}, A_{Mat3<S>::Identity()};
+  Mat3<S> mis_{Mat3<S>::Zero()}, A_{Mat3<S>::Identity()}, G_{Mat3<S>::Zero()};
   NormalStream white_{StreamKey{0, 0, SensorId::gyro, ErrorTerm::white_noise}};
   NormalStream walk_{StreamKey{0, 0, SensorId::gyro, ErrorTerm::random_walk}};
   NormalStream markov_{StreamKey{0, 0, SensorId::gyro, ErrorTerm::gauss_markov}};

@@ -65,6 +65,7 @@ struct GyroDatasheet {
   S scale_factor_ppm{0};                  ///< fixed scale-factor error [ppm]
   S scale_factor_sigma_ppm{0};            ///< per-run scale-factor error, 1σ [ppm]
   S misalignment_sigma_arcsec{0};         ///< per-run misalignment of each off-diagonal, 1σ [arcsec]
+  S g_sensitivity_sigma_deg_per_h_per_g{0};  ///< per-run g-sensitivity of each of G's 9 elements, 1σ [°/h/g]
 
   SensorErrorParams<S> to_params() const noexcept {
     SensorErrorParams<S> p;
@@ -79,6 +80,7 @@ struct GyroDatasheet {
     p.scale_factor.setConstant(ppm<S>(scale_factor_ppm));
     p.scale_factor_sigma.setConstant(ppm<S>(scale_factor_sigma_ppm));
     p.misalignment_sigma = arcsec<S>(misalignment_sigma_arcsec);
+    p.g_sensitivity_sigma = deg_per_hour_per_g<S>(g_sensitivity_sigma_deg_per_h_per_g);
     return p;
   }
 };

@@ -43,6 +43,15 @@ template <class S> constexpr S to_deg_per_hour(S rad_s) noexcept {
   return rad_s / (detail::k_deg<S>() / detail::k_hour<S>());
 }
 
+// ---- the gyro's g-sensitivity [rad/s per m/s²] ----
+/// °/h/g → rad/s per m/s²: 1 °/h/g = (π/180)/3600 rad/s per g0 = 9.80665 m/s².
+template <class S> constexpr S deg_per_hour_per_g(S x) noexcept {
+  return x * (detail::k_deg<S>() / detail::k_hour<S>() / Constants<S>::g0());
+}
+template <class S> constexpr S to_deg_per_hour_per_g(S si) noexcept {
+  return si / (detail::k_deg<S>() / detail::k_hour<S>() / Constants<S>::g0());
+}
+
 // ---- angle random walk N [rad/√s] ----
 /// °/√h → rad/√s: 1 °/√h = (π/180) rad / √(3600 s).
 template <class S> constexpr S deg_per_sqrt_hour(S x) noexcept {

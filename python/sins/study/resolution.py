@@ -482,7 +482,7 @@ def resolve_gnss(raw: Any, t_start: float, duration: float) -> dict[str, Any]:
 
 #: Sensor fields a term switches on that the aided covariance does not model (refused when not zero).
 _AIDED_UNMODELLED = {"quantization": ("quantization",), "misalignment": ("misalignment", "misalignment_sigma"),
-                     "scale_factor": ("scale_factor",)}
+                     "scale_factor": ("scale_factor",), "g_sensitivity": ("g_sensitivity", "g_sensitivity_sigma")}
 
 
 def aided_unmodelled(term: str, sensors: dict[str, Any], path: str) -> str:

@@ -217,18 +217,23 @@ Mat9 reference_covariance(const sins::TruthTrajectory<double>& tr, BudgetTerm te
         add(0, [&](std::size_t k) { return Vec3<double>(e * (acc ? tr.dv_S[k] : tr.dtheta_S[k])[i]); },
             p.scale_factor_sigma[i] * p.scale_factor_sigma[i]);
         break;
-      default:  // misalignment M_ij·Δx_j, j ≠ i
+      case 5:  // misalignment M_ij·Δx_j, j ≠ i
         for (int j = 0; j < 3; ++j)
           if (j != i)
             add(0, [&](std::size_t k) { return Vec3<double>(e * (acc ? tr.dv_S[k] : tr.dtheta_S[k])[j]); },
                 p.misalignment_sigma * p.misalignment_sigma);
+        break;
+      default:  // the gyro's g-sensitivity G_ij·Δv_j, every j (the true specific-force increment)
+        for (int j = 0; j < 3; ++j)
+          add(0, [&](std::size_t k) { return Vec3<double>(e * tr.dv_S[k][j]); },
+              p.g_sensitivity_sigma * p.g_sensitivity_sigma);
         break;
     }
   }
   return P;
 }
 
-/// Sensor errors with a different σ on each axis (so that axis mix-ups show) for all 12 terms.
+/// Sensor errors with a different σ on each axis (so that axis mix-ups show) for all 13 terms.
 template <class S>
 sins::ImuErrorParams<S> test_imu() {
   sins::ImuErrorParams<double> d;
@@ -239,6 +244,7 @@ sins::ImuErrorParams<S> test_imu() {
   d.gyro.bias_instability_time = 30;
   d.gyro.scale_factor_sigma = {1e-4, 3e-4, 2e-4};
   d.gyro.misalignment_sigma = 1e-4;
+  d.gyro.g_sensitivity_sigma = 5e-7;  // ≈ 1 °/h/g
   d.accel.bias_sigma = {0.06, 0.03, 0.09};
   d.accel.white_noise_density = {2e-3, 1e-3, 3e-3};
   d.accel.rate_random_walk = {1e-5, 3e-5, 2e-5};
@@ -654,7 +660,7 @@ TEMPLATE_TEST_CASE("every term's 9x9 covariance equals the mechanization's impul
   cfg.output_stride = 50;
   sins::ErrorBudget<S> b;
   REQUIRE(sins::error_budget(tr, imu, cfg, &b) == sins::Status::ok);
-  REQUIRE(b.terms.size() == 12);
+  REQUIRE(b.terms.size() == 13);
   // Double: the reference is good to ~1e-8 (see reference_covariance) and the propagation to
   // ~n·u: 1e-6. Float: the covariance is computed from float inputs (Δθ, q rounded at u_f ≈ 6e-8)
   // with ~30 flops per element per step: 30·n·ε_f ≈ 7e-4.
@@ -677,10 +683,10 @@ TEMPLATE_TEST_CASE("every term's 9x9 covariance equals the mechanization's impul
   CHECK(correlation_error(joint.covariance.back(), P_sum) <= tol);
 }
 
-TEST_CASE("fixed scale factor and misalignment: deterministic mean equals the mechanization's error",
+TEST_CASE("fixed scale factor, misalignment and g-sensitivity: deterministic mean equals the mechanization's error",
           "[covariance]") {
   // A fixed error is not random: its effect is the mean. Feed the mechanization the biased
-  // increments (I + diag(k) + M)·Δx and compare its error with the propagated mean; the
+  // increments (I + diag(k) + M)·Δx (+ G·Δv for the gyro) and compare its error with the propagated mean; the
   // difference is second order, relative ~ |k|+|M| ~ 1e-4 of the error … plus the truth's own
   // ideal-mode error (zero here: the truth is the mechanization's own output).
   const std::size_t n = 201;
@@ -690,8 +696,12 @@ TEST_CASE("fixed scale factor and misalignment: deterministic mean equals the me
   imu.gyro.misalignment << 0, 1e-4, -5e-5, 2e-5, 0, 7e-5, -3e-5, 4e-5, 0;
   imu.accel.scale_factor = {-1e-4, 2e-4, 1e-4};
   imu.accel.misalignment << 0, -6e-5, 3e-5, 8e-5, 0, -2e-5, 1e-5, 5e-5, 0;
+  // 0.02–0.12 °/h/g (1e-8 … 6e-8 rad/s per m/s²): over the 200 s ascent G·f·t ≲ 6e-8·30·200 ≈ 4e-4
+  // rad, the size of the k·Δθ and M·Δθ errors, so that the second-order remainder stays ≲ 1e-4 relative.
+  imu.gyro.g_sensitivity << 2e-8, -4e-8, 1e-8, 6e-8, -2e-8, 4e-8, -1e-8, 3e-8, 5e-8;
   sins::CovarianceConfig<double> cfg;
-  cfg.terms = mask({"gyro.scale_factor", "gyro.misalignment", "accel.scale_factor", "accel.misalignment"});
+  cfg.terms = mask({"gyro.scale_factor", "gyro.misalignment", "gyro.g_sensitivity", "accel.scale_factor",
+                    "accel.misalignment"});
   sins::CovarianceResult<double> r;
   REQUIRE(sins::propagate_covariance(tr, imu, cfg, &r) == sins::Status::ok);
   sins::Mechanization<double> mech(mech_config(true, false, 1.0));
@@ -699,7 +709,8 @@ TEST_CASE("fixed scale factor and misalignment: deterministic mean equals the me
   const Mat3<double> Kg = Mat3<double>::Identity() + Mat3<double>(imu.gyro.scale_factor.asDiagonal()) + imu.gyro.misalignment;
   const Mat3<double> Ka = Mat3<double>::Identity() + Mat3<double>(imu.accel.scale_factor.asDiagonal()) + imu.accel.misalignment;
   for (std::size_t k = 0; k + 1 < n; ++k)
-    REQUIRE(mech.step_increment(Kg * tr.dtheta_S[k], Ka * tr.dv_S[k], tr.dt) == sins::Status::ok);
+    REQUIRE(mech.step_increment(Kg * tr.dtheta_S[k] + imu.gyro.g_sensitivity * tr.dv_S[k], Ka * tr.dv_S[k], tr.dt) ==
+            sins::Status::ok);
   const auto& x = mech.state();
   const auto& ref = tr.state(n - 1);
   const double tol = 1e-3;  // second order: 10 × the largest relative error coefficient 1e-4
@@ -790,7 +801,12 @@ TEST_CASE("term names agree with error_terms.hpp", "[covariance]") {
   }
   CHECK(std::string(BudgetTerm{1, sins::TermKind::random_walk}.name()) == "accel.random_walk");
   CHECK(__builtin_popcount(sins::paper_terms().bits) == 6);
-  CHECK(__builtin_popcount(sins::covariance_terms().bits) == 12);
+  CHECK(__builtin_popcount(sins::covariance_terms().bits) == 13);
+  CHECK(sins::covariance_terms().has(0, sins::TermKind::g_sensitivity));
+  CHECK(std::string(BudgetTerm{0, sins::TermKind::g_sensitivity}.name()) == "gyro.g_sensitivity");
+  sins::TermMask none;
+  CHECK(none.add("accel.g_sensitivity") == sins::Status::bad_parameter);  // an accelerometer has no G
+  CHECK(none.bits == 0);
   CHECK(sins::paper_terms().has(1, sins::TermKind::random_walk));
   CHECK_FALSE(sins::paper_terms().has(0, sins::TermKind::scale_factor));
   CHECK_FALSE(sins::covariance_terms().has(0, sins::TermKind::quantization));

@@ -51,6 +51,7 @@ sins::ImuErrorParams<S> strong_errors() {
   g.bias_instability_time = S(50);
   g.scale_factor_sigma.setConstant(S(1e-4));
   g.misalignment_sigma = S(1e-4);
+  g.g_sensitivity_sigma = S(1e-6);  // ≈ 2 °/h/g per element (acts where f ≠ 0: thrust_truth)
   g.quantization.setConstant(S(1e-7));
   g.range = S(10);  // rad/s: the 2 rad/s spin is inside it
   a.bias_sigma.setConstant(S(0.06));
@@ -126,9 +127,20 @@ TEMPLATE_TEST_CASE("lane kernel: the scalar kernel's bits for each term alone an
   const auto fast = sins_test::orbit_truth(4.0, 0.005, 2.0);
   const auto slow = sins_test::orbit_truth(4.0, 0.005, 1e-3);
   std::vector<std::string> terms;
-  for (const char* s : {"gyro", "accel"})
-    for (const char* k : sins::term_kind_names) terms.push_back(std::string(s) + "." + k);
+  for (int s = 0; s < 2; ++s)
+    for (int k = 0; k < sins::term_kind_count; ++k)
+      if (sins::is_sensor_term(s, sins::TermKind(k)))
+        terms.push_back(std::string(s == 0 ? "gyro." : "accel.") + sins::term_kind_names[k]);
+  // The g-sensitivity needs a specific force (the orbit is in free fall): 20 m/s² of thrust along
+  // body x on a body spinning at 2 rad/s, in free space; its fixed part too.
+  const auto thrust = sins_test::thrust_truth(4.0, 0.005, 2.0, 20.0);
   for (unsigned threads : {1u, 2u}) {
+    auto gs = base_config<S>(threads);
+    REQUIRE(gs.terms.add("gyro.g_sensitivity") == Status::ok);
+    REQUIRE(gs.terms.add("gyro.white_noise") == Status::ok);
+    gs.mechanization.gravity_on = false;
+    gs.imu.gyro.g_sensitivity << S(3e-7), S(-1e-7), S(2e-7), S(1e-7), S(4e-7), S(-2e-7), S(-3e-7), S(2e-7), S(1e-7);
+    compare_paths(thrust, gs, "gyro.g_sensitivity (thrust, 2 rad/s)");
     for (const auto& term : terms) {
       auto cfg = base_config<S>(threads);
       REQUIRE(cfg.terms.add(term.c_str()) == Status::ok);

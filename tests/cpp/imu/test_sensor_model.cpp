@@ -86,6 +86,8 @@ TEMPLATE_TEST_CASE("configure rejects bad parameters, names them and changes not
   add("misalignment", [](SensorErrorParams<S>& p) { p.misalignment(1, 1) = S(1e-4); });  // diagonal must be 0
   add("scale_factor_sigma", [](SensorErrorParams<S>& p) { p.scale_factor_sigma[2] = S(-1e-4); });
   add("misalignment_sigma", [](SensorErrorParams<S>& p) { p.misalignment_sigma = std::numeric_limits<S>::quiet_NaN(); });
+  add("g_sensitivity", [](SensorErrorParams<S>& p) { p.g_sensitivity(2, 0) = std::numeric_limits<S>::infinity(); });
+  add("g_sensitivity_sigma", [](SensorErrorParams<S>& p) { p.g_sensitivity_sigma = S(-1e-7); });
   add("dt", [](SensorErrorParams<S>&) {}, S(0));
   add("dt", [](SensorErrorParams<S>&) {}, S(-0.005));
   add("dt", [](SensorErrorParams<S>&) {}, std::numeric_limits<S>::quiet_NaN());
@@ -535,6 +537,94 @@ TEST_CASE("Same seed, same output: 1 or 2 threads, any run order", "[sensor_mode
   for (std::size_t k = 0; k < 100; ++k) CHECK(five_first[k] == seq[5][6 * k]);
 }
 
+TEMPLATE_TEST_CASE("g-sensitivity: G*f added exactly, per-run draws N(0, sigma_G^2), other streams unchanged",
+                   "[sensor_model]", float, double) {
+  using S = TestType;
+  const double eps = static_cast<double>(std::numeric_limits<S>::epsilon());
+  // A navigation-grade gyro at 3 g: 0.1–1 °/h/g elements (1 °/h/g = 4.94e-7 rad/s per m/s²).
+  SensorErrorParams<S> p;
+  p.g_sensitivity << S(4.9e-7), S(-1e-7), S(2e-7), S(3e-7), S(-4.9e-8), S(1.5e-7), S(-2.5e-7), S(6e-8), S(3.5e-7);
+  SensorErrorModel<S> m;
+  REQUIRE(m.configure(p, S(0.005)) == Status::ok);
+  m.start_run(3, 3, SensorId::gyro);
+  CHECK_FALSE(m.is_zero());
+  const V3<S> w(S(0.01), S(-0.02), S(0.5)), f(S(2.0), S(-29.4), S(0.7)), dv = S(0.005) * f;
+  // ω̃_i = ω_i + Σ_j G_ij·f_j written out in double; the model adds the row sum in S: rounding of
+  // ω_i + (G·f)_i at ½ ulp of |ω_i| + Σ_j |G_ij f_j| plus the three products' (≤ 2ε of Σ|G_ij f_j|).
+  auto expect = [&](const V3<S>& x, const V3<S>& u, const V3<S>& y) {
+    for (int i = 0; i < 3; ++i) {
+      double e = static_cast<double>(x[i]), mag = std::abs(e);
+      for (int j = 0; j < 3; ++j) {
+        e += static_cast<double>(p.g_sensitivity(i, j)) * static_cast<double>(u[j]);
+        mag += std::abs(static_cast<double>(p.g_sensitivity(i, j)) * static_cast<double>(u[j]));
+      }
+      CHECK(std::abs(static_cast<double>(y[i]) - e) <= 3 * eps * mag);
+    }
+  };
+  expect(w, f, m.corrupt_rate(w, f));
+  expect(S(0.005) * w, dv, m.corrupt_increment(S(0.005) * w, dv));
+  // Without a specific force there is no G term (the accelerometer's call): the input, exactly.
+  CHECK(m.corrupt_rate(w) == w);
+  CHECK(m.g_sensitivity() == p.g_sensitivity);
+
+  // Per run: each of the nine elements ~ N(0, σ_G²) (row-major), independent of the others.
+  SensorErrorParams<S> q;
+  q.g_sensitivity_sigma = S(5e-7);
+  REQUIRE(m.configure(q, S(0.005)) == Status::ok);
+  const std::size_t R = 4000;
+  std::vector<double> g[9];
+  for (std::size_t r = 0; r < R; ++r) {
+    m.start_run(8, r, SensorId::gyro);
+    for (int e = 0; e < 9; ++e) g[e].push_back(static_cast<double>(m.g_sensitivity()(e / 3, e % 3)));
+  }
+  for (int e = 0; e < 9; ++e) {
+    const Moments mo = moments(g[e]);
+    CHECK(std::abs(mo.mean) < 5 * 5e-7 / std::sqrt(double(R)));          // 5 sd of a mean of R
+    CHECK(std::abs(mo.var / (5e-7 * 5e-7) - 1) < var_band(R));            // 5 sd of χ²_{R−1}/(R−1)
+  }
+  // Distinct elements uncorrelated: |r| < 5/√R (sd of a sample correlation of independent normals).
+  double r01 = 0, r48 = 0;
+  for (std::size_t r = 0; r < R; ++r) {
+    r01 += g[0][r] * g[1][r];
+    r48 += g[4][r] * g[8][r];
+  }
+  CHECK(std::abs(r01 / (double(R) * 25e-14)) < 5 / std::sqrt(double(R)));
+  CHECK(std::abs(r48 / (double(R) * 25e-14)) < 5 / std::sqrt(double(R)));
+
+  // Switching G on changes no other term's numbers: bias + white noise + random walk with and
+  // without σ_G, fed f = 0 (G·0 = 0), give the same samples bit for bit.
+  SensorErrorParams<S> base = sins::gyro_oius1000mm<S>(S(0.005)), with = base;
+  with.g_sensitivity_sigma = S(5e-7);
+  SensorErrorModel<S> a, b;
+  REQUIRE(a.configure(base, S(0.005)) == Status::ok);
+  REQUIRE(b.configure(with, S(0.005)) == Status::ok);
+  a.start_run(4, 7, SensorId::gyro);
+  b.start_run(4, 7, SensorId::gyro);
+  CHECK_FALSE(b.g_sensitivity().isZero(S(0)));
+  const V3<S> zero = V3<S>::Zero();
+  for (int k = 0; k < 200; ++k) CHECK(a.corrupt_increment(S(0.005) * w, zero) == b.corrupt_increment(S(0.005) * w, zero));
+}
+
+TEMPLATE_TEST_CASE("ImuErrorParams::validate: an accelerometer has no g-sensitivity", "[sensor_model]", float, double) {
+  using S = TestType;
+  sins::ImuErrorParams<S> imu;
+  imu.gyro.g_sensitivity_sigma = S(5e-7);
+  const char* what = nullptr;
+  CHECK(imu.validate(&what) == Status::ok);
+  CHECK(std::string(what) == "");
+  imu.accel.g_sensitivity(0, 1) = S(1e-7);
+  CHECK(imu.validate(&what) == Status::bad_parameter);
+  CHECK(std::string(what) == "accel.g_sensitivity");
+  imu.accel.g_sensitivity.setZero();
+  imu.accel.g_sensitivity_sigma = S(1e-7);
+  CHECK(imu.validate(&what) == Status::bad_parameter);
+  CHECK(std::string(what) == "accel.g_sensitivity");
+  imu.accel.g_sensitivity_sigma = S(0);
+  imu.gyro.g_sensitivity_sigma = S(-1);
+  CHECK(imu.validate(&what) == Status::bad_parameter);
+  CHECK(std::string(what) == "gyro");
+}
+
 TEST_CASE("The per-sample path does not touch the heap", "[sensor_model]") {
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && defined(__GLIBC_MINOR__) && \
     (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
@@ -546,6 +636,7 @@ TEST_CASE("The per-sample path does not touch the heap", "[sensor_model]") {
   for (int k = 0; k < 20000; ++k) {
     acc += m.corrupt_increment(sins::Vec3<double>(1e-3, 0, 0));
     acc += m.corrupt_rate(sins::Vec3<double>(0.2, 0, 0));
+    acc += m.corrupt_increment(sins::Vec3<double>(1e-3, 0, 0), sins::Vec3<double>(0, 0, -0.049));  // the G path
     if (k == 10000) m.start_run(1, 2, SensorId::gyro);
   }
   const struct mallinfo2 after = mallinfo2();

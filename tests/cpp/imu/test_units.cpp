@@ -43,6 +43,8 @@ TEMPLATE_TEST_CASE("Datasheet units convert to SI with the exact factors", "[uni
   // Acceleration random walk: 1 µg/√h = 9.80665e-6/60 = 1.6344416666666666e-7 m/s²/√s.
   CHECK(close(sins::micro_g_per_sqrt_hour<S>(S(1)), S(1.6344416666666666e-7)));
   CHECK(close(sins::m_per_s2_per_sqrt_hour<S>(S(60)), S(1)));
+  // g-sensitivity: 1 °/h/g = 4.84813681109536e-6 / 9.80665 = 4.94372370900905e-7 rad/s per m/s².
+  CHECK(close(sins::deg_per_hour_per_g<S>(S(1)), S(4.94372370900905e-7)));
   CHECK(close(sins::ppm<S>(S(250)), S(2.5e-4)));
   CHECK(close(sins::percent<S>(S(2.5)), S(0.025)));
   CHECK(close(sins::mrad<S>(S(3)), S(0.003)));
@@ -55,6 +57,7 @@ TEMPLATE_TEST_CASE("to_<unit> inverts each converter", "[units]", float, double)
   CHECK(close(sins::to_arcsec<S>(sins::arcsec<S>(x)), x));
   CHECK(close(sins::to_deg_per_s<S>(sins::deg_per_s<S>(x)), x));
   CHECK(close(sins::to_deg_per_hour<S>(sins::deg_per_hour<S>(x)), x));
+  CHECK(close(sins::to_deg_per_hour_per_g<S>(sins::deg_per_hour_per_g<S>(x)), x));
   CHECK(close(sins::to_deg_per_sqrt_hour<S>(sins::deg_per_sqrt_hour<S>(x)), x));
   CHECK(close(sins::to_deg_per_hour_per_sqrt_hour<S>(sins::deg_per_hour_per_sqrt_hour<S>(x)), x));
   CHECK(close(sins::to_micro_g<S>(sins::micro_g<S>(x)), x));
@@ -128,6 +131,9 @@ TEMPLATE_TEST_CASE("Datasheet structs and the tactical MEMS preset convert field
   CHECK(close(g.range, sins::deg_per_s<S>(gd.range_deg_per_s)));
   CHECK(close(g.scale_factor_sigma[0], S(3e-4)));
   CHECK(close(g.misalignment_sigma, sins::arcsec<S>(S(180))));
+  sins::GyroDatasheet<S> gs;
+  gs.g_sensitivity_sigma_deg_per_h_per_g = S(2);
+  CHECK(close(gs.to_params().g_sensitivity_sigma, S(2 * 4.94372370900905e-7)));
 
   const sins::SensorErrorParams<S> a = sins::accel_tactical_mems<S>();
   REQUIRE(a.validate() == sins::Status::ok);
