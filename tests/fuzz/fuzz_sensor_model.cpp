@@ -21,6 +21,7 @@ bool same_model(const sins::SensorErrorModel<S>& a, const sins::SensorErrorModel
          a.sensor() == b.sensor() && a.samples() == b.samples() && a.is_zero() == b.is_zero() &&
          same_bits_eigen(a.turn_on_bias(), b.turn_on_bias()) && same_bits_eigen(a.scale_factor(), b.scale_factor()) &&
          same_bits_eigen(a.misalignment(), b.misalignment()) && same_bits_eigen(a.sensor_matrix(), b.sensor_matrix()) &&
+         same_bits_eigen(a.g_sensitivity(), b.g_sensitivity()) &&
          same_bits_eigen(a.random_walk_state(), b.random_walk_state()) &&
          same_bits_eigen(a.gauss_markov_state(), b.gauss_markov_state()) &&
          same_bits_eigen(a.quantization_residual(), b.quantization_residual()) &&
@@ -49,6 +50,10 @@ sins::SensorErrorParams<S> read_params(sins_fuzz::Input& in) noexcept {
   }
   maybe(p.scale_factor_sigma);
   maybe_s(p.misalignment_sigma);
+  if (in.byte() & 1) {
+    for (int i = 0; i < 9; ++i) p.g_sensitivity.data()[i] = in.scalar<S>();
+  }
+  maybe_s(p.g_sensitivity_sigma);
   return p;
 }
 
@@ -77,7 +82,10 @@ void run(sins_fuzz::Input in) noexcept {
       m.start_run(seed, r, (in.byte() & 1) ? sins::SensorId::accel : sins::SensorId::gyro);
     } else {
       const sins::Vec3<S> x = in.vec3<S>();
-      const sins::Vec3<S> y = (kind & 1) ? m.corrupt_increment(x) : m.corrupt_rate(x);
+      // kinds 4, 5: the gyro's two-argument form with a specific force for G·f.
+      const sins::Vec3<S> f = kind >= 4 ? in.vec3<S>() : sins::Vec3<S>::Zero();
+      const sins::Vec3<S> y = kind >= 4 ? ((kind & 1) ? m.corrupt_increment(x, f) : m.corrupt_rate(x, f))
+                                        : ((kind & 1) ? m.corrupt_increment(x) : m.corrupt_rate(x));
       if (x.hasNaN()) SINS_FUZZ_CHECK(y.hasNaN());
       if (x.allFinite()) SINS_FUZZ_CHECK(m.quantization_residual().allFinite());
     }

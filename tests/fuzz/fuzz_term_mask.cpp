@@ -1,8 +1,8 @@
 // tests/fuzz/fuzz_term_mask.cpp — libFuzzer harness of TermMask::add on arbitrary NUL-terminated
 // byte strings. Invariants (docs/fuzzing.md): bad_parameter ⇒ bits unchanged; ok ⇒ the name is
-// one of the 14 documented names "gyro.<kind>" / "accel.<kind>" (listed here from the header's
-// documentation, not from its table) and exactly that term's bit is set afterwards, no other
-// bit changed.
+// one of the 15 documented names "gyro.<kind>" / "accel.<kind>" (listed here from the header's
+// documentation, not from its table; "accel.g_sensitivity" is not one: an accelerometer has no
+// g-sensitivity) and exactly that term's bit is set afterwards, no other bit changed.
 #include <cstring>
 #include <string>
 
@@ -11,7 +11,7 @@
 
 namespace {
 const char* const kKinds[] = {"bias", "white_noise", "random_walk", "bias_instability", "scale_factor",
-                              "misalignment", "quantization"};
+                              "misalignment", "quantization", "g_sensitivity"};
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -29,8 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string c = name.c_str();  // what add() saw
   int sensor = -1, kind = -1;
   for (int sn = 0; sn < 2; ++sn)
-    for (int k = 0; k < 7; ++k)
-      if (c == std::string(sn == 0 ? "gyro." : "accel.") + kKinds[k]) {
+    for (int k = 0; k < 8; ++k)
+      if (!(sn == 1 && k == 7) && c == std::string(sn == 0 ? "gyro." : "accel.") + kKinds[k]) {
         sensor = sn;
         kind = k;
       }

@@ -86,6 +86,8 @@ void sensor(Input& in, sins::SensorErrorParams<S>& p, bool& finite) noexcept {
   m.field(p.misalignment);
   m.field(p.scale_factor_sigma);
   m.field(p.misalignment_sigma);
+  m.field(p.g_sensitivity);
+  m.field(p.g_sensitivity_sigma);
   finite = m.finite;
 }
 
@@ -101,7 +103,8 @@ void run(Input in) noexcept {
       auto nonneg = [](const sins::Vec3<S>& v) { return v.minCoeff() >= S(0); };
       SINS_FUZZ_CHECK(nonneg(p.bias_sigma) && nonneg(p.white_noise_density) && nonneg(p.rate_random_walk) &&
                       nonneg(p.bias_instability_sigma) && nonneg(p.quantization) && nonneg(p.scale_factor_sigma));
-      SINS_FUZZ_CHECK(p.bias_instability_time > S(0) && p.range >= S(0) && p.misalignment_sigma >= S(0));
+      SINS_FUZZ_CHECK(p.bias_instability_time > S(0) && p.range >= S(0) && p.misalignment_sigma >= S(0) &&
+                      p.g_sensitivity_sigma >= S(0) && p.g_sensitivity.allFinite());
     }
   }
   // Mechanization configuration (no `what`).

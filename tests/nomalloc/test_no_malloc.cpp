@@ -66,6 +66,7 @@ static int run_corrupted_steps() {
   g.quantization.setConstant(S(1e-7));
   g.scale_factor_sigma.setConstant(S(1e-4));
   g.misalignment_sigma = S(1e-4);
+  g.g_sensitivity_sigma = S(5e-7);  // ≈ 1 °/h/g: the gyro's G·Δv path
   sins::SensorErrorModel<S> gyro, accel;
   if (gyro.configure(g, S(0.005)) != sins::Status::ok || accel.configure(a, S(0.005)) != sins::Status::ok) return 1;
   sins::Mechanization<S> m;
@@ -79,8 +80,9 @@ static int run_corrupted_steps() {
     gyro.start_run(7, r, sins::SensorId::gyro);
     accel.start_run(7, r, sins::SensorId::accel);
     for (int k = 0; k < 2000; ++k) {
-      const V dth = gyro.corrupt_increment(V(S(1e-5), S(-2e-5), S(3e-5)));
-      const V dv = accel.corrupt_increment(V(S(0.1), S(0.0), S(-0.001)));
+      const V dv_true(S(0.1), S(0.0), S(-0.001));
+      const V dth = gyro.corrupt_increment(V(S(1e-5), S(-2e-5), S(3e-5)), dv_true);
+      const V dv = accel.corrupt_increment(dv_true);
       if (m.step_increment(dth, dv, 0.005) != sins::Status::ok) ++failures;
     }
   }
