@@ -627,7 +627,7 @@ Status propagate_covariance(const TruthTrajectory<Scalar>& truth, const ImuError
   int n_groups = 0, m = 0;
   StateVec a(kMax), q(kMax), p(kMax);
   Vec3<Scalar> white_theta = Vec3<Scalar>::Zero(), white_accel = Vec3<Scalar>::Zero();
-  BudgetTerm fixed_terms[4];
+  BudgetTerm fixed_terms[5];  // the fixed scale factor and misalignment of each triad, the gyro's G
   int n_fixed = 0;
   for (int i = 0; i < budget_term_count; ++i) {
     const BudgetTerm t = BudgetTerm::from_index(i);
