@@ -245,9 +245,27 @@ static int run_triad() {
   sins::TriadSolution<S> sol;
   if (!ls.solve(sins::triad_all_parameters, sol).ok()) ++failures;
   if (up_only.solve(sins::triad_all_parameters, sol).status != sins::TriadStatus::unobservable) ++failures;
+  // The gyro's 21 (b, k, M and the g-sensitivity G, add(x, f, y, w)): the six positions (f = ±g along
+  // each axis, ω the Earth rate) and a ±Ω table about each axis up; the table alone is refused.
+  sins::GyroTriadLeastSquares<S> gyro, table_only;
+  for (int p = 0; p < 600; ++p) {
+    V f = V::Zero(), w = V::Zero();
+    f(p % 3) = (p % 2 ? S(-9.8) : S(9.8));
+    w(p % 3) = (p % 2 ? S(-5e-5) : S(5e-5));
+    if (gyro.add(w, f, w + V::Constant(S(1e-6)), S(10)) != sins::Status::ok) ++failures;
+    V wt = V::Zero(), ft = V::Zero();
+    wt((p / 2) % 3) = (p % 2 ? S(-0.17) : S(0.17));
+    ft((p / 2) % 3) = S(9.8);
+    if (gyro.add(wt, ft, wt, S(36)) != sins::Status::ok) ++failures;
+    if (table_only.add(wt, ft, wt, S(36)) != sins::Status::ok) ++failures;
+  }
+  sins::TriadSolution<S, 21> gsol;
+  if (!gyro.solve(sins::triad_all_gyro_parameters, gsol).ok()) ++failures;
+  if (table_only.solve(sins::triad_all_gyro_parameters, gsol).status != sins::TriadStatus::unobservable) ++failures;
   Eigen::internal::set_is_malloc_allowed(true);
   const long used = g_allocations.load() - before;
-  std::printf("%s: %ld heap allocations in 600 triad segments and 2 solves\n", sizeof(S) == 4 ? "float" : "double", used);
+  std::printf("%s: %ld heap allocations in 600 triad segments, 1800 gyro (21-parameter) segments and 4 solves\n",
+              sizeof(S) == 4 ? "float" : "double", used);
   if (used != 0) ++failures;
   return failures;
 }

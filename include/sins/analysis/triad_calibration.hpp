@@ -1,11 +1,15 @@
 // sins/analysis/triad_calibration.hpp — the least-squares estimator of one sensor triad's 12 error
-// parameters from a calibration plan's segment means, with its observability check, and the classic
-// closed forms (6-position accelerometers, ±Ω rate table). docs/calibration.md §2 and §11.
+// parameters (21 for a gyro with its g-sensitivity) from a calibration plan's segment means, with
+// its observability check, and the classic closed forms (6-position accelerometers, ±Ω rate table).
+// docs/calibration.md §2 and §11.
 //
-// Model (sensor_model.hpp, python/sins/calibration.py): x̃ = (I + diag(k) + M)·x + b. Averaged over
-// a segment p with nominal mean input x̄_p and measured mean ȳ_p, per axis i
-//   ȳ_p,i − x̄_p,i = b_i + k_i·x̄_p,i + Σ_{j≠i} M_ij·x̄_p,j                      (docs §2)
-// linear in θ = (b_x, b_y, b_z, k_x, k_y, k_z, M_xy, M_xz, M_yx, M_yz, M_zx, M_zy) (PARAMETER_NAMES).
+// Model (sensor_model.hpp, python/sins/calibration.py): x̃ = (I + diag(k) + M)·x + b, and for a gyro
+// with g-sensitivity ω̃ = (I + diag(k) + M)·ω + G·f + b (G a full 3×3 [rad/s per m/s²], f the
+// specific force in the sensor frame). Averaged over a segment p with nominal mean input x̄_p (and
+// mean specific force f̄_p) and measured mean ȳ_p, per axis i
+//   ȳ_p,i − x̄_p,i = b_i + k_i·x̄_p,i + Σ_{j≠i} M_ij·x̄_p,j [+ Σ_j G_ij·f̄_p,j]     (docs §2)
+// linear in θ = (b_x, b_y, b_z, k_x, k_y, k_z, M_xy, M_xz, M_yx, M_yz, M_zx, M_zy) (PARAMETER_NAMES),
+// extended for the gyro's G by θ[12 + 3i + j] = G_ij (row-major: TriadLeastSquares<S, 21>).
 // Each segment adds three rows h_i (one per axis) with weight w_p (its dwell time: the white-noise
 // GLS). TriadLeastSquares folds them one at a time into a 12×12 upper-triangular R and its
 // right-hand side z by Givens rotations (R·θ ≈ z, with RᵀR = HᵀWH and the residual beyond R kept as
@@ -15,8 +19,9 @@
 // rank threshold 1e-9·s_max below double rounding.
 //
 // Observability (the Python rule, exactly, in double): a column c of W^½H is dead when its norm is
-// ≤ dead·scale_c·√(Σw), scale_c = 1 for a bias and the plan's largest |x̄_p| otherwise (whole turns
-// average an axis' input out to rounding, and normalising such a column would call it observable);
+// ≤ dead·scale_c·√(Σw), scale_c = 1 for a bias, the plan's largest |f̄_p| for a g-sensitivity and the
+// plan's largest |x̄_p| otherwise (whole turns average an axis' input out to rounding, and
+// normalising such a column would call it observable);
 // the remaining columns are normalised to unit norm, the dead ones zeroed; singular values
 // ≤ rank·s_max span the null space, and a parameter whose share of it (Σ_k v_kc², over the null
 // vectors v_k) exceeds null_share cannot be separated. Dead or in the null space: refused.
@@ -40,23 +45,37 @@ namespace sins {
 
 /// Number of error parameters of one triad (3 biases, 3 scale factors, 6 misalignments).
 constexpr int triad_parameter_count = 12;
+/// ... and of a gyro triad with its g-sensitivity: the 12, then the 9 elements G_ij row-major.
+constexpr int triad_gyro_parameter_count = 21;
+
+/// θ's index of the g-sensitivity element G_ij (sensor axis i, specific-force axis j).
+constexpr int triad_g_sensitivity_index(int i, int j) noexcept { return 12 + 3 * i + j; }
 
 /// Row i, column j of the misalignment element θ[6 + c], c = 0 … 5, row-major off-diagonals
 /// (0,1), (0,2), (1,0), (1,2), (2,0), (2,1): the order in which the C++ sensor model draws them.
 constexpr int triad_misalignment_row(int c) noexcept { return c / 2; }
 constexpr int triad_misalignment_col(int c) noexcept { return c % 2 == 0 ? (c / 2 == 0 ? 1 : 0) : (c / 2 == 2 ? 1 : 2); }
 
-/// Bit masks of θ's groups (bit c ↔ θ[c]).
-constexpr std::uint16_t triad_bias_mask = 0x007;
-constexpr std::uint16_t triad_scale_factor_mask = 0x038;
-constexpr std::uint16_t triad_misalignment_mask = 0xFC0;
-constexpr std::uint16_t triad_all_parameters = 0xFFF;
+/// A set of θ's parameters: bit c ↔ θ[c] (32 bits: the gyro's 21 do not fit the 16 of the 12-path's
+/// first version; the values of the 12-parameter masks are unchanged).
+using TriadMask = std::uint32_t;
+
+/// Bit masks of θ's groups.
+constexpr TriadMask triad_bias_mask = 0x007;
+constexpr TriadMask triad_scale_factor_mask = 0x038;
+constexpr TriadMask triad_misalignment_mask = 0xFC0;
+constexpr TriadMask triad_all_parameters = 0xFFF;                ///< the 12 (any triad)
+constexpr TriadMask triad_g_sensitivity_mask = 0x1FF000;         ///< G_ij, bits 12–20 (gyro, N = 21)
+constexpr TriadMask triad_all_gyro_parameters = 0x1FFFFF;        ///< the 21 (gyro, N = 21)
+
+/// All the bits a triad of N parameters has.
+constexpr TriadMask triad_parameters_of(int n) noexcept { return n >= 32 ? ~TriadMask(0) : (TriadMask(1) << n) - 1u; }
 
 /// Outcome of TriadLeastSquares::solve (anything but ok leaves the solution untouched).
 enum class [[nodiscard]] TriadStatus : std::uint8_t {
   ok = 0,
   no_segments,        ///< nothing accumulated (or a zero total weight)
-  no_parameters,      ///< the mask selects none of the 12 (or bits beyond the 12)
+  no_parameters,      ///< the mask selects none of the N (or bits beyond the N)
   unobservable,       ///< the plan cannot separate a parameter (TriadSolveResult::parameter, ::unobservable)
   non_finite_result,  ///< the solution overflowed
 };
@@ -79,7 +98,7 @@ constexpr const char* to_string(TriadStatus s) noexcept {
 struct [[nodiscard]] TriadSolveResult {
   TriadStatus status{TriadStatus::ok};
   int parameter{-1};
-  std::uint16_t unobservable{0};
+  TriadMask unobservable{0};
   int rank{0};
   constexpr bool ok() const noexcept { return status == TriadStatus::ok; }
 };
@@ -95,14 +114,14 @@ struct TriadTolerances {
   S null_share{std::is_same<S, float>::value ? S(1e-6) : S(1e-12)};
 };
 
-/// A triad's solved errors: θ (12) in PARAMETER_NAMES order (zero where not estimated), the unscaled
+/// A triad's solved errors: θ (N = 12, or 21 with a gyro's G) in PARAMETER_NAMES order (zero where not estimated), the unscaled
 /// covariance (HᵀWH)⁻¹ on the estimated block (zero elsewhere; times σ² of a unit-weight row — for
 /// white noise of density N and weights = dwell times [s], σ² = N² — it is the covariance of θ̂), and
 /// the weighted residual sum Σ_p w_p·|ȳ_p − x̄_p − H_p·θ̂|².
-template <class S>
+template <class S, int N = triad_parameter_count>
 struct TriadSolution {
-  Eigen::Matrix<S, 12, 1> theta{Eigen::Matrix<S, 12, 1>::Zero()};
-  Eigen::Matrix<S, 12, 12> covariance{Eigen::Matrix<S, 12, 12>::Zero()};
+  Eigen::Matrix<S, N, 1> theta{Eigen::Matrix<S, N, 1>::Zero()};
+  Eigen::Matrix<S, N, N> covariance{Eigen::Matrix<S, N, N>::Zero()};
   S residual_sum{0};
 };
 
@@ -119,53 +138,63 @@ inline Eigen::Matrix<S, 3, 12> triad_regressors(const Eigen::Matrix<S, 3, 1>& x)
   return H;
 }
 
-/// The accumulator (one triad, one plan). add() a segment at a time, then solve() for any mask.
+/// The gyro's 21 regressors of one segment with mean input x [rad/s] and mean specific force f
+/// [m/s²]: the 12 of triad_regressors(x), then H(i, 12 + 3i + j) = f_j (the G·f̄ term).
 template <class S>
+inline Eigen::Matrix<S, 3, 21> triad_regressors(const Eigen::Matrix<S, 3, 1>& x, const Eigen::Matrix<S, 3, 1>& f) noexcept {
+  Eigen::Matrix<S, 3, 21> H = Eigen::Matrix<S, 3, 21>::Zero();
+  H.template leftCols<12>() = triad_regressors<S>(x);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) H(i, triad_g_sensitivity_index(i, j)) = f(j);
+  return H;
+}
+
+/// The accumulator (one triad, one plan). add() a segment at a time, then solve() for any mask.
+/// N = 12 (any triad: add(x, y, w)) or 21 (a gyro with its g-sensitivity G: add(x, f, y, w), the
+/// segment's mean specific force f as the second regressor input; solve() for a mask of up to bits
+/// 0–20). The two are separate types so that a 12-parameter solve is the same code and the same
+/// arithmetic whether or not G exists anywhere else.
+template <class S, int N = triad_parameter_count>
 class TriadLeastSquares {
+  static_assert(N == triad_parameter_count || N == triad_gyro_parameter_count,
+                "TriadLeastSquares: N is 12 (b, k, M) or 21 (a gyro's b, k, M and G)");
+
  public:
   using Vector3 = Eigen::Matrix<S, 3, 1>;
-  using Vector12 = Eigen::Matrix<S, 12, 1>;
-  using Matrix12 = Eigen::Matrix<S, 12, 12>;
+  using VectorN = Eigen::Matrix<S, N, 1>;
+  using MatrixN = Eigen::Matrix<S, N, N>;
+  using Vector12 = VectorN;  ///< the first version's names (N = 12)
+  using Matrix12 = MatrixN;
+  static constexpr int parameter_count = N;
+  static constexpr TriadMask all_parameters = triad_parameters_of(N);
 
   /// One segment: nominal mean input x, measured mean y [unit], weight w > 0 (its dwell time [s]).
   /// non_finite_input / bad_parameter (w ≤ 0 or not finite) leave the accumulator unchanged.
+  template <int M = N, std::enable_if_t<M == triad_parameter_count, int> = 0>
   Status add(const Vector3& x, const Vector3& y, S w) noexcept {
     if (!(x.allFinite() && y.allFinite())) return Status::non_finite_input;
     if (!(std::isfinite(w) && w > S(0))) return Status::bad_parameter;
-    const S sw = std::sqrt(w);
-    const Eigen::Matrix<S, 3, 12> H = triad_regressors<S>(x);
-    for (int i = 0; i < 3; ++i) {
-      Eigen::Matrix<S, 1, 12> h = sw * H.row(i);
-      S r = sw * (y(i) - x(i));
-      for (int k = 0; k < 12; ++k) {  // Givens: zero h(k) against R(k, k)
-        if (h(k) == S(0)) continue;
-        const S a = R_(k, k), b = h(k);
-        const S rho = std::hypot(a, b);
-        const S c = a / rho, s = b / rho;
-        for (int j = k; j < 12; ++j) {
-          const S rj = R_(k, j), hj = h(j);
-          R_(k, j) = c * rj + s * hj;
-          h(j) = c * hj - s * rj;
-        }
-        const S zk = z_(k);
-        z_(k) = c * zk + s * r;
-        r = c * r - s * zk;
-        h(k) = S(0);
-      }
-      rss_ += r * r;
-    }
-    weight_sum_ += w;
-    max_input_ = std::max(max_input_, x.norm());
-    ++segments_;
+    fold(triad_regressors<S>(x), x, y, w);
+    return Status::ok;
+  }
+
+  /// One gyro segment with its mean specific force f [m/s²] (nominal, as x): the G·f̄ columns.
+  /// non_finite_input (x, f or y) / bad_parameter (w) leave the accumulator unchanged.
+  template <int M = N, std::enable_if_t<M == triad_gyro_parameter_count, int> = 0>
+  Status add(const Vector3& x, const Vector3& f, const Vector3& y, S w) noexcept {
+    if (!(x.allFinite() && f.allFinite() && y.allFinite())) return Status::non_finite_input;
+    if (!(std::isfinite(w) && w > S(0))) return Status::bad_parameter;
+    fold(triad_regressors<S>(x, f), x, y, w);
+    max_force_ = std::max(max_force_, f.norm());
     return Status::ok;
   }
 
   /// Solve for the parameters of `mask` (bit c ↔ θ[c]; the others taken as zero). On ok, writes
   /// `out`; otherwise `out` is untouched and the result says why (TriadSolveResult).
-  TriadSolveResult solve(std::uint16_t mask, TriadSolution<S>& out,
+  TriadSolveResult solve(TriadMask mask, TriadSolution<S, N>& out,
                          const TriadTolerances<S>& tol = TriadTolerances<S>()) const noexcept {
     TriadSolveResult res;
-    if (mask == 0 || (mask & ~triad_all_parameters) != 0) {
+    if (mask == 0 || (mask & ~all_parameters) != 0) {
       res.status = TriadStatus::no_parameters;
       return res;
     }
@@ -174,51 +203,51 @@ class TriadLeastSquares {
       return res;
     }
     // Column norms of W^½H = those of R (RᵀR = HᵀWH); the dead test; the normalised matrix A.
-    Matrix12 A = Matrix12::Zero();
-    Vector12 norm = Vector12::Zero();
-    std::uint16_t dead = 0;
+    MatrixN A = MatrixN::Zero();
+    VectorN norm = VectorN::Zero();
+    TriadMask dead = 0;
     const S root_w = std::sqrt(weight_sum_);
-    for (int c = 0; c < 12; ++c) {
+    for (int c = 0; c < N; ++c) {
       if (!(mask & bit(c))) continue;
       norm(c) = R_.col(c).norm();
-      const S scale = c < 3 ? S(1) : max_input_;
+      const S scale = c < 3 ? S(1) : (c < 12 ? max_input_ : max_force_);
       if (norm(c) <= tol.dead * scale * root_w) {
-        dead = static_cast<std::uint16_t>(dead | bit(c));
+        dead |= bit(c);
       } else {
         A.col(c) = R_.col(c) / norm(c);
       }
     }
-    const Eigen::JacobiSVD<Matrix12> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Vector12& s = svd.singularValues();
+    const Eigen::JacobiSVD<MatrixN> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const VectorN& s = svd.singularValues();
     const S s_max = s(0);
     const S cut = tol.rank * (s_max > S(0) ? s_max : std::numeric_limits<S>::min());
-    std::uint16_t bad = dead;
+    TriadMask bad = dead;
     int rank = 0;
-    for (int k = 0; k < 12; ++k) rank += s(k) > cut ? 1 : 0;
-    for (int c = 0; c < 12; ++c) {
+    for (int k = 0; k < N; ++k) rank += s(k) > cut ? 1 : 0;
+    for (int c = 0; c < N; ++c) {
       if (!(mask & bit(c))) continue;
       S share(0);
-      for (int k = 0; k < 12; ++k)
+      for (int k = 0; k < N; ++k)
         if (!(s(k) > cut)) share += svd.matrixV()(c, k) * svd.matrixV()(c, k);
-      if (share > tol.null_share) bad = static_cast<std::uint16_t>(bad | bit(c));
+      if (share > tol.null_share) bad |= bit(c);
     }
     res.rank = rank;
     if (bad != 0) {
       res.status = TriadStatus::unobservable;
       res.unobservable = bad;
-      for (int c = 0; c < 12 && res.parameter < 0; ++c)
+      for (int c = 0; c < N && res.parameter < 0; ++c)
         if (bad & bit(c)) res.parameter = c;
       return res;
     }
     // θ_n = V·Σ⁺·Uᵀz on the normalised columns, θ = D⁻¹θ_n; cov = D⁻¹·V·Σ⁺²·Vᵀ·D⁻¹.
-    Vector12 inv_s = Vector12::Zero();
-    for (int k = 0; k < 12; ++k)
+    VectorN inv_s = VectorN::Zero();
+    for (int k = 0; k < N; ++k)
       if (s(k) > cut) inv_s(k) = S(1) / s(k);
-    const Vector12 u_z = svd.matrixU().transpose() * z_;
-    const Matrix12 VS = svd.matrixV() * inv_s.asDiagonal();
-    Vector12 theta = VS * u_z;
-    Matrix12 cov = VS * VS.transpose();
-    for (int c = 0; c < 12; ++c) {
+    const VectorN u_z = svd.matrixU().transpose() * z_;
+    const MatrixN VS = svd.matrixV() * inv_s.asDiagonal();
+    VectorN theta = VS * u_z;
+    MatrixN cov = VS * VS.transpose();
+    for (int c = 0; c < N; ++c) {
       const S d = (mask & bit(c)) ? S(1) / norm(c) : S(0);
       theta(c) *= d;
       cov.row(c) *= d;
@@ -236,29 +265,66 @@ class TriadLeastSquares {
     return res;
   }
 
-  const Matrix12& r_factor() const noexcept { return R_; }  ///< upper triangular, RᵀR = HᵀWH
-  const Vector12& rhs() const noexcept { return z_; }       ///< z = the rotated W^½(ȳ − x̄)
-  S weight_sum() const noexcept { return weight_sum_; }      ///< Σ w_p [s]
-  S max_input_norm() const noexcept { return max_input_; }   ///< max_p |x̄_p| [unit]
+  const MatrixN& r_factor() const noexcept { return R_; }  ///< upper triangular, RᵀR = HᵀWH
+  const VectorN& rhs() const noexcept { return z_; }       ///< z = the rotated W^½(ȳ − x̄)
+  S weight_sum() const noexcept { return weight_sum_; }     ///< Σ w_p [s]
+  S max_input_norm() const noexcept { return max_input_; }  ///< max_p |x̄_p| [unit]
+  S max_force_norm() const noexcept { return max_force_; }  ///< max_p |f̄_p| [m/s²] (N = 21; 0 otherwise)
   long segments() const noexcept { return segments_; }
 
  private:
-  static constexpr std::uint16_t bit(int c) noexcept { return static_cast<std::uint16_t>(1u << c); }
-  Matrix12 R_{Matrix12::Zero()};
-  Vector12 z_{Vector12::Zero()};
+  static constexpr TriadMask bit(int c) noexcept { return TriadMask(1) << c; }
+
+  // Givens: the three rows √w·H (one per axis) with right-hand side √w·(y − x), one at a time into R.
+  void fold(const Eigen::Matrix<S, 3, N>& H, const Vector3& x, const Vector3& y, S w) noexcept {
+    const S sw = std::sqrt(w);
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Matrix<S, 1, N> h = sw * H.row(i);
+      S r = sw * (y(i) - x(i));
+      for (int k = 0; k < N; ++k) {  // zero h(k) against R(k, k)
+        if (h(k) == S(0)) continue;
+        const S a = R_(k, k), b = h(k);
+        const S rho = std::hypot(a, b);
+        const S c = a / rho, s = b / rho;
+        for (int j = k; j < N; ++j) {
+          const S rj = R_(k, j), hj = h(j);
+          R_(k, j) = c * rj + s * hj;
+          h(j) = c * hj - s * rj;
+        }
+        const S zk = z_(k);
+        z_(k) = c * zk + s * r;
+        r = c * r - s * zk;
+        h(k) = S(0);
+      }
+      rss_ += r * r;
+    }
+    weight_sum_ += w;
+    max_input_ = std::max(max_input_, x.norm());
+    ++segments_;
+  }
+
+  MatrixN R_{MatrixN::Zero()};
+  VectorN z_{VectorN::Zero()};
   S rss_{0};
   S weight_sum_{0};
   S max_input_{0};
+  S max_force_{0};
   long segments_{0};
 };
 
+/// The gyro's accumulator with its g-sensitivity (21 parameters).
+template <class S>
+using GyroTriadLeastSquares = TriadLeastSquares<S, triad_gyro_parameter_count>;
+
 /// One triad's errors in matrix form: bias b [unit], scale factors k [-], misalignment M [rad]
-/// (zero diagonal), with θ's packing.
+/// (zero diagonal), and for a gyro the g-sensitivity G [rad/s per m/s²] (zero for the 12-parameter
+/// θ), with θ's packing.
 template <class S>
 struct TriadErrors {
   Eigen::Matrix<S, 3, 1> bias{Eigen::Matrix<S, 3, 1>::Zero()};
   Eigen::Matrix<S, 3, 1> scale_factor{Eigen::Matrix<S, 3, 1>::Zero()};
   Eigen::Matrix<S, 3, 3> misalignment{Eigen::Matrix<S, 3, 3>::Zero()};
+  Eigen::Matrix<S, 3, 3> g_sensitivity{Eigen::Matrix<S, 3, 3>::Zero()};
 
   static TriadErrors from_theta(const Eigen::Matrix<S, 12, 1>& theta) noexcept {
     TriadErrors e;
@@ -267,11 +333,27 @@ struct TriadErrors {
     for (int c = 0; c < 6; ++c) e.misalignment(triad_misalignment_row(c), triad_misalignment_col(c)) = theta(6 + c);
     return e;
   }
+  /// The gyro's 21: the 12, then G_ij = θ[12 + 3i + j].
+  static TriadErrors from_theta(const Eigen::Matrix<S, 21, 1>& theta) noexcept {
+    TriadErrors e = from_theta(Eigen::Matrix<S, 12, 1>(theta.template head<12>()));
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) e.g_sensitivity(i, j) = theta(triad_g_sensitivity_index(i, j));
+    return e;
+  }
+  /// The 12 (G not included).
   Eigen::Matrix<S, 12, 1> theta() const noexcept {
     Eigen::Matrix<S, 12, 1> t;
     t.template head<3>() = bias;
     t.template segment<3>(3) = scale_factor;
     for (int c = 0; c < 6; ++c) t(6 + c) = misalignment(triad_misalignment_row(c), triad_misalignment_col(c));
+    return t;
+  }
+  /// The gyro's 21 (the 12, then G row-major).
+  Eigen::Matrix<S, 21, 1> gyro_theta() const noexcept {
+    Eigen::Matrix<S, 21, 1> t;
+    t.template head<12>() = theta();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) t(triad_g_sensitivity_index(i, j)) = g_sensitivity(i, j);
     return t;
   }
 };
