@@ -1562,14 +1562,15 @@ def to_ppm(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing
     """
     relative -> ppm.
     """
-def triad_design(x_means: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+def triad_design(x_means: typing.Any, f_means: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    (3P, 12) regressors of the triad model for the (P, 3) mean inputs (rows p-major, axis-minor).
+    (3P, 12) regressors of the triad model for the (P, 3) mean inputs (rows p-major, axis-minor); (3P, 21) with the (P, 3) mean specific forces f_means (the gyro's G·f̄ columns).
     """
-def triad_least_squares(x_means: typing.Any, y_means: typing.Any, weights: typing.Any, mask: typing.Any) -> dict:
+def triad_least_squares(x_means: typing.Any, y_means: typing.Any, weights: typing.Any, mask: typing.Any, f_means: typing.Any = None) -> dict:
     """
-    Weighted least squares of one triad's 12 error parameters (triad_calibration.hpp), segment by
-    segment into a Givens-updated triangular factor, with the observability check.
+    Weighted least squares of one triad's 12 error parameters (triad_calibration.hpp), or of a gyro's
+    21 with its g-sensitivity G (f_means given), segment by segment into a Givens-updated triangular
+    factor, with the observability check.
     
     Parameters
     ----------
@@ -1577,16 +1578,20 @@ def triad_least_squares(x_means: typing.Any, y_means: typing.Any, weights: typin
         Nominal mean input and measured mean of each segment [unit].
     weights : (P,) float64 ndarray
         Segment weights > 0 (the dwell times [s]).
-    mask : (12,) bool array
-        The parameters estimated (PARAMETER_NAMES order); the others are taken as zero.
+    mask : (12,) or (21,) bool array
+        The parameters estimated (PARAMETER_NAMES order; 21 with f_means: the 12, then G_ij
+        row-major); the others are taken as zero.
+    f_means : (P, 3) float64 ndarray, optional
+        The nominal mean specific force of each segment [m/s²] (the regressors of G, θ[12 + 3i + j] =
+        G_ij [rad/s per m/s²]); None: the 12-parameter model.
     
     Returns
     -------
     dict
         status ('ok' or 'unobservable'), parameter (first unobservable index or -1), unobservable
-        ((12,) bool), rank (of the column-normalised design), theta (12,), covariance (12, 12) the
-        unscaled (HᵀWH)⁻¹ on the estimated block, residual_sum (Σ w·|ȳ − x̄ − Hθ|²). theta, covariance
-        and residual_sum are zero unless status is 'ok'.
+        ((n,) bool), rank (of the column-normalised design), theta (n,), covariance (n, n) the
+        unscaled (HᵀWH)⁻¹ on the estimated block, residual_sum (Σ w·|ȳ − x̄ − Hθ|²), n = 12 or 21.
+        theta, covariance and residual_sum are zero unless status is 'ok'.
     """
 def triad_rate_table_closed_form(means: typing.Any, rate: typing.SupportsFloat | typing.SupportsIndex, earth_rate_up: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
     """
