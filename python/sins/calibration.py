@@ -9,7 +9,12 @@ sensitivity of sensor axis ``i`` to the true component along body axis ``j`` (no
 non-orthogonality and misalignment together). The 12 parameters of a triad, in this order
 (:data:`PARAMETER_NAMES`): ``bias[x|y|z]`` [unit], ``scale_factor[x|y|z]`` [-] and the six
 ``misalignment[i,j]`` [rad] in row-major order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1) — the
-order in which the C++ model draws them.
+order in which the C++ model draws them. The gyro has nine more, its g-sensitivity
+``ω̃ = A·ω + G·f + b``: ``g_sensitivity[i,j]`` = G[i, j] [rad/s per m/s²] (f the specific force in
+the sensor frame; row-major, PARAMETER_NAMES[12:21]), estimated only when asked for (the group
+``"g_sensitivity"``). A parameter vector or covariance of this module has the first 12 entries of
+PARAMETER_NAMES, or all 21 for a gyro whose g-sensitivity is estimated (so that every result
+without it is what it was before G existed).
 
 Frames: NED (N) at the site, body = IMU axes (S); ``C_N_S`` takes S vectors to N. At rest on the
 rotating Earth ``f_S = C_S_N·f_N`` with ``f_N = −(g_N + Ω×(Ω×r))`` the WGS84 normal specific force
@@ -51,13 +56,13 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
 __all__ = [
-    "PARAMETER_NAMES", "PARAMETER_GROUPS", "FIXTURE_TERMS", "Site", "Segment", "Plan", "Fixture", "FixtureErrors",
+    "PARAMETER_NAMES", "PARAMETER_GROUPS", "GYRO_ONLY_GROUPS", "FIXTURE_TERMS", "Site", "Segment", "Plan", "Fixture", "FixtureErrors",
     "static_plan", "six_position", "twelve_position", "eighteen_position", "rate_table", "rate_table_of", "plan_truth",
     "rotation_sequence", "continuous_rotation", "six_position_sequence", "segment_end", "check_continuous",
     "segment_means", "nominal_means", "six_position_closed_form", "rate_table_closed_form", "TriadEstimate",
     "estimate", "ResidualCovariance", "residual_covariance", "calibrated", "PLAN_KEYS", "POSITION_KEYS", "SITE_KEYS",
     "FIXTURE_KEYS", "RATE_TABLE_KEYS", "PlanFile", "plan_from_toml", "load_plan", "plan_to_toml",
-    "CalibrationRun", "estimate_run", "simulate_calibration", "true_parameters", "LOG_COLUMNS",
+    "PARAMETERS_KEYS", "CalibrationRun", "estimate_run", "simulate_calibration", "true_parameters", "LOG_COLUMNS",
     "read_calibration_log", "FILTER_SENSOR_STATES", "SystematicCalibration", "systematic_calibration",
     "calibrated_systematic",
 ]
@@ -65,11 +70,22 @@ __all__ = [
 _AXES = "xyz"
 #: Off-diagonal (i, j) of M in the C++ model's draw order.
 _OFF = ((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))
-#: The 12 parameters of one triad, in the order of every vector and covariance of this module.
+#: The 12 parameters of every triad, then the gyro's nine g-sensitivities G[i, j] (row-major): the
+#: order of every vector and covariance of this module.
 PARAMETER_NAMES = tuple([f"bias[{a}]" for a in _AXES] + [f"scale_factor[{a}]" for a in _AXES]
-                        + [f"misalignment[{_AXES[i]},{_AXES[j]}]" for i, j in _OFF])
-#: The parameter groups a caller may choose to estimate, with their slices of PARAMETER_NAMES.
-PARAMETER_GROUPS = {"bias": slice(0, 3), "scale_factor": slice(3, 6), "misalignment": slice(6, 12)}
+                        + [f"misalignment[{_AXES[i]},{_AXES[j]}]" for i, j in _OFF]
+                        + [f"g_sensitivity[{_AXES[i]},{_AXES[j]}]" for i in range(3) for j in range(3)])
+#: The parameter groups a caller may choose to estimate, with their slices of PARAMETER_NAMES
+#: ("g_sensitivity": the gyro's only).
+PARAMETER_GROUPS = {"bias": slice(0, 3), "scale_factor": slice(3, 6), "misalignment": slice(6, 12),
+                    "g_sensitivity": slice(12, 21)}
+#: The groups only the gyro has.
+GYRO_ONLY_GROUPS = ("g_sensitivity",)
+_N = len(PARAMETER_NAMES)   # 21
+# TEMPORARY until the sensor model's g-sensitivity lands on main (SensorErrorModel.g_sensitivity,
+# corrupt_increments(dx, dv)): removed in the commit that wires it.
+_HAS_G = hasattr(_core.SensorErrorModel, "g_sensitivity")
+_N12 = 12                   # the parameters every triad has
 #: The fixture's error sources (one value per plan): tilts of the table about N and E [rad], its
 #: azimuth about D [rad], the relative error of the table rate [-].
 FIXTURE_TERMS = ("tilt_north", "tilt_east", "azimuth", "rate_scale")
@@ -533,11 +549,12 @@ def nominal_means(plan: Plan, site: Site, sensor: str, fixture: Fixture | None =
 
 # ---- closed forms --------------------------------------------------------------------------------
 
-def _unpack(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _unpack(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(bias, scale_factor, misalignment, g_sensitivity) of a (21,) θ."""
     M = np.zeros((3, 3))
-    for v, (i, j) in zip(theta[6:], _OFF):
+    for v, (i, j) in zip(theta[6:12], _OFF):
         M[i, j] = v
-    return theta[:3].copy(), theta[3:6].copy(), M
+    return theta[:3].copy(), theta[3:6].copy(), M, theta[12:21].reshape(3, 3).copy()
 
 
 def six_position_closed_form(means, g: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -566,7 +583,9 @@ def rate_table_closed_form(means, rate: float, site: Site) -> tuple[np.ndarray, 
 
 # ---- the general least squares --------------------------------------------------------------------
 
-def _columns(parameters) -> np.ndarray:
+def _columns(parameters, sensor: str | None = None) -> np.ndarray:
+    """The θ indices (PARAMETER_NAMES order) of the groups ``parameters``; ValueError naming an unknown
+    group, and a gyro-only group (g_sensitivity) asked of the accelerometer."""
     if isinstance(parameters, str):
         parameters = (parameters,)
     try:
@@ -576,49 +595,84 @@ def _columns(parameters) -> np.ndarray:
     for g in groups:
         if g not in PARAMETER_GROUPS:
             raise ValueError(f"parameters: unknown group {g!r}; known: {', '.join(PARAMETER_GROUPS)}")
+        if g in GYRO_ONLY_GROUPS and sensor == "accel":
+            raise ValueError(f"parameters: the group {g!r} is the gyro's only (its sensitivity to the specific "
+                             f"force); the accelerometer's groups are {', '.join(k for k in PARAMETER_GROUPS if k not in GYRO_ONLY_GROUPS)}")
     if not groups:
         raise ValueError("parameters: nothing to estimate")
-    return np.array(sorted(i for g in groups for i in range(12)[PARAMETER_GROUPS[g]]))
+    return np.array(sorted({i for g in groups for i in range(_N)[PARAMETER_GROUPS[g]]}))
 
 
-def _design(x_means: np.ndarray) -> np.ndarray:
-    """(3P, 12) Jacobian of the stacked means y[p, i] − x[p, i] = b_i + k_i·x[p, i] + Σ_j M[i, j]·x[p, j]
-    w.r.t. the 12 parameters (rows p-major, axis-minor): the C++ core's regressors
+def _needs_force(cols: np.ndarray) -> bool:
+    """Whether the columns include the gyro's g-sensitivity (the 21-parameter model)."""
+    return bool(np.any(np.asarray(cols) >= _N12))
+
+
+def _design(x_means: np.ndarray, f_means: np.ndarray | None = None) -> np.ndarray:
+    """(3P, 21) Jacobian of the stacked means y[p, i] − x[p, i] = b_i + k_i·x[p, i] + Σ_j M[i, j]·x[p, j]
+    (+ Σ_j G[i, j]·f[p, j] with the mean specific forces ``f_means``; zero columns without them)
+    w.r.t. the 21 parameters (rows p-major, axis-minor): the C++ core's regressors
     (``sins::triad_regressors``, include/sins/analysis/triad_calibration.hpp)."""
-    return _core.triad_design(np.ascontiguousarray(x_means, dtype=float))
+    x = np.ascontiguousarray(x_means, dtype=float)
+    if f_means is not None:
+        return _core.triad_design(x, np.ascontiguousarray(f_means, dtype=float))
+    H = np.zeros((3 * len(x), _N))
+    H[:, :_N12] = _core.triad_design(x)
+    return H
 
 
-def _solve(plan: Plan, x_means: np.ndarray, y_means: np.ndarray, cols: np.ndarray, sensor: str) -> dict:
+def _solve(plan: Plan, x_means: np.ndarray, y_means: np.ndarray, cols: np.ndarray, sensor: str,
+           f_means: np.ndarray | None = None) -> dict:
     """The weighted least squares of the C++ core (``sins::TriadLeastSquares``: weights = the dwell
     times, the white-noise GLS; docs/calibration.md §11) for the parameters ``cols``: a dict with
-    ``theta`` (12,) and ``covariance`` (12, 12) = (HᵀWH)⁻¹ on the estimated block. Refuses a plan
-    that cannot separate the parameters, naming them (the core's observability rule)."""
-    mask = np.zeros(12, dtype=bool)
-    mask[cols] = True
+    ``theta`` (21,) and ``covariance`` (21, 21) = (HᵀWH)⁻¹ on the estimated block. Without the
+    g-sensitivity among ``cols`` it is the 12-parameter core (``f_means`` unused); with it, the gyro's
+    21 (``TriadLeastSquares<double, 21>``) with the segments' mean specific forces ``f_means``.
+    Refuses a plan that cannot separate the parameters, naming them (the core's observability rule)."""
     w = np.array([s.duration for s in plan.segments], dtype=float)
-    r = _core.triad_least_squares(np.ascontiguousarray(x_means, dtype=float),
-                                  np.ascontiguousarray(y_means, dtype=float), w, mask)
+    x = np.ascontiguousarray(x_means, dtype=float)
+    y = np.ascontiguousarray(y_means, dtype=float)
+    if _needs_force(cols):
+        if f_means is None:
+            raise ValueError("f_means: the g-sensitivity needs the segments' mean specific force")
+        mask = np.zeros(_N, dtype=bool)
+        mask[cols] = True
+        r = dict(_core.triad_least_squares(x, y, w, mask, np.ascontiguousarray(f_means, dtype=float)))
+        n = len(cols)
+    else:
+        mask = np.zeros(_N12, dtype=bool)
+        mask[cols] = True
+        r = dict(_core.triad_least_squares(x, y, w, mask))
+        theta, cov, bad = np.zeros(_N), np.zeros((_N, _N)), np.zeros(_N, dtype=bool)
+        theta[:_N12], cov[:_N12, :_N12], bad[:_N12] = r["theta"], r["covariance"], r["unobservable"]
+        r.update(theta=theta, covariance=cov, unobservable=bad)
+        n = len(cols)
     if r["status"] != "ok":
         names = [PARAMETER_NAMES[c] for c in cols if r["unobservable"][c]]
+        hint = (" (the g-sensitivity needs static positions with each axis up and down — the specific force "
+                "along ±each axis — beside what separates the scale factor and misalignment, e.g. a rate table)"
+                if any(c >= _N12 for c in cols if r["unobservable"][c]) else "")
         raise ValueError(f"plan: {plan.name!r} cannot separate the {sensor} parameters {', '.join(names)} "
-                         f"(rank {r['rank']} of {len(cols)}); add positions that excite them "
-                         f"(e.g. the inverted positions) or estimate fewer (parameters=...)")
+                         f"(rank {r['rank']} of {n}); add positions that excite them "
+                         f"(e.g. the inverted positions) or estimate fewer (parameters=...){hint}")
     return r
 
 
-def _gain(plan: Plan, x_means: np.ndarray, cols: np.ndarray, sensor: str) -> np.ndarray:
+def _gain(plan: Plan, x_means: np.ndarray, cols: np.ndarray, sensor: str,
+          f_means: np.ndarray | None = None) -> np.ndarray:
     """G (n_cols, 3P): θ̂ = G·(ȳ − x̄), G = (HᵀWH)⁻¹HᵀW with the core's (HᵀWH)⁻¹ (:func:`_solve`: the
     weights ∝ the dwell times; refuses a plan that cannot separate the parameters, naming them)."""
-    C = _solve(plan, x_means, x_means, cols, sensor)["covariance"][np.ix_(cols, cols)]
+    C = _solve(plan, x_means, x_means, cols, sensor, f_means)["covariance"][np.ix_(cols, cols)]
     w = np.repeat([s.duration for s in plan.segments], 3)
-    return C @ (_design(x_means)[:, cols].T * w)
+    return C @ (_design(x_means, f_means if _needs_force(cols) else None)[:, cols].T * w)
 
 
 @dataclass
 class TriadEstimate:
     """Estimated errors of one triad: ``bias`` (3,) [unit], ``scale_factor`` (3,) [-],
-    ``misalignment`` (3, 3) [rad] (zero where not estimated), ``theta`` (12,) in
-    :data:`PARAMETER_NAMES` order, ``estimated`` (12,) bool, and the fit's ``residuals`` (P, 3)."""
+    ``misalignment`` (3, 3) [rad], for a gyro ``g_sensitivity`` (3, 3) [rad/s per m/s²] (all zero
+    where not estimated), ``theta`` (n,) in :data:`PARAMETER_NAMES` order, ``estimated`` (n,)
+    bool — n = 12, or 21 when the g-sensitivity is estimated — and the fit's ``residuals`` (P, 3)."""
 
     sensor: str
     bias: np.ndarray
@@ -627,42 +681,53 @@ class TriadEstimate:
     theta: np.ndarray
     estimated: np.ndarray
     residuals: np.ndarray
+    g_sensitivity: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
 
     def sensor_matrix(self) -> np.ndarray:
         """I + diag(k) + M."""
         return np.eye(3) + np.diag(self.scale_factor) + self.misalignment
 
-    def compensate(self, x) -> np.ndarray:
-        """Measured rates or increments (n, 3) corrected: A⁻¹(x̃ − b) (increments: give b·dt yourself)."""
-        return (np.asarray(x, dtype=float) - self.bias) @ np.linalg.inv(self.sensor_matrix()).T
+    def compensate(self, x, f=None) -> np.ndarray:
+        """Measured rates or increments (n, 3) corrected: A⁻¹(x̃ − b − G·f) with the specific force
+        ``f`` (n, 3) [m/s², or m/s for increments] when given (a gyro's g-sensitivity; increments:
+        give b·dt yourself)."""
+        y = np.asarray(x, dtype=float) - self.bias
+        if f is not None:
+            y = y - np.asarray(f, dtype=float) @ np.asarray(self.g_sensitivity, dtype=float).T
+        return y @ np.linalg.inv(self.sensor_matrix()).T
 
 
 def estimate(plan: Plan, site: Site, means, sensor: str, parameters=("bias", "scale_factor", "misalignment"),
              fixture: Fixture | None = None) -> TriadEstimate:
     """The general linear least squares of one triad's errors from the measured segment ``means``
     (P, 3) (:func:`segment_means`) of ``plan`` at ``site``; ``parameters`` picks the groups of
-    :data:`PARAMETER_GROUPS` (the others taken as zero). The regressors are the nominal plan's exact
-    mean rates (``fixture`` only to test an estimator that knows it). ValueError naming the
-    parameters a plan cannot separate."""
+    :data:`PARAMETER_GROUPS` (the others taken as zero; ``"g_sensitivity"`` the gyro's only). The
+    regressors are the nominal plan's exact mean rates, and for the g-sensitivity its exact mean
+    specific forces (``nominal_means(plan, site, "accel")``; ``fixture`` only to test an estimator
+    that knows it). ValueError naming the parameters a plan cannot separate, and naming the group
+    g_sensitivity asked of the accelerometer."""
     plan = _check_plan(plan)
+    cols = _columns(parameters, sensor)
     x = nominal_means(plan, site, sensor, fixture)
+    f = nominal_means(plan, site, "accel", fixture) if _needs_force(cols) else None
     y = np.asarray(means, dtype=float)
     if y.shape != x.shape:
         raise ValueError(f"means: expected shape {x.shape} (one row per segment), got {y.shape}")
-    cols = _columns(parameters)
-    theta = _solve(plan, x, y, cols, sensor)["theta"]
-    est = np.zeros(12, dtype=bool)
+    n = _N if f is not None else _N12
+    theta = _solve(plan, x, y, cols, sensor, f)["theta"][:n]
+    est = np.zeros(n, dtype=bool)
     est[cols] = True
-    fit = x + (_design(x) @ theta).reshape(x.shape)
-    b, k, M = _unpack(theta)
-    return TriadEstimate(sensor, b, k, M, theta, est, y - fit)
+    fit = x + (_design(x, f)[:, :n] @ theta).reshape(x.shape)
+    b, k, M, G = _unpack(np.r_[theta, np.zeros(_N - n)])
+    return TriadEstimate(sensor, b, k, M, theta, est, y - fit, G)
 
 
 # ---- residual covariance ----------------------------------------------------------------------------
 
 @dataclass
 class ResidualCovariance:
-    """The analytic covariance of one triad's estimation errors θ̂ − θ (12, 12) in
+    """The analytic covariance of one triad's estimation errors θ̂ − θ (n, n; n = 12, or 21 for a gyro
+    with its g-sensitivity estimated) in
     :data:`PARAMETER_NAMES` order (zero rows/columns for parameters not estimated), and its parts:
     ``white`` (white noise), ``random_walk`` (the rate random walk during the plan), ``fixture``
     (the fixture errors mapped through the observation equations)."""
@@ -676,7 +741,7 @@ class ResidualCovariance:
 
     @property
     def sigma(self) -> np.ndarray:
-        """(12,) residual σ."""
+        """(n,) residual σ."""
         return np.sqrt(np.diag(self.covariance))
 
     def as_dict(self) -> dict[str, float]:
@@ -721,16 +786,19 @@ def residual_covariance(plan: Plan, site: Site, params, sensor: str, dt: float,
     covariance of the means of the model's discrete walk) and φ the fixture errors (σ from
     ``fixture_errors``), J their Jacobian. Not modelled: the Gauss–Markov bias instability, the
     quantisation, the saturation, and the second-order effect of the errors themselves on the fixture
-    terms (docs/calibration.md §4)."""
+    terms (docs/calibration.md §4). With the gyro's ``"g_sensitivity"`` the gain is the 21-parameter
+    one (the regressors G·f̄ with the nominal mean specific forces); the fixture then still enters
+    through x̄ only: its effect through f̄ (G·J_f·φ) is, like k·J_x·φ, of second order."""
     plan = _check_plan(plan)
     if not isinstance(params, _core.SensorErrorParams):
         raise TypeError(f"params: expected a SensorErrorParams, got {type(params).__name__}")
     if fixture_errors is not None and not isinstance(fixture_errors, FixtureErrors):
         raise TypeError(f"fixture_errors: expected a sins.calibration.FixtureErrors, got {type(fixture_errors).__name__}")
     counts = _check_dt(dt, plan)
+    cols = _columns(parameters, sensor)
     x = nominal_means(plan, site, sensor)
-    cols = _columns(parameters)
-    G = _gain(plan, x, cols, sensor)
+    f = nominal_means(plan, site, "accel") if _needs_force(cols) else None
+    G = _gain(plan, x, cols, sensor, f)
     P = len(plan)
     T = np.array([n * dt for n in counts])
     N2 = np.asarray(params.white_noise_density, dtype=float) ** 2
@@ -745,15 +813,16 @@ def residual_covariance(plan: Plan, site: Site, params, sensor: str, dt: float,
     fe = fixture_errors or FixtureErrors()
     J = _fixture_jacobian(plan, site, sensor) if np.any(fe.variances() > 0) else np.zeros((3 * P, 4))
     F = G @ J * np.sqrt(fe.variances())          # the fixture part as F·Fᵀ: PSD by construction
-    full = lambda R: _embed(G @ R @ G.T, cols)  # noqa: E731
-    w, k, f = full(Rw), full(Rk), _embed(F @ F.T, cols)
-    est = np.zeros(12, dtype=bool)
+    n = _N if f is not None else _N12
+    full = lambda R: _embed(G @ R @ G.T, cols, n)  # noqa: E731
+    w, k, fx = full(Rw), full(Rk), _embed(F @ F.T, cols, n)
+    est = np.zeros(n, dtype=bool)
     est[cols] = True
-    return ResidualCovariance(sensor, w + k + f, w, k, f, est)
+    return ResidualCovariance(sensor, w + k + fx, w, k, fx, est)
 
 
-def _embed(S: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    out = np.zeros((12, 12))
+def _embed(S: np.ndarray, cols: np.ndarray, n: int = _N12) -> np.ndarray:
+    out = np.zeros((n, n))
     out[np.ix_(cols, cols)] = S
     return out
 
@@ -774,7 +843,10 @@ def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.
 
     ``misalignment_sigma`` is one σ for the six off-diagonals (the C++ model draws each with it):
     it is the RMS of the six residual σ, so the summed variance of the six is kept while their
-    spread is not (docs/calibration.md §5 lists both). The residuals of different parameters are
+    spread is not (docs/calibration.md §5 lists both). The gyro's ``"g_sensitivity"`` (when asked in
+    ``gyro_parameters``) follows the same rule: ``g_sensitivity_sigma`` (one σ, each of the nine
+    elements drawn with it) is the RMS of the nine residual σ of G, and the fixed ``g_sensitivity``
+    is zeroed. The residuals of different parameters are
     correlated (and, through a fixture error, across the triads); a SensorErrorParams holds
     independent σ only, so those correlations are dropped. The calibrated bias is the turn-on bias
     of the run flown (a calibration in the same power-on, or a bias that repeats between turn-ons).
@@ -788,7 +860,7 @@ def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.
         if groups:
             r = residual_covariance(plan, site, p, name, dt, groups, fixture_errors)
             s = r.sigma
-            cols = set(_columns(groups))
+            cols = set(_columns(groups, name))
             if 0 in cols:
                 q.bias_sigma = s[0:3]
             if 3 in cols:
@@ -797,6 +869,9 @@ def calibrated(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.
             if 6 in cols:
                 q.misalignment_sigma = float(np.sqrt(np.mean(s[6:12] ** 2)))
                 q.misalignment = np.zeros((3, 3))
+            if 12 in cols:
+                q.g_sensitivity_sigma = float(np.sqrt(np.mean(s[12:21] ** 2)))
+                q.g_sensitivity = np.zeros((3, 3))
         out.append(q)
     return tuple(out)
 
@@ -812,8 +887,9 @@ class CalibrationRun:
     """One calibration estimated: per sensor (``'gyro'``, ``'accel'``) the :class:`TriadEstimate`
     (``estimates``; a sensor with no groups estimated is absent), the measured segment ``means``
     (P, 3) [unit], the predicted :class:`ResidualCovariance` (``predicted``; absent without the
-    sensor's SensorErrorParams) and, for a simulated run, the realization's true 12 parameters
-    (``truth``, :data:`PARAMETER_NAMES` order; empty for a recorded log)."""
+    sensor's SensorErrorParams) and, for a simulated run, the realization's true parameters
+    (``truth``, :data:`PARAMETER_NAMES` order, as many as the sensor's estimate has: 12, or 21 with
+    the gyro's g-sensitivity; empty for a recorded log)."""
 
     plan: Plan
     site: Site
@@ -825,13 +901,15 @@ class CalibrationRun:
 
 
 def true_parameters(model) -> np.ndarray:
-    """The 12 true parameters (:data:`PARAMETER_NAMES` order) of the realization a started
-    ``SensorErrorModel`` draws: its turn-on bias, scale factor and the six misalignment elements."""
+    """The 21 true parameters (:data:`PARAMETER_NAMES` order) of the realization a started
+    ``SensorErrorModel`` draws: its turn-on bias, scale factor, the six misalignment elements and its
+    g-sensitivity G (``model.g_sensitivity``, row-major; zero for an accelerometer)."""
     if not isinstance(model, _core.SensorErrorModel):
         raise TypeError(f"model: expected a SensorErrorModel, got {type(model).__name__}")
     M = np.asarray(model.misalignment, dtype=float)
+    G = np.asarray(model.g_sensitivity, dtype=float) if _HAS_G else np.zeros((3, 3))
     return np.concatenate([np.asarray(model.turn_on_bias, dtype=float), np.asarray(model.scale_factor, dtype=float),
-                           [M[i, j] for i, j in _OFF]])
+                           [M[i, j] for i, j in _OFF], G.reshape(9)])
 
 
 def estimate_run(plan: Plan, site: Site, dt: float, samples: dict, form: str = "increment", params: dict | None = None,
@@ -864,7 +942,9 @@ def _simulate_samples(plan: Plan, gyro, accel, seed: int, realization: int, site
                       fixture: Fixture | None = None) -> tuple[dict, dict]:
     """The measured increments {'gyro', 'accel': (n, 3)} of one realization through ``plan`` (the
     exact truth of :func:`plan_truth` corrupted by ``SensorErrorModel`` with the streams (``seed``,
-    ``realization``, sensor)) and the realization's true 12 parameters per sensor."""
+    ``realization``, sensor); the gyro's g-sensitivity sees the true specific-force increments
+    ``dv_S``, fixture-perturbed as the rest of the truth) and the realization's true 21 parameters
+    per sensor."""
     truth = plan_truth(plan, site, dt, fixture)
     samples, true = {}, {}
     for sensor, p, key in (("gyro", gyro, "dtheta_S"), ("accel", accel, "dv_S")):
@@ -872,7 +952,8 @@ def _simulate_samples(plan: Plan, gyro, accel, seed: int, realization: int, site
             raise TypeError(f"{sensor}: expected a SensorErrorParams, got {type(p).__name__}")
         m = _core.SensorErrorModel(p, dt)
         m.start_run(seed, realization, sensor)
-        samples[sensor] = m.corrupt_increments(truth[key])
+        samples[sensor] = m.corrupt_increments(truth[key], truth["dv_S"]) if sensor == "gyro" and _HAS_G \
+            else m.corrupt_increments(truth[key])
         true[sensor] = true_parameters(m)
     return samples, true
 
@@ -889,7 +970,7 @@ def simulate_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: in
     samples, true = _simulate_samples(plan, gyro, accel, seed, realization, site, dt, fixture)
     groups = {"gyro": gyro_parameters, "accel": accel_parameters}
     run = estimate_run(plan, site, dt, samples, "increment", {"gyro": gyro, "accel": accel}, groups, fixture_errors)
-    run.truth = {s: true[s] for s in run.estimates}
+    run.truth = {s: true[s][:len(run.estimates[s].theta)] for s in run.estimates}
     return run
 
 
@@ -944,7 +1025,8 @@ class SystematicCalibration:
     def parameter_sigma(self, sensor: str) -> np.ndarray:
         """(12,) σ of one triad's parameters in :data:`PARAMETER_NAMES` order (as
         :attr:`ResidualCovariance.sigma`): bias and scale factor from the filter, the six
-        misalignments zero (not estimated: their σ is the prior's, which the filter does not change)."""
+        misalignments zero (not estimated: their σ is the prior's, which the filter does not change;
+        nor is a gyro's g-sensitivity)."""
         if sensor not in _FILTER_INDEX:
             raise ValueError(f"sensor: must be 'gyro' or 'accel', got {sensor!r}")
         b, k = _FILTER_INDEX[sensor]
@@ -1051,13 +1133,13 @@ def systematic_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: 
         b = np.asarray(res[f"{sensor}_bias_S"][-1], dtype=float)
         k = np.asarray(res[f"{sensor}_scale_S"][-1], dtype=float)
         theta = np.concatenate([b, k, np.zeros(6)])
-        mask = np.zeros(12, dtype=bool)
+        mask = np.zeros(_N12, dtype=bool)
         mask[0:6] = True
         est[sensor] = TriadEstimate(sensor, b, k, np.zeros((3, 3)), theta, mask, np.zeros((0, 3)))
     hist = np.hstack([res["sigma_gyro_bias_S"], res["sigma_accel_bias_S"], res["sigma_gyro_scale_S"],
                       res["sigma_accel_scale_S"]])
     return SystematicCalibration(plan, site, float(dt), est, 0.5 * (P + P.T), prior, np.asarray(res["t"]), hist,
-                                 true, {k: int(res["counts"][k]) for k in FIX_OUTCOMES})
+                                 {k: v[:_N12] for k, v in true.items()}, {k: int(res["counts"][k]) for k in FIX_OUTCOMES})
 
 
 def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.005,
@@ -1148,7 +1230,9 @@ def read_calibration_log(path: str | os.PathLike, plan: Plan, dt: float) -> dict
 # ---- plan files (TOML) ---------------------------------------------------------------------------------
 
 #: Keys of a plan file: its top level, each ``[[positions]]`` entry, ``[rate_table]``, ``[site]`` and ``[fixture]``.
-PLAN_KEYS = ("name", "dwell", "positions", "rate_table", "site", "fixture")
+PLAN_KEYS = ("name", "dwell", "positions", "rate_table", "site", "fixture", "parameters")
+#: Keys of a plan file's optional ``[parameters]``: the groups estimated per sensor.
+PARAMETERS_KEYS = ("gyro", "accel")
 RATE_TABLE_KEYS = ("rate", "turns", "axes")
 POSITION_KEYS = ("name", "euler_deg", "matrix", "dwell")
 SITE_KEYS = ("latitude", "height", "longitude")
@@ -1158,11 +1242,14 @@ FIXTURE_KEYS = ("tilt_sigma", "azimuth_sigma", "rate_sigma")
 @dataclass(frozen=True)
 class PlanFile:
     """A plan file read: the static ``plan``, its ``site`` and ``fixture_errors`` (the defaults
-    where the file has no ``[site]`` / ``[fixture]``)."""
+    where the file has no ``[site]`` / ``[fixture]``), and ``parameters`` {sensor: groups} from its
+    ``[parameters]`` (None without it: the caller's default, e.g.
+    ``sins.calibration_flight.plan_parameters``; a sensor the table leaves out: not estimated)."""
 
     plan: Plan
     site: Site
     fixture_errors: FixtureErrors
+    parameters: dict | None = None
 
 
 def _where(source: str, key: str) -> str:
@@ -1225,7 +1312,10 @@ def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> P
     ``azimuth_sigma`` angles, ``rate_sigma`` relative: the table rate error), and ``[rate_table]``
     (``rate`` an angular rate such as ``"10 deg/s"``, ``turns`` ≥ 1 whole turns per direction, ``axes``
     a list of ``"x"``, ``"y"``, ``"z"``, default all: :func:`rate_table`, flown after the positions;
-    with it the positions may be left out). ``source`` (the file name) prefixes every
+    with it the positions may be left out), and ``[parameters]`` (``gyro``, ``accel``: lists of
+    :data:`PARAMETER_GROUPS` names, e.g. ``gyro = ["bias", "scale_factor", "misalignment",
+    "g_sensitivity"]``; "g_sensitivity" for the gyro only; a sensor left out is not estimated).
+    ``source`` (the file name) prefixes every
     error; an error names the key path (``positions[2].matrix``), or line and column for bad TOML."""
     try:
         doc = tomllib.loads(text)
@@ -1296,7 +1386,22 @@ def plan_from_toml(text: str, source: str = "", dwell: float | None = None) -> P
             raise ValueError(_where(source, f"rate_table.axes: expected one or more of \"x\", \"y\", \"z\" in that "
                                             f"order, each once, got {axes!r}"))
         segments += rate_table(rate, turns, "", "".join(axes)).segments
-    return PlanFile(Plan(segments, name), site, fe)
+    parameters = None
+    if "parameters" in doc:
+        t = _check_keys(doc["parameters"], PARAMETERS_KEYS, source, "parameters")
+        parameters = {}
+        for sensor in PARAMETERS_KEYS:
+            groups = t.get(sensor, [])
+            if not isinstance(groups, list) or not all(isinstance(g, str) for g in groups):
+                raise ValueError(_where(source, f"parameters.{sensor}: expected a list of group names "
+                                                f"({', '.join(PARAMETER_GROUPS)}), got {groups!r}"))
+            if groups:
+                try:
+                    _columns(groups, sensor)
+                except ValueError as exc:
+                    raise ValueError(_where(source, f"parameters.{sensor}: {str(exc).split(': ', 1)[-1]}")) from None
+            parameters[sensor] = tuple(groups)
+    return PlanFile(Plan(segments, name), site, fe, parameters)
 
 
 def load_plan(path: str | os.PathLike, dwell: float | None = None) -> PlanFile:
@@ -1308,7 +1413,8 @@ def load_plan(path: str | os.PathLike, dwell: float | None = None) -> PlanFile:
     return plan_from_toml(text, os.fspath(path), dwell)
 
 
-def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureErrors | None = None) -> str:
+def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureErrors | None = None,
+                 parameters: dict | None = None) -> str:
     """A plan as plan-file TOML: its static positions as ``[[positions]]`` and a rate table after them
     (:func:`rate_table_of`) as ``[rate_table]``; :func:`plan_from_toml` reads it back to the same
     matrices, dwells, rates and names, bit for bit (floats in their shortest round-trip form, angles,
@@ -1322,6 +1428,9 @@ def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureEr
     if fixture_errors is not None:
         lines += ["[fixture]", f"tilt_sigma = {fixture_errors.tilt_sigma!r}",
                   f"azimuth_sigma = {fixture_errors.azimuth_sigma!r}", f"rate_sigma = {fixture_errors.rate_sigma!r}", ""]
+    if parameters is not None:
+        lines += ["[parameters]"] + [f"{s} = [" + ", ".join(q(g) for g in parameters.get(s, ())) + "]"
+                                      for s in PARAMETERS_KEYS] + [""]
     static, table = rate_table_of(plan)
     if table is not None:
         rate, turns, axes = table

@@ -431,17 +431,25 @@ def shortest_plan_markdown(result: ShortestPlan) -> str:
 #: Datasheet unit of each parameter group per sensor: (sins.sensors.UNITS dimension, unit).
 _UNIT = {("gyro", "bias"): ("gyro_rate", "deg/h"), ("accel", "bias"): ("accel_rate", "ug"),
          ("gyro", "scale_factor"): ("relative", "ppm"), ("accel", "scale_factor"): ("relative", "ppm"),
-         ("gyro", "misalignment"): ("angle", "arcsec"), ("accel", "misalignment"): ("angle", "arcsec")}
+         ("gyro", "misalignment"): ("angle", "arcsec"), ("accel", "misalignment"): ("angle", "arcsec"),
+         ("gyro", "g_sensitivity"): ("gyro_g_sensitivity", "deg/h/g")}
+#: deg/h/g in SI (rad/s per m/s²), g = the standard 9.80665 m/s² (sins.sensors' µg and g).
+_DEG_PER_H_PER_G = math.pi / 180.0 / 3600.0 / 9.80665
 
 
 def _factor(sensor: str, group: str) -> tuple[float, str]:
+    if (sensor, group) not in _UNIT:
+        raise ValueError(f"parameter: {group!r} is the gyro's only (the {sensor} has no such parameter)")
     dim, unit = _UNIT[(sensor, group)]
+    if dim not in UNITS:   # the g-sensitivity's unit, until sins.sensors has its dimension
+        return _DEG_PER_H_PER_G, unit
     return UNITS[dim][normalise_unit(unit)], unit
 
 
 def parameter_unit(sensor: str, parameter: str) -> tuple[float, str]:
     """(SI per datasheet unit, the unit) of one of :data:`sins.calibration.PARAMETER_NAMES` of a
-    sensor ('gyro' bias °/h, 'accel' bias µg; scale factor ppm; misalignment arcsec)."""
+    sensor ('gyro' bias °/h, 'accel' bias µg; scale factor ppm; misalignment arcsec; the gyro's
+    g-sensitivity °/h/g, i.e. rad/s per m/s² × 180·3600/π × 9.80665)."""
     if sensor not in ("gyro", "accel"):
         raise ValueError(f"sensor: must be 'gyro' or 'accel', got {sensor!r}")
     if parameter not in _cal.PARAMETER_NAMES:
@@ -459,8 +467,8 @@ def calibration_rows(run: _cal.CalibrationRun) -> list[dict[str, Any]]:
     rows = []
     for sensor, est in run.estimates.items():
         pred, true = run.predicted.get(sensor), run.truth.get(sensor)
-        for idx, name in enumerate(_cal.PARAMETER_NAMES):
-            if not est.estimated[idx]:
+        for idx, (name, on) in enumerate(zip(_cal.PARAMETER_NAMES, est.estimated)):
+            if not on:
                 continue
             f, unit = parameter_unit(sensor, name)
             row: dict[str, Any] = {"sensor": sensor, "parameter": name, "unit": unit, "estimate": float(est.theta[idx]) / f}
@@ -508,19 +516,20 @@ def residual_rows(gyro, accel, plan: _cal.Plan, site: _cal.Site | None = None, d
     fixture), beside the σ before (the IMU as given)."""
     gyro, accel = _default_imu(gyro, accel)
     site = _cal.Site() if site is None else site
-    before_field = {"bias": "bias_sigma", "scale_factor": "scale_factor_sigma", "misalignment": "misalignment_sigma"}
+    before_field = {"bias": "bias_sigma", "scale_factor": "scale_factor_sigma", "misalignment": "misalignment_sigma",
+                    "g_sensitivity": "g_sensitivity_sigma"}
     rows = []
     for sensor, p, groups in (("gyro", gyro, gyro_parameters), ("accel", accel, accel_parameters)):
         if not groups:
             continue
         r = _cal.residual_covariance(plan, site, p, sensor, dt, groups, fixture_errors)
         parts = {k: np.sqrt(np.clip(np.diag(getattr(r, k)), 0.0, None)) for k in ("white", "random_walk", "fixture")}
-        for idx, name in enumerate(_cal.PARAMETER_NAMES):
-            if not r.estimated[idx]:
+        for idx, (name, on) in enumerate(zip(_cal.PARAMETER_NAMES, r.estimated)):
+            if not on:
                 continue
             group = name.split("[", 1)[0]
             f, unit = _factor(sensor, group)
-            before = np.asarray(getattr(p, before_field[group]), dtype=float)
+            before = np.asarray(getattr(p, before_field[group], 0.0), dtype=float)
             b = float(before) if before.ndim == 0 else float(before[idx % 3])
             rows.append({"sensor": sensor, "parameter": name, "unit": unit, "before": b / f,
                          "sigma": float(r.sigma[idx]) / f, "white": float(parts["white"][idx]) / f,

@@ -136,6 +136,9 @@ def validate(args: argparse.Namespace) -> None:
     _check_whole_samples(pf.plan, dt, path)
     args.plan_obj, args.site, args.fixture_errors = pf.plan, pf.site, pf.fixture_errors
     args.gyro_parameters, args.accel_parameters = calibration_flight.plan_parameters(pf.plan)
+    args.file_parameters = pf.parameters
+    if pf.parameters is not None:  # the file's [parameters] (e.g. the gyro's g_sensitivity)
+        args.gyro_parameters, args.accel_parameters = pf.parameters["gyro"], pf.parameters["accel"]
     try:  # what the plan cannot separate, refused now (cheap: the least squares' gain only)
         calibration.calibrated(args.gyro, args.accel, pf.plan, pf.site, dt, pf.fixture_errors,
                                args.gyro_parameters, args.accel_parameters)
@@ -250,7 +253,7 @@ def run(args: argparse.Namespace) -> int:
         write_csv(out / "residuals.csv", rows)
         with atomic_write(out / "residuals.md", "w") as fh:
             fh.write("# Calibration residuals\n\n" + res_md)
-        write_text(out / "plan.toml", calibration.plan_to_toml(plan, args.site, args.fixture_errors))
+        write_text(out / "plan.toml", calibration.plan_to_toml(plan, args.site, args.fixture_errors, getattr(args, "file_parameters", None)))
         print(res_md)
         names += ["residuals.csv", "residuals.md", "plan.toml"]
         print("calibrate: wrote " + ", ".join(str(out / n) for n in names))
@@ -264,7 +267,7 @@ def run(args: argparse.Namespace) -> int:
                "noise terms unchanged; every field SI (SensorErrorParams). Read by replay --imu-model and as a\n"
                "study's [sensors.NAME].")
     toml = calibration_flight.sensor_set_toml(cases[1].gyro, cases[1].accel, dt, comment)
-    plan_toml = calibration.plan_to_toml(plan, args.site, args.fixture_errors)
+    plan_toml = calibration.plan_to_toml(plan, args.site, args.fixture_errors, getattr(args, "file_parameters", None))
     out = make_output_dir(args.out, "--out")
     write_csv(out / "residuals.csv", rows)
     with atomic_write(out / "residuals.md", "w") as fh:
