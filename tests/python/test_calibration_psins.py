@@ -318,7 +318,7 @@ def table(record) -> list[str]:
         want, _rho, bound, _G = expected(record, sensor)
         s = scales(sensor)
         unit = [UNITS[sensor][1]] * 3 + ["ppm"] * 3 + ["″"] * 6
-        for c, name in enumerate(cal.PARAMETER_NAMES):
+        for c, name in enumerate(cal.PARAMETER_NAMES[:12]):  # the 12 of every triad (not the gyro's G)
             rows.append(f"| {sensor} | {name} [{unit[c]}] | {INJECTED[sensor][c] / s[c]:.6g} | {want[c] / s[c]:.6f} | "
                         f"{e.theta[c] / s[c]:.6f} | {(e.theta[c] - want[c]) / s[c]:+.2e} | {bound[c] / s[c]:.1e} |")
     return rows
