@@ -109,7 +109,7 @@ array_d design(const py::object& x_obj, const py::object& f_obj) {
     if (n == sins::triad_parameter_count)
       h.leftCols<12>() = sins::triad_regressors<double>(row3(x, p));
     else
-      h = sins::triad_regressors<double>(row3(x, p), row3(f, p));
+      h = sins::triad_gyro_regressors<double>(row3(x, p), row3(f, p));
     for (int i = 0; i < 3; ++i)
       for (int c = 0; c < n; ++c) H.mutable_data()[(3 * p + i) * n + c] = h(i, c);
   }

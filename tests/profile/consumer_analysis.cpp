@@ -25,6 +25,8 @@
   template struct sins::TriadTolerances<S>;                                                    \
   template struct sins::TriadSolution<S>;                                                      \
   template class sins::TriadLeastSquares<S>;                                                   \
+  template struct sins::TriadSolution<S, sins::triad_gyro_parameter_count>;                    \
+  template class sins::TriadLeastSquares<S, sins::triad_gyro_parameter_count>;                 \
   template struct sins::TriadErrors<S>;
 
 SINS_PROFILE_ANALYSIS(float)
@@ -85,6 +87,7 @@ int use_analysis_functions() {
   (void)&detail::aided_truth_model<ErrorState15>;
   (void)&detail::aided_covariance_runs<ErrorState15>;
   (void)&triad_regressors<S>;
+  (void)&triad_gyro_regressors<S>;
   (void)&six_position_closed_form<S>;
   (void)&rate_table_closed_form<S>;
   if constexpr (std::is_same<S, double>::value) {  // offered in double only (see above)

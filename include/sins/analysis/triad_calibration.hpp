@@ -141,7 +141,7 @@ inline Eigen::Matrix<S, 3, 12> triad_regressors(const Eigen::Matrix<S, 3, 1>& x)
 /// The gyro's 21 regressors of one segment with mean input x [rad/s] and mean specific force f
 /// [m/s²]: the 12 of triad_regressors(x), then H(i, 12 + 3i + j) = f_j (the G·f̄ term).
 template <class S>
-inline Eigen::Matrix<S, 3, 21> triad_regressors(const Eigen::Matrix<S, 3, 1>& x, const Eigen::Matrix<S, 3, 1>& f) noexcept {
+inline Eigen::Matrix<S, 3, 21> triad_gyro_regressors(const Eigen::Matrix<S, 3, 1>& x, const Eigen::Matrix<S, 3, 1>& f) noexcept {
   Eigen::Matrix<S, 3, 21> H = Eigen::Matrix<S, 3, 21>::Zero();
   H.template leftCols<12>() = triad_regressors<S>(x);
   for (int i = 0; i < 3; ++i)
@@ -184,7 +184,7 @@ class TriadLeastSquares {
   Status add(const Vector3& x, const Vector3& f, const Vector3& y, S w) noexcept {
     if (!(x.allFinite() && f.allFinite() && y.allFinite())) return Status::non_finite_input;
     if (!(std::isfinite(w) && w > S(0))) return Status::bad_parameter;
-    fold(triad_regressors<S>(x, f), x, y, w);
+    fold(triad_gyro_regressors<S>(x, f), x, y, w);
     max_force_ = std::max(max_force_, f.norm());
     return Status::ok;
   }

@@ -170,14 +170,14 @@ inline std::vector<GyroSegment> tumble_plus_table(int azimuths, double T) {
 inline double condition_number(const std::vector<GyroSegment>& plan) {
   Eigen::MatrixXd H(3 * plan.size(), 21);
   for (std::size_t p = 0; p < plan.size(); ++p)
-    H.middleRows(3 * static_cast<Eigen::Index>(p), 3) = std::sqrt(plan[p].T) * sins::triad_regressors<double>(plan[p].w, plan[p].f);
+    H.middleRows(3 * static_cast<Eigen::Index>(p), 3) = std::sqrt(plan[p].T) * sins::triad_gyro_regressors<double>(plan[p].w, plan[p].f);
   for (int c = 0; c < 21; ++c) H.col(c).normalize();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(H);
   return svd.singularValues()(0) / svd.singularValues()(20);
 }
 
 TEST_CASE("The gyro's 21 regressors: the 12, then G·f̄ row-major", "[triad_calibration]") {
-  const Eigen::Matrix<double, 3, 21> H = sins::triad_regressors<double>(V3(2, 3, 5), V3(7, 11, 13));
+  const Eigen::Matrix<double, 3, 21> H = sins::triad_gyro_regressors<double>(V3(2, 3, 5), V3(7, 11, 13));
   Eigen::Matrix<double, 3, 21> want;
   //        b_x b_y b_z k_x k_y k_z Mxy Mxz Myx Myz Mzx Mzy Gxx Gxy Gxz Gyx Gyy Gyz Gzx Gzy Gzz
   want << 1, 0, 0, 2, 0, 0, 3, 5, 0, 0, 0, 0, 7, 11, 13, 0, 0, 0, 0, 0, 0,  //
