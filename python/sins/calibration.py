@@ -1418,7 +1418,8 @@ def plan_to_toml(plan: Plan, site: Site | None = None, fixture_errors: FixtureEr
     """A plan as plan-file TOML: its static positions as ``[[positions]]`` and a rate table after them
     (:func:`rate_table_of`) as ``[rate_table]``; :func:`plan_from_toml` reads it back to the same
     matrices, dwells, rates and names, bit for bit (floats in their shortest round-trip form, angles,
-    rates and lengths SI). ValueError naming ``plan`` for turning segments that are not a rate table."""
+    rates and lengths SI), and ``parameters`` {sensor: groups} (a :attr:`PlanFile.parameters`) as
+    ``[parameters]``. ValueError naming ``plan`` for turning segments that are not a rate table."""
     plan = _check_plan(plan)
     q = lambda v: json.dumps(v, ensure_ascii=False)  # noqa: E731  (a TOML basic string: JSON's escaping is valid TOML)
     lines = [f"name = {q(plan.name)}", ""]

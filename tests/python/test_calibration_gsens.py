@@ -336,3 +336,14 @@ def test_the_binding_takes_the_21_with_f_means_and_refuses_by_name():
     H = sins._core.triad_design(w, fm)
     assert H.shape == (18, 21) and np.array_equal(H, design21(w, fm))
     assert np.array_equal(sins._core.triad_design(w), design21(w, fm)[:, :12])
+
+
+def test_the_plan_files_parameters_round_trip():
+    plan = cal.six_position(10.0) + cal.rate_table(W, 1)
+    chosen = {"gyro": WITH_G, "accel": ("bias", "scale_factor")}
+    back = cal.plan_from_toml(cal.plan_to_toml(plan, parameters=chosen))
+    assert back.parameters == chosen
+    assert cal.plan_from_toml(cal.plan_to_toml(plan)).parameters is None
+    # a sensor the table leaves out is not estimated
+    only = cal.plan_from_toml(cal.plan_to_toml(plan) + '\n[parameters]\ngyro = ["bias", "g_sensitivity"]\n')
+    assert only.parameters == {"gyro": ("bias", "g_sensitivity"), "accel": ()}
