@@ -53,31 +53,37 @@ def _figure(rows: int, cols: int, size: tuple[float, float], **adjust: float):
     return fig, axes
 
 
-_GROUP_TITLES = {"bias": "bias", "scale_factor": "scale factor", "misalignment": "misalignment"}
+_GROUP_TITLES = {"bias": "bias", "scale_factor": "scale factor", "misalignment": "misalignment",
+                 "g_sensitivity": "g-sensitivity"}
 
 
 def figure_calibration(run: _cal.CalibrationRun):
     """A calibration run (:class:`sins.calibration.CalibrationRun`): per sensor (rows) and parameter
-    group (columns) estimated − true with the predicted ±σ as error bars (a recorded log, without
+    group (columns; the gyro's g-sensitivity a fourth when estimated) estimated − true with the
+    predicted ±σ as error bars (a recorded log, without
     truth: the estimate ± σ), datasheet units; the bottom row, per sensor, the per-position residuals
     (measured segment mean − the model's mean after the estimate, per axis, in the bias unit)."""
     if not isinstance(run, _cal.CalibrationRun):
         raise TypeError(f"run: expected a sins.calibration.CalibrationRun, got {type(run).__name__}")
     sensors = list(run.estimates)
     rows = _calflight.calibration_rows(run)
-    fig, axes = _figure(len(sensors) + 1, 3, (13.0, 3.1 * (len(sensors) + 1)), bottom=0.07, top=0.92,
+    groups = [g for g in _GROUP_TITLES
+              if g != "g_sensitivity" or any(x["parameter"].startswith("g_sensitivity") for x in rows)]
+    ncol = len(groups)
+    fig, axes = _figure(len(sensors) + 1, ncol, (13.0 * ncol / 3, 3.1 * (len(sensors) + 1)), bottom=0.07, top=0.92,
                         hspace=0.75, left=0.08)
     truth = bool(run.truth)
     what = "estimated − true" if truth else "estimate"
     fig.suptitle(f"Calibration '{run.plan.name}' ({len(run.plan)} segments, {run.plan.duration:g} s): {what} "
                  "with the predicted ±σ; per-position residuals")
     for r, sensor in enumerate(sensors):
-        for c, group in enumerate(_GROUP_TITLES):
+        for c, group in enumerate(groups):
             ax = axes[r, c]
             sel = [x for x in rows if x["sensor"] == sensor and x["parameter"].startswith(group)]
             if not sel:
                 ax.set_axis_off()
-                ax.set_title(f"{sensor} {_GROUP_TITLES[group]}: not estimated", fontsize=9)
+                why = "the gyro's only" if group in _cal.GYRO_ONLY_GROUPS and sensor != "gyro" else "not estimated"
+                ax.set_title(f"{sensor} {_GROUP_TITLES[group]}: {why}", fontsize=9)
                 continue
             y = np.array([x["error" if truth else "estimate"] for x in sel])
             err = np.array([x.get("sigma", np.nan) for x in sel])
@@ -90,7 +96,7 @@ def figure_calibration(run: _cal.CalibrationRun):
             ax.set_ylabel(f"{what} [{sel[0]['unit']}]", fontsize=9)
             ax.grid(alpha=0.3)
     res = _calflight.position_residual_rows(run)
-    for c in range(3):
+    for c in range(ncol):
         ax = axes[len(sensors), c]
         if c >= len(sensors):
             ax.set_axis_off()
