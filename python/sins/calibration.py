@@ -82,9 +82,6 @@ PARAMETER_GROUPS = {"bias": slice(0, 3), "scale_factor": slice(3, 6), "misalignm
 #: The groups only the gyro has.
 GYRO_ONLY_GROUPS = ("g_sensitivity",)
 _N = len(PARAMETER_NAMES)   # 21
-# TEMPORARY until the sensor model's g-sensitivity lands on main (SensorErrorModel.g_sensitivity,
-# corrupt_increments(dx, dv)): removed in the commit that wires it.
-_HAS_G = hasattr(_core.SensorErrorModel, "g_sensitivity")
 _N12 = 12                   # the parameters every triad has
 #: The fixture's error sources (one value per plan): tilts of the table about N and E [rad], its
 #: azimuth about D [rad], the relative error of the table rate [-].
@@ -907,7 +904,7 @@ def true_parameters(model) -> np.ndarray:
     if not isinstance(model, _core.SensorErrorModel):
         raise TypeError(f"model: expected a SensorErrorModel, got {type(model).__name__}")
     M = np.asarray(model.misalignment, dtype=float)
-    G = np.asarray(model.g_sensitivity, dtype=float) if _HAS_G else np.zeros((3, 3))
+    G = np.asarray(model.g_sensitivity, dtype=float)
     return np.concatenate([np.asarray(model.turn_on_bias, dtype=float), np.asarray(model.scale_factor, dtype=float),
                            [M[i, j] for i, j in _OFF], G.reshape(9)])
 
@@ -952,8 +949,7 @@ def _simulate_samples(plan: Plan, gyro, accel, seed: int, realization: int, site
             raise TypeError(f"{sensor}: expected a SensorErrorParams, got {type(p).__name__}")
         m = _core.SensorErrorModel(p, dt)
         m.start_run(seed, realization, sensor)
-        samples[sensor] = m.corrupt_increments(truth[key], truth["dv_S"]) if sensor == "gyro" and _HAS_G \
-            else m.corrupt_increments(truth[key])
+        samples[sensor] = m.corrupt_increments(truth[key], truth["dv_S"] if sensor == "gyro" else None)
         true[sensor] = true_parameters(m)
     return samples, true
 

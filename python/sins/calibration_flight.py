@@ -433,16 +433,12 @@ _UNIT = {("gyro", "bias"): ("gyro_rate", "deg/h"), ("accel", "bias"): ("accel_ra
          ("gyro", "scale_factor"): ("relative", "ppm"), ("accel", "scale_factor"): ("relative", "ppm"),
          ("gyro", "misalignment"): ("angle", "arcsec"), ("accel", "misalignment"): ("angle", "arcsec"),
          ("gyro", "g_sensitivity"): ("gyro_g_sensitivity", "deg/h/g")}
-#: deg/h/g in SI (rad/s per m/s²), g = the standard 9.80665 m/s² (sins.sensors' µg and g).
-_DEG_PER_H_PER_G = math.pi / 180.0 / 3600.0 / 9.80665
 
 
 def _factor(sensor: str, group: str) -> tuple[float, str]:
     if (sensor, group) not in _UNIT:
         raise ValueError(f"parameter: {group!r} is the gyro's only (the {sensor} has no such parameter)")
     dim, unit = _UNIT[(sensor, group)]
-    if dim not in UNITS:   # the g-sensitivity's unit, until sins.sensors has its dimension
-        return _DEG_PER_H_PER_G, unit
     return UNITS[dim][normalise_unit(unit)], unit
 
 

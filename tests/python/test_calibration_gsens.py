@@ -2,10 +2,7 @@
 names and groups, its estimate from static positions beside a rate table against the means built
 here from the model, the 6-position closed form, the white-noise covariance against its closed
 form and against a Monte Carlo, the refusals (a rate table alone; the group asked of the
-accelerometer), and the calibrate command with G asked in the plan file.
-
-The cases that need the sensor model's g-sensitivity (SensorErrorParams.g_sensitivity,
-SensorErrorModel.corrupt_increments(dx, dv)) are skipped until the extension has it."""
+accelerometer), and the calibrate command with G asked in the plan file."""
 from __future__ import annotations
 
 import math
@@ -22,8 +19,6 @@ W = math.radians(20.0)
 OFF = ((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))
 ALL = ("bias", "scale_factor", "misalignment")
 WITH_G = ALL + ("g_sensitivity",)
-HAS_G = hasattr(sins.SensorErrorParams(), "g_sensitivity") and hasattr(sins.SensorErrorModel, "g_sensitivity")
-needs_g = pytest.mark.skipif(not HAS_G, reason="the sensor model's g-sensitivity is not in this _core yet")
 
 # Injected gyro errors (θ order): b ~1e-7 rad/s, k and M ~1e-4, G ~5e-7 rad/s per m/s² (≈ 1 °/h/g).
 B = np.array([1e-7, -7e-8, 4e-8])
@@ -62,6 +57,18 @@ def design21(x, f):
                     H[3 * p + i, 6 + c] = x[p, j]
             H[3 * p + i, 12 + 3 * i: 15 + 3 * i] = f[p]
     return H
+
+
+def rounding_bound(plan, w, f, y):
+    """Per parameter, the bound on |θ̂_c − θ_c| from noise-free means: the data's rounding δ moves the
+    normalised solution by ≤ κ·|δ| (κ the condition number of the column-normalised weighted design,
+    built here), i.e. |Δθ_c|·|h_c| ≤ κ·|W^½δ|; the means are sums of n ≤ n_max increments (the truth
+    here, the exact closed form in nominal_means), so |δ| ≤ max(64, n_max)·ε·|ȳ|max per row."""
+    H = design21(w, f) * np.sqrt(np.repeat([s.duration for s in plan.segments], 3))[:, None]
+    norms = np.linalg.norm(H, axis=0)
+    kappa = np.linalg.cond(H / norms)
+    n_max = max(round(s.duration / DT) for s in plan.segments)
+    return max(64, n_max) * np.finfo(float).eps * kappa * np.abs(y).max() * math.sqrt(plan.duration) / norms
 
 
 def test_names_and_groups():
@@ -104,19 +111,15 @@ def test_the_gyro_without_g_sensitivity_is_unchanged():
 def test_estimate_recovers_g_sensitivity_and_the_six_position_closed_form_agrees():
     # 6-position (10 s) + ±Ω table (20°/s, one turn): the static positions put ±g along each axis
     # (G's columns against the bias), the table separates k and M. Noise-free means from the model,
-    # so θ̂ = θ to the data's rounding: per parameter |Δθ_c|·|h_c| ≤ 64·ε·κ·|ȳ|max·√ΣT, κ the condition
-    # number of the column-normalised weighted design (built here), |h_c| its column norms.
+    # so θ̂ = θ to the data's rounding (rounding_bound).
     plan = cal.six_position(10.0) + cal.rate_table(W, 1)
     w, f = true_means(plan)
     y = measured(w, f)
     e = cal.estimate(plan, SITE, y, "gyro", WITH_G)
     assert e.theta.shape == (21,) and e.estimated.all()
-    H = design21(w, f) * np.sqrt(np.repeat([s.duration for s in plan.segments], 3))[:, None]
-    norms = np.linalg.norm(H, axis=0)
-    kappa = np.linalg.cond(H / norms)
-    bound = 64 * np.finfo(float).eps * kappa * np.abs(y).max() * math.sqrt(plan.duration) / norms
+    bound = rounding_bound(plan, w, f, y)
     assert np.all(np.abs(e.theta - THETA) <= bound), (np.abs(e.theta - THETA) / bound)
-    assert np.all(bound[12:] < 1e-6 * np.abs(G).ravel())           # the bound is far below G (not vacuous)
+    assert np.all(bound[12:] < 1e-4 * np.abs(G).ravel())           # the bound is far below G (not vacuous)
     assert np.allclose(e.g_sensitivity, G, rtol=0, atol=bound[12:].max())
     # The classic 6-position form with A = I + K + M from the estimate (the table's part):
     # G[:, j] = (ω̄(j up) − ω̄(j down) − A·(ω_e(j up) − ω_e(j down)))/(2g).
@@ -226,20 +229,21 @@ def _gyro_with_g(white=True):
     return g, a
 
 
-@needs_g
 def test_simulated_calibration_recovers_g_exactly_without_noise():
     # SensorErrorModel with G (fixed + drawn) through the exact truth; noise-free, so the estimate is
-    # the realization's G to the rounding bound of the test above (1e-12 relative here, κ ~ 300).
+    # the realization's 21 parameters to the rounding bound of the means (rounding_bound).
     plan = cal.six_position(10.0) + cal.rate_table(W, 1)
     g, a = _gyro_with_g(white=False)
     run = cal.simulate_calibration(plan, g, a, seed=3, realization=1, site=SITE, dt=DT, gyro_parameters=WITH_G)
     t = run.truth["gyro"]
     assert t.shape == (21,) and np.all(t[12:] != G.ravel())     # the drawn part is there
-    assert np.allclose(run.estimates["gyro"].theta, t, rtol=0, atol=1e-12 * np.abs(t).max())
+    w, f = true_means(plan)
+    bound = rounding_bound(plan, w, f, run.means["gyro"])
+    assert np.all(np.abs(run.estimates["gyro"].theta - t) <= bound), np.abs(run.estimates["gyro"].theta - t) / bound
+    assert np.all(bound[12:] < 1e-4 * np.abs(t[12:]))
     assert run.truth["accel"].shape == (12,)
 
 
-@needs_g
 def test_simulated_monte_carlo_spread_is_inside_the_chi2_band_of_the_predicted_sigma():
     # 200 realizations through SensorErrorModel (white noise, turn-on bias, k, M and G drawn per run);
     # the errors θ̂ − θ are zero-mean with the predicted white covariance (the only noise), so
@@ -260,7 +264,6 @@ def test_simulated_monte_carlo_spread_is_inside_the_chi2_band_of_the_predicted_s
     assert np.all((q > lo) & (q < hi)), (q.round(3), lo, hi)
 
 
-@needs_g
 def test_calibrated_sets_g_sensitivity_sigma_to_the_rms_of_the_nine():
     plan = cal.six_position(10.0) + cal.rate_table(W, 1)
     g, a = _gyro_with_g()
@@ -273,7 +276,6 @@ def test_calibrated_sets_g_sensitivity_sigma_to_the_rms_of_the_nine():
     assert g3.g_sensitivity_sigma == g.g_sensitivity_sigma and np.array_equal(g3.g_sensitivity, G)
 
 
-@needs_g
 def test_calibrate_with_g_asked_writes_the_new_rows(tmp_path, capsys):
     import csv
     import json
@@ -303,8 +305,9 @@ def test_calibrate_with_g_asked_writes_the_new_rows(tmp_path, capsys):
     r = cal.residual_covariance(pf.plan, pf.site, sins.gyro_oius1000mm(0.005), "gyro", 0.005, pf.parameters["gyro"])
     for c in range(12, 21):
         row = rows[("gyro", cal.PARAMETER_NAMES[c])]
-        assert float(row["sigma"]) * dpg == pytest.approx(r.sigma[c], rel=1e-12)
-        assert float(row["white"]) * dpg == pytest.approx(math.sqrt(r.white[c, c]), rel=1e-12)
+        # the CSV's 10 significant digits: 5e-10 relative
+        assert float(row["sigma"]) * dpg == pytest.approx(r.sigma[c], rel=1e-9)
+        assert float(row["white"]) * dpg == pytest.approx(math.sqrt(r.white[c, c]), rel=1e-9)
     T6, Tt = 60.0, 2 * math.pi / math.radians(10.0)
     white = float(rows[("gyro", "g_sensitivity[x,x]")]["white"]) * dpg
     assert N / (SITE.gravity * math.sqrt(2 * T6 + 2 * Tt)) < white < N / (SITE.gravity * math.sqrt(2 * T6))
