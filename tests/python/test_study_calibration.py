@@ -103,7 +103,13 @@ PLAN_FILE_RT = PLAN_FILE.replace("[fixture]\n", '[fixture]\nrate_sigma = "10 ppm
     '[rate_table]\nrate = "10 deg/s"\nturns = 1\n'
 
 
-@pytest.mark.parametrize("plan_text", [PLAN_FILE, PLAN_FILE_RT], ids=["positions", "positions+rate_table"])
+#: The rate-table plan asking for the gyro's g-sensitivity too (docs/calibration.md §7 `[parameters]`).
+PLAN_FILE_G = PLAN_FILE_RT + ('[parameters]\ngyro = ["bias", "scale_factor", "misalignment", "g_sensitivity"]\n'
+                              'accel = ["bias", "scale_factor", "misalignment"]\n')
+
+
+@pytest.mark.parametrize("plan_text", [PLAN_FILE, PLAN_FILE_RT, PLAN_FILE_G],
+                         ids=["positions", "positions+rate_table", "positions+rate_table+g_sensitivity"])
 def test_plan_file_calibration_equals_the_calibrate_commands_residual_set(plan_text, tmp_path, capsys):
     (tmp_path / "plan.toml").write_text(plan_text)
     rc, _out, err = _run_cli(capsys, "calibrate", "--plan", tmp_path / "plan.toml", "--runs", "2", "--threads", "2",
@@ -122,6 +128,12 @@ def test_plan_file_calibration_equals_the_calibrate_commands_residual_set(plan_t
     # 10 ppm and the white noise), without it left as Table 1 has it (none).
     sf = ra.plan.sensors["s"][0].scale_factor_sigma
     assert (np.all((sf > 1e-5) & (sf < 1.1e-5)) if "rate_table" in plan_text else np.all(sf == 0)), sf
+    # The file's [parameters] reach the study as they reach the command: with G asked for, the flown
+    # gyro carries the residual σ_G the command wrote (Table 1's gyro has no G: the residual is the
+    # estimate's own noise, a few 0.01 °/h/g = ~1e-8 rad/s per m/s²); without, none.
+    sg = ra.plan.sensors["s"][0].g_sensitivity_sigma
+    assert sg == rb.plan.sensors["s"][0].g_sensitivity_sigma
+    assert (1e-9 < sg < 1e-7) if "g_sensitivity" in plan_text else sg == 0.0, sg
 
 
 def test_layout_calibration_equals_the_residual_set_written_out(tmp_path):

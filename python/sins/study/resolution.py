@@ -400,14 +400,17 @@ def calibration_plan(cal: dict[str, Any], path: str = "calibration") -> _cal.Pla
 def set_objects(d: dict[str, Any], path: str = "sensors"):
     """A resolved sensor set as the (gyro, accel) SensorErrorParams it flies: as given, or — with a
     ``calibration`` — :func:`sins.calibration.calibrated` of them by its plan, sampled at the set's
-    ``sample_period``, estimating the groups of :func:`sins.calibration_flight.plan_parameters` (the
-    residual set ``python -m sins calibrate`` writes). StudyError naming ``path.calibration.*``."""
+    ``sample_period``, estimating the groups of :func:`sins.calibration_flight.plan_parameters`, or
+    those of the plan file's ``[parameters]`` when it has one (e.g. the gyro's g_sensitivity) — the
+    residual set ``python -m sins calibrate`` writes. StudyError naming ``path.calibration.*``."""
     g, a = sensor_params("gyro", **d["gyro"]), sensor_params("accel", **d["accel"])
     if "calibration" not in d:
         return g, a
     cpath = f"{path}.calibration"
     pf = calibration_plan(d["calibration"], cpath)
     gp, ap = plan_parameters(pf.plan)
+    if pf.parameters is not None:  # the file's [parameters], as the calibrate command takes them
+        gp, ap = pf.parameters["gyro"], pf.parameters["accel"]
     try:
         return _cal.calibrated(g, a, pf.plan, pf.site, float(d["sample_period"]), pf.fixture_errors, gp, ap)
     except ValueError as exc:
