@@ -321,7 +321,7 @@ def test_gyro_g_sensitivity_monte_carlo_agrees_with_covariance(lv_coarse):
     (covariance.hpp). σ_G = 1 °/h/g, about a navigation-grade FOG's; along the ascent the axial
     specific force reaches ~4 g, so G·f is the size of the gyro bias term. 400 realizations: the
     family-wise 99 % band on s/σ over the 27 checks (R, V, φ × 3 times × 3 axes) is given by
-    :func:`bands` (≈ [0.87, 1.14]): a covariance input on the wrong axis of f, or G·Δθ in place of
+    :func:`bands` (≈ [0.876, 1.128]): a covariance input on the wrong axis of f, or G·Δθ in place of
     G·Δv, moves the ratios by far more."""
     g = sins.sensor_params("gyro", g_sensitivity_sigma="1 deg/h/g")
     assert g.g_sensitivity_sigma == pytest.approx(math.radians(1.0) / 3600.0 / 9.80665, rel=1e-15)

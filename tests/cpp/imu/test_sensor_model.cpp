@@ -541,7 +541,7 @@ TEMPLATE_TEST_CASE("g-sensitivity: G*f added exactly, per-run draws N(0, sigma_G
                    "[sensor_model]", float, double) {
   using S = TestType;
   const double eps = static_cast<double>(std::numeric_limits<S>::epsilon());
-  // A navigation-grade gyro at 3 g: 0.1–1 °/h/g elements (1 °/h/g = 4.94e-7 rad/s per m/s²).
+  // A tactical-grade gyro at 3 g: 0.1–1 °/h/g elements (1 °/h/g = 4.94e-7 rad/s per m/s²).
   SensorErrorParams<S> p;
   p.g_sensitivity << S(4.9e-7), S(-1e-7), S(2e-7), S(3e-7), S(-4.9e-8), S(1.5e-7), S(-2.5e-7), S(6e-8), S(3.5e-7);
   SensorErrorModel<S> m;
