@@ -785,7 +785,8 @@ def residual_covariance(plan: Plan, site: Site, params, sensor: str, dt: float,
     quantisation, the saturation, and the second-order effect of the errors themselves on the fixture
     terms (docs/calibration.md §4). With the gyro's ``"g_sensitivity"`` the gain is the 21-parameter
     one (the regressors G·f̄ with the nominal mean specific forces); the fixture then still enters
-    through x̄ only: its effect through f̄ (G·J_f·φ) is, like k·J_x·φ, of second order."""
+    through x̄ only: its effect through f̄ (G·J_f·φ) is left out: like k·J_x·φ it is a product of two small quantities
+    (an argument, not a tested bound)."""
     plan = _check_plan(plan)
     if not isinstance(params, _core.SensorErrorParams):
         raise TypeError(f"params: expected a SensorErrorParams, got {type(params).__name__}")

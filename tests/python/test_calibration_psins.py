@@ -303,9 +303,9 @@ def test_without_the_ka2_correction_the_accel_estimates_are_off_by_the_predicted
     assert np.allclose(off, [-3.80, -6.29, -9.27], atol=0.01), off
     assert np.all(np.abs(without.theta - want)[:3] > 50 * bound[:3])
     # the gravity model is not what is left: the same without tGA's correction moves the bias by
-    # G·(tGA·ω̃×f̃), ≤ 0.03 µg, inside 0.061 µg (the term's size)
+    # G·(tGA·ω̃×f̃), ≤ 0.03 µg (measured 0.022; docs/calibration.md §12), inside 0.061 µg (the term's size)
     no_tga = cal.estimate(record["plan"], record["site"], corrected_accel(record, tga=False), "accel")
-    assert np.all(np.abs(no_tga.theta - with_ka2.theta)[:3] <= 0.061 * UG)
+    assert np.all(np.abs(no_tga.theta - with_ka2.theta)[:3] <= 0.03 * UG)
 
 
 def table(record) -> list[str]:
