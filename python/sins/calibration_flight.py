@@ -36,7 +36,7 @@ from .sensors import PARAM_FIELDS, UNITS, normalise_unit
 
 __all__ = [
     "FLIGHT_TERMS", "LAYOUTS", "PLAN_TERMS", "FlightCase", "through_the_flight", "flight_rows", "flight_markdown",
-    "injection_3sigma", "ShortestPlan", "shortest_plan", "shortest_plan_rows", "shortest_plan_markdown",
+    "injection_3sigma", "ShortestPlan", "shortest_plan", "table_time", "shortest_plan_rows", "shortest_plan_markdown",
     "residual_rows", "residual_markdown", "sensor_set_toml", "plan_parameters", "parameter_unit",
     "calibration_rows", "calibration_document", "position_residual_rows", "systematic_rows", "systematic_markdown",
 ]
@@ -248,12 +248,16 @@ def flight_markdown(cases: Sequence[FlightCase]) -> str:
 @dataclass
 class ShortestPlan:
     """The result of :func:`shortest_plan`: the ``plan`` found (None when no plan meets the
-    requirement) and its ``layout``, ``dwell`` [s] per position, ``total`` [s], its flight's
-    ``hp3``, ``i3`` [m, rad] (3σ, all terms) and ``margin`` (requirement / value, the smaller of the
-    two: ≥ 1 meets); ``shorter``: (dwell, hp3, i3) one grid step shorter (it fails). ``candidates``:
-    per layout the closed route's dwell, the grid dwell found and its numbers. ``requirement``:
-    (hp3, i3) [m, rad]; ``floor``: (hp3, i3) of the plan-independent terms alone, the limit as
-    the dwell grows without its random walk; ``reason`` why nothing was found."""
+    requirement) and its ``layout``, ``dwell`` [s] per position, ``turns`` of the rate table after
+    the positions (0: none), ``total`` [s] (the positions' dwells and the table's turning time), its
+    flight's ``hp3``, ``i3`` [m, rad] (3σ, all terms) and ``margin`` (requirement / value, the
+    smaller of the two: ≥ 1 meets); ``shorter``: (dwell, hp3, i3) one grid step shorter with the
+    same turns (it fails; None at the shortest dwell of the grid). ``candidates``: per layout the
+    best of its turns (the closed route's dwell where it ran, the grid dwell found, its numbers) and
+    ``by_turns``, per number of turns searched, the same for that table. ``requirement``: (hp3, i3)
+    [m, rad]; ``floor``: (hp3, i3) of the terms the plan leaves as they are (with a table searched,
+    the terms no table sets), the limit as the dwell grows without its random walk; ``table``:
+    (rate [rad/s], axes) of the rate table searched, or None; ``reason`` why nothing was found."""
 
     plan: Any
     layout: str
@@ -267,12 +271,51 @@ class ShortestPlan:
     requirement: tuple[float, float]
     floor: tuple[float, float]
     reason: str = ""
+    turns: int = 0
+    table: tuple | None = None
 
 
-def _evaluate(layout: str, dwell: float, truth, gyro, accel, site, dt, fe, gp, ap, output_every):
-    g2, a2 = _cal.calibrated(gyro, accel, LAYOUTS[layout](dwell), site, dt, fe, gp, ap)
+def _plan(layout: str, dwell: float, table: tuple | None, turns: int) -> _cal.Plan:
+    """The layout's positions at ``dwell`` [s], then (``turns`` ≥ 1) the rate table (rate, axes)."""
+    plan = LAYOUTS[layout](dwell)
+    return plan + _cal.rate_table(table[0], turns, axes=table[1]) if turns else plan
+
+
+def table_time(rate: float, turns: int, axes: str = "xyz") -> float:
+    """The turning time [s] of :func:`sins.calibration.rate_table`: ±``rate`` for ``turns`` whole
+    turns about each axis of ``axes``, 2·len(axes)·2π·turns/rate."""
+    return 2.0 * len(axes) * 2.0 * math.pi * turns / rate if turns else 0.0
+
+
+def _evaluate(plan: _cal.Plan, truth, gyro, accel, site, dt, fe, gp, ap, output_every):
+    g2, a2 = _cal.calibrated(gyro, accel, plan, site, dt, fe, gp, ap)
     _, acc = _flight_budget(truth, g2, a2, output_every)
     return injection_3sigma(acc["RSS"]), acc
+
+
+def _first_meeting(hi_of: Callable[[int], tuple[float, float]], meets: Callable[[tuple], bool], n_max: int,
+                   start: int = 1):
+    """The smallest grid index n in [``start``, n_max] whose flight meets, by steps doubling from
+    ``start`` (start, start + 1, start + 3, start + 7, …) and then bisecting the last bracket:
+    (n, its (hp3, i3), (n − 1, its (hp3, i3)), or None when n = start), or None when n_max does not
+    meet. Exact while meeting is monotone in n below the n found (white noise dominating the
+    residuals); n meets and n − 1 does not in any case."""
+    lo, n, width = None, start, 1
+    while True:
+        v = hi_of(n)
+        if meets(v):
+            break
+        if n >= n_max:
+            return None
+        lo, n, width = (n, v), min(n + width, n_max), 2 * width
+    while lo is not None and n - lo[0] > 1:
+        mid = (lo[0] + n) // 2
+        m = hi_of(mid)
+        if meets(m):
+            n, v = mid, m
+        else:
+            lo = (mid, m)
+    return n, v, lo
 
 
 def shortest_plan(h_perigee_3sigma: float, inclination_3sigma: float, gyro=None, accel=None, truth=None,
@@ -280,22 +323,35 @@ def shortest_plan(h_perigee_3sigma: float, inclination_3sigma: float, gyro=None,
                   dt: float = _montecarlo.PAPER_T0, step: float | None = None,
                   fixture_errors: _cal.FixtureErrors | None = None, gyro_parameters=("bias",),
                   accel_parameters=_ALL_GROUPS, output_every: float = 50.0, reference_dwell: float = 1.0,
-                  max_dwell: float = 3600.0) -> ShortestPlan:
+                  max_dwell: float = 3600.0, table_rate: float | None = None, table_axes: str = "xyz",
+                  max_turns: int = 10, min_turns: int = 0, table_gyro_parameters=_ALL_GROUPS) -> ShortestPlan:
     """The shortest calibration plan (total time) of ``layouts`` (keys of :data:`LAYOUTS`) whose
     flight meets 3σ h_perigee ≤ ``h_perigee_3sigma`` [m] and 3σ inclination ≤
     ``inclination_3sigma`` [rad] with every active term on (3σ read as 3 × RMS,
     :func:`injection_3sigma`). The dwell per position runs on a grid of ``step`` [s] (default
     ``dt``, the calibration's sample period), at most ``max_dwell``.
 
-    Closed route, per layout: the plan-dependent terms (:data:`PLAN_TERMS`) at ``reference_dwell``
-    taken together as one contribution, the others as they are, through
+    With ``table_rate`` [rad/s] the number of turns of a rate table after the positions
+    (:func:`sins.calibration.rate_table` about ``table_axes``) is searched too, from ``min_turns``
+    to ``max_turns`` (0: the positions alone), its turning time (:func:`table_time`) counted in the
+    total; a plan with turns calibrates the gyro in ``table_gyro_parameters`` (default bias, scale
+    factor and misalignment, which the table separates), one without in ``gyro_parameters``. The
+    turns run upward and stop once the table's time alone, with the shortest dwell, reaches the
+    best total found: every number of turns that could be shorter is searched.
+
+    Closed route, per layout without a table: the terms the plan sets (those of :data:`PLAN_TERMS`
+    in ``gyro_parameters`` and ``accel_parameters``) at ``reference_dwell`` taken together as one
+    contribution, the others as they are, through
     :func:`sins.injection.allocate_requirements`: the largest factor s on their σ that meets the
     requirement with the others on. While white noise dominates the residuals, σ ∝ T^(−1/2), so
     T = T_ref/s²; repeated once from that T (the random walk's part, ∝ T^(1/2), then enters at the
     right dwell). Direct evaluation: the grid dwell ⌈T/step⌉·step, moved down while one step
     shorter still meets and up until it meets (each step a full :func:`calibrated` → error budget →
-    injection accuracy). ValueError naming an argument; a requirement no plan meets (the
-    plan-independent terms alone break it) gives ``plan=None`` with the ``reason`` and numbers."""
+    injection accuracy). With a table the gyro's table-calibrated terms do not scale with the dwell,
+    so the dwell is found by direct evaluation alone: doubling from one step, then bisection, to the
+    dwell that meets with one step shorter failing. ValueError naming an argument; a requirement no
+    plan meets (the plan-independent terms alone break it) gives ``plan=None`` with the ``reason``
+    and numbers."""
     for name, v in (("h_perigee_3sigma", h_perigee_3sigma), ("inclination_3sigma", inclination_3sigma),
                     ("reference_dwell", reference_dwell), ("max_dwell", max_dwell)):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
@@ -314,16 +370,44 @@ def shortest_plan(h_perigee_3sigma: float, inclination_3sigma: float, gyro=None,
     for lay in layouts:
         if lay not in LAYOUTS:
             raise ValueError(f"layouts: unknown layout {lay!r}; known: {', '.join(LAYOUTS)}")
+    table = None
+    turn_range = range(0, 1)
+    if table_rate is not None:
+        v = table_rate
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+            raise ValueError(f"table_rate: must be a finite number > 0 [rad/s], got {v!r}")
+        for name, v in (("min_turns", min_turns), ("max_turns", max_turns)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+                raise ValueError(f"{name}: must be an integer ≥ 0, got {v!r}")
+        if max_turns < max(min_turns, 1):
+            raise ValueError(f"max_turns: must be ≥ max(min_turns, 1) = {max(min_turns, 1)}, got {max_turns!r}")
+        _cal.rate_table(float(table_rate), 1, axes=table_axes)  # refuses bad axes, naming them
+        table = (float(table_rate), table_axes)
+        turn_range = range(int(min_turns), int(max_turns) + 1)
+        for n in turn_range:  # a turning segment must be whole samples of dt
+            seg = 2.0 * math.pi * n / table[0] / dt
+            if n and abs(seg - round(seg)) > 1e-6:
+                raise ValueError(f"table_rate: one turn at {table_rate!r} rad/s ({2 * math.pi / table[0]!r} s) is "
+                                 f"not a whole number of dt = {dt!r} s ({n} turns: {seg * dt!r} s)")
     gyro, accel = _default_imu(gyro, accel)
     truth = _default_truth(truth)
     req = (float(h_perigee_3sigma), float(inclination_3sigma))
     requirements = {"h_perigee": req[0] / 3.0, "i": req[1] / 3.0}
     R, V = np.asarray(truth["R_B"][-1], dtype=float), np.asarray(truth["V_B"][-1], dtype=float)
     k, x0 = _injection.equator_frame(truth["spin_axis_B"])
-    args = (truth, gyro, accel, site, dt, fixture_errors, gyro_parameters, accel_parameters, output_every)
+    n_max = math.floor(max_dwell / step)
 
     def meets(hi: tuple[float, float]) -> bool:
         return hi[0] <= req[0] and hi[1] <= req[1]
+
+    def hi_at(lay: str, n: int, turns: int) -> tuple[float, float]:
+        gp = table_gyro_parameters if turns else gyro_parameters
+        return _evaluate(_plan(lay, n * step, table, turns), truth, gyro, accel, site, dt, fixture_errors, gp,
+                         accel_parameters, output_every)[0]
+
+    def estimated(gp) -> set[str]:
+        """The terms a plan calibrating the gyro in ``gp`` sets (the others keep their σ: plan-independent)."""
+        return {f"gyro.{k}" for k in gp} | {f"accel.{k}" for k in accel_parameters}
 
     def allowed_dwell(layout: str, t_ref: float) -> tuple[float, tuple[float, float]]:
         g2, a2 = _cal.calibrated(gyro, accel, LAYOUTS[layout](t_ref), site, dt, fixture_errors, gyro_parameters,
@@ -334,7 +418,7 @@ def shortest_plan(h_perigee_3sigma: float, inclination_3sigma: float, gyro=None,
         parts = {}
         for n, r in b.contributions.items():
             P, m = r.covariance[i], np.concatenate([r.mean_R_B[i], r.mean_V_B[i]])
-            if n in PLAN_TERMS:
+            if n in estimated(gyro_parameters):
                 cal_P, cal_m = cal_P + P, cal_m + m
             else:
                 parts[n] = (P, m)
@@ -347,63 +431,117 @@ def shortest_plan(h_perigee_3sigma: float, inclination_3sigma: float, gyro=None,
         s = _injection.allocate_requirements(two, requirements, R, V, k, x0)["calibration"]["with_others"]
         return (t_ref / (s * s) if s > 0 else math.inf), floor
 
-    candidates: dict[str, dict[str, Any]] = {}
-    floor = (math.nan, math.nan)
-    for lay in layouts:
-        t1, floor = allowed_dwell(lay, float(reference_dwell))
+    def static_search(lay: str) -> dict[str, Any]:
+        """The layout without a table: the closed route, then the grid (the docstring's first route)."""
+        t1, fl = allowed_dwell(lay, float(reference_dwell))
         if not math.isfinite(t1):
-            candidates[lay] = {"closed_dwell": math.inf, "dwell": math.nan, "reason": "others"}
-            continue
+            return {"closed_dwell": math.inf, "dwell": math.nan, "reason": "others", "floor": fl}
         t2, _ = allowed_dwell(lay, max(1, round(t1 / step)) * step)  # the refinement, from a grid dwell
-        n = max(1, math.ceil(t2 / step - 1e-9))
-        hi, _ = _evaluate(lay, n * step, *args)
-        n_max = math.floor(max_dwell / step)
-        while not meets(hi) and n < n_max:
-            n += 1
-            hi, _ = _evaluate(lay, n * step, *args)
-        if not meets(hi):
-            candidates[lay] = {"closed_dwell": t2, "dwell": math.nan, "reason": "max_dwell"}
-            continue
+        n = min(max(1, math.ceil(t2 / step - 1e-9)), n_max)
+        hi = hi_at(lay, n, 0)
+        if not meets(hi):  # up: doubling steps from n + 1, then bisection (a gyro term the plan leaves is
+            # not ∝ T^(−1/2), so the closed route may fall far short)
+            up = _first_meeting(lambda m: hi_at(lay, m, 0), meets, n_max, n + 1) if n < n_max else None
+            if up is None:
+                return {"closed_dwell": t2, "dwell": math.nan, "reason": "max_dwell", "floor": fl}
+            lo = up[2] if up[2] is not None else (n, hi)
+            return {"closed_dwell": t2, "closed_dwell_first": t1, "n": up[0], "hi": up[1],
+                    "shorter": (lo[0] * step, lo[1][0], lo[1][1]), "floor": fl}
         shorter = None
         while n > 1:
-            lo, _ = _evaluate(lay, (n - 1) * step, *args)
+            lo = hi_at(lay, n - 1, 0)
             if meets(lo):
                 n, hi = n - 1, lo
             else:
                 shorter = ((n - 1) * step, lo[0], lo[1])
                 break
-        P = len(LAYOUTS[lay](n * step))
-        candidates[lay] = {"closed_dwell": t2, "closed_dwell_first": t1, "dwell": n * step, "positions": P,
-                           "total": P * n * step, "hp3": hi[0], "i3": hi[1], "shorter": shorter,
-                           "margin": min(req[0] / hi[0], req[1] / hi[1])}
+        return {"closed_dwell": t2, "closed_dwell_first": t1, "n": n, "hi": hi, "shorter": shorter, "floor": fl}
+
+    def floor_of(gp) -> tuple[float, float]:
+        """3σ (h_perigee, i) of the terms a plan calibrating the gyro in ``gp`` leaves as they are."""
+        b, _ = _flight_budget(truth, gyro, accel, output_every)
+        i = len(b.total.t) - 1
+        P = sum((r.covariance[i] for n, r in b.contributions.items() if n not in estimated(gp)), np.zeros((9, 9)))
+        return injection_3sigma(_injection.injection_accuracy(P, R, V, k, x0))
+
+    def table_search(lay: str, turns: int) -> dict[str, Any]:
+        found = _first_meeting(lambda n: hi_at(lay, n, turns), meets, n_max)
+        if found is None:
+            return {"closed_dwell": math.nan, "dwell": math.nan, "reason": "max_dwell"}
+        n, hi, lo = found
+        return {"closed_dwell": math.nan, "n": n, "hi": hi,
+                "shorter": None if lo is None else (lo[0] * step, lo[1][0], lo[1][1])}
+
+    candidates: dict[str, dict[str, Any]] = {}
+    floor = (math.nan, math.nan)
+    table_floor = floor_of(table_gyro_parameters) if table is not None else None
+    for lay in layouts:
+        P = len(LAYOUTS[lay](step))
+        by_turns: dict[int, dict[str, Any]] = {}
+        best: dict[str, Any] | None = None
+        for turns in turn_range:
+            t_table = table_time(table[0], turns, table[1]) if turns else 0.0
+            if best is not None and t_table + P * step >= best["total"]:
+                break  # this table alone, with the shortest dwell, is already no shorter
+            if turns and not meets(table_floor):
+                by_turns[turns] = {"closed_dwell": math.nan, "dwell": math.nan, "reason": "others"}
+                break  # the terms no table sets break it: no number of turns meets it
+            c = static_search(lay) if turns == 0 else table_search(lay, turns)
+            if "floor" in c:
+                floor = c.pop("floor")
+            if "n" in c:
+                n, hi = c.pop("n"), c.pop("hi")
+                c.update({"dwell": n * step, "positions": P, "turns": turns, "table_time": t_table,
+                          "total": P * n * step + t_table, "hp3": hi[0], "i3": hi[1],
+                          "margin": min(req[0] / hi[0], req[1] / hi[1])})
+                if best is None or c["total"] < best["total"]:
+                    best = c
+            by_turns[turns] = c
+        if best is None:
+            last = by_turns[max(by_turns)]
+            candidates[lay] = {"closed_dwell": last.get("closed_dwell", math.nan), "dwell": math.nan,
+                               "reason": last.get("reason", "max_dwell"), "by_turns": by_turns}
+        else:
+            candidates[lay] = dict(best, by_turns=by_turns)
     found = [lay for lay in layouts if math.isfinite(candidates[lay].get("dwell", math.nan))]
+    if table_floor is not None:  # the limit with a table: the terms it leaves as they are
+        floor = table_floor
     if not found:
+        tab = f" with up to {max(turn_range)} turns of the table" if table else ""
         why = [f"{lay}: " + ("the plan-independent terms alone give 3σ h_perigee "
                              f"{floor[0] / 1e3:.4g} km, inclination {floor[1] * _RAD2DEG:.4g} deg"
-                             if candidates[lay]["reason"] == "others" else f"no dwell up to {max_dwell:g} s meets it")
+                             if candidates[lay]["reason"] == "others"
+                             else f"no dwell up to {max_dwell:g} s{tab} meets it")
                for lay in layouts]
         return ShortestPlan(None, "", math.nan, math.nan, math.nan, math.nan, 0.0, None, candidates, req, floor,
-                            "no plan meets the requirement: " + "; ".join(why))
-    # Shortest total time; a tie goes to the fewer positions (fewer turns, which the model does not time).
-    best = min(found, key=lambda lay: (candidates[lay]["total"], candidates[lay]["positions"]))
+                            "no plan meets the requirement: " + "; ".join(why), 0, table)
+    # Shortest total time; a tie goes to the fewer positions (fewer turns, which the model does not
+    # time), then to the fewer turns of the table.
+    best = min(found, key=lambda lay: (candidates[lay]["total"], candidates[lay]["positions"],
+                                       candidates[lay]["turns"]))
     c = candidates[best]
-    return ShortestPlan(LAYOUTS[best](c["dwell"]), best, c["dwell"], c["total"], c["hp3"], c["i3"], c["margin"],
-                        c["shorter"], candidates, req, floor)
+    return ShortestPlan(_plan(best, c["dwell"], table, c["turns"]), best, c["dwell"], c["total"], c["hp3"], c["i3"],
+                        c["margin"], c["shorter"], candidates, req, floor, "", c["turns"], table)
 
 
 def shortest_plan_rows(result: ShortestPlan) -> list[dict[str, Any]]:
-    """One row per layout searched: the closed route's dwell, the grid dwell found, total time,
-    3σ h_perigee [km] and inclination [deg], the margin, and the failing one-step-shorter dwell."""
+    """One row per layout and number of turns searched: the closed route's dwell (NaN with a table),
+    the grid dwell found, the turns and the table's time, total time, 3σ h_perigee [km] and
+    inclination [deg], the margin, and the failing one-step-shorter dwell."""
     rows = []
-    for lay, c in result.candidates.items():
-        sh = c.get("shorter")
-        rows.append({"layout": lay, "closed_dwell_s": c.get("closed_dwell", math.nan), "dwell_s": c.get("dwell", math.nan),
-                     "positions": c.get("positions", len(LAYOUTS[lay](1.0))), "total_s": c.get("total", math.nan),
-                     "hp3_km": c.get("hp3", math.nan) / 1e3, "i3_deg": c.get("i3", math.nan) * _RAD2DEG,
-                     "margin": c.get("margin", math.nan),
-                     "shorter_dwell_s": sh[0] if sh else math.nan, "shorter_hp3_km": sh[1] / 1e3 if sh else math.nan,
-                     "shorter_i3_deg": sh[2] * _RAD2DEG if sh else math.nan,
-                     "chosen": lay == result.layout})
+    for lay, best in result.candidates.items():
+        for turns, c in best.get("by_turns", {0: best}).items():
+            sh = c.get("shorter")
+            rows.append({"layout": lay, "turns": turns, "closed_dwell_s": c.get("closed_dwell", math.nan),
+                         "dwell_s": c.get("dwell", math.nan), "positions": len(LAYOUTS[lay](1.0)),
+                         "table_s": table_time(result.table[0], turns, result.table[1]) if turns else 0.0,
+                         "total_s": c.get("total", math.nan),
+                         "hp3_km": c.get("hp3", math.nan) / 1e3, "i3_deg": c.get("i3", math.nan) * _RAD2DEG,
+                         "margin": c.get("margin", math.nan),
+                         "shorter_dwell_s": sh[0] if sh else math.nan,
+                         "shorter_hp3_km": sh[1] / 1e3 if sh else math.nan,
+                         "shorter_i3_deg": sh[2] * _RAD2DEG if sh else math.nan,
+                         "chosen": result.plan is not None and lay == result.layout and turns == result.turns})
     return rows
 
 
@@ -411,18 +549,24 @@ def shortest_plan_markdown(result: ShortestPlan) -> str:
     req = f"3σ h_perigee ≤ {result.requirement[0] / 1e3:g} km, 3σ i ≤ {result.requirement[1] * _RAD2DEG:g} deg"
     lines = [f"Requirement: {req} (3σ = 3 × RMS, every active term on). Plan-independent terms alone: "
              f"{result.floor[0] / 1e3:.4g} km, {result.floor[1] * _RAD2DEG:.3g} deg.", ""]
+    if result.table is not None:
+        lines[0] += (f" A rate table at {result.table[0] * _RAD2DEG:g} deg/s about {result.table[1]} after the "
+                     "positions, its turns searched (its turning time counted in the total).")
     if result.plan is None:
         lines.append(f"**{result.reason}.**")
     else:
-        lines.append(f"Shortest plan: **{result.layout}-position, {result.dwell:g} s per position, {result.total:g} s "
-                     f"in all**: 3σ h_perigee {result.hp3 / 1e3:.4g} km, i {result.i3 * _RAD2DEG:.3g} deg, margin "
-                     f"×{result.margin:.4g}.")
-    lines += ["", "| layout | closed-route dwell [s] | grid dwell [s] | total [s] | 3σ h_p [km] | 3σ i [deg] "
-              "| margin | one step shorter: dwell [s], 3σ h_p [km] |", "|---|---|---|---|---|---|---|---|"]
+        tab = f" and {result.turns} turn{'s' if result.turns != 1 else ''} of the table" if result.turns else ""
+        lines.append(f"Shortest plan: **{result.layout}-position, {result.dwell:g} s per position{tab}, "
+                     f"{result.total:g} s in all**: 3σ h_perigee {result.hp3 / 1e3:.4g} km, i "
+                     f"{result.i3 * _RAD2DEG:.3g} deg, margin ×{result.margin:.4g}.")
+    lines += ["", "| layout | turns | closed-route dwell [s] | grid dwell [s] | table [s] | total [s] | 3σ h_p [km] "
+              "| 3σ i [deg] | margin | one step shorter: dwell [s], 3σ h_p [km] |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in shortest_plan_rows(result):
-        lines.append(f"| {r['layout']}{' (chosen)' if r['chosen'] else ''} | {_g(r['closed_dwell_s'])} | "
-                     f"{_g(r['dwell_s'])} | {_g(r['total_s'])} | {_g(r['hp3_km'])} | {_g(r['i3_deg'], 3)} | "
-                     f"{_g(r['margin'], 4)} | {_g(r['shorter_dwell_s'])}, {_g(r['shorter_hp3_km'])} |")
+        lines.append(f"| {r['layout']}{' (chosen)' if r['chosen'] else ''} | {r['turns']} | {_g(r['closed_dwell_s'])} | "
+                     f"{_g(r['dwell_s'])} | {_g(r['table_s'])} | {_g(r['total_s'])} | {_g(r['hp3_km'])} | "
+                     f"{_g(r['i3_deg'], 3)} | {_g(r['margin'], 4)} | {_g(r['shorter_dwell_s'])}, "
+                     f"{_g(r['shorter_hp3_km'])} |")
     return "\n".join(lines) + "\n"
 
 

@@ -114,10 +114,109 @@ def test_no_plan_when_the_plan_independent_terms_alone_break_the_requirement(tru
     assert "no plan meets the requirement" in res.reason and "km" in res.reason
 
 
+_ALL3 = ("bias", "scale_factor", "misalignment")
+
+
+def _flight_3sigma(truth, plan, gyro, accel, gyro_parameters):
+    """3σ (h_perigee, i) at cutoff of the flight after ``plan``, from calibrated → error budget → injection."""
+    g2, a2 = cal.calibrated(gyro, accel, plan, gyro_parameters=gyro_parameters)
+    b = budget.error_budget(truth, g2, a2, terms=budget.MODELLED_TERMS, output_every=50.0, store_covariance=True,
+                            **trajectory.truth_gravity(truth))
+    r = injection.budget_injection(b, truth)["RSS"]
+    return 3 * r.rms["h_perigee"], 3 * r.rms["i"]
+
+
+def _tactical_sf_gyro():
+    # The Table 1 gyro with a 300 ppm scale factor and 60″ misalignment, which no static plan calibrates.
+    g = sins.gyro_oius1000mm(DT)
+    g.scale_factor_sigma = [300e-6] * 3
+    g.misalignment_sigma = math.radians(60.0 / 3600.0)
+    return g
+
+
+def test_shortest_plan_with_a_rate_table_searches_its_turns(truth):
+    """The turns of a 60°/s table after the six positions, searched with the dwell (1 s grid): checked
+    from scratch — the plan found meets, one dwell step shorter does not, no static plan can (the gyro
+    scale-factor term alone, as the IMU comes, misses the requirement: an RSS of independent terms is
+    no smaller than one of them, and a static plan leaves that term as it is), and for every other
+    number of turns up to 8 the longest grid dwell whose total is below the one found (at most equal,
+    for fewer turns: a tie goes to fewer turns) fails."""
+    gyro, accel = _tactical_sf_gyro(), sins.accel_ce1940(DT)
+    W, step, req_h, req_i = math.radians(60.0), 1.0, 2e3, math.radians(0.05)
+    res = cf.shortest_plan(req_h, req_i, gyro, accel, truth, layouts=("six",), step=step, table_rate=W, max_turns=8)
+    b = budget.error_budget(truth, gyro, accel, terms=("gyro.scale_factor",), output_every=50.0,
+                            store_covariance=True, **trajectory.truth_gravity(truth))
+    assert 3 * injection.budget_injection(b, truth)["gyro.scale_factor"].rms["h_perigee"] > req_h
+    assert res.plan is not None and res.turns >= 1 and res.table == (W, "xyz")
+    assert (res.turns, res.dwell, res.total) == (1, 25.0, 186.0)  # quoted in docs/calibration.md §6
+    one_turn = 6 * 2 * math.pi / W  # ±W about each of the three axes: 6 segments of 2π/W per turn (36 s)
+    assert res.total == pytest.approx(6 * res.dwell + one_turn * res.turns, rel=1e-12)
+    assert cal.rate_table_of(res.plan)[1] == (W, res.turns, "xyz")
+
+    def plan(dwell, turns):
+        return cal.six_position(dwell) + cal.rate_table(W, turns)
+
+    h, i = _flight_3sigma(truth, plan(res.dwell, res.turns), gyro, accel, _ALL3)
+    assert h <= req_h and i <= req_i
+    assert res.margin == pytest.approx(min(req_h / h, req_i / i), rel=1e-12)
+    if res.dwell > step:
+        assert _flight_3sigma(truth, plan(res.dwell - step, res.turns), gyro, accel, _ALL3)[0] > req_h
+    checked = 0
+    for turns in range(1, 9):
+        n_exact = (res.total - one_turn * turns) / (6 * step)
+        n = math.floor(n_exact + 1e-9) if turns < res.turns else math.ceil(n_exact - 1e-9) - 1
+        if turns == res.turns or n < 1:
+            continue
+        h_n, i_n = _flight_3sigma(truth, plan(n * step, turns), gyro, accel, _ALL3)
+        assert h_n > req_h or i_n > req_i, (turns, n * step, h_n)
+        checked += 1
+    assert checked >= 2  # the comparison is not empty: shorter totals with other turns exist and fail
+
+
+def test_a_table_the_requirement_does_not_need_is_not_flown(truth):
+    # The Table 1 IMU (no gyro scale factor or misalignment): one turn of a 10°/s table takes 216 s,
+    # more than the 2.76 s static plan the requirement needs, so the search keeps the static plan.
+    req_h, req_i = 15e3, math.radians(0.05)
+    res = cf.shortest_plan(req_h, req_i, truth=truth, layouts=("six",), table_rate=math.radians(10.0))
+    assert res.turns == 0 and len(res.plan) == 6 and sorted(res.candidates["six"]["by_turns"]) == [0]
+    h, i = _hp3_i3(truth, res.dwell)
+    assert h <= req_h and _hp3_i3(truth, res.dwell - DT)[0] > req_h
+
+
+def test_calibrate_searches_the_turns_of_a_rate_table(truth, tmp_path, capsys):
+    """The command with --rate: the plan written is six positions and a 30°/s table, read back; from
+    scratch it meets 5 km and one 5 ms step shorter does not."""
+    from sins.__main__ import main
+
+    gyro, accel = _tactical_sf_gyro(), sins.accel_ce1940(DT)
+    (tmp_path / "imu.toml").write_text(cf.sensor_set_toml(gyro, accel, DT))
+    rc = main(["calibrate", "--require-perigee", "5", "--require-inclination", "0.05", "--rate", "30", "--plan", "six",
+               "--imu", str(tmp_path / "imu.toml"), "--out", str(tmp_path / "out")])
+    assert rc == 0, capsys.readouterr().err[-2000:]
+    back = cal.load_plan(tmp_path / "out" / "plan.toml").plan
+    static, table = cal.rate_table_of(back)
+    assert table is not None and table[0] == pytest.approx(math.radians(30.0), rel=1e-15) and table[2] == "xyz"
+    dwell = static.segments[0].duration
+    assert (table[1], dwell) == (1, 1.045)  # quoted in docs/calibration.md §6: 78.27 s in all
+    h, i = _flight_3sigma(truth, back, gyro, accel, _ALL3)
+    assert h <= 5e3 and i <= math.radians(0.05)
+    shorter = cal.six_position(dwell - DT) + cal.rate_table(table[0], table[1])
+    assert _flight_3sigma(truth, shorter, gyro, accel, _ALL3)[0] > 5e3
+    assert "(chosen)" in (tmp_path / "out" / "shortest_plan.md").read_text()
+
+
 @pytest.mark.parametrize("kw,name", [({"h_perigee_3sigma": 0.0, "inclination_3sigma": 1e-3}, "h_perigee_3sigma"),
                                      ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3, "layouts": ("nine",)},
                                       "layouts"),
-                                     ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3, "step": 0.0071}, "step")])
+                                     ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3, "step": 0.0071}, "step"),
+                                     ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3, "table_rate": 0.0},
+                                      "table_rate"),
+                                     ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3,
+                                       "table_rate": math.radians(7.0)}, "table_rate"),
+                                     ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3, "table_rate": 0.5,
+                                       "max_turns": 0}, "max_turns"),
+                                     ({"h_perigee_3sigma": 1e4, "inclination_3sigma": 1e-3, "table_rate": 0.5,
+                                       "table_axes": "q"}, "axes")])
 def test_shortest_plan_refuses_bad_arguments_naming_them(kw, name):
     with pytest.raises(ValueError, match=name):
         cf.shortest_plan(truth={"t": np.zeros(1)}, **kw)

@@ -16,7 +16,9 @@ units, its white-noise, random-walk and fixture parts, and the σ before), ``res
 read), ``flight.csv``/``.md`` (the paper scenario's Tables 2–3 bias rows and the injection accuracy
 at cutoff, uncalibrated and after the plan, covariance and Monte Carlo) and ``plan.toml`` (the plan
 as a plan file). With ``--require-perigee KM --require-inclination DEG`` the shortest-plan search
-instead: ``shortest_plan.csv``/``.md`` and the plan found as ``plan.toml``.
+instead: ``shortest_plan.csv``/``.md`` and the plan found as ``plan.toml``; with ``--rate DEG/S`` the
+search includes a rate table at that rate after the positions and searches its turns too (up to
+``--max-turns``, default 10), the gyro then calibrated in bias, scale factor and misalignment.
 
 ``--method kf`` runs the systematic calibration instead (docs/calibration.md §10): the 21-state aided
 filter with zero-velocity and known-position updates on one simulated realization through a
@@ -46,6 +48,8 @@ METHODS = ("ls", "kf")
 #: The continuous plans of --method kf: name -> builder(dwell [s], rate [rad/s]).
 KF_PLANS = {"continuous": lambda dwell, rate: calibration.continuous_rotation(rate),
             "six": lambda dwell, rate: calibration.six_position_sequence(dwell, rate)}
+#: The most turns of the rate table the shortest-plan search with --rate tries without --max-turns.
+DEFAULT_MAX_TURNS = 10
 #: The turn rate of --method kf without --rate [deg/s].
 DEFAULT_RATE_DEG = 10.0
 
@@ -80,7 +84,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ls: the least squares of segment means (default); kf: the systematic calibration, the "
                              "21-state aided filter with zero-velocity updates on a continuous plan (--plan continuous|six)")
     parser.add_argument("--rate", type=positive_float, default=None, metavar="DEG/S",
-                        help=f"--method kf: the turn rate [deg/s] (default {DEFAULT_RATE_DEG:g})")
+                        help=f"--method kf: the turn rate [deg/s] (default {DEFAULT_RATE_DEG:g}); the shortest-plan "
+                             "search: the rate of a rate table after the positions, whose turns are searched too")
+    parser.add_argument("--max-turns", type=int_at_least(1), default=None, metavar="N",
+                        help=f"the shortest-plan search with --rate: at most N turns of the table (default "
+                             f"{DEFAULT_MAX_TURNS})")
     parser.add_argument("--require-perigee", type=positive_float, default=None, metavar="KM",
                         help="search the shortest plan meeting 3σ h_perigee <= KM (with --require-inclination)")
     parser.add_argument("--require-inclination", type=positive_float, default=None, metavar="DEG",
@@ -109,8 +117,11 @@ def validate(args: argparse.Namespace) -> None:
     if args.method == "kf":
         _validate_kf(args, dt)
         return
-    if args.rate is not None:
-        raise ArgumentError("--rate", "only with --method kf (a rate table's rate is in its plan file)")
+    if args.max_turns is not None and (not args.search or args.rate is None):
+        raise ArgumentError("--max-turns", "only with the shortest-plan search and --rate (the table it searches)")
+    if args.rate is not None and not args.search:
+        raise ArgumentError("--rate", "only with --method kf or the shortest-plan search (a rate table's rate is in "
+                                      "its plan file)")
     if args.search and args.log is not None:
         raise ArgumentError("--log", "not with the shortest-plan search")
     if args.search:
@@ -119,6 +130,11 @@ def validate(args: argparse.Namespace) -> None:
         if args.dwell is not None:
             raise ArgumentError("--dwell", "not with the shortest-plan search (the dwell is what it searches)")
         args.layouts = (args.plan,) if args.plan is not None else ("six", "eighteen")
+        if args.rate is not None:  # one turn of the table, a whole number of samples
+            n = 360.0 / args.rate / dt
+            if abs(n - round(n)) > 1e-6:
+                raise ArgumentError("--rate", f"one turn at {args.rate:g} deg/s ({360.0 / args.rate:g} s) is not a whole "
+                                              f"number of the {dt:g} s sample period")
         return
     if args.plan is None:
         raise ArgumentError("--plan", f"give a plan ({', '.join(PLAN_PRESETS)} or FILE.toml), or --require-perigee "
@@ -150,7 +166,8 @@ def validate(args: argparse.Namespace) -> None:
 def _validate_kf(args: argparse.Namespace, dt: float) -> None:
     """--method kf: a continuous preset plan, none of the least-squares options."""
     args.log_samples = None
-    for given, flag in ((args.search, "--require-perigee/--require-inclination"), (args.log is not None, "--log")):
+    for given, flag in ((args.search, "--require-perigee/--require-inclination"), (args.log is not None, "--log"),
+                        (args.max_turns is not None, "--max-turns")):
         if given:
             raise ArgumentError(flag.split("/")[0], "not with --method kf")
     if args.plan not in KF_PLANS:
@@ -228,8 +245,11 @@ def run(args: argparse.Namespace) -> int:
         return _run_kf(args, dt)
     truth = trajectory.launch_vehicle_trajectory(dt=dt)
     if args.search:
+        table = {} if args.rate is None else {
+            "table_rate": math.radians(args.rate),
+            "max_turns": DEFAULT_MAX_TURNS if args.max_turns is None else args.max_turns}
         res = calibration_flight.shortest_plan(args.require_perigee * 1e3, math.radians(args.require_inclination),
-                                               args.gyro, args.accel, truth, args.layouts, dt=dt)
+                                               args.gyro, args.accel, truth, args.layouts, dt=dt, **table)
         md = calibration_flight.shortest_plan_markdown(res)
         out = make_output_dir(args.out, "--out")
         write_csv(out / "shortest_plan.csv", calibration_flight.shortest_plan_rows(res))
