@@ -75,6 +75,7 @@ py::dict run(const Args& A) {
           lon = new_array(R, -1), h = new_array(R, -1), vn = v3(), rpy = v3();
   array_d sR = v3(), srn = v3(), sV = v3(), sA = v3(), bg = v3(), ba = v3(), sbg = v3(), sba = v3(), la = v3(), sla = v3();
   array_d kg = v3(), ka = v3(), skg = v3(), ska = v3();
+  array_d mg = new_array(R, 6), ma = new_array(R, 6), smg = new_array(R, 6), sma = new_array(R, 6);
   array_d Pl(std::vector<py::ssize_t>{ns, ns});
   std::fill(Pl.mutable_data(), Pl.mutable_data() + Pl.size(), 0.0);
   array_i64 idx(std::vector<py::ssize_t>{R});
@@ -99,6 +100,8 @@ py::dict run(const Args& A) {
   o.lever_arm_S = la.mutable_data(), o.sigma_lever_arm_S = sla.mutable_data();
   o.gyro_scale_S = kg.mutable_data(), o.accel_scale_S = ka.mutable_data();
   o.sigma_gyro_scale_S = skg.mutable_data(), o.sigma_accel_scale_S = ska.mutable_data(), o.P_last = Pl.mutable_data();
+  o.gyro_misalignment_S = mg.mutable_data(), o.accel_misalignment_S = ma.mutable_data();
+  o.sigma_gyro_misalignment_S = smg.mutable_data(), o.sigma_accel_misalignment_S = sma.mutable_data();
   if (A.smooth) o.P_post = Pp.mutable_data(), o.Phi = Phi.mutable_data(), o.P_prior_next = Pn.mutable_data(), o.dx_next = dx.mutable_data();
   const py::ssize_t M = py::ssize_t(m);
   array_i32 outcome(std::vector<py::ssize_t>{M}), dim(std::vector<py::ssize_t>{M});
@@ -136,6 +139,8 @@ py::dict run(const Args& A) {
   d["sigma_accel_bias_S"] = cut(sba), d["lever_arm_S"] = cut(la), d["sigma_lever_arm_S"] = cut(sla);
   d["gyro_scale_S"] = cut(kg), d["accel_scale_S"] = cut(ka), d["sigma_gyro_scale_S"] = cut(skg);
   d["sigma_accel_scale_S"] = cut(ska), d["P_last"] = Pl;
+  d["gyro_misalignment_S"] = cut(mg), d["accel_misalignment_S"] = cut(ma);
+  d["sigma_gyro_misalignment_S"] = cut(smg), d["sigma_accel_misalignment_S"] = cut(sma);
   if (A.smooth) d["P_post"] = cut(Pp), d["Phi"] = cut(Phi), d["P_prior_next"] = cut(Pn), d["dx_next"] = cut(dx);
   d["fix_outcome"] = outcome, d["fix_t_applied"] = ta, d["fix_dim"] = dim, d["fix_y"] = y, d["fix_sigma"] = sy;
   d["fix_nis"] = nis;
@@ -168,7 +173,7 @@ void bind_aided_replay(py::module_& m) {
          const py::object& sig_lever, bool estimate_lever_arm, const py::object& fix_t_o, const py::object& fix_r_o,
          const py::object& fix_sr_o, const py::object& fix_v_o, const py::object& fix_sv_o,
          const py::object& outages_o, int stride, int max_rej, bool smooth, double chi2_scale,
-         bool estimate_scale_factors) {
+         bool estimate_scale_factors, bool estimate_misalignment) {
         Args A;
         A.log = log_arg(t_o, a_o, b_o, increments, lat, lon, height, v_o, rpy_o, mount_o, coning, max_dt);
         if (stride < 1) throw py::value_error("output_stride: must be >= 1");
@@ -205,9 +210,12 @@ void bind_aided_replay(py::module_& m) {
           if (!(ou.data()[2 * i] < ou.data()[2 * i + 1])) throw py::value_error("outages: each needs start < end");
         }
         A.stride = stride, A.max_rej = max_rej, A.smooth = smooth, A.chi2_scale = chi2_scale;
-        // ErrorState24 (both) is not instantiated here: it would add a third filter to this TU's compile.
+        // ErrorState24 (scale factors and lever arm) is not instantiated here: another filter in this TU's compile.
         if (estimate_lever_arm && estimate_scale_factors)
           throw py::value_error("estimate_scale_factors: not available together with the lever arm (no 24-state build)");
+        if (estimate_lever_arm && estimate_misalignment)
+          throw py::value_error("estimate_misalignment: not available together with the lever arm (no 36-state build)");
+        if (estimate_misalignment) return run<sins::ErrorState33>(A);  // with the scale factors
         if (estimate_scale_factors) return run<sins::ErrorState21>(A);
         if (estimate_lever_arm) return run<sins::ErrorState18>(A);
         return run<sins::ErrorState15>(A);
@@ -219,11 +227,12 @@ void bind_aided_replay(py::module_& m) {
       py::arg("estimate_lever_arm"), py::arg("fix_t"), py::arg("fix_r_E"), py::arg("fix_sigma_r_ned"),
       py::arg("fix_v_E"), py::arg("fix_sigma_v_ned"), py::arg("outages"), py::arg("output_stride"),
       py::arg("max_rejections"), py::arg("smooth"), py::arg("chi2_scale") = 1.0,
-      py::arg("estimate_scale_factors") = false,
+      py::arg("estimate_scale_factors") = false, py::arg("estimate_misalignment") = false,
       "Low-level aided replay (GIL released; analysis/aided_replay.hpp): the replay's log and initial state,\n"
       "the filter's IMU model (ImuErrorParams, SI), initial sigmas (B axes), lever arm (body axes) and GNSS fixes\n"
       "(t (m,) absolute [s], r_E, sigma_r_ned (m, 3), optional v_E, sigma_v_ned), outages (k, 2) [s];\n"
-      "estimate_scale_factors: the 21-state layout (ErrorState21). Returns a dict: status, ok, failed_at,\n"
+      "estimate_scale_factors: the 21-state layout (ErrorState21); estimate_misalignment: the 33-state one\n"
+      "(ErrorState33: scale factors and misalignments). Returns a dict: status, ok, failed_at,\n"
       "failed_fix, the per-row / per-fix arrays written so far and P_last (n, n), the last row's covariance. Use\n"
       "sins.aided.aided_replay() instead.");
 }

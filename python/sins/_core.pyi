@@ -1001,12 +1001,13 @@ def _aided_covariance(truth: typing.Any, gyro: SensorErrorParams, accel: SensorE
     dR_B, dV_B, phi_B, gyro bias, accel bias; fixes_applied; with budget also terms (names) and contribution
     (one (n, 15, 15) per term). Use sins.aided_covariance() instead.
     """
-def _aided_replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool, lat: typing.SupportsFloat | typing.SupportsIndex, lon: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, v_ned: typing.Any, rpy: typing.Any, mount: typing.Any, gravity: str, coning_samples: typing.SupportsInt | typing.SupportsIndex, max_dt: typing.SupportsFloat | typing.SupportsIndex, imu: ImuErrorParams, sigma_position: typing.Any, sigma_velocity: typing.Any, sigma_attitude: typing.Any, lever_arm: typing.Any, sigma_lever_arm: typing.Any, estimate_lever_arm: bool, fix_t: typing.Any, fix_r_E: typing.Any, fix_sigma_r_ned: typing.Any, fix_v_E: typing.Any, fix_sigma_v_ned: typing.Any, outages: typing.Any, output_stride: typing.SupportsInt | typing.SupportsIndex, max_rejections: typing.SupportsInt | typing.SupportsIndex, smooth: bool, chi2_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimate_scale_factors: bool = False) -> dict:
+def _aided_replay(t: typing.Any, a: typing.Any, b: typing.Any, increments: bool, lat: typing.SupportsFloat | typing.SupportsIndex, lon: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, v_ned: typing.Any, rpy: typing.Any, mount: typing.Any, gravity: str, coning_samples: typing.SupportsInt | typing.SupportsIndex, max_dt: typing.SupportsFloat | typing.SupportsIndex, imu: ImuErrorParams, sigma_position: typing.Any, sigma_velocity: typing.Any, sigma_attitude: typing.Any, lever_arm: typing.Any, sigma_lever_arm: typing.Any, estimate_lever_arm: bool, fix_t: typing.Any, fix_r_E: typing.Any, fix_sigma_r_ned: typing.Any, fix_v_E: typing.Any, fix_sigma_v_ned: typing.Any, outages: typing.Any, output_stride: typing.SupportsInt | typing.SupportsIndex, max_rejections: typing.SupportsInt | typing.SupportsIndex, smooth: bool, chi2_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimate_scale_factors: bool = False, estimate_misalignment: bool = False) -> dict:
     """
     Low-level aided replay (GIL released; analysis/aided_replay.hpp): the replay's log and initial state,
     the filter's IMU model (ImuErrorParams, SI), initial sigmas (B axes), lever arm (body axes) and GNSS fixes
     (t (m,) absolute [s], r_E, sigma_r_ned (m, 3), optional v_E, sigma_v_ned), outages (k, 2) [s];
-    estimate_scale_factors: the 21-state layout (ErrorState21). Returns a dict: status, ok, failed_at,
+    estimate_scale_factors: the 21-state layout (ErrorState21); estimate_misalignment: the 33-state one
+    (ErrorState33: scale factors and misalignments). Returns a dict: status, ok, failed_at,
     failed_fix, the per-row / per-fix arrays written so far and P_last (n, n), the last row's covariance. Use
     sins.aided.aided_replay() instead.
     """

@@ -120,7 +120,7 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
                  gravity: str = "wgs84", coning_samples: int = 1, mount_rpy_deg: Any = None,
                  columns: Mapping[str, str] | str | None = None, max_gap: float | None = None,
                  time_offset_s: float = 0.0, max_smoother_bytes: int = DEFAULT_MAX_SMOOTHER_BYTES,
-                 scale_factors: bool = False) -> dict[str, Any]:
+                 scale_factors: bool = False, misalignment: bool = False) -> dict[str, Any]:
     """Navigate a recorded IMU log with the GNSS-aided filter (module docstring).
 
     Parameters
@@ -147,13 +147,19 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
     scale_factors : also estimate the gyro and accelerometer scale factors (the 21-state layout,
         ``ErrorState21``; their prior σ is ``imu_model``'s ``scale_factor_sigma``); not with an
         estimated lever arm (no 24-state build).
+    misalignment : also estimate the six off-diagonals of each triad's misalignment M, with the
+        scale factors (the 33-state layout, ``ErrorState33``: the compensation by the whole matrix
+        (I + diag(k̂) + M̂)⁻¹; prior σ ``imu_model``'s ``misalignment_sigma``); not with an estimated
+        lever arm.
 
     Returns
     -------
     dict: t (n,) [s], lat_deg, lon_deg, height_m, v_ned, rpy_deg, R_B, V_B, q_B_S, sample_index,
     updated; sigma_r_ned, sigma_R_B, sigma_V_B (n, 3) [m, m/s], sigma_attitude_deg (n, 3);
     gyro_bias_S [rad/s], accel_bias_S [m/s²] and their σ, lever_arm_S and its σ, gyro_scale_S,
-    accel_scale_S [-] and their σ (zero without ``scale_factors``), P_last (n_states, n_states) the
+    accel_scale_S [-] and their σ (zero without ``scale_factors``), gyro_misalignment_S,
+    accel_misalignment_S (n, 6) [rad] (M̂'s off-diagonals (0,1), (0,2), (1,0), (1,2), (2,0), (2,1)) and
+    their σ (zero without ``misalignment``), P_last (n_states, n_states) the
     covariance at the last row (error_state_layout.hpp order); ``fixes``: dict
     t, line, outcome (str), t_applied, dim, y (m, 6) (ẑ − z in B), sigma (m, 6), nis; counts;
     ``smoothed`` (if smooth): the same navigation keys plus σ; C_B_E0, n_states.
@@ -162,6 +168,8 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
         raise TypeError(f"smooth: expected a bool, got {type(smooth).__name__}")
     if isinstance(scale_factors, (bool, np.bool_)) is False:
         raise TypeError(f"scale_factors: expected a bool, got {type(scale_factors).__name__}")
+    if isinstance(misalignment, (bool, np.bool_)) is False:
+        raise TypeError(f"misalignment: expected a bool, got {type(misalignment).__name__}")
     lat, lon, h = check_initial_position(lat_deg, lon_deg, height_m)
     v0 = vector3(v_ned, "v_ned")
     rpy = np.radians(vector3(rpy_deg, "rpy"))
@@ -184,6 +192,9 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
     if estimate_lever and scale_factors:
         raise ValueError("scale_factors: not available with an estimated lever arm (sigma_lever_arm > 0): "
                          "there is no 24-state build")
+    if estimate_lever and misalignment:
+        raise ValueError("misalignment: not available with an estimated lever arm (sigma_lever_arm > 0): "
+                         "there is no 36-state build")
     outs = _outages(outages)
     mount = _mount_quat(mount_rpy_deg)
     log = read_imu_log(imu, input, columns, max_gap)
@@ -208,7 +219,7 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
     if not output_rate > 0:
         raise ValueError(f"output_rate: must be > 0 [Hz], got {output_rate!r}")
     stride = max(1, int(round(1.0 / (output_rate * update_period))))
-    n_states = 18 if estimate_lever else (21 if scale_factors else 15)
+    n_states = 18 if estimate_lever else (33 if misalignment else (21 if scale_factors else 15))
     if smooth:
         instants = 1 + (len(t) - 1) // N
         rows = -(-instants // stride) + len(sol)
@@ -222,7 +233,7 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
         gravity, N, log["max_gap"] * (1 + 1e-9), params, s_r, s_v, s_att, lever, s_lever, estimate_lever,
         np.ascontiguousarray(sol.t), np.ascontiguousarray(sol.r_E), np.ascontiguousarray(sig_r),
         np.ascontiguousarray(sol.v_E) if vel else None, np.ascontiguousarray(sol.sigma_v_ned) if vel else None,
-        outs, stride, int(max_rejections), bool(smooth), 1.0, bool(scale_factors))
+        outs, stride, int(max_rejections), bool(smooth), 1.0, bool(scale_factors), bool(misalignment))
     if not out["ok"]:
         k = int(out["failed_fix"])
         if k >= 0:
@@ -244,7 +255,11 @@ def aided_replay(imu: Any, gnss: GnssSolution | str | os.PathLike, lat_deg: floa
                sigma_accel_bias_S=out["sigma_accel_bias_S"], lever_arm_S=out["lever_arm_S"],
                sigma_lever_arm_S=out["sigma_lever_arm_S"], gyro_scale_S=out["gyro_scale_S"],
                accel_scale_S=out["accel_scale_S"], sigma_gyro_scale_S=out["sigma_gyro_scale_S"],
-               sigma_accel_scale_S=out["sigma_accel_scale_S"], P_last=out["P_last"], sample_index=out["sample_index"],
+               sigma_accel_scale_S=out["sigma_accel_scale_S"], gyro_misalignment_S=out["gyro_misalignment_S"],
+               accel_misalignment_S=out["accel_misalignment_S"],
+               sigma_gyro_misalignment_S=out["sigma_gyro_misalignment_S"],
+               sigma_accel_misalignment_S=out["sigma_accel_misalignment_S"], P_last=out["P_last"],
+               sample_index=out["sample_index"],
                updated=out["updated"].astype(bool), C_B_E0=out["C_B_E0"], n_states=int(out["n_states"]),
                unused_samples=int(out["unused_samples"]), outages=outs, gnss_path=sol.path)
     oc = out["fix_outcome"]

@@ -25,9 +25,10 @@ the table's centre: no lever arm).
 
 Continuous rotation sequences (:func:`rotation_sequence`: turns about body axes, each segment
 starting where the one before ends) feed the systematic calibration (:func:`systematic_calibration`):
-the 21-state aided filter of ``flight/error_state_filter.hpp`` navigating the IMU at rest on the
-table with zero-velocity and known-position updates; :func:`calibrated_systematic` turns its final σ
-into a sensor set as :func:`calibrated` does for the least squares (docs/calibration.md §10).
+the aided filter of ``flight/error_state_filter.hpp`` (biases, scale factors, misalignments: 33
+states) navigating the IMU at rest on the table with zero-velocity and known-position updates;
+:func:`calibrated_systematic` turns its final σ into a sensor set as :func:`calibrated` does for
+the least squares (docs/calibration.md §10).
 
 The library layer: everything here computes and returns; nothing parses arguments or writes files.
 """
@@ -974,24 +975,31 @@ def simulate_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: in
 
 # ---- the systematic calibration: a Kalman filter on the navigation errors at rest ----------------------
 
-#: The sensor states of the 21-state aided filter (flight/error_state_layout.hpp ErrorState21, indices
-#: 9..20) in its order: gyro bias [rad/s], accelerometer bias [m/s²], gyro and accelerometer scale factors [-].
+#: The sensor states of the 33-state aided filter (flight/error_state_layout.hpp ErrorState33, indices
+#: 9..32) in its order: gyro bias [rad/s], accelerometer bias [m/s²], gyro and accelerometer scale
+#: factors [-], then the six off-diagonals of the gyro's and of the accelerometer's misalignment [rad]
+#: (the :data:`PARAMETER_NAMES` order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1)). Without the misalignment
+#: states (the 21-state filter) the first twelve.
 FILTER_SENSOR_STATES = tuple([f"gyro.bias[{a}]" for a in _AXES] + [f"accel.bias[{a}]" for a in _AXES]
-                             + [f"gyro.scale_factor[{a}]" for a in _AXES] + [f"accel.scale_factor[{a}]" for a in _AXES])
-_FILTER_SENSOR = slice(9, 21)
-#: Where each sensor's bias and scale factor sit in FILTER_SENSOR_STATES.
-_FILTER_INDEX = {"gyro": (slice(0, 3), slice(6, 9)), "accel": (slice(3, 6), slice(9, 12))}
+                             + [f"gyro.scale_factor[{a}]" for a in _AXES] + [f"accel.scale_factor[{a}]" for a in _AXES]
+                             + [f"{s}.misalignment[{_AXES[i]},{_AXES[j]}]" for s in ("gyro", "accel") for i, j in _OFF])
+#: Where each sensor's bias, scale factor and misalignment sit in FILTER_SENSOR_STATES.
+_FILTER_INDEX = {"gyro": (slice(0, 3), slice(6, 9), slice(12, 18)),
+                 "accel": (slice(3, 6), slice(9, 12), slice(18, 24))}
 
 
 @dataclass
 class SystematicCalibration:
     """One systematic calibration (:func:`systematic_calibration`): per sensor the filter's final
-    :class:`TriadEstimate` (``estimates``: bias, scale factor; the misalignment zero, not estimated;
-    no residuals: shape (0, 3)); ``covariance`` (12, 12) the filter's final covariance of its sensor
-    states (:data:`FILTER_SENSOR_STATES` order) and ``prior_sigma`` (12,) their initial σ; ``t``
-    (m,) [s] and ``sigma_history`` (m, 12) the σ along the plan; ``truth`` the realization's true 12
-    parameters per sensor (:data:`PARAMETER_NAMES` order); ``fix_counts`` the outcome of the
-    zero-velocity / known-position updates (:data:`sins.aided.FIX_OUTCOMES`)."""
+    :class:`TriadEstimate` (``estimates``: bias, scale factor and, with ``misalignment``, the
+    misalignment (else zero, not estimated); no residuals: shape (0, 3)); ``covariance`` (s, s) the
+    filter's final covariance of its s sensor states (:attr:`states`: the 24 of
+    :data:`FILTER_SENSOR_STATES`, or its first 12 without the misalignment states) and
+    ``prior_sigma`` (s,) their initial σ; ``t`` (m,) [s] and ``sigma_history`` (m, s) the σ along the
+    plan; ``truth`` the
+    realization's true 12 parameters per sensor (:data:`PARAMETER_NAMES` order); ``fix_counts`` the
+    outcome of the zero-velocity / known-position updates (:data:`sins.aided.FIX_OUTCOMES`);
+    ``misalignment`` whether the filter estimated the misalignments (33 states) or not (21)."""
 
     plan: Plan
     site: Site
@@ -1003,43 +1011,58 @@ class SystematicCalibration:
     sigma_history: np.ndarray
     truth: dict[str, np.ndarray]
     fix_counts: dict[str, int]
+    misalignment: bool = True
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        """The filter's sensor states: :data:`FILTER_SENSOR_STATES`, its first 12 without the misalignment."""
+        return FILTER_SENSOR_STATES if self.misalignment else FILTER_SENSOR_STATES[:12]
 
     @property
     def sigma(self) -> np.ndarray:
-        """(12,) the filter's final σ of its sensor states (:data:`FILTER_SENSOR_STATES` order)."""
+        """(s,) the filter's final σ of its sensor states (:attr:`states` order)."""
         return np.sqrt(np.diag(self.covariance))
 
     def vector(self) -> np.ndarray:
-        """(12,) the final estimates in :data:`FILTER_SENSOR_STATES` order."""
+        """(s,) the final estimates in :attr:`states` order."""
         e = self.estimates
-        return np.concatenate([e["gyro"].bias, e["accel"].bias, e["gyro"].scale_factor, e["accel"].scale_factor])
+        v = [e["gyro"].bias, e["accel"].bias, e["gyro"].scale_factor, e["accel"].scale_factor]
+        return np.concatenate(v + ([e["gyro"].theta[6:12], e["accel"].theta[6:12]] if self.misalignment else []))
 
     def true_vector(self) -> np.ndarray:
-        """(12,) the realization's true values of the filter's states (:data:`FILTER_SENSOR_STATES` order)."""
+        """(s,) the realization's true values of the filter's states (:attr:`states` order)."""
         g, a = self.truth["gyro"], self.truth["accel"]
-        return np.concatenate([g[0:3], a[0:3], g[3:6], a[3:6]])
+        v = [g[0:3], a[0:3], g[3:6], a[3:6]]
+        return np.concatenate(v + ([g[6:12], a[6:12]] if self.misalignment else []))
 
     def parameter_sigma(self, sensor: str) -> np.ndarray:
         """(12,) σ of one triad's parameters in :data:`PARAMETER_NAMES` order (as
-        :attr:`ResidualCovariance.sigma`): bias and scale factor from the filter, the six
-        misalignments zero (not estimated: their σ is the prior's, which the filter does not change;
-        nor is a gyro's g-sensitivity)."""
+        :attr:`ResidualCovariance.sigma`): bias, scale factor and (estimated) the six misalignments
+        from the filter; without the misalignment states those six are zero (not estimated: their σ
+        is the prior's, which the filter does not change; nor is a gyro's g-sensitivity)."""
         if sensor not in _FILTER_INDEX:
             raise ValueError(f"sensor: must be 'gyro' or 'accel', got {sensor!r}")
-        b, k = _FILTER_INDEX[sensor]
-        return np.concatenate([self.sigma[b], self.sigma[k], np.zeros(6)])
+        b, k, m = _FILTER_INDEX[sensor]
+        return np.concatenate([self.sigma[b], self.sigma[k], self.sigma[m] if self.misalignment else np.zeros(6)])
 
 
 def _filter_prior(p):
     """The filter's tuning for one triad: ``p`` with the scale factor's prior σ = √(k² + σ_k²) per
-    axis (the filter starts at k̂ = 0, so the fixed part is part of the error it must find) and the
-    fixed parts zeroed (the filter reads neither; the misalignment it does not model)."""
+    axis and the misalignment's √(mean of M_ij² + σ_M²) over the six off-diagonals (one σ for all six,
+    as the model draws them; the filter starts at k̂ = 0, M̂ = 0, so the fixed part is part of the
+    error it must find) and the fixed parts zeroed (the filter reads neither)."""
     q = p.copy()
     q.scale_factor_sigma = np.sqrt(np.asarray(p.scale_factor, dtype=float) ** 2
                                    + np.asarray(p.scale_factor_sigma, dtype=float) ** 2)
+    M = np.asarray(p.misalignment, dtype=float)
+    q.misalignment_sigma = float(np.sqrt(np.mean([M[i, j] ** 2 for i, j in _OFF]) + p.misalignment_sigma ** 2))
     q.scale_factor = np.zeros(3)
     q.misalignment = np.zeros((3, 3))
     return q
+
+
+def _has_misalignment(p) -> bool:
+    return bool(p.misalignment_sigma > 0 or np.any(np.asarray(p.misalignment, dtype=float) != 0))
 
 
 def _positive_number(v, name: str, unit: str) -> float:
@@ -1052,32 +1075,41 @@ def _positive_number(v, name: str, unit: str) -> float:
 def systematic_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: int = 0, site: Site | None = None,
                            dt: float = 0.005, fix_rate: float = 10.0, sigma_position: float = 1e-3,
                            sigma_velocity: float = 1e-3, sigma_attitude: float = 1e-3,
-                           output_rate: float = 1.0) -> SystematicCalibration:
+                           output_rate: float = 1.0, misalignment: bool | None = None) -> SystematicCalibration:
     """The systematic calibration: a Kalman filter on the navigation errors of the IMU at rest on a
     table turned through a continuous ``plan`` (docs/calibration.md §10).
 
     One realization of the IMU (``gyro``, ``accel``: SensorErrorParams, SI) is simulated through the
     plan exactly as :func:`simulate_calibration` does (the exact truth of :func:`plan_truth`, the same
     ``SensorErrorModel`` streams (``seed``, ``realization``, sensor)) and navigated from its start by
-    the 21-state aided filter (``flight/error_state_filter.hpp``, ``ErrorState21``; through
-    :func:`sins.aided.aided_replay` with ``scale_factors=True``) with, at ``fix_rate`` [Hz],
+    the aided filter (``flight/error_state_filter.hpp``: ``ErrorState33`` with the misalignment
+    states, ``ErrorState21`` without; through :func:`sins.aided.aided_replay` with
+    ``scale_factors=True`` and ``misalignment``) with, at ``fix_rate`` [Hz],
     zero-velocity and known-position updates at the ``site``: the IMU sits at the table's centre, so
     v = 0 relative to the Earth and r = the site hold exactly; ``sigma_position`` [m] and
     ``sigma_velocity`` [m/s] are the σ the filter gives them (the updates themselves are exact, so the
     filter is conservative by that much). The filter starts at the true position and velocity and at
     the true attitude rotated by an error drawn from N(0, ``sigma_attitude``² I) [rad] (isotropic: a
     coarse alignment; the draw's stream is (``seed``, ``realization``)), with the sensor errors'
-    priors from ``gyro``/``accel``: bias σ = ``bias_sigma``, scale-factor σ = √(k² + ``scale_factor_sigma``²).
+    priors from ``gyro``/``accel``: bias σ = ``bias_sigma``, scale-factor σ = √(k² + ``scale_factor_sigma``²),
+    misalignment σ = √(mean M_ij² + ``misalignment_sigma``²) (:func:`_filter_prior`).
+    ``misalignment``: estimate the six off-diagonals of each triad's misalignment too (33 states);
+    None (default) does so when either triad has a misalignment (fixed or σ), else runs the 21
+    states (the same result: states of zero prior σ change nothing).
 
     What the filter can observe: its sensor states are the three gyro and three accelerometer biases
-    and scale factors (constants; the biases also walk with the rate random walk K). A static plan
+    and scale factors and (33 states) the twelve misalignments (constants; the biases also walk with
+    the rate random walk K). A static plan
     sees only the combination b + k·x of each axis at a constant x — a horizontal axis' scale factor
     (x ≈ 0) not at all; a plan that turns each gyro about its axis while that axis is horizontal
     (the tilt it leaves shows in the velocity) and takes each accelerometer through +g and −g
-    separates them all (:func:`continuous_rotation`, :func:`six_position_sequence`). Not estimated:
-    the misalignment (the 21-state filter has no such state; a true misalignment is mismodelled, so
-    keep it off or at a prior small against the scale factor's), the bias instability (Gauss–Markov,
-    taken by the filter as an extra walk), quantisation and saturation.
+    separates the biases and scale factors (:func:`continuous_rotation`, :func:`six_position_sequence`).
+    Of the misalignments, the rotation common to both triads (the mean of their antisymmetric parts
+    (M − Mᵀ)/2) is a constant attitude error of the IMU, which zero-velocity and position updates do
+    not tell from the initial one: those three combinations stay near their prior
+    (docs/calibration.md §10). With
+    ``misalignment=False`` a true misalignment is mismodelled. Not estimated: the bias instability
+    (Gauss–Markov, taken by the filter as an extra walk), quantisation and saturation.
 
     Returns a :class:`SystematicCalibration`. ValueError naming the argument: a plan of zero duration
     or with a discontinuous attitude (:func:`check_continuous`), a non-positive ``fix_rate``,
@@ -1094,6 +1126,14 @@ def systematic_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: 
     s_v = _positive_number(sigma_velocity, "sigma_velocity", "m/s")
     s_a = _positive_number(sigma_attitude, "sigma_attitude", "rad")
     output_rate = _positive_number(output_rate, "output_rate", "Hz")
+    for name, p in (("gyro", gyro), ("accel", accel)):
+        if not isinstance(p, _core.SensorErrorParams):
+            raise TypeError(f"{name}: expected a SensorErrorParams, got {type(p).__name__}")
+    if misalignment is None:
+        misalignment = _has_misalignment(gyro) or _has_misalignment(accel)
+    elif not isinstance(misalignment, (bool, np.bool_)):
+        raise TypeError(f"misalignment: expected a bool or None, got {type(misalignment).__name__}")
+    misalignment = bool(misalignment)
     counts = _check_dt(dt, plan)
     samples, true = _simulate_samples(plan, gyro, accel, seed, realization, site, dt)
     n = sum(counts)
@@ -1120,23 +1160,31 @@ def systematic_calibration(plan: Plan, gyro, accel, seed: int = 1, realization: 
     res = aided_replay(log, gnss, math.degrees(site.latitude), math.degrees(site.longitude), site.height,
                        (0.0, 0.0, 0.0), np.degrees(rpy0), imu_model=_core.ImuErrorParams(params["gyro"], params["accel"]),
                        sigma_attitude_deg=math.degrees(s_a), sigma_velocity=s_v, sigma_position=s_r,
-                       output_rate=output_rate, scale_factors=True)
-    P = np.asarray(res["P_last"])[_FILTER_SENSOR, _FILTER_SENSOR]
+                       output_rate=output_rate, scale_factors=True, misalignment=misalignment)
+    n_est = 24 if misalignment else 12
     prior = np.concatenate([np.sqrt(params[s].bias_sigma ** 2 + params[s].bias_instability_sigma ** 2)
                             for s in ("gyro", "accel")]
-                           + [np.asarray(params[s].scale_factor_sigma, dtype=float) for s in ("gyro", "accel")])
+                           + [np.asarray(params[s].scale_factor_sigma, dtype=float) for s in ("gyro", "accel")]
+                           + [np.full(6, params[s].misalignment_sigma) for s in ("gyro", "accel")])[:n_est]
+    P = np.asarray(res["P_last"])[9:9 + n_est, 9:9 + n_est]
     est = {}
     for sensor in ("gyro", "accel"):
         b = np.asarray(res[f"{sensor}_bias_S"][-1], dtype=float)
         k = np.asarray(res[f"{sensor}_scale_S"][-1], dtype=float)
-        theta = np.concatenate([b, k, np.zeros(6)])
+        m6 = np.asarray(res[f"{sensor}_misalignment_S"][-1], dtype=float)
+        M = np.zeros((3, 3))
+        for v, (i, j) in zip(m6, _OFF):
+            M[i, j] = v
+        theta = np.concatenate([b, k, m6])
         mask = np.zeros(_N12, dtype=bool)
-        mask[0:6] = True
-        est[sensor] = TriadEstimate(sensor, b, k, np.zeros((3, 3)), theta, mask, np.zeros((0, 3)))
+        mask[0:n_est // 2] = True
+        est[sensor] = TriadEstimate(sensor, b, k, M, theta, mask, np.zeros((0, 3)))
     hist = np.hstack([res["sigma_gyro_bias_S"], res["sigma_accel_bias_S"], res["sigma_gyro_scale_S"],
-                      res["sigma_accel_scale_S"]])
+                      res["sigma_accel_scale_S"]]
+                     + ([res["sigma_gyro_misalignment_S"], res["sigma_accel_misalignment_S"]] if misalignment else []))
     return SystematicCalibration(plan, site, float(dt), est, 0.5 * (P + P.T), prior, np.asarray(res["t"]), hist,
-                                 {k: v[:_N12] for k, v in true.items()}, {k: int(res["counts"][k]) for k in FIX_OUTCOMES})
+                                 {k: v[:_N12] for k, v in true.items()}, {k: int(res["counts"][k]) for k in FIX_OUTCOMES},
+                                 misalignment)
 
 
 def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt: float = 0.005,
@@ -1144,9 +1192,11 @@ def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt:
     """The sensor set after a systematic calibration (:func:`systematic_calibration`) of ``gyro``
     and ``accel`` (SensorErrorParams, SI) with the continuous ``plan``, as :func:`calibrated` gives
     it for the least-squares route: copies whose ``bias_sigma`` and ``scale_factor_sigma`` are the
-    filter's final σ, with the fixed ``scale_factor`` zeroed. The misalignment is not estimated by
-    the 21-state filter: ``misalignment`` and ``misalignment_sigma`` keep their prior (unchanged),
-    as do the noise terms. The σ are those of the filter's P after one simulated run (``result``,
+    filter's final σ, with the fixed ``scale_factor`` zeroed; with the misalignment states (the
+    33-state filter) ``misalignment_sigma`` is the RMS of the six off-diagonals' final σ (one σ for
+    all six, as :func:`calibrated` sets it) with ``misalignment`` zeroed, without them both keep
+    their prior (unchanged); the noise terms are unchanged. The σ are those of the filter's P after
+    one simulated run (``result``,
     else :func:`systematic_calibration` with ``options``: seed, fix_rate, sigma_* …); the filter's P
     depends on the data only through the linearisation (the measured increments in Φ), not on the
     realization's errors to first order. The filter's correlations (bias with scale factor, across
@@ -1173,10 +1223,13 @@ def calibrated_systematic(gyro, accel, plan: Plan, site: Site | None = None, dt:
     out = []
     for name, p in (("gyro", gyro), ("accel", accel)):
         q = p.copy()
-        b, k = _FILTER_INDEX[name]
+        b, k, m = _FILTER_INDEX[name]
         q.bias_sigma = result.sigma[b]
         q.scale_factor_sigma = result.sigma[k]
         q.scale_factor = np.zeros(3)
+        if result.misalignment:
+            q.misalignment_sigma = float(np.sqrt(np.mean(result.sigma[m] ** 2)))
+            q.misalignment = np.zeros((3, 3))
         out.append(q)
     return tuple(out)
 

@@ -690,15 +690,16 @@ def residual_markdown(rows: Sequence[dict[str, Any]], plan: _cal.Plan) -> str:
 
 
 def systematic_rows(result: _cal.SystematicCalibration) -> list[dict[str, Any]]:
-    """One row per state of the systematic calibration's filter (bias and scale factor per sensor
-    and axis, :func:`sins.calibration.systematic_calibration`) in datasheet units
+    """One row per sensor state of the systematic calibration's filter (bias, scale factor and,
+    with them, the misalignments per sensor and axis, ``result.states``;
+    :func:`sins.calibration.systematic_calibration`) in datasheet units
     (:func:`parameter_unit`): ``estimate``, ``true`` (the realization's value), ``error``
     (estimate − true), ``sigma`` (the filter's final σ) and ``prior`` (its initial σ)."""
     if not isinstance(result, _cal.SystematicCalibration):
         raise TypeError(f"result: expected a sins.calibration.SystematicCalibration, got {type(result).__name__}")
     est, true = result.vector(), result.true_vector()
     rows = []
-    for i, state in enumerate(_cal.FILTER_SENSOR_STATES):
+    for i, state in enumerate(result.states):
         sensor, name = state.split(".", 1)
         f, unit = parameter_unit(sensor, name)
         rows.append({"sensor": sensor, "parameter": name, "unit": unit, "estimate": float(est[i]) / f,
@@ -708,9 +709,12 @@ def systematic_rows(result: _cal.SystematicCalibration) -> list[dict[str, Any]]:
 
 
 def systematic_markdown(rows: Sequence[dict[str, Any]], plan: _cal.Plan) -> str:
+    mis = any(r["parameter"].startswith("misalignment") for r in rows)
     lines = [f"The systematic calibration through the plan {plan.name!r} ({len(plan)} segments, {plan.duration:g} s): "
-             "the 21-state aided filter with zero-velocity and known-position updates "
-             "(sins.calibration.systematic_calibration). The misalignment is not estimated: it keeps its prior.", "",
+             f"the {33 if mis else 21}-state aided filter with zero-velocity and known-position updates "
+             "(sins.calibration.systematic_calibration). "
+             + ("The misalignments are estimated with the biases and scale factors." if mis else
+                "The misalignment is not estimated (the IMU has none): it keeps its prior."), "",
              "| sensor | parameter | unit | prior σ | filter σ | estimate | true | error |",
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:

@@ -275,7 +275,7 @@ int main() {
                 run_replay<float>() + run_replay<double>() + run_lanes<float>() + run_lanes<double>() +
                 run_filter<sins::ErrorStateFilter<double>>("filter double") +
                 run_filter<sins::ErrorStateFilter<float>>("filter float") +
-                run_filter<sins::ErrorStateFilter<double, sins::ErrorState24>>("filter double, 24 states") +
+                run_filter<sins::ErrorStateFilter<double, sins::ErrorState36>>("filter double, 36 states") +
                 run_triad<float>() + run_triad<double>();
   std::printf("%s\n", f == 0 ? "no allocation in the step path" : "FAILED");
   return f == 0 ? 0 : 1;

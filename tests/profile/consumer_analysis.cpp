@@ -95,7 +95,9 @@ int use_analysis_functions() {
     (void)&detail::gain_schedule<S, ErrorState15>;
     (void)&aided_replay<S, ErrorState15>;
     (void)&aided_replay<S, ErrorState18>;
-    (void)&aided_replay<S, ErrorState21>;  // the binding's scale_factors=True (the systematic calibration)
+    (void)&aided_replay<S, ErrorState21>;  // the binding's scale_factors=True (the systematic calibration; its
+                                          // misalignment=True's ErrorState33 adds only an output loop here, and
+                                          // the filter's misalignment code is the flight profile's ErrorState36)
     (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
     (void)&closed_loop_guidance<S>;
     (void)&run_closed_loop<S>;

@@ -17,7 +17,7 @@
   template struct sins::GnssFix<S>;                                                            \
   template struct sins::ErrorStateFilterConfig<S>;                                             \
   template class sins::ErrorStateFilter<S>;                                                    \
-  template class sins::ErrorStateFilter<S, sins::ErrorState24>;                                \
+  template class sins::ErrorStateFilter<S, sins::ErrorState36>;                                \
   template struct sins::LinearTangentSteering<S>;                                              \
   template struct sins::AscentGuidanceConfig<S>;                                               \
   template class sins::AscentGuidance<S>;                                                      \

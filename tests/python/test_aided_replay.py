@@ -236,6 +236,19 @@ def test_scale_factor_layout_with_zero_prior_is_the_15_state_filter(case):
     with pytest.raises(TypeError, match="scale_factors"):
         aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
                      ini["rpy_deg"], scale_factors=1, **kw)
+    # misalignment=True runs ErrorState33; with the IMU model's zero misalignment prior the same
+    # solution again (the compensation through (I + diag(k̂) + M̂)⁻¹, k̂ = M̂ = 0: round-off only).
+    m = aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], misalignment=True, **kw)
+    assert m["n_states"] == 33 and m["P_last"].shape == (33, 33) and m["gyro_misalignment_S"].shape[1] == 6
+    assert np.max(np.abs(m["R_B"] - a["R_B"])) < 1e-6
+    assert np.all(m["sigma_accel_misalignment_S"] == 0) and np.all(m["gyro_misalignment_S"] == 0)
+    with pytest.raises(ValueError, match="misalignment"):
+        aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], misalignment=True, sigma_lever_arm=0.1, **kw)
+    with pytest.raises(TypeError, match="misalignment"):
+        aided_replay(c["log"], c["gnss"], ini["lat_deg"], ini["lon_deg"], ini["height_m"], ini["v_ned"],
+                     ini["rpy_deg"], misalignment="yes", **kw)
 
 
 def test_rates_log(case, tmp_path):

@@ -1,7 +1,8 @@
 """sins.calibration's systematic route: continuous rotation sequences as exact truth (closed forms,
-quadrature, continuity), the 21-state aided filter with zero-velocity / known-position updates
-(round trip, NEES against its χ² band, the static plan's unobservable scale factors, the filter
-against the least-squares route), the residual sensor set and the bad inputs (docs/calibration.md §10)."""
+quadrature, continuity), the 21- and 33-state aided filter with zero-velocity / known-position
+updates (round trips, NEES against its χ² band, the static plan's unobservable scale factors, the
+misalignment's unobservable common rotation in closed form, the filter against the least-squares
+route), the residual sensor set and the bad inputs (docs/calibration.md §10)."""
 from __future__ import annotations
 
 import math
@@ -90,20 +91,37 @@ def test_rotation_sequence_bad_input():
         cal.check_continuous(cal.six_position(1.0))
 
 
-# ---- the systematic calibration (the 21-state filter at rest) --------------------------------------
+# ---- the systematic calibration (the 21- and 33-state filter at rest) -------------------------------
 
 RATE = math.radians(10.0)
 SIG_BG, SIG_BA, SIG_K = math.radians(1.0) / 3600, 1e-3 * 9.80665, 1e-4   # priors: 1 deg/h, 1 mg, 100 ppm
 N_G, N_A = math.radians(0.01) / 60, 50e-6 * 9.80665                      # 0.01 deg/√h, 50 µg/√Hz
 
 
-def sensors(noise: float = 1.0):
+SIG_M = math.radians(60.0 / 3600.0)                                      # misalignment prior: 60″
+
+
+def sensors(noise: float = 1.0, misalignment: float = 0.0):
     """A navigation-grade pair: turn-on biases and scale factors drawn per run, white noise (scaled
-    by ``noise``); no misalignment (the 21-state filter has no such state), no random walk."""
+    by ``noise``); a misalignment σ per off-diagonal of ``misalignment`` [rad] (0: none, so the
+    21-state filter runs), no random walk."""
     g, a = sins.SensorErrorParams(), sins.SensorErrorParams()
     g.bias_sigma, g.white_noise_density, g.scale_factor_sigma = [SIG_BG] * 3, [noise * N_G] * 3, [SIG_K] * 3
     a.bias_sigma, a.white_noise_density, a.scale_factor_sigma = [SIG_BA] * 3, [noise * N_A] * 3, [SIG_K] * 3
+    g.misalignment_sigma = a.misalignment_sigma = misalignment
     return g, a
+
+
+def _rotation_rows() -> np.ndarray:
+    """(3, 6) the small rotation ε of a triad's axes from its six misalignment off-diagonals (the
+    PARAMETER_NAMES order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1)): axes turned by ε read
+    x̃ = (I − [ε×])·x, so M's antisymmetric part is −[ε×]: ε_x = (M_12 − M_21)/2, ε_y = (M_20 − M_02)/2,
+    ε_z = (M_01 − M_10)/2."""
+    J = np.zeros((3, 6))
+    J[0, 3], J[0, 5] = 0.5, -0.5     # (1,2), (2,1)
+    J[1, 4], J[1, 1] = 0.5, -0.5     # (2,0), (0,2)
+    J[2, 0], J[2, 2] = 0.5, -0.5     # (0,1), (1,0)
+    return J
 
 
 def test_round_trip_recovers_injected_biases_and_scale_factors():
@@ -132,27 +150,118 @@ def test_round_trip_recovers_injected_biases_and_scale_factors():
     assert not np.any(r.estimates["gyro"].estimated[6:])
 
 
-def test_nees_of_40_realizations_inside_the_chi2_band():
-    # 40 runs through the continuous rotation (126 s, dt 0.01 s: the sculling residual 2.5e-7 is 3 % of
-    # the accelerometer scale factor's σ ~8e-6, a 0.1 % change of its NEES), each error normalised by
-    # the filter's final P of its 12 sensor states. 13 statistics, family-wise α = 1e-3 (Bonferroni,
-    # two-sided α/13 each): the joint NEES Σ eᵀP⁻¹e ~ χ²(12·40), and per state Σ (e/σ)² ~ χ²(40).
-    # The updates are exact (σ 1 mm, 1 mm/s told), so the filter is conservative, but little (the next
-    # test; told 10 µm, 1 µm/s instead, the mean NEES of 30 runs moved from 10.61 to 10.69, measured
-    # once). Measured here: 488.8 in [367.1, 612.4]; per state 26.6-53.8 in [13.9, 85.5].
+def test_misalignment_states_of_zero_prior_change_nothing():
+    # The 33-state filter on an IMU without misalignment (prior σ 0: those twelve rows and columns of
+    # P stay zero, so the gains are the 21-state filter's): the same twelve σ and estimates, to the
+    # round-off of compensating through (I + diag(k̂) + M̂)⁻¹ instead of dividing by 1 + k̂ (measured
+    # 1.5e-13 relative on σ, 1e-10 σ on the estimates over 12 600 samples).
     g, a = sensors()
     plan = cal.continuous_rotation(RATE)
+    r21 = cal.systematic_calibration(plan, g, a, dt=0.01)
+    r33 = cal.systematic_calibration(plan, g, a, dt=0.01, misalignment=True)
+    assert not r21.misalignment and r33.misalignment and r33.covariance.shape == (24, 24)
+    assert np.allclose(r33.sigma[:12], r21.sigma, rtol=1e-11, atol=0)
+    assert np.all(np.abs(r33.vector()[:12] - r21.vector()) <= 1e-8 * r21.sigma)
+    assert np.all(r33.sigma[12:] == 0) and np.all(r33.vector()[12:] == 0)
+
+
+def _misalignment_combinations() -> dict[str, np.ndarray]:
+    """Rows on the 24 filter states: each triad's symmetric parts M_ij + M_ji (6), the relative
+    rotation ε_g − ε_a (3) and the common rotation (ε_g + ε_a)/2 (3) (:func:`_rotation_rows`)."""
+    J = _rotation_rows()
+    mg, ma = slice(12, 18), slice(18, 24)
+    common, relative, sym = np.zeros((3, 24)), np.zeros((3, 24)), np.zeros((6, 24))
+    common[:, mg], common[:, ma] = 0.5 * J, 0.5 * J
+    relative[:, mg], relative[:, ma] = J, -J
+    for t, sl in enumerate((mg, ma)):
+        for k, (p, q) in enumerate(((0, 2), (1, 4), (3, 5))):
+            sym[3 * t + k, sl.start + p] = sym[3 * t + k, sl.start + q] = 1.0
+    return {"symmetric": sym, "relative": relative, "common": common}
+
+
+def test_round_trip_recovers_injected_misalignments():
+    # Fixed misalignments on both triads (12–45″, every off-diagonal), fixed scale factors, noise at
+    # 1e-3 of the nominal, the attitude known (σ 1e-6 rad) and the exact updates told as such (σ 1 µm,
+    # 1 µm/s: with 1 mm/s the misalignments' small velocity signatures would be lost in the told σ).
+    # What the plan observes of the misalignments — each triad's symmetric part and the relative
+    # rotation of the two triads (the common rotation is a heading error at rest: the next test) — the
+    # 33-state filter recovers within 5σ of its own σ, that tolerance below 2 % of every injected
+    # combination (measured ≤ 0.6 %), so a sign, index or triad mix-up fails. (The biases and scale
+    # factors have the round trip above; here their error also carries the second order of the
+    # misalignments, M·g ~ 2e-4·g against σ's of 1e-6 m/s², which a linearised filter started at M̂ = 0
+    # keeps: measured up to 6σ on an accelerometer bias.)
+    dt = 0.005
+    g, a = sensors(1e-3)
+    g.scale_factor = [3e-5, -2e-5, 1e-5]
+    a.scale_factor = [-1e-4, 2e-4, 3e-4]
+    arcsec = math.radians(1.0 / 3600.0)
+    g.misalignment = 0.3 * np.array([[0, 80, -40], [120, 0, 60], [-150, 90, 0]]) * arcsec
+    a.misalignment = 0.3 * np.array([[0, -60, 100], [50, 0, -120], [140, -70, 0]]) * arcsec
+    r = cal.systematic_calibration(cal.continuous_rotation(RATE), g, a, dt=dt, sigma_attitude=1e-6,
+                                   sigma_position=1e-6, sigma_velocity=1e-6)
+    assert r.misalignment and r.fix_counts["rejected"] == 0
+    err, truth = r.vector() - r.true_vector(), r.true_vector()
+    for name in ("symmetric", "relative"):
+        T = _misalignment_combinations()[name]
+        e, sig, want = T @ err, np.sqrt(np.diag(T @ r.covariance @ T.T)), T @ truth
+        assert np.all(np.abs(e) <= 5 * sig), (name, e / sig)
+        assert np.all(5 * sig < 0.02 * np.abs(want)), (name, 5 * sig / np.abs(want))
+    # the estimates land in each triad's M (zero diagonal) in the PARAMETER_NAMES order
+    M = r.estimates["accel"].misalignment
+    assert np.all(np.diag(M) == 0) and M[1, 0] == r.estimates["accel"].theta[8] == r.vector()[20]
+
+
+def test_a_rotation_common_to_both_triads_is_the_unobservable_misalignment():
+    # Zero-velocity and position updates see the navigation error only: a rotation ε common to the
+    # gyro and the accelerometer axes is a constant attitude error of the IMU, one with the initial
+    # one φ0 (prior σ_att). The data fix φ0 + c, c = (ε_g + ε_a)/2, so c keeps the prior conditioned on
+    # that sum: σ_c/σ_c,prior = σ_att/√(σ_c² + σ_att²), σ_c,prior = σ_M/2 (each ε is half a difference
+    # of two off-diagonals of σ_M: σ_M/√2; the mean of two, σ_M/2), 0.98974 at σ_M = 60″, σ_att = 1 mrad
+    # (tolerance 2 %: the rest is observed, not known exactly, measured 0.990). What the plan does
+    # observe — each triad's symmetric part and the relative rotation ε_g − ε_a — falls to < 0.2 of
+    # its prior (a 6-position sequence; measured ≤ 0.1), so each off-diagonal ends near half its
+    # prior σ (σ_M/2 from c alone: measured 0.496–0.505).
+    g, a = sensors(misalignment=SIG_M)
+    s_att = 1e-3
+    r = cal.systematic_calibration(cal.six_position_sequence(30.0, RATE), g, a, dt=0.01, sigma_attitude=s_att)
+    P = r.covariance
+    combos = _misalignment_combinations()
+    common, relative, sym = combos["common"], combos["relative"], combos["symmetric"]
+    prior_c, prior_rel, prior_sym = SIG_M / 2, SIG_M, SIG_M * math.sqrt(2)
+    c = np.sqrt(np.diag(common @ P @ common.T)) / prior_c
+    want = s_att / math.hypot(prior_c, s_att)
+    assert np.all(np.abs(c / want - 1) < 0.02), (c, want)
+    assert np.all(np.sqrt(np.diag(relative @ P @ relative.T)) / prior_rel < 0.2)
+    assert np.all(np.sqrt(np.diag(sym @ P @ sym.T)) / prior_sym < 0.2)
+    ratio = r.sigma[12:] / SIG_M
+    assert np.all((ratio > 0.45) & (ratio < 0.55)), ratio
+
+
+def test_nees_of_40_realizations_inside_the_chi2_band():
+    # 40 runs through the continuous rotation (126 s, dt 0.01 s: the sculling residual 2.5e-7 is 3 % of
+    # the accelerometer scale factor's σ ~8e-6, a 0.1 % change of its NEES), the IMU with misalignments
+    # drawn (σ 60″), so the 33-state filter runs, each error normalised by the filter's final P of its
+    # 24 sensor states. 25 statistics, family-wise α = 1e-3 (Bonferroni, two-sided α/25 each): the joint
+    # NEES Σ eᵀP⁻¹e ~ χ²(24·40), and per state Σ (e/σ)² ~ χ²(40). The updates are exact (σ 1 mm,
+    # 1 mm/s told), so the filter is conservative, but little (the next test). The 21-state filter is
+    # the 33-state one with zero misalignment prior (test_misalignment_states_of_zero_prior_change_nothing).
+    # Measured here: 960.6 in [800.9, 1129.6]; per state 20.9-59.6 in [13.1, 87.1].
+    g, a = sensors(misalignment=SIG_M)
+    plan = cal.continuous_rotation(RATE)
     runs = 40
-    nees, z2 = 0.0, np.zeros(12)
+    nees, z2 = 0.0, np.zeros(24)
     for k in range(runs):
         r = cal.systematic_calibration(plan, g, a, seed=5, realization=k, dt=0.01)
+        assert r.misalignment
         e = r.vector() - r.true_vector()
         nees += float(e @ np.linalg.solve(r.covariance, e))
         z2 += (e / r.sigma) ** 2
-    alpha = 1e-3 / 13
-    lo, hi = stats.chi2.ppf([alpha / 2, 1 - alpha / 2], 12 * runs)
+    alpha = 1e-3 / 25
+    lo, hi = stats.chi2.ppf([alpha / 2, 1 - alpha / 2], 24 * runs)
+    print("NEES", nees, (lo, hi))
     assert lo <= nees <= hi, (nees, lo, hi)
     lo, hi = stats.chi2.ppf([alpha / 2, 1 - alpha / 2], runs)
+    print("per state", z2.min(), z2.max(), (lo, hi))
     assert np.all((lo <= z2) & (z2 <= hi)), (z2, lo, hi)
 
 
@@ -235,21 +344,29 @@ def test_filter_against_the_least_squares_route():
             assert np.all((kf > ls) & (kf < 3 * ls)), kf / ls
 
 
-def test_calibrated_systematic_is_the_filter_sigma_with_the_misalignment_prior_kept():
+def test_calibrated_systematic_is_the_filter_sigma():
     g, a = sensors()
     g.scale_factor = [1e-4, 0.0, 0.0]
     a.misalignment_sigma = 2e-5
     a.misalignment = [[0, 1e-5, 0], [0, 0, 0], [0, 0, 0]]
     plan = cal.continuous_rotation(RATE)
     r = cal.systematic_calibration(plan, g, a, dt=0.01)
+    assert r.misalignment and len(r.states) == 24  # the accelerometer has a misalignment: 33 states
     g2, a2 = cal.calibrated_systematic(g, a, plan, dt=0.01, result=r)
     assert np.array_equal(g2.bias_sigma, r.sigma[0:3]) and np.array_equal(a2.bias_sigma, r.sigma[3:6])
     assert np.array_equal(g2.scale_factor_sigma, r.sigma[6:9]) and np.array_equal(a2.scale_factor_sigma, r.sigma[9:12])
     assert np.all(g2.scale_factor == 0) and np.array_equal(g2.white_noise_density, g.white_noise_density)
-    # not estimated by the 21-state filter: the misalignment keeps its prior (fixed part and σ)
-    assert a2.misalignment_sigma == 2e-5 and np.array_equal(a2.misalignment, a.misalignment)
-    # the fixed scale factor is part of the prior the filter starts from: √(k² + σ_k²)
+    # the misalignment: one σ for the six, the RMS of the filter's six, and the fixed part zeroed
+    assert a2.misalignment_sigma == math.sqrt(np.mean(r.sigma[18:24] ** 2)) and np.all(a2.misalignment == 0)
+    assert g2.misalignment_sigma == math.sqrt(np.mean(r.sigma[12:18] ** 2)) == 0.0  # the gyro's prior is 0
+    # the fixed parts are part of the prior the filter starts from: √(k² + σ_k²), √(mean M_ij² + σ_M²)
     assert np.isclose(r.prior_sigma[6], math.hypot(1e-4, SIG_K), rtol=1e-15)
+    assert np.allclose(r.prior_sigma[18:24], math.sqrt(1e-10 / 6 + 4e-10), rtol=1e-15, atol=0)
+    # without the misalignment states (misalignment=False, the 21-state filter) it keeps its prior
+    r21 = cal.systematic_calibration(plan, g, a, dt=0.01, misalignment=False)
+    assert not r21.misalignment and len(r21.states) == 12 and r21.covariance.shape == (12, 12)
+    _, a3 = cal.calibrated_systematic(g, a, plan, dt=0.01, result=r21)
+    assert a3.misalignment_sigma == 2e-5 and np.array_equal(a3.misalignment, a.misalignment)
     # without result= it runs the filter itself (same seed: the same σ, bit for bit)
     g3, _ = cal.calibrated_systematic(g, a, plan, dt=0.01)
     assert np.array_equal(g3.bias_sigma, g2.bias_sigma)

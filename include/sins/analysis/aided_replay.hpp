@@ -33,6 +33,7 @@
 // *failed_fix = the last of them): a diverging filter. No heap, no exceptions.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -41,6 +42,7 @@
 #include "sins/analysis/replay.hpp"
 #include "sins/flight/earth_frames.hpp"
 #include "sins/flight/error_state_filter.hpp"
+#include "sins/flight/error_state_layout.hpp"
 #include "sins/flight/gnss_fix.hpp"
 #include "sins/flight/nav_state.hpp"
 #include "sins/flight/status.hpp"
@@ -90,6 +92,11 @@ struct AidedReplayOutputs {
   double* accel_scale_S{nullptr};       ///< (3) [-] k̂_a
   double* sigma_gyro_scale_S{nullptr};  ///< (3) (zero unless estimated)
   double* sigma_accel_scale_S{nullptr}; ///< (3)
+  double* gyro_misalignment_S{nullptr};  ///< (6) [rad] M̂_g's off-diagonals in kMisalignmentPairs order
+                                         ///< (zero unless Misalignment)
+  double* accel_misalignment_S{nullptr}; ///< (6) [rad] M̂_a's
+  double* sigma_gyro_misalignment_S{nullptr};   ///< (6) (zero unless estimated)
+  double* sigma_accel_misalignment_S{nullptr};  ///< (6)
   double* P_last{nullptr};              ///< n×n (not per row): the covariance at the last output row
   // Smoother history (header comment), n×n / n per row:
   double* P_post{nullptr};
@@ -282,6 +289,20 @@ inline Status aided_replay(const AidedReplayConfig<Scalar>& cfg, const NavState<
     } else {
       put3(out.sigma_gyro_scale_S, j, Vec3<double>::Zero());
       put3(out.sigma_accel_scale_S, j, Vec3<double>::Zero());
+    }
+    for (int p = 0; p < 6; ++p) {
+      const int r = kMisalignmentPairs[p][0], c = kMisalignmentPairs[p][1];
+      const std::size_t o = std::size_t(6) * j + std::size_t(p);
+      double sg = 0.0, sa = 0.0;
+      if constexpr (Layout::has_misalignment) {
+        sg = std::sqrt(std::max(0.0, double(f.covariance()(Layout::gyro_misalignment + p, Layout::gyro_misalignment + p))));
+        sa = std::sqrt(
+            std::max(0.0, double(f.covariance()(Layout::accel_misalignment + p, Layout::accel_misalignment + p))));
+      }
+      if (out.gyro_misalignment_S) out.gyro_misalignment_S[o] = double(f.gyro_misalignment()(r, c));
+      if (out.accel_misalignment_S) out.accel_misalignment_S[o] = double(f.accel_misalignment()(r, c));
+      if (out.sigma_gyro_misalignment_S) out.sigma_gyro_misalignment_S[o] = sg;
+      if (out.sigma_accel_misalignment_S) out.sigma_accel_misalignment_S[o] = sa;
     }
     if (out.P_last)
       for (int r = 0; r < ns; ++r)

@@ -2,13 +2,17 @@
 // (indirect, feedback) Kalman filter beside it (docs/aided_navigation.md derives every line).
 //
 // Error state δx = x̂ − x in the order of error_state_layout.hpp: δR_B, δV_B, φ_B (Ĉ = (I − [φ_B×])·C,
-// the library's attitude error), δb_g, δb_a [, δk_g, δk_a] [, δl_S]. The filter runs in the frame
+// the library's attitude error), δb_g, δb_a [, δk_g, δk_a [, δM_g, δM_a]] [, δl_S]. The filter runs in the frame
 // of the mechanization it corrects, the inertial base frame B: the launch case, and a replayed log
 // with B frozen at its first sample. GNSS fixes (gnss_fix.hpp) are mapped into B with `frame`.
 //
 // Sensor compensation: every sample is compensated with the current estimates before the
 // mechanization sees it, Δθ_c = (Δθ̃ − b̂_g·dt) ⊘ (1 + k̂_g) (and Δv likewise; rates: (ω̃ − b̂_g) ⊘
 // (1 + k̂_g)), so the increment error left is δθ = −δk_g ⊙ Δθ − δb_g·dt + white noise (first order).
+// With the misalignment states (ErrorState33) the compensation is by the whole estimated matrix,
+// Δθ_c = (I + diag(k̂_g) + M̂_g)⁻¹·(Δθ̃ − b̂_g·dt), which leaves δθ = −(diag(δk_g) + δM_g)·Δθ − δb_g·dt
+// (first order; the sensor model's x̃ = (I + diag(k) + M)·x + b, sensor_params.hpp): the column of
+// the off-diagonal δM_ij is −e_i·Δθ_j, as the scale factor δk_i's is −e_i·Δθ_i.
 //
 // Time update (docs §2), once per mechanization update interval H (N subsamples summed: Δθ, Δv),
 // linearised about the navigated state with C = Ĉ_k, G_k = ∂g/∂R at R̂_k and R̂_{k+1} (the
@@ -23,8 +27,9 @@
 // on δθ/δa through Γ; the bias states are the turn-on bias plus the rate random walk (exact:
 // q = K²·H per interval) and carry the bias instability (Gauss–Markov σ_b, T_c) as its driving
 // white noise 2σ_b²/T_c·H (exact for t ≪ T_c, over-bounding after it: a named approximation, the
-// filter has no Gauss–Markov state); scale factors are random constants. Misalignment and
-// quantization are not modelled by the filter (mismodelled if the truth has them).
+// filter has no Gauss–Markov state); scale factors and misalignments are random constants (prior
+// σ: scale_factor_sigma, misalignment_sigma per off-diagonal). Without the misalignment states a true
+// misalignment is mismodelled; quantization is not modelled by any layout.
 //
 // Measurement update (docs §3): position, velocity or both of the antenna, l̂_S from the body
 // origin: ẑ_R = R̂_B + Ĉ·l̂_S, ẑ_V = V̂_B + Ĉ·(ω̂_S × l̂_S); y = ẑ − z = H·δx − v with
@@ -61,6 +66,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -182,7 +188,7 @@ class ErrorStateFilter {
 
   /// Starts the filter at x0 with the configured initial σ's (P diagonal: δR, δV, φ from the
   /// config, biases σ_b² + σ_GM² (turn-on plus stationary bias instability), scale factors σ_k²,
-  /// lever arm σ_l²) and zero sensor-error estimates.
+  /// misalignments σ_M² per off-diagonal, lever arm σ_l²) and zero sensor-error estimates.
   Status initialize(const State& x0) noexcept {
     if (!configured_) return Status::bad_parameter;
     Mechanization<Scalar> m = mech_;
@@ -200,11 +206,20 @@ class ErrorStateFilter {
       set_diag(Layout::gyro_scale, cfg_.imu.gyro.scale_factor_sigma.cwiseAbs2());
       set_diag(Layout::accel_scale, cfg_.imu.accel.scale_factor_sigma.cwiseAbs2());
     }
+    if constexpr (Layout::has_misalignment) {
+      for (int p = 0; p < 6; ++p) {
+        P_(Layout::gyro_misalignment + p, Layout::gyro_misalignment + p) =
+            CovScalar(cfg_.imu.gyro.misalignment_sigma) * CovScalar(cfg_.imu.gyro.misalignment_sigma);
+        P_(Layout::accel_misalignment + p, Layout::accel_misalignment + p) =
+            CovScalar(cfg_.imu.accel.misalignment_sigma) * CovScalar(cfg_.imu.accel.misalignment_sigma);
+      }
+    }
     if constexpr (Layout::has_lever_arm) set_diag(Layout::lever_arm, cfg_.sigma_lever_arm_S.cwiseAbs2());
     b_g_.setZero();
     b_a_.setZero();
     k_g_.setZero();
     k_a_.setZero();
+    mis_ = Misalignments{};
     lever_S_ = cfg_.lever_arm_S.template cast<NavScalar>();
     acc_dtheta_.setZero();
     acc_dv_.setZero();
@@ -229,8 +244,8 @@ class ErrorStateFilter {
   [[nodiscard]] Status step_increment(const Vec& dtheta_S, const Vec& dv_S, NavScalar dt) noexcept {
     if (!initialized_) return Status::bad_parameter;
     if (!(dtheta_S.allFinite() && dv_S.allFinite() && std::isfinite(dt))) return Status::non_finite_input;
-    const Vec dth_c = compensate(dtheta_S, b_g_, k_g_, Scalar(dt));
-    const Vec dv_c = compensate(dv_S, b_a_, k_a_, Scalar(dt));
+    const Vec dth_c = compensate(dtheta_S, b_g_, k_g_, 0, Scalar(dt));
+    const Vec dv_c = compensate(dv_S, b_a_, k_a_, 1, Scalar(dt));
     const bool completes = mech_.pending_samples() + 1 >= cfg_.mechanization.coning_samples;
     if (!completes || !propagate_P_) {  // (without P the interval's end cannot fail after the step)
       const Status s = mech_.step_increment(dth_c, dv_c, dt);  // unchanged on failure
@@ -269,8 +284,10 @@ class ErrorStateFilter {
     if (!(omega0_S.allFinite() && f0_S.allFinite() && omega1_S.allFinite() && f1_S.allFinite() &&
           std::isfinite(dt)))
       return Status::non_finite_input;
-    const Vec w0 = compensate(omega0_S, b_g_, k_g_, Scalar(1)), w1 = compensate(omega1_S, b_g_, k_g_, Scalar(1));
-    const Vec f0 = compensate(f0_S, b_a_, k_a_, Scalar(1)), f1 = compensate(f1_S, b_a_, k_a_, Scalar(1));
+    const Vec w0 = compensate(omega0_S, b_g_, k_g_, 0, Scalar(1));
+    const Vec w1 = compensate(omega1_S, b_g_, k_g_, 0, Scalar(1));
+    const Vec f0 = compensate(f0_S, b_a_, k_a_, 1, Scalar(1));
+    const Vec f1 = compensate(f1_S, b_a_, k_a_, 1, Scalar(1));
     const Mechanization<Scalar> before = mech_;
     const Status s = mech_.step_rates(w0, f0, w1, f1, dt);
     if (!is_ok(s)) return s;
@@ -335,6 +352,15 @@ class ErrorStateFilter {
   const VecN& accel_bias_S() const noexcept { return b_a_; }  ///< [m/s²]
   const VecN& gyro_scale() const noexcept { return k_g_; }    ///< [-] (zero unless ScaleFactors)
   const VecN& accel_scale() const noexcept { return k_a_; }   ///< [-]
+  /// Estimated misalignments M̂ (zero diagonal) [rad] (zero unless Misalignment).
+  MatN gyro_misalignment() const noexcept {
+    if constexpr (Layout::has_misalignment) return mis_.M_g;
+    return MatN::Zero();
+  }
+  MatN accel_misalignment() const noexcept {
+    if constexpr (Layout::has_misalignment) return mis_.M_a;
+    return MatN::Zero();
+  }
   const VecN& lever_arm_S() const noexcept { return lever_S_; }  ///< [m]
   std::uint64_t accepted_count() const noexcept { return accepted_; }
   std::uint64_t rejected_count() const noexcept { return rejected_; }
@@ -358,7 +384,8 @@ class ErrorStateFilter {
   const Eigen::Matrix<CovScalar, 9, 6>& last_noise_input() const noexcept { return Gam_last_; }
   NavScalar last_interval() const noexcept { return H_last_; }
   /// That interval's summed compensated increments Δθ, Δv (the scale-factor columns of Φ are
-  /// −Γ·diag(Δθ), −Γ·diag(Δv): an analysis whose truth has scale factors this layout lacks).
+  /// −Γ·diag(Δθ), −Γ·diag(Δv), the misalignment δM_ij's −Γ_i·Δθ_j: an analysis whose truth has
+  /// scale factors this layout lacks).
   const VecN& last_dtheta() const noexcept { return dth_last_; }
   const VecN& last_dv() const noexcept { return dv_last_; }
   const Covariance& last_update_map() const noexcept { return IKH_last_; }            ///< G·(I − K·H)
@@ -402,10 +429,31 @@ class ErrorStateFilter {
     for (int j = 0; j < 3; ++j) P_(i + j, i + j) = CovScalar(v(j));
   }
 
-  static Vec compensate(const Vec& raw, const VecN& b, const VecN& k, Scalar dt) noexcept {
+  /// (raw − b·dt) ⊘ (1 + k), or (I + diag(k) + M)⁻¹·(raw − b·dt) with the misalignment states
+  /// (triad 0 the gyro, 1 the accelerometer: the inverse refresh_compensation keeps).
+  Vec compensate(const Vec& raw, const VecN& b, const VecN& k, int triad, Scalar dt) const noexcept {
     Vec out;
-    for (int j = 0; j < 3; ++j) out(j) = Scalar((NavScalar(raw(j)) - b(j) * NavScalar(dt)) / (NavScalar(1) + k(j)));
+    if constexpr (Layout::has_misalignment) {
+      VecN r;
+      for (int j = 0; j < 3; ++j) r(j) = NavScalar(raw(j)) - b(j) * NavScalar(dt);
+      out = ((triad == 0 ? mis_.Ainv_g : mis_.Ainv_a) * r).template cast<Scalar>();
+    } else {
+      static_cast<void>(triad);
+      for (int j = 0; j < 3; ++j) out(j) = Scalar((NavScalar(raw(j)) - b(j) * NavScalar(dt)) / (NavScalar(1) + k(j)));
+    }
     return out;
+  }
+
+  /// (I + diag(k̂) + M̂)⁻¹ of each triad after the estimates change (the misalignment layouts).
+  void refresh_compensation() noexcept {
+    if constexpr (Layout::has_misalignment) {
+      MatN A = MatN::Identity() + mis_.M_g;
+      A.diagonal() += k_g_;
+      mis_.Ainv_g = A.inverse();
+      A = MatN::Identity() + mis_.M_a;
+      A.diagonal() += k_a_;
+      mis_.Ainv_a = A.inverse();
+    }
   }
 
   void accumulate(const Vec& dth, const Vec& dv, NavScalar dt) noexcept {
@@ -452,6 +500,13 @@ class ErrorStateFilter {
     if constexpr (Layout::has_scale_factors) {
       F.template block<9, 3>(0, Layout::gyro_scale) = -(Gam.template block<9, 3>(0, 0) * dth.asDiagonal());
       F.template block<9, 3>(0, Layout::accel_scale) = -(Gam.template block<9, 3>(0, 3) * dv.asDiagonal());
+    }
+    if constexpr (Layout::has_misalignment) {  // δθ_i = −δM_ij·Δθ_j, δa_i = −δM_ij·Δv_j (header comment)
+      for (int p = 0; p < 6; ++p) {
+        const int i = kMisalignmentPairs[p][0], j = kMisalignmentPairs[p][1];
+        F.template block<9, 1>(0, Layout::gyro_misalignment + p) = -dth(j) * Gam.template block<9, 1>(0, i);
+        F.template block<9, 1>(0, Layout::accel_misalignment + p) = -dv(j) * Gam.template block<9, 1>(0, 3 + i);
+      }
     }
   }
 
@@ -674,6 +729,14 @@ class ErrorStateFilter {
       k_g_ -= dx.template segment<3>(Layout::gyro_scale).template cast<NavScalar>();
       k_a_ -= dx.template segment<3>(Layout::accel_scale).template cast<NavScalar>();
     }
+    if constexpr (Layout::has_misalignment) {
+      for (int p = 0; p < 6; ++p) {
+        const int i = kMisalignmentPairs[p][0], j = kMisalignmentPairs[p][1];
+        mis_.M_g(i, j) -= NavScalar(dx(Layout::gyro_misalignment + p));
+        mis_.M_a(i, j) -= NavScalar(dx(Layout::accel_misalignment + p));
+      }
+    }
+    refresh_compensation();
     if constexpr (Layout::has_lever_arm) lever_S_ -= dx.template segment<3>(Layout::lever_arm).template cast<NavScalar>();
     // The history before now holds the uncorrected states: no later fix may refer to them.
     last_update_t_ = t_now;
@@ -774,6 +837,15 @@ class ErrorStateFilter {
   Mechanization<Scalar> mech_{};
   Covariance P_{Covariance::Zero()};
   VecN b_g_{VecN::Zero()}, b_a_{VecN::Zero()}, k_g_{VecN::Zero()}, k_a_{VecN::Zero()};
+  /// The misalignment estimates (zero diagonal) and (I + diag(k̂) + M̂)⁻¹ per triad: a member of the
+  /// misalignment layouts only (NoMisalignments, empty, in the others).
+  struct MisalignmentEstimates {
+    MatN M_g{MatN::Zero()}, M_a{MatN::Zero()};
+    MatN Ainv_g{MatN::Identity()}, Ainv_a{MatN::Identity()};
+  };
+  struct NoMisalignments {};
+  using Misalignments = std::conditional_t<Layout::has_misalignment, MisalignmentEstimates, NoMisalignments>;
+  Misalignments mis_{};
   VecN lever_S_{VecN::Zero()};
   VecN acc_dtheta_{VecN::Zero()}, acc_dv_{VecN::Zero()};  // the pending interval's compensated sums
   NavScalar acc_H_{0};

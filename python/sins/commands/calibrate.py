@@ -20,8 +20,8 @@ instead: ``shortest_plan.csv``/``.md`` and the plan found as ``plan.toml``; with
 search includes a rate table at that rate after the positions and searches its turns too (up to
 ``--max-turns``, default 10), the gyro then calibrated in bias, scale factor and misalignment.
 
-``--method kf`` runs the systematic calibration instead (docs/calibration.md §10): the 21-state aided
-filter with zero-velocity and known-position updates on one simulated realization through a
+``--method kf`` runs the systematic calibration instead (docs/calibration.md §10): the aided filter
+(33 states with the misalignments when the IMU has one, else 21) with zero-velocity and known-position updates on one simulated realization through a
 continuous plan — ``--plan continuous`` (whole turns about each axis, ``--rate``) or ``--plan six``
 (the six positions of ``--dwell`` s joined by turns at ``--rate``) — writing ``systematic.csv``/``.md``
 (per filter state the prior σ, the filter's σ, the estimate, the true value and the error) and
@@ -82,7 +82,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=nonneg_int, default=0, help="C++ threads (0 = all cores)")
     parser.add_argument("--method", choices=METHODS, default="ls",
                         help="ls: the least squares of segment means (default); kf: the systematic calibration, the "
-                             "21-state aided filter with zero-velocity updates on a continuous plan (--plan continuous|six)")
+                             "aided filter (biases, scale factors and, if the IMU has one, misalignments) with zero-velocity "
+                             "updates on a continuous plan (--plan continuous|six)")
     parser.add_argument("--rate", type=positive_float, default=None, metavar="DEG/S",
                         help=f"--method kf: the turn rate [deg/s] (default {DEFAULT_RATE_DEG:g}); the shortest-plan "
                              "search: the rate of a rate table after the positions, whose turns are searched too")
@@ -192,7 +193,9 @@ def _run_kf(args: argparse.Namespace, dt: float) -> int:
     md = calibration_flight.systematic_markdown(rows, plan)
     comment = (f"The sensor set after the systematic calibration {plan.name!r} ({plan.duration:g} s) of the IMU\n"
                f"{args.imu} (python -m sins calibrate --method kf, seed {args.seed}, realization {args.realization}): "
-               "the\n21-state filter's bias and scale-factor σ; misalignment and noise terms unchanged; every field SI.")
+               + ("the\n33-state filter's bias, scale-factor and misalignment σ; noise terms unchanged; every field SI."
+                  if result.misalignment else
+                  "the\n21-state filter's bias and scale-factor σ; misalignment and noise terms unchanged; every field SI."))
     toml = calibration_flight.sensor_set_toml(gyro, accel, dt, comment)
     out = make_output_dir(args.out, "--out")
     write_csv(out / "systematic.csv", rows)

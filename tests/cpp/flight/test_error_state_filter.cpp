@@ -2,9 +2,11 @@
 // state in closed form, the χ² gate's NIS in closed form, feedback with zero innovations leaving
 // the mechanization's solution unchanged to round-off, the covariance positive definite after
 // every update of a GNSS-aided ascent (float and double, Earth-centred), latency applied at the
-// time of validity against the same fix applied on arrival, and the status contract on bad input.
+// time of validity against the same fix applied on arrival, the status contract on bad input, and
+// the scale-factor and misalignment columns of Φ against the mechanization's response.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -15,6 +17,8 @@
 
 #include "launch_vehicle_fixture.hpp"
 #include "sins/flight/error_state_filter.hpp"
+#include "sins/flight/error_state_layout.hpp"
+#include "sins/flight/quaternion.hpp"
 #include "test_tolerances.hpp"
 
 using sins::ErrorState15;
@@ -425,4 +429,71 @@ TEST_CASE("filter status contract: bad fixes and samples change nothing", "[filt
   old.t -= 0.1;
   CHECK(g.update_gnss(old) == Status::out_of_sequence);
   CHECK(same_bits(g, after));
+}
+
+// The sensor columns of Φ (scale factors and misalignments, ErrorState33) against the
+// mechanization's own response: two filters run side by side on constant increments (free space,
+// N = 1, a body rate and a specific force with components on all three axes, so every column is
+// excited), the second fed the triad corrupted by one parameter ε (x̃ = (I + ε·E_ij)·x: E_ii a scale
+// factor, E_ij a misalignment, the sensor model's convention). The filters estimate nothing (no
+// updates), so the state δ = (estimate 0) − (true ε) = −ε, and the second's navigation error from the
+// first must be Φ(t, 0)·δ in its first nine rows, Φ the first filter's accumulated transition.
+// Φ is exact to first order for one subsample (the header), so the difference is second order:
+// relative O(ε·|Δθ|·steps) ≈ 1e-6·0.06·1500 < 1e-4 (measured 1.8e-7); a wrong sign is off by 2,
+// a column of the wrong axis or sensor by O(1).
+TEST_CASE("filter scale-factor and misalignment columns of Phi match the mechanization's response", "[filter]") {
+  using Filter = ErrorStateFilter<double, sins::ErrorState33>;
+  using L = sins::ErrorState33;
+  ErrorStateFilterConfig<double> cfg;
+  cfg.mechanization.gravity_on = false;
+  cfg.mechanization.coning_samples = 1;
+  cfg.imu.gyro.scale_factor_sigma = Vec3<double>::Constant(1e-4);  // priors: P only, no update runs
+  cfg.imu.accel.scale_factor_sigma = Vec3<double>::Constant(1e-4);
+  cfg.imu.gyro.misalignment_sigma = 1e-4;
+  cfg.imu.accel.misalignment_sigma = 1e-4;
+  NavState<double> x0;
+  x0.t = 0.0;
+  x0.R_B = Vec3<double>(100.0, -50.0, 20.0);
+  x0.V_B = Vec3<double>(5.0, 1.0, -2.0);
+  x0.q_B_S = sins::quat_from_rotation_vector<double>(Vec3<double>(0.3, -0.2, 0.5));
+  const double dt = 0.01, eps = 1e-6;
+  const int steps = 1500;
+  const Vec3<double> w_S(0.03, -0.02, 0.05), f_S(3.0, -4.0, 12.0);
+  Filter ref;
+  REQUIRE(ref.configure(cfg) == Status::ok);
+  REQUIRE(ref.initialize(x0) == Status::ok);
+  ref.accumulate_transition(true);
+  for (int k = 0; k < steps; ++k) REQUIRE(ref.step_increment(w_S * dt, f_S * dt, dt) == Status::ok);
+  const auto& Phi = ref.transition_since_mark();
+  const sins::Mat3<double> C_ref = ref.state().q_B_S.toRotationMatrix();
+  double worst = 0;
+  for (int sensor = 0; sensor < 2; ++sensor) {
+    for (int s = 0; s < 9; ++s) {  // 0..2: the scale factor of axis s, 3..8: misalignment pair s − 3
+      const int i = s < 3 ? s : sins::kMisalignmentPairs[s - 3][0];
+      const int j = s < 3 ? s : sins::kMisalignmentPairs[s - 3][1];
+      const int col = s < 3 ? (sensor == 0 ? L::gyro_scale : L::accel_scale) + s
+                            : (sensor == 0 ? L::gyro_misalignment : L::accel_misalignment) + (s - 3);
+      sins::Mat3<double> A = sins::Mat3<double>::Identity();
+      A(i, j) += eps;
+      const Vec3<double> dth = sensor == 0 ? Vec3<double>(A * w_S * dt) : Vec3<double>(w_S * dt);
+      const Vec3<double> dv = sensor == 1 ? Vec3<double>(A * f_S * dt) : Vec3<double>(f_S * dt);
+      Filter f;
+      REQUIRE(f.configure(cfg) == Status::ok);
+      REQUIRE(f.initialize(x0) == Status::ok);
+      for (int k = 0; k < steps; ++k) REQUIRE(f.step_increment(dth, dv, dt) == Status::ok);
+      Eigen::Matrix<double, 9, 1> err;
+      err.head<3>() = f.state().R_B - ref.state().R_B;
+      err.segment<3>(3) = f.state().V_B - ref.state().V_B;
+      const sins::Mat3<double> E = sins::Mat3<double>::Identity() - f.state().q_B_S.toRotationMatrix() * C_ref.transpose();
+      err.tail<3>() = Vec3<double>(0.5 * (E(2, 1) - E(1, 2)), 0.5 * (E(0, 2) - E(2, 0)), 0.5 * (E(1, 0) - E(0, 1)));
+      const Eigen::Matrix<double, 9, 1> want = Phi.block<9, 1>(0, col) * (-eps);
+      const double rel = (err - want).norm() / want.norm();
+      CAPTURE(sensor, s, col, err.transpose(), want.transpose(), rel);
+      CHECK(want.norm() > 1e-6 * eps);  // every column is excited
+      CHECK(rel < 1e-4);
+      worst = std::max(worst, rel);
+    }
+  }
+  CAPTURE(worst);
+  CHECK(worst < 1e-4);
 }
