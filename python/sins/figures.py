@@ -27,7 +27,7 @@ from .plotting import MAX_CURVE_POINTS, band, decimation_enabled, line, minmax_i
 from .trajectory import plot_trajectory_png
 
 __all__ = ["make_figures", "start_figures", "start_pool", "FigurePool", "figure_workers", "minmax_indices",
-           "figure_ideal", "figure_eq12", "figure_terms", "figure_calibration"]
+           "figure_ideal", "figure_eq12", "figure_terms", "figure_calibration", "figure_systematic"]
 
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 _RAD2DEG = 180.0 / math.pi
@@ -112,6 +112,56 @@ def figure_calibration(run: _cal.CalibrationRun):
         ax.set_title(f"{sensor}: per-position residuals after the estimate", fontsize=10)
         ax.legend(fontsize=8, ncol=3)
         ax.grid(alpha=0.3)
+    return fig
+
+
+def figure_systematic(result: _cal.SystematicCalibration):
+    """A systematic calibration (:class:`sins.calibration.SystematicCalibration`): per sensor (rows)
+    and parameter group (columns: bias, scale factor, and the misalignment when estimated) the
+    filter's σ along the plan relative to its prior σ (log scale; a state of zero prior left out),
+    the plan's segment boundaries as vertical lines; the legend gives each state's final
+    (estimate − true)/σ."""
+    if not isinstance(result, _cal.SystematicCalibration):
+        raise TypeError(f"result: expected a sins.calibration.SystematicCalibration, got {type(result).__name__}")
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    groups = ["bias", "scale_factor"] + (["misalignment"] if result.misalignment else [])
+    fig, axes = _figure(2, len(groups), (4.6 * len(groups), 7.2), bottom=0.09, top=0.88, hspace=0.45, left=0.08)
+    fig.suptitle(f"Systematic calibration '{result.plan.name}' ({result.plan.duration:g} s, "
+                 f"{9 + len(result.states)}-state filter): σ along the plan / prior σ; legend: final "
+                 "(estimate − true)/σ", fontsize=10)
+    t = np.asarray(result.t, dtype=float)
+    ends = np.cumsum([sg.duration for sg in result.plan.segments])[:-1]
+    z = (result.vector() - result.true_vector()) / np.where(result.sigma > 0, result.sigma, np.nan)
+    colors = _AXIS_COLORS + ("tab:orange", "tab:purple", "tab:brown")
+    for r, sensor in enumerate(("gyro", "accel")):
+        for c, group in enumerate(groups):
+            ax = axes[r, c]
+            idx = [i for i, n in enumerate(result.states) if n.startswith(f"{sensor}.{group}")]
+            drawn = 0
+            for k, i in enumerate(idx):
+                if not result.prior_sigma[i] > 0:
+                    continue
+                label = result.states[i].split("[", 1)[1].rstrip("]") + f" ({z[i]:+.2f})"
+                ax.semilogy(t, result.sigma_history[:, i] / result.prior_sigma[i], lw=1.0, color=colors[k % 6],
+                            label=label)
+                drawn += 1
+            ax.set_title(f"{sensor} {_GROUP_TITLES[group]}" + ("" if drawn else ": zero prior, not drawn"), fontsize=10)
+            if not drawn:
+                ax.set_axis_off()
+                ax.text(0.5, 0.5, "the IMU has none: its σ stays 0", ha="center", va="center", transform=ax.transAxes,
+                        fontsize=9, color="0.4")
+                continue
+            for e in ends:
+                ax.axvline(e, color="0.8", lw=0.6, zorder=0)
+            ax.set_ylabel("σ / prior σ", fontsize=9)
+            ax.legend(fontsize=7, ncol=2 if drawn > 3 else 1)
+            ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))  # 1-2-5: read in a decade
+            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+            ax.yaxis.set_minor_formatter(NullFormatter())
+            if r == 1:
+                ax.set_xlabel("time [s]", fontsize=9)
+            ax.grid(alpha=0.3, which="both")
     return fig
 
 

@@ -428,6 +428,34 @@ def test_command_method_kf_writes_the_library_result(tmp_path, capsys):
         assert math.isclose(float(x["sigma"]), w["sigma"], rel_tol=1e-9, abs_tol=1e-300)
         assert math.isclose(float(x["error"]), w["error"], rel_tol=1e-9, abs_tol=1e-300)
     assert (out / "systematic.md").read_text().startswith("# Systematic calibration")
+    assert (out / "systematic.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_figure_systematic_draws_each_state_relative_to_its_prior():
+    # 33 states: a 2 × 3 grid (bias, scale factor, misalignment per sensor), one curve per state of
+    # nonzero prior, each ending at the final σ / prior σ; the legend carries the final error in σ.
+    # 21 states: 2 × 2. A gyro without misalignment prior draws no curve in its panel (and says so).
+    from sins import figures
+
+    g, a = sensors(misalignment=SIG_M)
+    g.misalignment_sigma = 0.0
+    r = cal.systematic_calibration(cal.continuous_rotation(RATE), g, a, dt=0.01)
+    fig = figures.figure_systematic(r)
+    axes = fig.axes
+    assert len(axes) == 6
+    curves = [[ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2] for ax in axes]  # not the segment lines
+    assert len(curves[2]) == 0 and "zero prior" in axes[2].get_title()    # gyro misalignment
+    assert [len(c) for c in curves] == [3, 3, 0, 3, 3, 6]
+    acc_mis = curves[5]
+    want = r.sigma[18:24] / r.prior_sigma[18:24]
+    assert np.allclose([ln.get_ydata()[-1] for ln in acc_mis], want, rtol=1e-12, atol=0)
+    z = (r.vector()[18] - r.true_vector()[18]) / r.sigma[18]
+    assert acc_mis[0].get_label() == f"x,y ({z:+.2f})"
+    g21, a21 = sensors()
+    assert len(figures.figure_systematic(cal.systematic_calibration(cal.continuous_rotation(RATE), g21, a21,
+                                                                     dt=0.01)).axes) == 4
+    with pytest.raises(TypeError, match="result"):
+        figures.figure_systematic("run")
 
 
 def test_the_measured_table_of_the_docs():

@@ -24,8 +24,9 @@ search includes a rate table at that rate after the positions and searches its t
 (33 states with the misalignments when the IMU has one, else 21) with zero-velocity and known-position updates on one simulated realization through a
 continuous plan — ``--plan continuous`` (whole turns about each axis, ``--rate``) or ``--plan six``
 (the six positions of ``--dwell`` s joined by turns at ``--rate``) — writing ``systematic.csv``/``.md``
-(per filter state the prior σ, the filter's σ, the estimate, the true value and the error) and
-``residual_sensors.toml`` (:func:`sins.calibration.calibrated_systematic`); not the flight, a plan
+(per filter state the prior σ, the filter's σ, the estimate, the true value and the error),
+``residual_sensors.toml`` (:func:`sins.calibration.calibrated_systematic`) and the figure
+``systematic.png`` (the σ along the plan, :func:`sins.figures.figure_systematic`); not the flight, a plan
 file, ``--log`` or the search."""
 from __future__ import annotations
 
@@ -202,9 +203,10 @@ def _run_kf(args: argparse.Namespace, dt: float) -> int:
     with atomic_write(out / "systematic.md", "w") as fh:
         fh.write("# Systematic calibration\n\n" + md)
     write_text(out / "residual_sensors.toml", toml)
+    save_figure(figures.figure_systematic(result), out / "systematic.png")
     print(md)
     print("calibrate: wrote " + ", ".join(str(out / n) for n in ("systematic.csv", "systematic.md",
-                                                                 "residual_sensors.toml")))
+                                                                 "residual_sensors.toml", "systematic.png")))
     return 0
 
 
