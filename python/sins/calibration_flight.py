@@ -282,9 +282,9 @@ def _plan(layout: str, dwell: float, table: tuple | None, turns: int) -> _cal.Pl
 
 
 def table_time(rate: float, turns: int, axes: str = "xyz") -> float:
-    """The turning time [s] of :func:`sins.calibration.rate_table`: ±``rate`` for ``turns`` whole
-    turns about each axis of ``axes``, 2·len(axes)·2π·turns/rate."""
-    return 2.0 * len(axes) * 2.0 * math.pi * turns / rate if turns else 0.0
+    """The turning time [s] of :func:`sins.calibration.rate_table` (its duration; 0 without turns):
+    ±``rate`` for ``turns`` whole turns about each axis of ``axes``, 2·len(axes)·2π·turns/rate."""
+    return _cal.rate_table(rate, turns, axes=axes).duration if turns else 0.0
 
 
 def _evaluate(plan: _cal.Plan, truth, gyro, accel, site, dt, fe, gp, ap, output_every):

@@ -43,6 +43,7 @@
 #include "sins/flight/earth_frames.hpp"
 #include "sins/flight/error_state_filter.hpp"
 #include "sins/flight/error_state_layout.hpp"
+#include "sins/flight/sensor_params.hpp"
 #include "sins/flight/gnss_fix.hpp"
 #include "sins/flight/nav_state.hpp"
 #include "sins/flight/status.hpp"
@@ -92,7 +93,7 @@ struct AidedReplayOutputs {
   double* accel_scale_S{nullptr};       ///< (3) [-] k̂_a
   double* sigma_gyro_scale_S{nullptr};  ///< (3) (zero unless estimated)
   double* sigma_accel_scale_S{nullptr}; ///< (3)
-  double* gyro_misalignment_S{nullptr};  ///< (6) [rad] M̂_g's off-diagonals in kMisalignmentPairs order
+  double* gyro_misalignment_S{nullptr};  ///< (6) [rad] M̂_g's off-diagonals, misalignment_row/col order
                                          ///< (zero unless Misalignment)
   double* accel_misalignment_S{nullptr}; ///< (6) [rad] M̂_a's
   double* sigma_gyro_misalignment_S{nullptr};   ///< (6) (zero unless estimated)
@@ -291,7 +292,7 @@ inline Status aided_replay(const AidedReplayConfig<Scalar>& cfg, const NavState<
       put3(out.sigma_accel_scale_S, j, Vec3<double>::Zero());
     }
     for (int p = 0; p < 6; ++p) {
-      const int r = kMisalignmentPairs[p][0], c = kMisalignmentPairs[p][1];
+      const int r = misalignment_row(p), c = misalignment_col(p);
       const std::size_t o = std::size_t(6) * j + std::size_t(p);
       double sg = 0.0, sa = 0.0;
       if constexpr (Layout::has_misalignment) {

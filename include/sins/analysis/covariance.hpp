@@ -327,10 +327,9 @@ class ErrorStepper {
 /// Increment-error coupling E of a term whose states s enter as δx = E·s (3 × dim):
 /// bias / random walk / Gauss–Markov T0·I, scale factor diag(Δx), misalignment M_ij·Δx_j,
 /// g-sensitivity G_ij·Δv_j (the gyro's error from the true specific-force increment Δv).
-/// Misalignment states are the off-diagonals in the order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1);
-/// g-sensitivity states the nine elements of G row-major (state 3i + j is G_ij).
-constexpr int misalignment_row(int s) noexcept { return s / 2; }
-constexpr int misalignment_col(int s) noexcept { return s % 2 >= s / 2 ? s % 2 + 1 : s % 2; }
+/// Misalignment states are the off-diagonals in the order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1)
+/// (misalignment_row / misalignment_col, flight/sensor_params.hpp); g-sensitivity states the nine
+/// elements of G row-major (state 3i + j is G_ij).
 
 /// Per-state discrete dynamics of a term: s_k = a·s_{k−1} + √q·w (diagonal), s_{−1} ~ N(0, p0).
 template <class Scalar>

@@ -39,6 +39,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "sins/flight/sensor_params.hpp"
 #include "sins/flight/status.hpp"
 
 namespace sins {
@@ -53,8 +54,8 @@ constexpr int triad_g_sensitivity_index(int i, int j) noexcept { return 12 + 3 *
 
 /// Row i, column j of the misalignment element θ[6 + c], c = 0 … 5, row-major off-diagonals
 /// (0,1), (0,2), (1,0), (1,2), (2,0), (2,1): the order in which the C++ sensor model draws them.
-constexpr int triad_misalignment_row(int c) noexcept { return c / 2; }
-constexpr int triad_misalignment_col(int c) noexcept { return c % 2 == 0 ? (c / 2 == 0 ? 1 : 0) : (c / 2 == 2 ? 1 : 2); }
+constexpr int triad_misalignment_row(int c) noexcept { return misalignment_row(c); }  // flight/sensor_params.hpp
+constexpr int triad_misalignment_col(int c) noexcept { return misalignment_col(c); }
 
 /// A set of θ's parameters: bit c ↔ θ[c] (32 bits: the gyro's 21 do not fit the 16 of the 12-path's
 /// first version; the values of the 12-parameter masks are unchanged).

@@ -503,7 +503,7 @@ class ErrorStateFilter {
     }
     if constexpr (Layout::has_misalignment) {  // δθ_i = −δM_ij·Δθ_j, δa_i = −δM_ij·Δv_j (header comment)
       for (int p = 0; p < 6; ++p) {
-        const int i = kMisalignmentPairs[p][0], j = kMisalignmentPairs[p][1];
+        const int i = misalignment_row(p), j = misalignment_col(p);
         F.template block<9, 1>(0, Layout::gyro_misalignment + p) = -dth(j) * Gam.template block<9, 1>(0, i);
         F.template block<9, 1>(0, Layout::accel_misalignment + p) = -dv(j) * Gam.template block<9, 1>(0, 3 + i);
       }
@@ -731,7 +731,7 @@ class ErrorStateFilter {
     }
     if constexpr (Layout::has_misalignment) {
       for (int p = 0; p < 6; ++p) {
-        const int i = kMisalignmentPairs[p][0], j = kMisalignmentPairs[p][1];
+        const int i = misalignment_row(p), j = misalignment_col(p);
         mis_.M_g(i, j) -= NavScalar(dx(Layout::gyro_misalignment + p));
         mis_.M_a(i, j) -= NavScalar(dx(Layout::accel_misalignment + p));
       }

@@ -7,16 +7,13 @@
 //   δk_g, δk_a [-] (15..20)                                     — scale factors, if ScaleFactors
 //   δM_g, δM_a [rad] (21..26, 27..32)                           — misalignments, if Misalignment: the
 //       six off-diagonals of each triad's M (x̃ = (I + diag(k) + M)·x + …, sensor_params.hpp) in the
-//       order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1) of kMisalignmentPairs
+//       order (0,1), (0,2), (1,0), (1,2), (2,0), (2,1) of misalignment_row / misalignment_col there
 //   δl_S [m] (last three)                                       — GNSS antenna lever arm, if LeverArm
 // so the 15-state flight build has no member, index or matrix column of the options it leaves out.
 // Misalignment comes with the scale factors (the diagonal and off-diagonals of one matrix I + K).
 #pragma once
 
 namespace sins {
-
-/// The (row, column) of each misalignment state of a triad, in state order.
-inline constexpr int kMisalignmentPairs[6][2] = {{0, 1}, {0, 2}, {1, 0}, {1, 2}, {2, 0}, {2, 1}};
 
 template <bool ScaleFactors = false, bool LeverArm = false, bool Misalignment = false>
 struct ErrorStateLayout {

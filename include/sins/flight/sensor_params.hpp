@@ -21,6 +21,12 @@
 
 namespace sins {
 
+/// Row and column of off-diagonal c = 0 … 5 of a misalignment matrix M, row-major: (0,1), (0,2),
+/// (1,0), (1,2), (2,0), (2,1). The one order of the library: the sensor model's per-run draws, the
+/// covariance analysis' and the aided filter's misalignment states, the calibration's parameters.
+constexpr int misalignment_row(int c) noexcept { return c / 2; }
+constexpr int misalignment_col(int c) noexcept { return c % 2 >= c / 2 ? c % 2 + 1 : c % 2; }
+
 template <class Scalar>
 struct SensorErrorParams {
   // --- the seed paper's three zero-offset terms (eq. 2, 6) ---

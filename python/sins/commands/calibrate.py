@@ -194,9 +194,9 @@ def _run_kf(args: argparse.Namespace, dt: float) -> int:
     md = calibration_flight.systematic_markdown(rows, plan)
     comment = (f"The sensor set after the systematic calibration {plan.name!r} ({plan.duration:g} s) of the IMU\n"
                f"{args.imu} (python -m sins calibrate --method kf, seed {args.seed}, realization {args.realization}): "
-               + ("the\n33-state filter's bias, scale-factor and misalignment σ; noise terms unchanged; every field SI."
-                  if result.misalignment else
-                  "the\n21-state filter's bias and scale-factor σ; misalignment and noise terms unchanged; every field SI."))
+               + ("the\n33-state filter's bias, scale-factor and misalignment σ; noise terms" if result.misalignment
+                  else "the\n21-state filter's bias and scale-factor σ; misalignment and noise terms")
+               + " unchanged; every field SI.")
     toml = calibration_flight.sensor_set_toml(gyro, accel, dt, comment)
     out = make_output_dir(args.out, "--out")
     write_csv(out / "systematic.csv", rows)

@@ -19,6 +19,7 @@
 #include "sins/flight/error_state_filter.hpp"
 #include "sins/flight/error_state_layout.hpp"
 #include "sins/flight/quaternion.hpp"
+#include "sins/flight/sensor_params.hpp"
 #include "test_tolerances.hpp"
 
 using sins::ErrorState15;
@@ -441,6 +442,20 @@ TEST_CASE("filter status contract: bad fixes and samples change nothing", "[filt
 // Φ is exact to first order for one subsample (the header), so the difference is second order:
 // relative O(ε·|Δθ|·steps) ≈ 1e-6·0.06·1500 < 1e-4 (measured 1.8e-7); a wrong sign is off by 2,
 // a column of the wrong axis or sensor by O(1).
+// The misalignment order every layer shares (sensor_params.hpp; the docs' error-state table and the
+// Python PARAMETER_NAMES): row-major off-diagonals, written out here as the docs give them.
+TEST_CASE("misalignment off-diagonals are in the documented row-major order", "[filter]") {
+  const int want[6][2] = {{0, 1}, {0, 2}, {1, 0}, {1, 2}, {2, 0}, {2, 1}};
+  for (int c = 0; c < 6; ++c) {
+    CAPTURE(c);
+    CHECK(sins::misalignment_row(c) == want[c][0]);
+    CHECK(sins::misalignment_col(c) == want[c][1]);
+  }
+  static_assert(sins::ErrorState33::gyro_misalignment == 21 && sins::ErrorState33::accel_misalignment == 27 &&
+                    sins::ErrorState33::size == 33 && sins::ErrorState36::lever_arm == 33 && sins::ErrorState36::size == 36,
+                "the documented indices of the misalignment layouts");
+}
+
 TEST_CASE("filter scale-factor and misalignment columns of Phi match the mechanization's response", "[filter]") {
   using Filter = ErrorStateFilter<double, sins::ErrorState33>;
   using L = sins::ErrorState33;
@@ -469,8 +484,8 @@ TEST_CASE("filter scale-factor and misalignment columns of Phi match the mechani
   double worst = 0;
   for (int sensor = 0; sensor < 2; ++sensor) {
     for (int s = 0; s < 9; ++s) {  // 0..2: the scale factor of axis s, 3..8: misalignment pair s − 3
-      const int i = s < 3 ? s : sins::kMisalignmentPairs[s - 3][0];
-      const int j = s < 3 ? s : sins::kMisalignmentPairs[s - 3][1];
+      const int i = s < 3 ? s : sins::misalignment_row(s - 3);
+      const int j = s < 3 ? s : sins::misalignment_col(s - 3);
       const int col = s < 3 ? (sensor == 0 ? L::gyro_scale : L::accel_scale) + s
                             : (sensor == 0 ? L::gyro_misalignment : L::accel_misalignment) + (s - 3);
       sins::Mat3<double> A = sins::Mat3<double>::Identity();
