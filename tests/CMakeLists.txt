@@ -164,10 +164,12 @@ endif()
 if(NOT SINS_SANITIZE)
   add_executable(sins_no_malloc nomalloc/test_no_malloc.cpp)
   target_link_libraries(sins_no_malloc PRIVATE sins::sins sins_warnings Threads::Threads)
-  # -O1, not the tests' -O2: the code's allocations are the same at either level (the optimiser
-  # may only remove some: [expr.new] lets it elide a new/delete pair, so the less it optimises the
-  # more the count sees); it compiles in 64 s of CPU against 87 s (GCC 12, 2-core AMD EPYC).
-  target_compile_options(sins_no_malloc PRIVATE -O1 -fno-math-errno)
+  # -O0, not the tests' -O2: the optimiser may only remove allocations ([expr.new] lets it elide a
+  # new/delete pair), so the less it optimises the more the count sees; and it is the one build of
+  # the lane kernels without optimisation, where their helpers are called instead of inlined (an
+  # AVX2 helper compiled for the generic target crashed there: imu/random_lanes.hpp's to_double).
+  # It compiles in the CPU of -O1 (GCC 12: 97.6 s against 99 s) and runs in 1.8 s.
+  target_compile_options(sins_no_malloc PRIVATE -O0 -fno-math-errno)
   add_test(NAME cpp:no_malloc_in_step COMMAND sins_no_malloc)
 endif()
 

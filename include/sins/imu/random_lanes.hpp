@@ -86,8 +86,10 @@ struct PhiloxLaneOps<4> {
   }
   /// double(u) for u < 2^53, exactly: from its 32-bit halves (2^52 + lo and 2^84 + hi·2^32 by
   /// their bit patterns; both differences and the sum are exact), as NormalStream::refill does
-  /// (AVX2 has no 64-bit integer → double conversion).
-  static inline D to_double(U u) noexcept {
+  /// (AVX2 has no 64-bit integer → double conversion). Compiled for AVX2 like the others: a
+  /// generic-target helper taking and returning 32-byte vectors crashed the AVX2 refill of an
+  /// unoptimised (-O0) build, where it is called, not inlined (caught by cpp:no_malloc_in_step, built at -O0).
+  __attribute__((target("avx2"))) static inline D to_double(U u) noexcept {
     const DV lo = reinterpret_cast<DV>((u.v & 0xFFFFFFFFu) | 0x4330000000000000u) - 0x1p52;
     const DV hi = reinterpret_cast<DV>((u.v >> 32) | 0x4530000000000000u) - 0x1p84;
     return {hi + lo};
