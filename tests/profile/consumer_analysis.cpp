@@ -93,11 +93,12 @@ int use_analysis_functions() {
   if constexpr (std::is_same<S, double>::value) {  // offered in double only (see above)
     (void)&run_aided_monte_carlo<S, ErrorState15>;
     (void)&detail::gain_schedule<S, ErrorState15>;
+    // The replay with no filter option (ErrorState15) and with every one (ErrorState36): each
+    // `if constexpr` arm of the replay and of its filter on the options, both ways, so every line the
+    // binding's 15-, 18-, 21- and 33-state layouts compile. GCC's front end takes ≈ 20 s per filter
+    // layout (docs/architecture.md, "CI time"): the 15 + 18 + 21 of before cost 60 s, these 41 s.
     (void)&aided_replay<S, ErrorState15>;
-    (void)&aided_replay<S, ErrorState18>;
-    (void)&aided_replay<S, ErrorState21>;  // the binding's scale_factors=True (the systematic calibration; its
-                                          // misalignment=True's ErrorState33 adds only an output loop here, and
-                                          // the filter's misalignment code is the flight profile's ErrorState36)
+    (void)&aided_replay<S, ErrorState36>;
     (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
     (void)&closed_loop_guidance<S>;
     (void)&run_closed_loop<S>;
