@@ -15,6 +15,20 @@ endif()
 
 file(GLOB_RECURSE SINS_BIND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 pybind11_add_module(_core ${SINS_BIND_SOURCES})
+# Two unity groups (docs/architecture.md, "CI time"): GCC's front end spends ≈ 20 s instantiating
+# each ErrorStateFilter layout and most of a small binding TU reading pybind11 and Eigen, so the
+# three TUs that instantiate the 15-state filter (the aided replay, the aided covariance, the aided
+# Monte Carlo) compile as one, and the others as a second but bind_trajectory.cpp (its file-local
+# P is another type than bind_sensors.cpp's). Each group is about three minutes of one core, so
+# the two build side by side.
+set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+foreach(_src IN LISTS SINS_BIND_SOURCES)
+  if(_src MATCHES "/analysis/bind_(aided_replay|aided_covariance|montecarlo)\\.cpp$")
+    set_source_files_properties(${_src} PROPERTIES UNITY_GROUP aided)
+  elseif(NOT _src MATCHES "/bind_trajectory\\.cpp$")
+    set_source_files_properties(${_src} PROPERTIES UNITY_GROUP rest)
+  endif()
+endforeach()
 target_link_libraries(_core PRIVATE sins::sins sins_fast Threads::Threads)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(_core PRIVATE SINS_VERSION="${PROJECT_VERSION}")

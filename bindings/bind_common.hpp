@@ -91,6 +91,24 @@ inline array_d new_array(py::ssize_t n, py::ssize_t cols) {
   return array_d(std::vector<py::ssize_t>{n, cols});
 }
 
+/// v as a new (3,) float64 array.
+inline array_d vec_out(const sins::Vec3<double>& v) {
+  array_d a = new_array(3, -1);
+  for (int i = 0; i < 3; ++i) a.mutable_data()[i] = v[i];
+  return a;
+}
+
+/// Row i of an (n, 3) array set to v.
+inline void put3(array_d& a, py::ssize_t i, const sins::Vec3<double>& v) {
+  for (int k = 0; k < 3; ++k) a.mutable_data()[3 * i + k] = v[k];
+}
+
+/// Row i of an (n, 4) array set to the quaternion q as (w, x, y, z).
+inline void put4(array_d& a, py::ssize_t i, const sins::Quat<double>& q) {
+  double* p = a.mutable_data() + 4 * i;
+  p[0] = q.w(), p[1] = q.x(), p[2] = q.y(), p[3] = q.z();
+}
+
 /// Gravity by name ("central", "j2", "wgs84") with its spin axis: j2 and wgs84 without a spin
 /// axis are a configuration error (there is no default axis; the site / base frame gives it).
 inline sins::GravityModel<double> gravity_model_arg(const std::string& name, const py::object& spin_axis_B,

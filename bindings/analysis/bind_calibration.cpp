@@ -16,11 +16,6 @@ namespace {
 
 using V3 = Eigen::Matrix<double, 3, 1>;
 
-V3 row3(const array_d& a, py::ssize_t p) {
-  const double* d = a.data() + 3 * p;
-  return V3(d[0], d[1], d[2]);
-}
-
 // The (12,) or (21,) bool mask (PARAMETER_NAMES order; 21: the gyro's with its g-sensitivity).
 sins::TriadMask mask_arg(const py::handle& obj, int n) {
   auto m = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);

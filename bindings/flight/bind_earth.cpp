@@ -34,14 +34,6 @@ Qd quat_row(const array_d& q, py::ssize_t i, const char* name) {
   return x;
 }
 
-void put3(array_d& a, py::ssize_t i, const Vd& v) {
-  for (int k = 0; k < 3; ++k) a.mutable_data()[3 * i + k] = v[k];
-}
-void put4(array_d& a, py::ssize_t i, const Qd& q) {
-  double* p = a.mutable_data() + 4 * i;
-  p[0] = q.w(), p[1] = q.x(), p[2] = q.y(), p[3] = q.z();
-}
-
 array_d times_arg(const py::handle& t, py::ssize_t n) {
   array_d a = require_float64(t, "t");
   if (a.ndim() == 0) {

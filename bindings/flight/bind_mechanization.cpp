@@ -39,12 +39,6 @@ array_d quat_out(const Qd& q) {
   return a;
 }
 
-array_d vec_out(const Vd& v) {
-  array_d a = new_array(3, -1);
-  for (int i = 0; i < 3; ++i) a.mutable_data()[i] = v[i];
-  return a;
-}
-
 void raise_status(sins::Status s, const std::string& where) {
   throw py::value_error(where + ": " + sins::to_string(s));
 }

@@ -87,11 +87,6 @@ Md mat3_field(const py::handle& obj, const std::string& name, bool zero_diagonal
   return m;
 }
 
-array_d vec_out(const Vd& v) {
-  array_d a = new_array(3, -1);
-  for (int i = 0; i < 3; ++i) a.mutable_data()[i] = v[i];
-  return a;
-}
 array_d mat_out(const Md& m) {
   array_d a(std::vector<py::ssize_t>{3, 3});
   for (int r = 0; r < 3; ++r)

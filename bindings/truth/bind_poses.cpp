@@ -20,14 +20,6 @@ using Vd = sins::Vec3<double>;
 using Qd = sins::Quat<double>;
 using Spline = sins::PoseSpline<double>;
 
-void put3(array_d& a, py::ssize_t i, const Vd& v) {
-  for (int k = 0; k < 3; ++k) a.mutable_data()[3 * i + k] = v[k];
-}
-void put4(array_d& a, py::ssize_t i, const Qd& q) {
-  double* p = a.mutable_data() + 4 * i;
-  p[0] = q.w(), p[1] = q.x(), p[2] = q.y(), p[3] = q.z();
-}
-
 [[noreturn]] void raise_fit(sins::Status st, const sins::FitDiagnostic& d) {
   std::string msg = std::string(*d.field ? d.field : "poses") + ": ";
   if (d.row != sins::FitDiagnostic::npos) msg += "row " + std::to_string(d.row) + ": ";

@@ -54,12 +54,6 @@ Vd vec3_like(const py::handle& v, const char* name) {
   return {arr.data()[0], arr.data()[1], arr.data()[2]};
 }
 
-py::array_t<double> vec_out(const Vd& v) {
-  array_d a = new_array(3, -1);
-  for (int i = 0; i < 3; ++i) a.mutable_data()[i] = v[i];
-  return a;
-}
-
 sins::AtmosphereModel atmosphere_model_arg(const std::string& s) {
   if (s == "none") return sins::AtmosphereModel::none;
   if (s == "exponential") return sins::AtmosphereModel::exponential;
