@@ -19,7 +19,7 @@ pybind11_add_module(_core ${SINS_BIND_SOURCES})
 # each ErrorStateFilter layout and most of a small binding TU reading pybind11 and Eigen, so the
 # three TUs that instantiate the 15-state filter (the aided replay, the aided covariance, the aided
 # Monte Carlo) compile as one, and the others as a second but bind_trajectory.cpp (its file-local
-# P is another type than bind_sensors.cpp's). Each group is about three minutes of one core, so
+# P is another type than bind_sensors.cpp's). The groups take 194 s and 123 s of one core (GCC 12), so
 # the two build side by side.
 set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 foreach(_src IN LISTS SINS_BIND_SOURCES)

@@ -96,7 +96,7 @@ int use_analysis_functions() {
     // The replay with no filter option (ErrorState15) and with every one (ErrorState36): each
     // `if constexpr` arm of the replay and of its filter on the options, both ways, so every line the
     // binding's 15-, 18-, 21- and 33-state layouts compile. GCC's front end takes ≈ 20 s per filter
-    // layout (docs/architecture.md, "CI time"): the 15 + 18 + 21 of before cost 60 s, these 41 s.
+    // layout (docs/architecture.md, "CI time"): the 15 + 18 + 21 of before took 60 s of -fsyntax-only, these 41 s.
     (void)&aided_replay<S, ErrorState15>;
     (void)&aided_replay<S, ErrorState36>;
     (void)static_cast<Status (*)(const ClosedLoopConfig<S>&, const char**)>(&validate<S>);
