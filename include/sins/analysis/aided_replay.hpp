@@ -43,9 +43,9 @@
 #include "sins/flight/earth_frames.hpp"
 #include "sins/flight/error_state_filter.hpp"
 #include "sins/flight/error_state_layout.hpp"
-#include "sins/flight/sensor_params.hpp"
 #include "sins/flight/gnss_fix.hpp"
 #include "sins/flight/nav_state.hpp"
+#include "sins/flight/sensor_params.hpp"
 #include "sins/flight/status.hpp"
 #include "sins/flight/types.hpp"
 

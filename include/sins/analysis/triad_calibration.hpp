@@ -52,10 +52,8 @@ constexpr int triad_gyro_parameter_count = 21;
 /// θ's index of the g-sensitivity element G_ij (sensor axis i, specific-force axis j).
 constexpr int triad_g_sensitivity_index(int i, int j) noexcept { return 12 + 3 * i + j; }
 
-/// Row i, column j of the misalignment element θ[6 + c], c = 0 … 5, row-major off-diagonals
-/// (0,1), (0,2), (1,0), (1,2), (2,0), (2,1): the order in which the C++ sensor model draws them.
-constexpr int triad_misalignment_row(int c) noexcept { return misalignment_row(c); }  // flight/sensor_params.hpp
-constexpr int triad_misalignment_col(int c) noexcept { return misalignment_col(c); }
+// The misalignment elements θ[6 + c], c = 0 … 5, are the off-diagonals in the library's one order
+// (misalignment_row / misalignment_col, flight/sensor_params.hpp), the sensor model's draw order.
 
 /// A set of θ's parameters: bit c ↔ θ[c] (32 bits: the gyro's 21 do not fit the 16 of the 12-path's
 /// first version; the values of the 12-parameter masks are unchanged).
@@ -135,7 +133,7 @@ inline Eigen::Matrix<S, 3, 12> triad_regressors(const Eigen::Matrix<S, 3, 1>& x)
     H(i, i) = S(1);
     H(i, 3 + i) = x(i);
   }
-  for (int c = 0; c < 6; ++c) H(triad_misalignment_row(c), 6 + c) = x(triad_misalignment_col(c));
+  for (int c = 0; c < 6; ++c) H(misalignment_row(c), 6 + c) = x(misalignment_col(c));
   return H;
 }
 
@@ -331,7 +329,7 @@ struct TriadErrors {
     TriadErrors e;
     e.bias = theta.template head<3>();
     e.scale_factor = theta.template segment<3>(3);
-    for (int c = 0; c < 6; ++c) e.misalignment(triad_misalignment_row(c), triad_misalignment_col(c)) = theta(6 + c);
+    for (int c = 0; c < 6; ++c) e.misalignment(misalignment_row(c), misalignment_col(c)) = theta(6 + c);
     return e;
   }
   /// The gyro's 21: the 12, then G_ij = θ[12 + 3i + j].
@@ -346,7 +344,7 @@ struct TriadErrors {
     Eigen::Matrix<S, 12, 1> t;
     t.template head<3>() = bias;
     t.template segment<3>(3) = scale_factor;
-    for (int c = 0; c < 6; ++c) t(6 + c) = misalignment(triad_misalignment_row(c), triad_misalignment_col(c));
+    for (int c = 0; c < 6; ++c) t(6 + c) = misalignment(misalignment_row(c), misalignment_col(c));
     return t;
   }
   /// The gyro's 21 (the 12, then G row-major).
@@ -375,7 +373,7 @@ inline Status six_position_closed_form(const Eigen::Matrix<S, 3, 1> (&means)[6],
     e.scale_factor(i) = (up - down - S(2) * g) / (S(2) * g);
   }
   for (int c = 0; c < 6; ++c) {
-    const int i = triad_misalignment_row(c), j = triad_misalignment_col(c);
+    const int i = misalignment_row(c), j = misalignment_col(c);
     e.misalignment(i, j) = (means[2 * j](i) - means[2 * j + 1](i)) / (S(2) * g);
   }
   out = e;
@@ -400,7 +398,7 @@ inline Status rate_table_closed_form(const Eigen::Matrix<S, 3, 1> (&means)[6], S
     e.bias(j) = (plus + minus) / S(2) - (S(1) + e.scale_factor(j)) * earth_rate_up;
   }
   for (int c = 0; c < 6; ++c) {
-    const int i = triad_misalignment_row(c), j = triad_misalignment_col(c);
+    const int i = misalignment_row(c), j = misalignment_col(c);
     e.misalignment(i, j) = (means[2 * j](i) - means[2 * j + 1](i)) / (S(2) * rate);
   }
   out = e;

@@ -186,10 +186,8 @@ class SensorErrorModel {
     mis_ = p_.misalignment;
     if (has_mis_sigma_) {
       NormalStream m(key(ErrorTerm::misalignment));
-      // Off-diagonals in row-major order: (0,1), (0,2), (1,0), (1,2), (2,0), (2,1).
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-          if (r != c) mis_(r, c) += p_.misalignment_sigma * m.next<S>();
+      // Off-diagonals in the library's one order (misalignment_row / misalignment_col).
+      for (int c = 0; c < 6; ++c) mis_(misalignment_row(c), misalignment_col(c)) += p_.misalignment_sigma * m.next<S>();
     }
     A_ = Mat3<S>::Identity() + mis_;
     A_.diagonal() += scale_;

@@ -447,7 +447,7 @@ TEMPLATE_TEST_CASE("6-position: the least squares is the pairs' closed form, its
     CHECK(std::abs(double(sol.theta(i)) - b / wsum) <= tol_b);
   }
   for (int c = 0; c < 6; ++c) {
-    const int i = sins::triad_misalignment_row(c), j = sins::triad_misalignment_col(c);
+    const int i = sins::misalignment_row(c), j = sins::misalignment_col(c);
     const double M = (means[2 * j](i) - means[2 * j + 1](i)) / (2 * kG);  // (f_i(j up) − f_i(j down))/(2g)
     CHECK(std::abs(double(sol.theta(6 + c)) - M) <= tol_k);
     CHECK(std::abs(double(cf.misalignment(i, j)) - M) <= tol_k);
@@ -463,7 +463,7 @@ TEMPLATE_TEST_CASE("6-position: the least squares is the pairs' closed form, its
     want(i, i) = 1 / (2 * (T[0] + T[1] + T[2]));
     want(3 + i, 3 + i) = 1 / (2 * kG * kG * T[i]);
   }
-  for (int c = 0; c < 6; ++c) want(6 + c, 6 + c) = 1 / (2 * kG * kG * T[sins::triad_misalignment_col(c)]);
+  for (int c = 0; c < 6; ++c) want(6 + c, 6 + c) = 1 / (2 * kG * kG * T[sins::misalignment_col(c)]);
   const Eigen::Matrix<double, 12, 12> got = sol.covariance.template cast<double>();
   for (int a = 0; a < 12; ++a)
     for (int b = 0; b < 12; ++b) {

@@ -432,16 +432,6 @@ TEST_CASE("filter status contract: bad fixes and samples change nothing", "[filt
   CHECK(same_bits(g, after));
 }
 
-// The sensor columns of Φ (scale factors and misalignments, ErrorState33) against the
-// mechanization's own response: two filters run side by side on constant increments (free space,
-// N = 1, a body rate and a specific force with components on all three axes, so every column is
-// excited), the second fed the triad corrupted by one parameter ε (x̃ = (I + ε·E_ij)·x: E_ii a scale
-// factor, E_ij a misalignment, the sensor model's convention). The filters estimate nothing (no
-// updates), so the state δ = (estimate 0) − (true ε) = −ε, and the second's navigation error from the
-// first must be Φ(t, 0)·δ in its first nine rows, Φ the first filter's accumulated transition.
-// Φ is exact to first order for one subsample (the header), so the difference is second order:
-// relative O(ε·|Δθ|·steps) ≈ 1e-6·0.06·1500 < 1e-4 (measured 1.8e-7); a wrong sign is off by 2,
-// a column of the wrong axis or sensor by O(1).
 // The misalignment order every layer shares (sensor_params.hpp; the docs' error-state table and the
 // Python PARAMETER_NAMES): row-major off-diagonals, written out here as the docs give them.
 TEST_CASE("misalignment off-diagonals are in the documented row-major order", "[filter]") {
@@ -456,6 +446,16 @@ TEST_CASE("misalignment off-diagonals are in the documented row-major order", "[
                 "the documented indices of the misalignment layouts");
 }
 
+// The sensor columns of Φ (scale factors and misalignments, ErrorState33) against the
+// mechanization's own response: two filters run side by side on constant increments (free space,
+// N = 1, a body rate and a specific force with components on all three axes, so every column is
+// excited), the second fed the triad corrupted by one parameter ε (x̃ = (I + ε·E_ij)·x: E_ii a scale
+// factor, E_ij a misalignment, the sensor model's convention). The filters estimate nothing (no
+// updates), so the state δ = (estimate 0) − (true ε) = −ε, and the second's navigation error from the
+// first must be Φ(t, 0)·δ in its first nine rows, Φ the first filter's accumulated transition.
+// Φ is exact to first order for one subsample (the header), so the difference is second order:
+// relative O(ε·|Δθ|·steps) ≈ 1e-6·0.06·1500 < 1e-4 (measured 1.8e-7); a wrong sign is off by 2,
+// a column of the wrong axis or sensor by O(1).
 TEST_CASE("filter scale-factor and misalignment columns of Phi match the mechanization's response", "[filter]") {
   using Filter = ErrorStateFilter<double, sins::ErrorState33>;
   using L = sins::ErrorState33;
